@@ -1,0 +1,26 @@
+# The scenario vehicle of the planner issue (section III-A of the paper).
+vehicle:
+  name: scenario-helicopter
+  mass: 1.0                     # m (kg)
+  inertia: [0.05, 0.07, 0.05]   # diag(I1, I2, I3) (kg m^2); three rows also accepted
+  d_t: 0.2                      # main rotor to centre of mass (m)
+  d_r: 0.4                      # rear rotor to centre of mass (m)
+  gravity: 9.8                  # g (m/s^2)
+  bounds:
+    u_c: [0.0, 39.2]            # collective, 0 <= u_c <= 4 m g (N)
+    u_psi_max: 2.0              # |u_psi| (N)
+    alpha_p_max: 0.5            # |alpha_p| (rad)
+    alpha_r_max: 0.5            # |alpha_r| (rad)
+  body:
+    spheres:                    # body-frame spheres for clearance
+      - {center: [0.15, 0.0, 0.0], radius: 0.35}
+      - {center: [-0.35, 0.0, 0.0], radius: 0.2}
+    hull:                       # body-frame convex hull vertices (m)
+      - [0.5, 0.3, 0.25]
+      - [0.5, -0.3, 0.25]
+      - [0.5, 0.3, -0.25]
+      - [0.5, -0.3, -0.25]
+      - [-0.6, 0.15, 0.2]
+      - [-0.6, -0.15, 0.2]
+      - [-0.6, 0.15, -0.2]
+      - [-0.6, -0.15, -0.2]

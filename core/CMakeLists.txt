@@ -1,0 +1,11 @@
+add_library(dmoc_core
+  src/helicopter.cpp
+  src/discrete_dynamics.cpp
+  src/forward_simulation.cpp
+  src/continuous_dynamics.cpp
+  src/status.cpp)
+add_library(dmoc::dmoc_core ALIAS dmoc_core)
+target_include_directories(dmoc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:include>)
+target_link_libraries(dmoc_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:dmoc_warnings>)
+set_target_properties(dmoc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,53 @@
+// Forward simulation with the discrete equations: solve (16) for Omega_k by Newton's
+// method, then (10) for R_{k+1} and (17) for p_{k+1}.
+#pragma once
+
+#include <span>
+
+#include "dmoc/core/discrete_dynamics.hpp"
+
+namespace dmoc {
+
+struct NewtonOptions {
+  /// Converged when |residual of (16)|_inf <= tolerance * max(1, |right-hand side|_inf).
+  double tolerance = 1e-13;
+  /// Iteration cap; reaching it without convergence gives newton_not_converged.
+  int max_iterations = 20;
+  /// After convergence take one more Newton step, kept if it lowers the residual. With
+  /// quadratic convergence this reaches round-off, so the discrete momentum does not
+  /// drift by the tolerance every step over long runs.
+  bool polish = true;
+};
+
+struct StepResult {
+  Vector3 Omega = Vector3::Zero();       ///< Omega_k, average over segment k
+  Matrix3 R_next = Matrix3::Identity();  ///< R_{k+1} = R_k tau(h Omega_k)
+  Vector3 p_next = Vector3::Zero();      ///< p_{k+1} from (17)
+  int newton_iterations = 0;
+  double newton_residual = 0.0;  ///< final |residual of (16)|_inf
+};
+
+/// One step k -> k+1 (k >= 1). Knots previous = k-1 and current = k give R, p, u, alpha;
+/// (u_next, alpha_next) are the controls at k+1. Omega_previous = Omega_{k-1} is also the
+/// Newton starting point. On error the result is left unspecified.
+template <class Map>
+Status forward_step(const HelicopterParameters& parameters, const Knot& previous,
+                    const Knot& current, const Vector2& u_next, const Vector2& alpha_next,
+                    const Vector3& Omega_previous, double h, const NewtonOptions& options,
+                    StepResult& result);
+
+struct SimulationReport {
+  int steps = 0;  ///< steps completed before an error, if any
+  int max_newton_iterations = 0;
+  double max_newton_residual = 0.0;
+};
+
+/// Simulates in place. Inputs: knots[k].u, knots[k].alpha for k = 0..N, knots[0].R,
+/// knots[0].p, knots[1].p, Omega[0], and h. Outputs: knots[1..N].R, knots[2..N].p,
+/// Omega[1..N-1]. N = knots.size() - 1 >= 1 and Omega.size() >= N.
+template <class Map>
+Status simulate(const HelicopterParameters& parameters, std::span<Knot> knots,
+                std::span<Vector3> Omega, double h, const NewtonOptions& options = {},
+                SimulationReport* report = nullptr);
+
+}  // namespace dmoc

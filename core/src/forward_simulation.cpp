@@ -1,0 +1,127 @@
+#include "dmoc/core/forward_simulation.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+namespace dmoc {
+
+template <class Map>
+Status forward_step(const HelicopterParameters& parameters, const Knot& previous,
+                    const Knot& current, const Vector2& u_next, const Vector2& alpha_next,
+                    const Vector3& Omega_previous, double h, const NewtonOptions& options,
+                    StepResult& result) {
+  if (!all_finite(previous) || !all_finite(current) || !u_next.allFinite() ||
+      !alpha_next.allFinite() || !Omega_previous.allFinite() || !std::isfinite(h)) {
+    return Status::non_finite_input;
+  }
+  if (!(h > 0.0)) return Status::invalid_time_step;
+
+  std::array<KnotForces, 3> forces;
+  evaluate_knot_forces(parameters, previous.u, previous.alpha, false, forces[0]);
+  evaluate_knot_forces(parameters, current.u, current.alpha, false, forces[1]);
+  evaluate_knot_forces(parameters, u_next, alpha_next, false, forces[2]);
+
+  // (16) as A(Omega_k) = b with A(Omega) = dtau^-1(h Omega)^T I Omega.
+  const Matrix3& inertia = parameters.inertia;
+  const Vector3 b =
+      Map::dtau_inverse_transpose_times(-h * Omega_previous, inertia * Omega_previous) +
+      0.25 * h * (forces[0].torque + 2.0 * forces[1].torque + forces[2].torque);
+  const double tolerance = options.tolerance * std::max(1.0, b.lpNorm<Eigen::Infinity>());
+
+  Vector3 Omega = Omega_previous;
+  Matrix3 dN;
+  Vector3 residual = Map::dtau_inverse_transpose_times(h * Omega, inertia * Omega, &dN) - b;
+  double residual_norm = residual.lpNorm<Eigen::Infinity>();
+  // Newton on A(Omega) = b; J = dA/dOmega = dtau^-1(h Omega)^T I + h d/dx[dtau^-1(x)^T Pi].
+  auto newton_step = [&](const Vector3& from, const Vector3& from_residual, Vector3& to,
+                         Vector3& to_residual) {
+    const Matrix3 J = Map::dtau_inverse(h * from).transpose() * inertia + h * dN;
+    const Vector3 correction = J.partialPivLu().solve(from_residual);
+    to = from - correction;
+    to_residual = Map::dtau_inverse_transpose_times(h * to, inertia * to, &dN) - b;
+    return to_residual.lpNorm<Eigen::Infinity>();
+  };
+  int iterations = 0;
+  while (!(residual_norm <= tolerance)) {
+    if (iterations == options.max_iterations || !std::isfinite(residual_norm)) {
+      result.newton_iterations = iterations;
+      result.newton_residual = residual_norm;
+      return std::isfinite(residual_norm) ? Status::newton_not_converged
+                                          : Status::non_finite_result;
+    }
+    residual_norm = newton_step(Omega, residual, Omega, residual);
+    ++iterations;
+  }
+  if (options.polish && residual_norm > 0.0) {
+    Vector3 polished, polished_residual;
+    const double polished_norm = newton_step(Omega, residual, polished, polished_residual);
+    ++iterations;
+    if (polished_norm < residual_norm) {
+      Omega = polished;
+      residual_norm = polished_norm;
+    }
+  }
+  result.Omega = Omega;
+  result.newton_iterations = iterations;
+  result.newton_residual = residual_norm;
+
+  // (10): R_{k+1} = R_k tau(h Omega_k).
+  result.R_next = current.R * Map::tau(h * Omega);
+
+  // h (17) solved for p_{k+1}.
+  const Vector3 world_force_sum = previous.R * forces[0].force + 2.0 * current.R * forces[1].force +
+                                  result.R_next * forces[2].force;
+  const Vector3 impulse = 0.25 * h * world_force_sum + h * gravity_force(parameters);
+  result.p_next = 2.0 * current.p - previous.p + (h / parameters.m) * impulse;
+  if (!result.R_next.allFinite() || !result.p_next.allFinite() || !Omega.allFinite()) {
+    return Status::non_finite_result;
+  }
+  return Status::ok;
+}
+
+template <class Map>
+Status simulate(const HelicopterParameters& parameters, std::span<Knot> knots,
+                std::span<Vector3> Omega, double h, const NewtonOptions& options,
+                SimulationReport* report) {
+  if (report) *report = SimulationReport{};
+  if (knots.size() < 2 || Omega.size() < knots.size() - 1) return Status::invalid_size;
+  if (validate(parameters) != Status::ok) return Status::invalid_parameters;
+  if (!knots[0].R.allFinite() || !knots[0].p.allFinite() || !knots[1].p.allFinite() ||
+      !Omega[0].allFinite() || !std::isfinite(h)) {
+    return Status::non_finite_input;
+  }
+  if (!(h > 0.0)) return Status::invalid_time_step;
+
+  knots[1].R = knots[0].R * Map::tau(h * Omega[0]);
+  const std::size_t N = knots.size() - 1;
+  StepResult step;
+  for (std::size_t k = 1; k < N; ++k) {
+    const Status status = forward_step<Map>(parameters, knots[k - 1], knots[k], knots[k + 1].u,
+                                            knots[k + 1].alpha, Omega[k - 1], h, options, step);
+    if (status != Status::ok) return status;
+    Omega[k] = step.Omega;
+    knots[k + 1].R = step.R_next;
+    knots[k + 1].p = step.p_next;
+    if (report) {
+      report->steps = static_cast<int>(k);
+      report->max_newton_iterations =
+          std::max(report->max_newton_iterations, step.newton_iterations);
+      report->max_newton_residual = std::max(report->max_newton_residual, step.newton_residual);
+    }
+  }
+  return Status::ok;
+}
+
+#define DMOC_INSTANTIATE_FORWARD_SIMULATION(MAP)                                                  \
+  template Status forward_step<MAP>(const HelicopterParameters&, const Knot&, const Knot&,        \
+                                    const Vector2&, const Vector2&, const Vector3&, double,       \
+                                    const NewtonOptions&, StepResult&);                           \
+  template Status simulate<MAP>(const HelicopterParameters&, std::span<Knot>, std::span<Vector3>, \
+                                double, const NewtonOptions&, SimulationReport*);
+
+DMOC_INSTANTIATE_FORWARD_SIMULATION(Cayley)
+DMOC_INSTANTIATE_FORWARD_SIMULATION(Exponential)
+#undef DMOC_INSTANTIATE_FORWARD_SIMULATION
+
+}  // namespace dmoc

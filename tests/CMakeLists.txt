@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(dmoc_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE dmoc_core GTest::gtest GTest::gtest_main dmoc_warnings)
+  target_compile_definitions(${name} PRIVATE DMOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+dmoc_test(test_so3 test_so3.cpp)
+dmoc_test(test_helicopter test_helicopter.cpp)
+dmoc_test(test_discrete_dynamics test_discrete_dynamics.cpp)
+dmoc_test(test_forward_simulation test_forward_simulation.cpp)
+dmoc_test(test_allocation test_allocation.cpp allocation_counter.cpp)
+dmoc_test(test_vehicle_config test_vehicle_config.cpp)
+target_link_libraries(test_vehicle_config PRIVATE dmoc_config)

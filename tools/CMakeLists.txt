@@ -1,0 +1,12 @@
+find_package(yaml-cpp REQUIRED)
+
+add_library(dmoc_config STATIC config/vehicle_config.cpp)
+target_include_directories(dmoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/config)
+target_link_libraries(dmoc_config PUBLIC dmoc_core PRIVATE yaml-cpp dmoc_warnings)
+
+add_executable(dmoc-simulate simulate_demo.cpp)
+target_link_libraries(dmoc-simulate PRIVATE dmoc_core dmoc_config dmoc_warnings)
+
+if(DMOC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,166 @@
+#include "vehicle_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace dmoc::config {
+
+namespace {
+
+// Carries a located message out of the nested readers; caught in parse_vehicle only.
+struct ConfigError {
+  std::string message;
+};
+
+[[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& why) {
+  std::ostringstream out;
+  out << (node.Mark().is_null() ? 0 : node.Mark().line + 1) << ": " << key << ": " << why;
+  throw ConfigError{out.str()};
+}
+
+void check_keys(const YAML::Node& map, const std::string& key,
+                const std::set<std::string>& allowed) {
+  if (!map.IsMap()) fail(map, key, "expected a mapping");
+  for (const auto& entry : map) {
+    const std::string name = entry.first.as<std::string>();
+    if (!allowed.count(name)) fail(entry.first, key + "." + name, "unknown key");
+  }
+}
+
+YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) {
+  const YAML::Node node = map[name];
+  if (!node) fail(map, parent + "." + name, "missing required key");
+  return node;
+}
+
+double number(const YAML::Node& node, const std::string& key) {
+  if (!node.IsScalar()) fail(node, key, "expected a number");
+  try {
+    return node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(node, key, "expected a number, got '" + node.Scalar() + "'");
+  }
+}
+
+double number_or(const YAML::Node& map, const std::string& parent, const std::string& name,
+                 double fallback) {
+  const YAML::Node node = map[name];
+  return node ? number(node, parent + "." + name) : fallback;
+}
+
+template <int Size>
+Eigen::Matrix<double, Size, 1> vector(const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence() || node.size() != static_cast<std::size_t>(Size)) {
+    fail(node, key, "expected a list of " + std::to_string(Size) + " numbers");
+  }
+  Eigen::Matrix<double, Size, 1> v;
+  for (int i = 0; i < Size; ++i) {
+    v[i] = number(node[static_cast<std::size_t>(i)], key + "[" + std::to_string(i) + "]");
+  }
+  return v;
+}
+
+Matrix3 inertia(const YAML::Node& node, const std::string& key) {
+  if (node.IsSequence() && node.size() == 3 && node[0].IsScalar()) {
+    return vector<3>(node, key).asDiagonal();
+  }
+  if (node.IsSequence() && node.size() == 3) {
+    Matrix3 I;
+    for (std::size_t r = 0; r < 3; ++r)
+      I.row(static_cast<Eigen::Index>(r)) =
+          vector<3>(node[r], key + "[" + std::to_string(r) + "]").transpose();
+    return I;
+  }
+  fail(node, key, "expected the diagonal [I1, I2, I3] or three rows of three numbers");
+}
+
+void read_body(const YAML::Node& body, BodyGeometry& geometry) {
+  check_keys(body, "vehicle.body", {"spheres", "hull"});
+  geometry = BodyGeometry{};
+  if (const YAML::Node spheres = body["spheres"]) {
+    if (!spheres.IsSequence()) fail(spheres, "vehicle.body.spheres", "expected a list");
+    if (spheres.size() > static_cast<std::size_t>(kMaxBodySpheres)) {
+      fail(spheres, "vehicle.body.spheres", "at most " + std::to_string(kMaxBodySpheres));
+    }
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      const std::string key = "vehicle.body.spheres[" + std::to_string(i) + "]";
+      check_keys(spheres[i], key, {"center", "radius"});
+      BodySphere& sphere = geometry.spheres[i];
+      sphere.center = vector<3>(required(spheres[i], key, "center"), key + ".center");
+      sphere.radius = number(required(spheres[i], key, "radius"), key + ".radius");
+      if (!(sphere.radius >= 0.0)) fail(spheres[i], key + ".radius", "must be >= 0");
+    }
+    geometry.sphere_count = static_cast<int>(spheres.size());
+  }
+  if (const YAML::Node hull = body["hull"]) {
+    if (!hull.IsSequence()) fail(hull, "vehicle.body.hull", "expected a list of points");
+    if (hull.size() > static_cast<std::size_t>(kMaxHullVertices)) {
+      fail(hull, "vehicle.body.hull", "at most " + std::to_string(kMaxHullVertices));
+    }
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      geometry.hull_vertices[i] =
+          vector<3>(hull[i], "vehicle.body.hull[" + std::to_string(i) + "]");
+    }
+    geometry.hull_vertex_count = static_cast<int>(hull.size());
+  }
+}
+
+}  // namespace
+
+LoadResult parse_vehicle(const std::string& yaml_text, const std::string& source,
+                         HelicopterParameters& parameters) {
+  LoadResult result;
+  try {
+    const YAML::Node root = YAML::Load(yaml_text);
+    if (!root.IsMap() || !root["vehicle"]) fail(root, "vehicle", "missing required key");
+    const YAML::Node v = root["vehicle"];
+    check_keys(v, "vehicle",
+               {"name", "mass", "inertia", "d_t", "d_r", "gravity", "bounds", "body"});
+    HelicopterParameters q;
+    q.m = number(required(v, "vehicle", "mass"), "vehicle.mass");
+    q.inertia = inertia(required(v, "vehicle", "inertia"), "vehicle.inertia");
+    q.d_t = number(required(v, "vehicle", "d_t"), "vehicle.d_t");
+    q.d_r = number(required(v, "vehicle", "d_r"), "vehicle.d_r");
+    q.g = number_or(v, "vehicle", "gravity", 9.8);
+    if (const YAML::Node b = v["bounds"]) {
+      check_keys(b, "vehicle.bounds", {"u_c", "u_psi_max", "alpha_p_max", "alpha_r_max"});
+      if (const YAML::Node u_c = b["u_c"]) {
+        const Vector2 range = vector<2>(u_c, "vehicle.bounds.u_c");
+        q.bounds.u_c_min = range[0];
+        q.bounds.u_c_max = range[1];
+      } else {
+        q.bounds.u_c_min = 0.0;
+        q.bounds.u_c_max = 4.0 * q.m * q.g;
+      }
+      q.bounds.u_psi_max = number_or(b, "vehicle.bounds", "u_psi_max", q.bounds.u_psi_max);
+      q.bounds.alpha_p_max = number_or(b, "vehicle.bounds", "alpha_p_max", q.bounds.alpha_p_max);
+      q.bounds.alpha_r_max = number_or(b, "vehicle.bounds", "alpha_r_max", q.bounds.alpha_r_max);
+    }
+    if (const YAML::Node body = v["body"]) read_body(body, q.body);
+    if (validate(q) != Status::ok) {
+      fail(v, "vehicle",
+           "parameters are not physical (mass > 0, inertia symmetric positive "
+           "definite, lengths and bounds >= 0, u_c min <= max)");
+    }
+    parameters = q;
+    result.ok = true;
+  } catch (const ConfigError& error) {
+    result.error = source + ":" + error.message;
+  } catch (const YAML::Exception& error) {
+    result.error = source + ":" + std::to_string(error.mark.line + 1) + ": " + error.msg;
+  }
+  return result;
+}
+
+LoadResult load_vehicle(const std::string& path, HelicopterParameters& parameters) {
+  std::ifstream file(path);
+  if (!file) return {false, path + ": cannot open file"};
+  std::ostringstream text;
+  text << file.rdbuf();
+  return parse_vehicle(text.str(), path, parameters);
+}
+
+}  // namespace dmoc::config
