@@ -183,6 +183,17 @@ TEST(ForwardSimulation, SecondOrderWithControlsAndGravity) {
   EXPECT_LT(e3, 5e-3);
 }
 
+TEST(ForwardSimulation, InitialAverageVelocityWithoutForcesFliesStraight) {
+  // Gravity off, no thrust: p moves at the given average velocity, exactly.
+  dmoc::HelicopterParameters vehicle;
+  vehicle.g = 0.0;
+  std::vector<Knot> knots(21);
+  std::vector<Vector3> Omega(20, Vector3::Zero());
+  dmoc::set_initial_average_velocity(knots, Vector3(1.0, -2.0, 0.5), 0.1);
+  ASSERT_EQ(dmoc::simulate<dmoc::Cayley>(vehicle, knots, Omega, 0.1), dmoc::Status::ok);
+  EXPECT_LT((knots[20].p - Vector3(2.0, -4.0, 1.0)).norm(), 1e-13);
+}
+
 TEST(ForwardSimulation, BadInputGivesStatus) {
   dmoc::HelicopterParameters vehicle;
   std::vector<Knot> knots(11);

@@ -50,4 +50,9 @@ Status simulate(const HelicopterParameters& parameters, std::span<Knot> knots,
                 std::span<Vector3> Omega, double h, const NewtonOptions& options = {},
                 SimulationReport* report = nullptr);
 
+/// Sets p_1 = p_0 + h v from an initial average velocity v over segment 0, for simulate().
+inline void set_initial_average_velocity(std::span<Knot> knots, const Vector3& v, double h) {
+  if (knots.size() >= 2) knots[1].p = knots[0].p + h * v;
+}
+
 }  // namespace dmoc
