@@ -3,6 +3,7 @@ add_library(dmoc_core
   src/discrete_dynamics.cpp
   src/forward_simulation.cpp
   src/continuous_dynamics.cpp
+  src/discrete_hessians.cpp
   src/status.cpp)
 add_library(dmoc::dmoc_core ALIAS dmoc_core)
 target_include_directories(dmoc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
