@@ -32,6 +32,7 @@ add_link_options("$<$<CONFIG:Debug>:${DMOC_SANITIZE_FLAGS}>")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
+add_subdirectory(planner)
 add_subdirectory(tools)
 
 if(DMOC_BUILD_TESTS)

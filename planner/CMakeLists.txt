@@ -1,0 +1,13 @@
+find_library(DMOC_LDL_LIBRARY ldl REQUIRED)
+find_library(DMOC_AMD_LIBRARY amd REQUIRED)
+
+add_library(dmoc_planner
+  src/nlp.cpp
+  src/kkt.cpp
+  src/solver.cpp)
+add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
+target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:include>)
+target_link_libraries(dmoc_planner PUBLIC dmoc_core PRIVATE ${DMOC_LDL_LIBRARY} ${DMOC_AMD_LIBRARY}
+                                                             $<BUILD_INTERFACE:dmoc_warnings>)
+set_target_properties(dmoc_planner PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,126 @@
+// The direct optimal control problem (18) for the helicopter: its definition, the
+// trajectory (the iterate, with R_k on SO(3)), the layout of the tangent variables and
+// of the constraints.
+#pragma once
+
+#include <array>
+#include <span>
+#include <vector>
+
+#include "dmoc/core/discrete_dynamics.hpp"
+
+namespace dmoc::planner {
+
+/// Terminal orientation condition on R_N.
+enum class TerminalRotation { full, yaw_only, free };
+
+/// Boundary conditions (section IV: average velocities at both ends).
+struct BoundaryConditions {
+  Matrix3 R_initial = Matrix3::Identity();
+  Vector3 p_initial = Vector3::Zero();
+  Vector3 Omega_initial = Vector3::Zero();     ///< Omega_0
+  Vector3 velocity_initial = Vector3::Zero();  ///< (p_1 - p_0)/h
+  Vector3 p_final = Vector3::Zero();
+  Vector3 Omega_final = Vector3::Zero();     ///< Omega_{N-1}
+  Vector3 velocity_final = Vector3::Zero();  ///< (p_N - p_{N-1})/h
+  TerminalRotation terminal_rotation = TerminalRotation::full;
+  Matrix3 R_final = Matrix3::Identity();  ///< used when full
+  double yaw_final = 0.0;                 ///< used when yaw_only (body x axis heading)
+};
+
+/// J = h sum_k c_k w_u |u_k|^2 + w_alpha sum_k |alpha_{k+1} - alpha_k|^2 / h + w_T N h,
+/// trapezoid weights c_0 = c_N = 1/2, c_k = 1 otherwise.
+struct CostWeights {
+  double w_u = 1.0;
+  double w_alpha = 1.0;
+  double w_T = 0.0;
+};
+
+/// A spherical obstacle: |p_k - center| >= radius at every knot.
+struct SphereObstacle {
+  Vector3 center = Vector3::Zero();
+  double radius = 0.0;
+};
+
+/// An analytic floor z >= amplitude sin(frequency_x x) cos(frequency_y y) + offset.
+struct AnalyticFloor {
+  bool enabled = false;
+  double amplitude = 0.0;
+  double frequency_x = 0.0;
+  double frequency_y = 0.0;
+  double offset = 0.0;
+  double height(double x, double y) const;
+};
+
+inline constexpr int kMaxSphereObstacles = 16;
+
+struct ProblemDefinition {
+  HelicopterParameters vehicle{};
+  BoundaryConditions boundary{};
+  CostWeights weights{};
+  int N = 16;
+  double h_min = 0.02;
+  double h_max = 0.5;
+  /// Optional bounds; a value <= 0 disables them.
+  double Omega_max = 0.0;  ///< |Omega_k| <= Omega_max (rad/s)
+  double tilt_max = 0.0;   ///< angle between body z and world z <= tilt_max (rad)
+  std::array<SphereObstacle, kMaxSphereObstacles> spheres{};
+  int sphere_count = 0;
+  AnalyticFloor floor{};
+};
+
+/// The iterate: knots 0..N, Omega_0..Omega_{N-1}, h. Storage is sized for N_max once.
+struct Trajectory {
+  std::vector<Knot> knots;
+  std::vector<Vector3> Omega;
+  double h = 0.1;
+  int N = 0;
+
+  Trajectory() = default;
+  explicit Trajectory(int N_max) : knots(N_max + 1), Omega(N_max) {}
+  int capacity() const { return static_cast<int>(Omega.size()); }
+  /// Copies the first N + 1 knots without reallocating (capacity must suffice).
+  void assign(const Trajectory& other);
+  double duration() const { return N * h; }
+};
+
+/// Tangent variables, interleaved by knot so the KKT matrix is banded:
+/// [delta_0 p_0 u_0 alpha_0 Omega_0 | delta_1 ... | delta_N p_N u_N alpha_N | h].
+struct VariableLayout {
+  static constexpr int kKnotSize = 10;  // delta(3) p(3) u(2) alpha(2)
+  static constexpr int kStride = 13;    // knot + Omega
+  static constexpr int kDelta = 0, kP = 3, kU = 6, kAlpha = 8, kOmega = 10;
+  int N = 0;
+  int knot(int k) const { return kStride * k; }
+  int delta(int k) const { return knot(k) + kDelta; }
+  int p(int k) const { return knot(k) + kP; }
+  int u(int k) const { return knot(k) + kU; }
+  int alpha(int k) const { return knot(k) + kAlpha; }
+  int Omega(int k) const { return knot(k) + kOmega; }
+  int h() const { return kStride * N + kKnotSize; }
+  int size() const { return kStride * N + kKnotSize + 1; }
+};
+
+/// Number of rows of the terminal orientation condition.
+int terminal_rotation_rows(TerminalRotation terminal);
+
+/// Equality rows in order: initial (R_0, p_0, Omega_0, velocity: 12); per segment k:
+/// reconstruction (3) then, for k >= 1, rotation (3) and translation (3); final (p_N,
+/// Omega_{N-1}, velocity: 9, then 3, 1 or 0 for R_N).
+/// Inequality rows g >= 0 per knot: spheres, floor, tilt; then |Omega| per segment.
+struct ConstraintLayout {
+  int N = 0;
+  int terminal_rows = 3;
+  int inequalities_per_knot = 0;
+  bool Omega_bound = false;
+  int initial() const { return 0; }
+  int segment(int k) const { return 12 + (k == 0 ? 0 : 3 + 9 * (k - 1)); }
+  int reconstruction(int k) const { return segment(k); }
+  int rotation(int k) const { return segment(k) + 3; }
+  int translation(int k) const { return segment(k) + 6; }
+  int final() const { return 12 + 3 * N + 6 * (N - 1); }
+  int equality_count() const { return final() + 9 + terminal_rows; }
+  int inequality_count() const { return (N + 1) * inequalities_per_knot + (Omega_bound ? N : 0); }
+};
+
+}  // namespace dmoc::planner

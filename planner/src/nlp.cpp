@@ -1,0 +1,494 @@
+#include "dmoc/planner/nlp.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "dmoc/core/discrete_hessians.hpp"
+
+namespace dmoc::planner {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+const Vector3 kE1 = Vector3::UnitX();
+const Vector3 kE3 = Vector3::UnitZ();
+
+double trapezoid_weight(int k, int N) {
+  return (k == 0 || k == N) ? 0.5 : 1.0;
+}
+
+Vector3 yaw_normal(double yaw) {
+  return Vector3(-std::sin(yaw), std::cos(yaw), 0.0);
+}
+
+// Gradient and Hessian of the floor height a sin(fx x) cos(fy y) + offset.
+struct FloorDerivatives {
+  Vector2 gradient;
+  Eigen::Matrix2d hessian;
+};
+FloorDerivatives floor_derivatives(const AnalyticFloor& floor, double x, double y) {
+  const double a = floor.amplitude, fx = floor.frequency_x, fy = floor.frequency_y;
+  const double sx = std::sin(fx * x), cx = std::cos(fx * x);
+  const double sy = std::sin(fy * y), cy = std::cos(fy * y);
+  FloorDerivatives d;
+  d.gradient = Vector2(a * fx * cx * cy, -a * fy * sx * sy);
+  d.hessian << -a * fx * fx * sx * cy, -a * fx * fy * cx * sy, -a * fx * fy * cx * sy,
+      -a * fy * fy * sx * cy;
+  return d;
+}
+
+}  // namespace
+
+double AnalyticFloor::height(double x, double y) const {
+  return amplitude * std::sin(frequency_x * x) * std::cos(frequency_y * y) + offset;
+}
+
+void Trajectory::assign(const Trajectory& other) {
+  N = other.N;
+  h = other.h;
+  for (int k = 0; k <= N; ++k)
+    knots[k] = other.knots[k];
+  for (int k = 0; k < N; ++k)
+    Omega[k] = other.Omega[k];
+}
+
+int terminal_rotation_rows(TerminalRotation terminal) {
+  switch (terminal) {
+    case TerminalRotation::full:
+      return 3;
+    case TerminalRotation::yaw_only:
+      return 1;
+    case TerminalRotation::free:
+      return 0;
+  }
+  return 0;
+}
+
+int TrajectoryNlp::inequalities_per_knot(const ProblemDefinition& problem) const {
+  return problem.sphere_count + (problem.floor.enabled ? 1 : 0) + (problem.tilt_max > 0.0 ? 1 : 0);
+}
+
+TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(problem) {
+  variables_.N = problem.N;
+  constraints_.N = problem.N;
+  constraints_.terminal_rows = terminal_rotation_rows(problem.boundary.terminal_rotation);
+  constraints_.inequalities_per_knot = inequalities_per_knot(problem);
+  constraints_.Omega_bound = problem.Omega_max > 0.0;
+
+  const int n = variables_.size();
+  lower_.assign(n, -kInfinity);
+  upper_.assign(n, kInfinity);
+  const ControlBounds& b = problem.vehicle.bounds;
+  for (int k = 0; k <= problem.N; ++k) {
+    const int u = variables_.u(k), a = variables_.alpha(k);
+    lower_[u] = b.u_c_min;
+    upper_[u] = b.u_c_max;
+    lower_[u + 1] = -b.u_psi_max;
+    upper_[u + 1] = b.u_psi_max;
+    lower_[a] = -b.alpha_p_max;
+    upper_[a] = b.alpha_p_max;
+    lower_[a + 1] = -b.alpha_r_max;
+    upper_[a + 1] = b.alpha_r_max;
+  }
+  lower_[variables_.h()] = problem.h_min;
+  upper_[variables_.h()] = problem.h_max;
+  for (int i = 0; i < n; ++i) {
+    if (std::isfinite(lower_[i])) lower_bounded_.push_back(i);
+    if (std::isfinite(upper_[i])) upper_bounded_.push_back(i);
+  }
+
+  Trajectory guess(problem.N);
+  initial_guess(guess);
+  BlockWriter jacobian(&jacobian_pattern_);
+  Status status = Status::ok;
+  write_jacobian(guess, jacobian, status);
+  std::vector<double> zeros(equality_count() + inequality_count(), 0.0);
+  BlockWriter hessian(&hessian_pattern_);
+  write_hessian(guess, 1.0, zeros, hessian);
+}
+
+Status TrajectoryNlp::update(const ProblemDefinition& problem) {
+  if (problem.N != problem_.N ||
+      terminal_rotation_rows(problem.boundary.terminal_rotation) != constraints_.terminal_rows ||
+      inequalities_per_knot(problem) != constraints_.inequalities_per_knot ||
+      (problem.Omega_max > 0.0) != constraints_.Omega_bound) {
+    return Status::invalid_size;
+  }
+  problem_ = problem;
+  return Status::ok;
+}
+
+double TrajectoryNlp::value(const Trajectory& x, int i) const {
+  if (i == variables_.h()) return x.h;
+  const int k = i / VariableLayout::kStride, local = i % VariableLayout::kStride;
+  if (local >= VariableLayout::kOmega) return x.Omega[k][local - VariableLayout::kOmega];
+  const Knot& knot = x.knots[k];
+  if (local >= VariableLayout::kAlpha) return knot.alpha[local - VariableLayout::kAlpha];
+  if (local >= VariableLayout::kU) return knot.u[local - VariableLayout::kU];
+  if (local >= VariableLayout::kP) return knot.p[local - VariableLayout::kP];
+  return 0.0;
+}
+
+void TrajectoryNlp::retract(const Trajectory& from, std::span<const double> dx, double step,
+                            Trajectory& to) const {
+  const int N = problem_.N;
+  to.N = N;
+  auto segment3 = [&](int offset) { return Vector3(dx[offset], dx[offset + 1], dx[offset + 2]); };
+  auto segment2 = [&](int offset) { return Vector2(dx[offset], dx[offset + 1]); };
+  for (int k = 0; k <= N; ++k) {
+    const Knot& a = from.knots[k];
+    Knot& b = to.knots[k];
+    b.R = a.R * so3::cay(step * segment3(variables_.delta(k)));
+    b.p = a.p + step * segment3(variables_.p(k));
+    b.u = a.u + step * segment2(variables_.u(k));
+    b.alpha = a.alpha + step * segment2(variables_.alpha(k));
+    if (k < N) to.Omega[k] = from.Omega[k] + step * segment3(variables_.Omega(k));
+  }
+  to.h = from.h + step * dx[variables_.h()];
+}
+
+double TrajectoryNlp::cost(const Trajectory& x) const {
+  const CostWeights& w = problem_.weights;
+  const int N = problem_.N;
+  double effort = 0.0, smoothness = 0.0;
+  for (int k = 0; k <= N; ++k)
+    effort += trapezoid_weight(k, N) * x.knots[k].u.squaredNorm();
+  for (int k = 0; k < N; ++k)
+    smoothness += (x.knots[k + 1].alpha - x.knots[k].alpha).squaredNorm();
+  return x.h * w.w_u * effort + w.w_alpha * smoothness / x.h + w.w_T * N * x.h;
+}
+
+void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradient) const {
+  const CostWeights& w = problem_.weights;
+  const int N = problem_.N;
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  double effort = 0.0, smoothness = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const double c = trapezoid_weight(k, N);
+    effort += c * x.knots[k].u.squaredNorm();
+    const Vector2 g = 2.0 * x.h * c * w.w_u * x.knots[k].u;
+    gradient[variables_.u(k)] = g[0];
+    gradient[variables_.u(k) + 1] = g[1];
+  }
+  for (int k = 0; k < N; ++k) {
+    const Vector2 difference = x.knots[k + 1].alpha - x.knots[k].alpha;
+    smoothness += difference.squaredNorm();
+    const Vector2 g = 2.0 * w.w_alpha * difference / x.h;
+    for (int i = 0; i < 2; ++i) {
+      gradient[variables_.alpha(k + 1) + i] += g[i];
+      gradient[variables_.alpha(k) + i] -= g[i];
+    }
+  }
+  gradient[variables_.h()] = w.w_u * effort - w.w_alpha * smoothness / (x.h * x.h) + w.w_T * N;
+}
+
+Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double> c,
+                                           std::span<double> g) const {
+  const ProblemDefinition& P = problem_;
+  const BoundaryConditions& bc = P.boundary;
+  const int N = P.N;
+  const double h = x.h;
+  auto put3 = [&](std::span<double> out, int row, const Vector3& v) {
+    out[row] = v[0];
+    out[row + 1] = v[1];
+    out[row + 2] = v[2];
+  };
+  const Matrix3 Q0 = bc.R_initial.transpose() * x.knots[0].R;
+  if (!(Cayley::domain_margin(Q0) > kMinimumDomainMargin)) return Status::singular_rotation;
+  put3(c, 0, so3::cay_inverse(Q0));
+  put3(c, 3, x.knots[0].p - bc.p_initial);
+  put3(c, 6, x.Omega[0] - bc.Omega_initial);
+  put3(c, 9, x.knots[1].p - x.knots[0].p - h * bc.velocity_initial);
+  Vector3 residual;
+  Status status =
+      reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
+  if (status != Status::ok) return status;
+  put3(c, constraints_.reconstruction(0), residual);
+  StageResiduals stage;
+  for (int k = 1; k < N; ++k) {
+    status = evaluate_stage<Cayley>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
+                                    x.Omega[k - 1], x.Omega[k], h, stage);
+    if (status != Status::ok) return status;
+    put3(c, constraints_.reconstruction(k), stage.reconstruction);
+    put3(c, constraints_.rotation(k), stage.rotation);
+    put3(c, constraints_.translation(k), stage.translation);
+  }
+  const int F = constraints_.final();
+  put3(c, F, x.knots[N].p - bc.p_final);
+  put3(c, F + 3, x.Omega[N - 1] - bc.Omega_final);
+  put3(c, F + 6, x.knots[N].p - x.knots[N - 1].p - h * bc.velocity_final);
+  if (bc.terminal_rotation == TerminalRotation::full) {
+    const Matrix3 QN = bc.R_final.transpose() * x.knots[N].R;
+    if (!(Cayley::domain_margin(QN) > kMinimumDomainMargin)) return Status::singular_rotation;
+    put3(c, F + 9, so3::cay_inverse(QN));
+  } else if (bc.terminal_rotation == TerminalRotation::yaw_only) {
+    c[F + 9] = yaw_normal(bc.yaw_final).dot(x.knots[N].R * kE1);
+  }
+
+  int row = 0;
+  for (int k = 0; k <= N; ++k) {
+    const Knot& knot = x.knots[k];
+    for (int j = 0; j < P.sphere_count; ++j) {
+      const SphereObstacle& sphere = P.spheres[j];
+      g[row++] = (knot.p - sphere.center).norm() - sphere.radius;
+    }
+    if (P.floor.enabled) g[row++] = knot.p.z() - P.floor.height(knot.p.x(), knot.p.y());
+    if (P.tilt_max > 0.0) g[row++] = knot.R(2, 2) - std::cos(P.tilt_max);
+  }
+  if (constraints_.Omega_bound) {
+    for (int k = 0; k < N; ++k)
+      g[row++] = P.Omega_max * P.Omega_max - x.Omega[k].squaredNorm();
+  }
+  for (double value : c) {
+    if (!std::isfinite(value)) return Status::non_finite_result;
+  }
+  for (double value : g) {
+    if (!std::isfinite(value)) return Status::non_finite_result;
+  }
+  return Status::ok;
+}
+
+Status TrajectoryNlp::evaluate_jacobian(const Trajectory& x, std::span<double> values) const {
+  BlockWriter writer(values);
+  Status status = Status::ok;
+  write_jacobian(x, writer, status);
+  return status;
+}
+
+void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& status) const {
+  const ProblemDefinition& P = problem_;
+  const BoundaryConditions& bc = P.boundary;
+  const VariableLayout& v = variables_;
+  const int N = P.N;
+  const double h = x.h;
+  // Initial conditions.
+  w.block(0, v.delta(0),
+          Cayley::dtau_inverse(-so3::cay_inverse(bc.R_initial.transpose() * x.knots[0].R)));
+  w.diagonal(3, v.p(0), 1.0, 3);
+  w.diagonal(6, v.Omega(0), 1.0, 3);
+  w.diagonal(9, v.p(1), 1.0, 3);
+  w.diagonal(9, v.p(0), -1.0, 3);
+  w.block(9, v.h(), -bc.velocity_initial);
+
+  // Segment 0 reconstruction, then stages k = 1..N-1.
+  auto write_reconstruction = [&](int k, const ReconstructionJacobian& J) {
+    const int row = constraints_.reconstruction(k);
+    w.block(row, v.delta(k), J.d_R_k);
+    w.block(row, v.delta(k + 1), J.d_R_next);
+    w.diagonal(row, v.Omega(k), J.d_Omega, 3);
+    w.block(row, v.h(), J.d_h);
+  };
+  Vector3 residual;
+  ReconstructionJacobian reconstruction;
+  Status s = reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual,
+                                             &reconstruction);
+  if (s != Status::ok) status = s;
+  write_reconstruction(0, reconstruction);
+  StageResiduals stage;
+  StageJacobians J;
+  for (int k = 1; k < N; ++k) {
+    s = evaluate_stage<Cayley>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
+                               x.Omega[k - 1], x.Omega[k], h, stage, &J);
+    if (s != Status::ok) status = s;
+    write_reconstruction(k, J.reconstruction);
+    const int rotation = constraints_.rotation(k), translation = constraints_.translation(k);
+    w.block(rotation, v.Omega(k - 1), J.rotation.d_Omega_previous);
+    w.block(rotation, v.Omega(k), J.rotation.d_Omega);
+    for (int j = 0; j < 3; ++j) {
+      const int knot = k - 1 + j;
+      w.block(rotation, v.u(knot), J.rotation.d_u[j]);
+      w.block(rotation, v.alpha(knot), J.rotation.d_alpha[j]);
+    }
+    w.block(rotation, v.h(), J.rotation.d_h);
+    for (int j = 0; j < 3; ++j) {
+      const int knot = k - 1 + j;
+      w.block(translation, v.delta(knot), J.translation.d_R[j]);
+      w.diagonal(translation, v.p(knot), J.translation.d_p[j], 3);
+      w.block(translation, v.u(knot), J.translation.d_u[j]);
+      w.block(translation, v.alpha(knot), J.translation.d_alpha[j]);
+    }
+    w.block(translation, v.h(), J.translation.d_h);
+  }
+
+  // Final conditions.
+  const int F = constraints_.final();
+  w.diagonal(F, v.p(N), 1.0, 3);
+  w.diagonal(F + 3, v.Omega(N - 1), 1.0, 3);
+  w.diagonal(F + 6, v.p(N), 1.0, 3);
+  w.diagonal(F + 6, v.p(N - 1), -1.0, 3);
+  w.block(F + 6, v.h(), -bc.velocity_final);
+  if (bc.terminal_rotation == TerminalRotation::full) {
+    const Vector3 xN = so3::cay_inverse(bc.R_final.transpose() * x.knots[N].R);
+    w.block(F + 9, v.delta(N), Cayley::dtau_inverse(-xN));
+  } else if (bc.terminal_rotation == TerminalRotation::yaw_only) {
+    const Vector3 mu = x.knots[N].R.transpose() * yaw_normal(bc.yaw_final);
+    w.block(F + 9, v.delta(N), kE1.cross(mu).transpose());
+  }
+
+  // Inequalities.
+  int row = equality_count();
+  for (int k = 0; k <= N; ++k) {
+    const Knot& knot = x.knots[k];
+    for (int j = 0; j < P.sphere_count; ++j) {
+      const Vector3 d = knot.p - P.spheres[j].center;
+      const double distance = d.norm();
+      w.block(row++, v.p(k),
+              (distance > 0.0 ? Vector3(d / distance) : Vector3::UnitZ()).transpose());
+    }
+    if (P.floor.enabled) {
+      const FloorDerivatives f = floor_derivatives(P.floor, knot.p.x(), knot.p.y());
+      w.block(row++, v.p(k), Vector3(-f.gradient[0], -f.gradient[1], 1.0).transpose());
+    }
+    if (P.tilt_max > 0.0) {
+      const Vector3 mu = knot.R.transpose() * kE3;
+      w.block(row++, v.delta(k), kE3.cross(mu).transpose());
+    }
+  }
+  if (constraints_.Omega_bound) {
+    for (int k = 0; k < N; ++k)
+      w.block(row++, v.Omega(k), (-2.0 * x.Omega[k]).transpose());
+  }
+}
+
+Status TrajectoryNlp::evaluate_hessian(const Trajectory& x, double sigma, std::span<const double> y,
+                                       std::span<double> values) const {
+  BlockWriter writer(values);
+  write_hessian(x, sigma, y, writer);
+  for (double value : values) {
+    if (!std::isfinite(value)) return Status::non_finite_result;
+  }
+  return Status::ok;
+}
+
+void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
+                                  BlockWriter& w) const {
+  const ProblemDefinition& P = problem_;
+  const BoundaryConditions& bc = P.boundary;
+  const VariableLayout& v = variables_;
+  const CostWeights& weights = P.weights;
+  const int N = P.N;
+  const double h = x.h;
+  const int H = v.h();
+  auto y3 = [&](int row) { return Vector3(y[row], y[row + 1], y[row + 2]); };
+
+  // Cost: effort h c_k w_u |u_k|^2 and smoothness w_alpha |alpha_{k+1} - alpha_k|^2 / h.
+  double smoothness = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const double c = trapezoid_weight(k, N);
+    w.symmetric(v.u(k), v.u(k), (2.0 * sigma * h * c * weights.w_u) * Eigen::Matrix2d::Identity());
+    w.symmetric(v.u(k), H, (2.0 * sigma * c * weights.w_u) * x.knots[k].u);
+  }
+  const double a = 2.0 * sigma * weights.w_alpha / h;
+  for (int k = 0; k < N; ++k) {
+    const Vector2 difference = x.knots[k + 1].alpha - x.knots[k].alpha;
+    smoothness += difference.squaredNorm();
+    w.symmetric(v.alpha(k), v.alpha(k), a * Eigen::Matrix2d::Identity());
+    w.symmetric(v.alpha(k + 1), v.alpha(k + 1), a * Eigen::Matrix2d::Identity());
+    w.symmetric(v.alpha(k), v.alpha(k + 1), -a * Eigen::Matrix2d::Identity());
+    const Vector2 g = (2.0 * sigma * weights.w_alpha / (h * h)) * difference;
+    w.symmetric(v.alpha(k + 1), H, -g);
+    w.symmetric(v.alpha(k), H, g);
+  }
+  w.symmetric(
+      H, H, Eigen::Matrix<double, 1, 1>(2.0 * sigma * weights.w_alpha * smoothness / (h * h * h)));
+
+  // Initial orientation.
+  w.symmetric(v.delta(0), v.delta(0),
+              reconstruction_hessian(bc.R_initial.transpose() * x.knots[0].R, y3(0)).d_bb);
+
+  // Reconstruction of every segment: cay^-1 part and -h Omega . lambda.
+  for (int k = 0; k < N; ++k) {
+    const Vector3 lambda = y3(constraints_.reconstruction(k));
+    const ReconstructionHessian c =
+        reconstruction_hessian(x.knots[k].R.transpose() * x.knots[k + 1].R, lambda);
+    w.symmetric(v.delta(k), v.delta(k), c.d_aa);
+    w.symmetric(v.delta(k), v.delta(k + 1), c.d_ab);
+    w.symmetric(v.delta(k + 1), v.delta(k + 1), c.d_bb);
+    w.symmetric(v.Omega(k), H, -lambda);
+  }
+
+  // Rotation (16) and translation (17) at k = 1..N-1.
+  RotationHessian r;
+  TranslationHessian t;
+  for (int k = 1; k < N; ++k) {
+    const std::array<const Knot*, 3> knots = {&x.knots[k - 1], &x.knots[k], &x.knots[k + 1]};
+    rotation_hessian(P.vehicle, knots, x.Omega[k - 1], x.Omega[k], h, y3(constraints_.rotation(k)),
+                     r);
+    const Vector3 lt = y3(constraints_.translation(k));
+    translation_hessian(P.vehicle, knots, h, lt, t);
+    w.symmetric(v.Omega(k - 1), v.Omega(k - 1), r.d_Omega_previous_Omega_previous);
+    w.symmetric(v.Omega(k), v.Omega(k), r.d_Omega_Omega);
+    w.symmetric(v.Omega(k - 1), H, r.d_Omega_previous_h);
+    w.symmetric(v.Omega(k), H, r.d_Omega_h);
+    w.symmetric(H, H, Eigen::Matrix<double, 1, 1>(r.d_h_h + t.d_h_h));
+    for (int j = 0; j < 3; ++j) {
+      const int knot = k - 1 + j;
+      w.symmetric(v.u(knot), v.u(knot), r.d_control_control[j]);  // (u, alpha) contiguous
+      w.symmetric(v.u(knot), H, r.d_control_h[j]);
+      const Matrix7& K = t.d_knot_knot[j];
+      w.symmetric(v.delta(knot), v.delta(knot), K.topLeftCorner<3, 3>());
+      w.symmetric(v.delta(knot), v.u(knot), K.topRightCorner<3, 4>());
+      w.symmetric(v.u(knot), v.u(knot), K.bottomRightCorner<4, 4>());
+      w.symmetric(v.delta(knot), H, t.d_knot_h[j].head<3>());
+      w.symmetric(v.u(knot), H, t.d_knot_h[j].tail<4>());
+      w.symmetric(v.p(knot), H, t.d_p_h[j] * lt);
+    }
+  }
+
+  // Terminal orientation.
+  const int F = constraints_.final();
+  if (bc.terminal_rotation == TerminalRotation::full) {
+    w.symmetric(v.delta(N), v.delta(N),
+                reconstruction_hessian(bc.R_final.transpose() * x.knots[N].R, y3(F + 9)).d_bb);
+  } else if (bc.terminal_rotation == TerminalRotation::yaw_only) {
+    const Vector3 mu = x.knots[N].R.transpose() * yaw_normal(bc.yaw_final);
+    w.symmetric(v.delta(N), v.delta(N), y[F + 9] * rotated_vector_hessian(mu, kE1));
+  }
+
+  // Inequalities.
+  int row = equality_count();
+  for (int k = 0; k <= N; ++k) {
+    const Knot& knot = x.knots[k];
+    for (int j = 0; j < P.sphere_count; ++j) {
+      const Vector3 d = knot.p - P.spheres[j].center;
+      const double distance = std::max(d.norm(), 1e-12);
+      const Vector3 n = d / distance;
+      w.symmetric(v.p(k), v.p(k),
+                  (y[row++] / distance) * (Matrix3::Identity() - n * n.transpose()));
+    }
+    if (P.floor.enabled) {
+      const FloorDerivatives f = floor_derivatives(P.floor, knot.p.x(), knot.p.y());
+      w.symmetric(v.p(k), v.p(k), Eigen::Matrix2d(-y[row++] * f.hessian));
+    }
+    if (P.tilt_max > 0.0) {
+      const Vector3 mu = knot.R.transpose() * kE3;
+      w.symmetric(v.delta(k), v.delta(k), y[row++] * rotated_vector_hessian(mu, kE3));
+    }
+  }
+  if (constraints_.Omega_bound) {
+    for (int k = 0; k < N; ++k) {
+      w.symmetric(v.Omega(k), v.Omega(k), (-2.0 * y[row++]) * Matrix3::Identity());
+    }
+  }
+}
+
+void TrajectoryNlp::initial_guess(Trajectory& x) const {
+  const ProblemDefinition& P = problem_;
+  const int N = P.N;
+  x.N = N;
+  x.h = std::clamp(5.0 / N, P.h_min, P.h_max);
+  const Vector3 start = P.boundary.p_initial, goal = P.boundary.p_final;
+  for (int k = 0; k <= N; ++k) {
+    // p_0 = p_1 and p_{N-1} = p_N: the interior knots share the straight line.
+    const int j = std::clamp(k, 1, N - 1);
+    const double s = N > 2 ? static_cast<double>(j - 1) / (N - 2) : (k == 0 ? 0.0 : 1.0);
+    Knot& knot = x.knots[k];
+    knot.R = P.boundary.R_initial;
+    knot.p = start + s * (goal - start);
+    knot.u = Vector2(P.vehicle.m * P.vehicle.g, 0.0);
+    knot.alpha = Vector2::Zero();
+    if (k < N) x.Omega[k] = Vector3::Zero();
+  }
+}
+
+}  // namespace dmoc::planner

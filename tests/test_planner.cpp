@@ -1,0 +1,291 @@
+// The planner's NLP and interior-point SQP on the scenarios of the planner issue.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "allocation_counter.hpp"
+#include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/planner/solver.hpp"
+
+namespace {
+
+using namespace dmoc;
+using namespace dmoc::planner;
+
+ProblemDefinition scenario_a(int N) {
+  ProblemDefinition P;
+  P.N = N;
+  P.boundary.p_final = Vector3(10, 5, 2);
+  return P;
+}
+
+ProblemDefinition scenario_b(int N) {
+  ProblemDefinition P = scenario_a(N);
+  const Vector3 d = P.boundary.p_final - P.boundary.p_initial;
+  const Vector3 n = Vector3(-d.y(), d.x(), 0).normalized();
+  const double placement[3][2] = {{0.25, 0.3}, {0.5, -0.3}, {0.75, 0.3}};
+  for (int j = 0; j < 3; ++j) {
+    P.spheres[j].center = P.boundary.p_initial + placement[j][0] * d + placement[j][1] * n;
+    P.spheres[j].radius = 2.0;  // |p_k - c_j| >= 2.0 (spheres of radius 1.5 plus margin)
+  }
+  P.sphere_count = 3;
+  P.floor = {true, 0.5, 0.5, 0.4, -1.0};
+  return P;
+}
+
+// A point near the straight-line guess with every variable disturbed, so no term is zero.
+Trajectory disturbed_guess(const TrajectoryNlp& nlp, std::mt19937& random) {
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  Trajectory x(nlp.problem().N);
+  nlp.initial_guess(x);
+  for (int k = 0; k <= x.N; ++k) {
+    Knot& knot = x.knots[k];
+    knot.R = knot.R * so3::cay(0.3 * Vector3(uniform(random), uniform(random), uniform(random)));
+    knot.p += 0.3 * Vector3(uniform(random), uniform(random), uniform(random));
+    knot.u += Vector2(2.0 * uniform(random), 0.5 * uniform(random));
+    knot.alpha += 0.2 * Vector2(uniform(random), uniform(random));
+    if (k < x.N) x.Omega[k] = Vector3(uniform(random), uniform(random), uniform(random));
+  }
+  return x;
+}
+
+Eigen::MatrixXd dense_jacobian(const TrajectoryNlp& nlp, const Trajectory& x) {
+  std::vector<double> values(nlp.jacobian_pattern().size());
+  EXPECT_EQ(nlp.evaluate_jacobian(x, values), Status::ok);
+  Eigen::MatrixXd J =
+      Eigen::MatrixXd::Zero(nlp.equality_count() + nlp.inequality_count(), nlp.variable_count());
+  for (std::size_t e = 0; e < values.size(); ++e) {
+    J(nlp.jacobian_pattern()[e].row, nlp.jacobian_pattern()[e].col) += values[e];
+  }
+  return J;
+}
+
+Eigen::VectorXd all_constraints(const TrajectoryNlp& nlp, const Trajectory& x) {
+  std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
+  EXPECT_EQ(nlp.evaluate_constraints(x, c, g), Status::ok);
+  Eigen::VectorXd out(c.size() + g.size());
+  for (std::size_t i = 0; i < c.size(); ++i)
+    out[i] = c[i];
+  for (std::size_t i = 0; i < g.size(); ++i)
+    out[c.size() + i] = g[i];
+  return out;
+}
+
+TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
+  std::mt19937 random(1);
+  for (const ProblemDefinition& P : {scenario_a(6), scenario_b(6)}) {
+    ProblemDefinition Q = P;
+    Q.tilt_max = 0.6;
+    Q.Omega_max = 3.0;
+    Q.boundary.terminal_rotation = TerminalRotation::yaw_only;
+    Q.boundary.yaw_final = 0.3;
+    for (const ProblemDefinition& problem : {P, Q}) {
+      TrajectoryNlp nlp(problem);
+      const Trajectory x = disturbed_guess(nlp, random);
+      const Eigen::MatrixXd J = dense_jacobian(nlp, x);
+      Eigen::MatrixXd numeric(J.rows(), J.cols());
+      Trajectory plus(problem.N), minus(problem.N);
+      std::vector<double> direction(nlp.variable_count(), 0.0);
+      const double e = 1e-6;
+      for (int i = 0; i < nlp.variable_count(); ++i) {
+        direction[i] = 1.0;
+        nlp.retract(x, direction, e, plus);
+        nlp.retract(x, direction, -e, minus);
+        direction[i] = 0.0;
+        numeric.col(i) = (all_constraints(nlp, plus) - all_constraints(nlp, minus)) / (2 * e);
+      }
+      EXPECT_LT((numeric - J).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, J.cwiseAbs().maxCoeff()));
+    }
+  }
+}
+
+TEST(PlannerNlp, CostGradientAndHessianMatchFiniteDifferences) {
+  std::mt19937 random(2);
+  ProblemDefinition P = scenario_b(6);
+  P.weights = {0.7, 1.3, 0.4};
+  P.tilt_max = 0.6;
+  P.Omega_max = 3.0;
+  TrajectoryNlp nlp(P);
+  const Trajectory x = disturbed_guess(nlp, random);
+  const int n = nlp.variable_count(), m = nlp.equality_count() + nlp.inequality_count();
+  std::vector<double> y(m);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  for (double& value : y)
+    value = uniform(random);
+  const double sigma = 0.8;
+  // Gradient of sigma f + y^T [c; g] in tangent coordinates.
+  auto lagrangian_gradient = [&](const Trajectory& point) {
+    std::vector<double> g(n);
+    nlp.cost_gradient(point, g);
+    Eigen::VectorXd out = sigma * Eigen::Map<Eigen::VectorXd>(g.data(), n);
+    out += dense_jacobian(nlp, point).transpose() * Eigen::Map<Eigen::VectorXd>(y.data(), m);
+    return out;
+  };
+  std::vector<double> values(nlp.hessian_pattern().size());
+  ASSERT_EQ(nlp.evaluate_hessian(x, sigma, y, values), Status::ok);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t e = 0; e < values.size(); ++e) {
+    const Entry entry = nlp.hessian_pattern()[e];
+    ASSERT_LE(entry.row, entry.col);
+    H(entry.row, entry.col) += values[e];
+    if (entry.row != entry.col) H(entry.col, entry.row) += values[e];
+  }
+  Eigen::MatrixXd numeric(n, n);
+  Trajectory plus(P.N), minus(P.N);
+  std::vector<double> direction(n, 0.0);
+  const double e = 1e-5;
+  std::vector<double> gradient(n);
+  nlp.cost_gradient(x, gradient);
+  for (int i = 0; i < n; ++i) {
+    direction[i] = 1.0;
+    nlp.retract(x, direction, e, plus);
+    nlp.retract(x, direction, -e, minus);
+    direction[i] = 0.0;
+    numeric.col(i) = (lagrangian_gradient(plus) - lagrangian_gradient(minus)) / (2 * e);
+    // The cost gradient itself against differences of the cost.
+    EXPECT_NEAR((nlp.cost(plus) - nlp.cost(minus)) / (2 * e), gradient[i],
+                1e-6 * std::max(1.0, std::abs(gradient[i])));
+  }
+  const Eigen::MatrixXd symmetric = 0.5 * (numeric + numeric.transpose());
+  EXPECT_LT((symmetric - H).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
+}
+
+TEST(PlannerNlp, TrapezoidEffortPenalizesTheAlternatingMode) {
+  // u_k = u + (-1)^k b: invisible to the forces h/4 (u_{k-1} + 2 u_k + u_{k+1}) and to the
+  // midpoint average, but not to the trapezoid effort.
+  const ProblemDefinition P = scenario_a(8);
+  TrajectoryNlp nlp(P);
+  Trajectory x(P.N);
+  nlp.initial_guess(x);
+  const double smooth = nlp.cost(x);
+  const Vector2 b(1.5, 0.4);
+  double midpoint_smooth = 0.0, midpoint_alternating = 0.0;
+  for (int k = 0; k < P.N; ++k)
+    midpoint_smooth += (0.5 * (x.knots[k].u + x.knots[k + 1].u)).squaredNorm();
+  for (int k = 0; k <= P.N; ++k)
+    x.knots[k].u += (k % 2 == 0 ? 1.0 : -1.0) * b;
+  for (int k = 0; k < P.N; ++k) {
+    midpoint_alternating += (0.5 * (x.knots[k].u + x.knots[k + 1].u)).squaredNorm();
+  }
+  EXPECT_NEAR(midpoint_alternating, midpoint_smooth, 1e-9);  // the midpoint rule is blind
+  // Trapezoid: the mode adds h w_u |b|^2 sum c_k = h w_u |b|^2 N (cross terms cancel up to
+  // the end weights).
+  const double added = nlp.cost(x) - smooth;
+  EXPECT_GT(added, 0.5 * x.h * P.weights.w_u * b.squaredNorm() * P.N);
+  for (int k = 1; k < P.N; ++k) {
+    const Vector2 forcing = x.knots[k - 1].u + 2.0 * x.knots[k].u + x.knots[k + 1].u;
+    EXPECT_NEAR((forcing - 4.0 * Vector2(P.vehicle.m * P.vehicle.g, 0.0)).norm(), 0.0, 1e-12);
+  }
+}
+
+struct Solved {
+  SolveSummary summary;
+  Trajectory x;
+};
+
+Solved solve(InteriorPointSolver& solver) {
+  Solved out{{}, Trajectory(solver.nlp().problem().N)};
+  solver.nlp().initial_guess(out.x);
+  out.summary = solver.solve(out.x);
+  return out;
+}
+
+class PlannerConvergence : public ::testing::TestWithParam<int> {};
+
+TEST_P(PlannerConvergence, ScenarioAConverges) {
+  InteriorPointSolver solver(scenario_a(GetParam()));
+  const Solved s = solve(solver);
+  EXPECT_EQ(s.summary.status, SolveStatus::converged);
+  EXPECT_LE(s.summary.max_violation, 1e-8);
+  EXPECT_LE(s.summary.iterations, 60);
+  EXPECT_GT(s.x.duration(), 2.0);
+  EXPECT_LT(s.x.duration(), 4.0);
+}
+
+TEST_P(PlannerConvergence, ScenarioBConvergesAndClearsTheSpheres) {
+  const ProblemDefinition P = scenario_b(GetParam());
+  InteriorPointSolver solver(P);
+  const Solved s = solve(solver);
+  ASSERT_EQ(s.summary.status, SolveStatus::converged);
+  EXPECT_LE(s.summary.max_violation, 1e-8);
+  double closest = 1e9;
+  for (int k = 0; k <= P.N; ++k) {
+    for (int j = 0; j < 3; ++j) {
+      closest = std::min(closest, (s.x.knots[k].p - P.spheres[j].center).norm() - 2.0);
+    }
+  }
+  EXPECT_GE(closest, -1e-8);
+  EXPECT_LE(closest, 1e-6);  // some sphere constraint is active: the route bends around it
+}
+
+INSTANTIATE_TEST_SUITE_P(Resolutions, PlannerConvergence, ::testing::Values(16, 32, 64, 128));
+
+TEST(PlannerSolution, ResimulatedControlsReproduceThePlan) {
+  const ProblemDefinition P = scenario_a(32);
+  InteriorPointSolver solver(P);
+  const Solved s = solve(solver);
+  ASSERT_EQ(s.summary.status, SolveStatus::converged);
+  std::vector<Knot> knots(P.N + 1);
+  std::vector<Vector3> Omega(P.N);
+  for (int k = 0; k <= P.N; ++k) {
+    knots[k].u = s.x.knots[k].u;
+    knots[k].alpha = s.x.knots[k].alpha;
+  }
+  knots[0].R = s.x.knots[0].R;
+  knots[0].p = s.x.knots[0].p;
+  knots[1].p = s.x.knots[1].p;
+  Omega[0] = s.x.Omega[0];
+  ASSERT_EQ(simulate<Cayley>(P.vehicle, knots, Omega, s.x.h), Status::ok);
+  double worst = 0.0;
+  for (int k = 0; k <= P.N; ++k) {
+    worst = std::max(worst, (knots[k].p - s.x.knots[k].p).norm());
+    worst = std::max(worst, so3::angle_between(knots[k].R, s.x.knots[k].R));
+  }
+  EXPECT_LE(worst, 1e-8);
+}
+
+TEST(PlannerSolution, WarmResolveAfterMovingTheGoalIsFastAndAllocationFree) {
+  for (int N : {16, 32, 64}) {
+    ProblemDefinition P = scenario_a(N);
+    InteriorPointSolver solver(P);
+    Solved s = solve(solver);
+    ASSERT_EQ(s.summary.status, SolveStatus::converged);
+    P.boundary.p_final.y() += 0.5;
+    ASSERT_EQ(solver.update_problem(P), Status::ok);
+    const long before = dmoc::testing::allocation_count();
+    const SolveSummary warm = solver.solve(s.x, true);
+    const long allocations = dmoc::testing::allocation_count() - before;
+    EXPECT_EQ(warm.status, SolveStatus::converged) << N;
+    EXPECT_LE(warm.iterations, 5) << N;
+    EXPECT_EQ(allocations, 0) << N;
+    EXPECT_NEAR(s.x.knots[N].p.y(), 5.5, 1e-8);
+  }
+}
+
+TEST(PlannerSolution, IterationAndDeadlineLimitsReturnTheBestIterate) {
+  const ProblemDefinition P = scenario_a(32);
+  SolverOptions options;
+  options.max_iterations = 3;
+  InteriorPointSolver solver(P, options);
+  Solved s = solve(solver);
+  EXPECT_EQ(s.summary.status, SolveStatus::iteration_limit);
+  EXPECT_EQ(s.summary.iterations, 3);
+  EXPECT_TRUE(std::isfinite(s.summary.cost));
+  solver.options().max_iterations = 200;
+  solver.options().deadline_seconds = 0.0;
+  s = solve(solver);
+  EXPECT_EQ(s.summary.status, SolveStatus::deadline);
+}
+
+TEST(PlannerSolution, NonFiniteInitialStateIsRejected) {
+  const ProblemDefinition P = scenario_a(16);
+  InteriorPointSolver solver(P);
+  Trajectory x(P.N);
+  solver.nlp().initial_guess(x);
+  x.knots[3].p.x() = NAN;
+  EXPECT_EQ(solver.solve(x).status, SolveStatus::invalid_input);
+}
+
+}  // namespace
