@@ -8,32 +8,15 @@
 #include "allocation_counter.hpp"
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/planner/solver.hpp"
+#include "planner_scenarios.hpp"
 
 namespace {
 
 using namespace dmoc;
 using namespace dmoc::planner;
 
-ProblemDefinition scenario_a(int N) {
-  ProblemDefinition P;
-  P.N = N;
-  P.boundary.p_final = Vector3(10, 5, 2);
-  return P;
-}
-
-ProblemDefinition scenario_b(int N) {
-  ProblemDefinition P = scenario_a(N);
-  const Vector3 d = P.boundary.p_final - P.boundary.p_initial;
-  const Vector3 n = Vector3(-d.y(), d.x(), 0).normalized();
-  const double placement[3][2] = {{0.25, 0.3}, {0.5, -0.3}, {0.75, 0.3}};
-  for (int j = 0; j < 3; ++j) {
-    P.spheres[j].center = P.boundary.p_initial + placement[j][0] * d + placement[j][1] * n;
-    P.spheres[j].radius = 2.0;  // |p_k - c_j| >= 2.0 (spheres of radius 1.5 plus margin)
-  }
-  P.sphere_count = 3;
-  P.floor = {true, 0.5, 0.5, 0.4, -1.0};
-  return P;
-}
+using dmoc::testing::scenario_a;
+using dmoc::testing::scenario_b;
 
 // A point near the straight-line guess with every variable disturbed, so no term is zero.
 Trajectory disturbed_guess(const TrajectoryNlp& nlp, std::mt19937& random) {

@@ -1,8 +1,8 @@
 find_package(yaml-cpp REQUIRED)
 
-add_library(dmoc_config STATIC config/vehicle_config.cpp)
+add_library(dmoc_config STATIC config/vehicle_config.cpp config/scenario_config.cpp)
 target_include_directories(dmoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/config)
-target_link_libraries(dmoc_config PUBLIC dmoc_core PRIVATE yaml-cpp dmoc_warnings)
+target_link_libraries(dmoc_config PUBLIC dmoc_core dmoc_planner PRIVATE yaml-cpp dmoc_warnings)
 
 add_executable(dmoc-simulate simulate_demo.cpp)
 target_link_libraries(dmoc-simulate PRIVATE dmoc_core dmoc_config dmoc_warnings)
@@ -10,3 +10,6 @@ target_link_libraries(dmoc-simulate PRIVATE dmoc_core dmoc_config dmoc_warnings)
 if(DMOC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+add_executable(dmoc-solve solve.cpp)
+target_link_libraries(dmoc-solve PRIVATE dmoc_planner dmoc_config dmoc_warnings)

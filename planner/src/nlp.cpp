@@ -472,6 +472,17 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
   }
 }
 
+double TrajectoryNlp::max_violation(const Trajectory& x, std::span<double> c,
+                                    std::span<double> g) const {
+  if (evaluate_constraints(x, c, g) != Status::ok) return kInfinity;
+  double violation = 0.0;
+  for (double value : c)
+    violation = std::max(violation, std::abs(value));
+  for (double value : g)
+    violation = std::max(violation, -value);
+  return violation;
+}
+
 void TrajectoryNlp::initial_guess(Trajectory& x) const {
   const ProblemDefinition& P = problem_;
   const int N = P.N;

@@ -95,6 +95,7 @@ InteriorPointSolver::InteriorPointSolver(const ProblemDefinition& problem,
   dz_upper_.assign(n_, 0.0);
   dv_.assign(m_inequality_, 0.0);
   dual_residual_.assign(n_, 0.0);
+  zero_hessian_.assign(nlp_.hessian_pattern().size(), 0.0);
   filter_.reserve(static_cast<std::size_t>(options_.max_iterations) + 2);
 }
 
@@ -235,6 +236,52 @@ void InteriorPointSolver::initialize(Trajectory& x, bool warm_start, double mu) 
     else if (!(w.z_upper[i] > 0.0))
       w.z_upper[i] = mu / gap;
   }
+}
+
+bool InteriorPointSolver::restoration_step(Trajectory& x, double theta, double& alpha) {
+  // min |r + J dx|^2 + rho |dx|^2 through [rho I + Sigma_x, J^T; J, -I], which is
+  // quasi-definite; slacks are reset to max(g, kappa s) so that only violated
+  // inequalities count. Accepted when the l1 infeasibility drops.
+  constexpr double kRho = 1e-3, kSlackFraction = 0.01;
+  Multipliers& w = multipliers_;
+  for (int i = 0; i < n_; ++i)
+    primal_diagonal_[i] += kRho;
+  std::fill(dual_diagonal_.begin(), dual_diagonal_.end(), 1.0);
+  kkt_.assemble(zero_hessian_, jacobian_, primal_diagonal_, dual_diagonal_);
+  const FactorizationResult f = kkt_.factorize(0.0, options_.epsilon_w, options_.delta_c);
+  if (!f.ok) return false;
+  std::fill(rhs_.begin(), rhs_.begin() + n_, 0.0);
+  for (int i = 0; i < m_equality_; ++i)
+    rhs_[n_ + i] = -c_[i];
+  for (int i = 0; i < m_inequality_; ++i)
+    rhs_[n_ + m_equality_ + i] = -(g_[i] - w.slack[i]);
+  kkt_.solve(rhs_, step_, options_.refinement_steps);
+  for (int i = 0; i < n_; ++i)
+    dx_[i] = step_[i];
+  const double tau = options_.tau_min;
+  double alpha_max = 1.0;
+  for (int i : nlp_.lower_bounded()) {
+    if (dx_[i] < 0.0) alpha_max = std::min(alpha_max, -tau * lower_gap_[i] / dx_[i]);
+  }
+  for (int i : nlp_.upper_bounded()) {
+    if (dx_[i] > 0.0) alpha_max = std::min(alpha_max, tau * upper_gap_[i] / dx_[i]);
+  }
+  alpha = alpha_max;
+  for (int trial = 0; trial < options_.max_line_search_trials; ++trial, alpha *= 0.5) {
+    nlp_.retract(x, dx_, alpha, trial_);
+    if (nlp_.evaluate_constraints(trial_, c_trial_, g_trial_) != Status::ok) continue;
+    for (int i = 0; i < m_inequality_; ++i) {
+      slack_trial_[i] = std::max(g_trial_[i], kSlackFraction * w.slack[i]);
+    }
+    const double theta_trial = infeasibility(c_trial_, g_trial_, slack_trial_);
+    if (theta_trial <= (1.0 - 1e-4 * alpha) * theta) {
+      x.assign(trial_);
+      for (int i = 0; i < m_inequality_; ++i)
+        w.slack[i] = slack_trial_[i];
+      return true;
+    }
+  }
+  return false;
 }
 
 SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
@@ -459,9 +506,18 @@ SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
       }
     }
     if (!accepted) {
-      summary.status = theta > options_.primal_tolerance ? SolveStatus::locally_infeasible
-                                                         : SolveStatus::numerical_failure;
-      break;
+      // Feasibility restoration: a damped Gauss-Newton step on the infeasibility.
+      if (theta <= options_.primal_tolerance || !restoration_step(x, theta, alpha)) {
+        summary.status = theta > options_.primal_tolerance ? SolveStatus::locally_infeasible
+                                                           : SolveStatus::numerical_failure;
+        break;
+      }
+      filter_.clear();
+      for (int i = 0; i < m_inequality_; ++i)
+        w.v[i] = mu / w.slack[i];
+      last_step = alpha;
+      last_trials = trials + 1;
+      continue;
     }
     last_step = alpha;
     last_trials = trials + 1;
@@ -490,13 +546,8 @@ SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
 
   if (summary.status != SolveStatus::converged) x.assign(best_);
   // Report the violation of the returned iterate.
-  if (nlp_.evaluate_constraints(x, c_, g_) == Status::ok) {
-    double violation = max_abs(c_);
-    for (double value : g_)
-      violation = std::max(violation, -value);
-    summary.max_violation = violation;
-    summary.cost = nlp_.cost(x);
-  }
+  summary.max_violation = nlp_.max_violation(x, c_, g_);
+  summary.cost = nlp_.cost(x);
   summary.solve_ms = milliseconds_since(start);
   return summary;
 }

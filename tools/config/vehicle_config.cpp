@@ -1,67 +1,15 @@
 #include "vehicle_config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <fstream>
-#include <set>
 #include <sstream>
+
+#include "yaml_reader.hpp"
 
 namespace dmoc::config {
 
 namespace {
 
-// Carries a located message out of the nested readers; caught in parse_vehicle only.
-struct ConfigError {
-  std::string message;
-};
-
-[[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& why) {
-  std::ostringstream out;
-  out << (node.Mark().is_null() ? 0 : node.Mark().line + 1) << ": " << key << ": " << why;
-  throw ConfigError{out.str()};
-}
-
-void check_keys(const YAML::Node& map, const std::string& key,
-                const std::set<std::string>& allowed) {
-  if (!map.IsMap()) fail(map, key, "expected a mapping");
-  for (const auto& entry : map) {
-    const std::string name = entry.first.as<std::string>();
-    if (!allowed.count(name)) fail(entry.first, key + "." + name, "unknown key");
-  }
-}
-
-YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) {
-  const YAML::Node node = map[name];
-  if (!node) fail(map, parent + "." + name, "missing required key");
-  return node;
-}
-
-double number(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) fail(node, key, "expected a number");
-  try {
-    return node.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(node, key, "expected a number, got '" + node.Scalar() + "'");
-  }
-}
-
-double number_or(const YAML::Node& map, const std::string& parent, const std::string& name,
-                 double fallback) {
-  const YAML::Node node = map[name];
-  return node ? number(node, parent + "." + name) : fallback;
-}
-
-template <int Size>
-Eigen::Matrix<double, Size, 1> vector(const YAML::Node& node, const std::string& key) {
-  if (!node.IsSequence() || node.size() != static_cast<std::size_t>(Size)) {
-    fail(node, key, "expected a list of " + std::to_string(Size) + " numbers");
-  }
-  Eigen::Matrix<double, Size, 1> v;
-  for (int i = 0; i < Size; ++i) {
-    v[i] = number(node[static_cast<std::size_t>(i)], key + "[" + std::to_string(i) + "]");
-  }
-  return v;
-}
+using namespace dmoc::config::yaml;
 
 Matrix3 inertia(const YAML::Node& node, const std::string& key) {
   if (node.IsSequence() && node.size() == 3 && node[0].IsScalar()) {
@@ -156,11 +104,9 @@ LoadResult parse_vehicle(const std::string& yaml_text, const std::string& source
 }
 
 LoadResult load_vehicle(const std::string& path, HelicopterParameters& parameters) {
-  std::ifstream file(path);
-  if (!file) return {false, path + ": cannot open file"};
-  std::ostringstream text;
-  text << file.rdbuf();
-  return parse_vehicle(text.str(), path, parameters);
+  std::string text;
+  if (!yaml::read_text_file(path, text)) return {false, path + ": cannot open file"};
+  return parse_vehicle(text, path, parameters);
 }
 
 }  // namespace dmoc::config

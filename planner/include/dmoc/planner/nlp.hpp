@@ -105,6 +105,9 @@ class TrajectoryNlp {
   Status evaluate_hessian(const Trajectory& x, double sigma, std::span<const double> y,
                           std::span<double> values) const;
 
+  /// max(|c|_inf, max(-g)) at x using the given buffers; +inf when evaluation fails.
+  double max_violation(const Trajectory& x, std::span<double> c, std::span<double> g) const;
+
   /// The straight-line initial guess of the scenarios (issue 3, section 5).
   void initial_guess(Trajectory& x) const;
 

@@ -112,6 +112,7 @@ class InteriorPointSolver {
   double infeasibility(std::span<const double> c, std::span<const double> g,
                        std::span<const double> slack) const;
   void initialize(Trajectory& x, bool warm_start, double mu);
+  bool restoration_step(Trajectory& x, double theta, double& alpha);
 
   TrajectoryNlp nlp_;
   SolverOptions options_;
@@ -126,7 +127,7 @@ class InteriorPointSolver {
   std::vector<double> c_trial_, g_trial_, slack_trial_;
   std::vector<double> x_values_, lower_gap_, upper_gap_;
   std::vector<double> primal_diagonal_, dual_diagonal_, rhs_, step_;
-  std::vector<double> dx_, dy_, ds_, dz_lower_, dz_upper_, dv_, dual_residual_;
+  std::vector<double> dx_, dy_, ds_, dz_lower_, dz_upper_, dv_, dual_residual_, zero_hessian_;
   std::vector<std::pair<double, double>> filter_;
   double last_delta_w_ = 0.0;
 };

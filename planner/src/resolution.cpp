@@ -1,0 +1,131 @@
+#include "dmoc/planner/resolution.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dmoc::planner {
+
+namespace {
+
+// Segment index and fraction of time t on x's grid.
+std::pair<int, double> locate(const Trajectory& x, double t) {
+  const double position = std::clamp(t / x.h, 0.0, static_cast<double>(x.N));
+  const int k = std::min(static_cast<int>(std::floor(position)), x.N - 1);
+  return {k, position - k};
+}
+
+int nearest_segment(double t, double h, int first, int last) {
+  return std::clamp(static_cast<int>(std::lround(t / h)), first, last);
+}
+
+}  // namespace
+
+Knot sample(const Trajectory& x, double t) {
+  const auto [k, s] = locate(x, t);
+  const Knot& a = x.knots[k];
+  const Knot& b = x.knots[k + 1];
+  Knot out;
+  out.R = a.R * so3::exp(s * so3::log(a.R.transpose() * b.R));
+  // p by cubic Hermite interpolation with central-difference tangents, so that the
+  // second differences of (17) keep the curvature of the coarse path.
+  const Vector3 tangent_a = k > 0 ? Vector3(0.5 * (b.p - x.knots[k - 1].p)) : Vector3(b.p - a.p);
+  const Vector3 tangent_b =
+      k + 2 <= x.N ? Vector3(0.5 * (x.knots[k + 2].p - a.p)) : Vector3(b.p - a.p);
+  const double s2 = s * s, s3 = s2 * s;
+  out.p = (2 * s3 - 3 * s2 + 1) * a.p + (s3 - 2 * s2 + s) * tangent_a + (-2 * s3 + 3 * s2) * b.p +
+          (s3 - s2) * tangent_b;
+  out.u = (1.0 - s) * a.u + s * b.u;
+  out.alpha = (1.0 - s) * a.alpha + s * b.alpha;
+  return out;
+}
+
+void resample(const Trajectory& x, double t_start, double duration, int N_new, Trajectory& to) {
+  to.N = N_new;
+  to.h = duration / N_new;
+  for (int j = 0; j <= N_new; ++j)
+    to.knots[j] = sample(x, t_start + j * to.h);
+  for (int j = 0; j < N_new; ++j) {
+    to.Omega[j] = so3::cay_inverse(to.knots[j].R.transpose() * to.knots[j + 1].R) / to.h;
+  }
+}
+
+void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from,
+                          const Trajectory& x, double t_start, double duration,
+                          const TrajectoryNlp& to_nlp, Multipliers& to) {
+  const int N = x.N, N_new = to_nlp.problem().N;
+  const double h = x.h, h_new = duration / N_new, ratio = h_new / h;
+  const ConstraintLayout& a = from_nlp.constraints();
+  const ConstraintLayout& b = to_nlp.constraints();
+  for (int i = 0; i < 12; ++i)
+    to.y[i] = from.y[i];  // initial conditions
+  // Rows of the dynamics: linear in time between the two nearest rows of the same kind
+  // (piecewise-constant multipliers would put their jumps into the second differences of
+  // the p-stationarity and show as a large dual residual).
+  auto interpolate3 = [&](auto row_of, double position, int first, int last, int to_row) {
+    const double q = std::clamp(position, static_cast<double>(first), static_cast<double>(last));
+    const int k0 = std::min(static_cast<int>(std::floor(q)), last);
+    const int k1 = std::min(k0 + 1, last);
+    const double s = q - k0;
+    for (int i = 0; i < 3; ++i) {
+      to.y[to_row + i] = (1.0 - s) * from.y[row_of(k0) + i] + s * from.y[row_of(k1) + i];
+    }
+  };
+  auto reconstruction = [&](int k) { return a.reconstruction(k); };
+  auto rotation = [&](int k) { return a.rotation(k); };
+  auto translation = [&](int k) { return a.translation(k); };
+  for (int j = 0; j < N_new; ++j) {
+    const double midpoint = (t_start + (j + 0.5) * h_new) / h - 0.5;
+    interpolate3(reconstruction, midpoint, 0, N - 1, b.reconstruction(j));
+    if (j == 0) continue;
+    const double knot = (t_start + j * h_new) / h;
+    interpolate3(rotation, knot, 1, N - 1, b.rotation(j));
+    interpolate3(translation, knot, 1, N - 1, b.translation(j));
+  }
+  for (int i = 0; i < 9 + b.terminal_rows; ++i)
+    to.y[b.final() + i] = from.y[a.final() + i];
+
+  // Per-knot inequalities, slacks and their multipliers; then |Omega| rows per segment.
+  const int per_knot = b.inequalities_per_knot;
+  const int from_inequality = from_nlp.equality_count(), to_inequality = to_nlp.equality_count();
+  for (int j = 0; j <= N_new; ++j) {
+    const int k = nearest_segment(t_start + j * h_new, h, 0, N);
+    for (int i = 0; i < per_knot; ++i) {
+      const int f = k * per_knot + i, g = j * per_knot + i;
+      to.y[to_inequality + g] = ratio * from.y[from_inequality + f];
+      to.slack[g] = from.slack[f];
+      to.v[g] = ratio * from.v[f];
+    }
+  }
+  if (b.Omega_bound) {
+    const int f0 = (N + 1) * per_knot, g0 = (N_new + 1) * per_knot;
+    for (int j = 0; j < N_new; ++j) {
+      const int k = nearest_segment(t_start + j * h_new, h, 0, N - 1);
+      to.y[to_inequality + g0 + j] = ratio * from.y[from_inequality + f0 + k];
+      to.slack[g0 + j] = from.slack[f0 + k];
+      to.v[g0 + j] = ratio * from.v[f0 + k];
+    }
+  }
+  // Bound multipliers of u and alpha per knot; h's are reset (its scale changed).
+  const VariableLayout& va = from_nlp.variables();
+  const VariableLayout& vb = to_nlp.variables();
+  for (int j = 0; j <= N_new; ++j) {
+    const int k = nearest_segment(t_start + j * h_new, h, 0, N);
+    for (int i = 0; i < 4; ++i) {
+      to.z_lower[vb.u(j) + i] = ratio * from.z_lower[va.u(k) + i];
+      to.z_upper[vb.u(j) + i] = ratio * from.z_upper[va.u(k) + i];
+    }
+  }
+  to.z_lower[vb.h()] = 0.0;
+  to.z_upper[vb.h()] = 0.0;
+}
+
+void start_from(const Trajectory& x, double t, BoundaryConditions& boundary) {
+  const Knot now = sample(x, t);
+  const Knot next = sample(x, t + x.h);
+  boundary.R_initial = now.R;
+  boundary.p_initial = now.p;
+  boundary.Omega_initial = so3::cay_inverse(now.R.transpose() * next.R) / x.h;
+  boundary.velocity_initial = (next.p - now.p) / x.h;
+}
+
+}  // namespace dmoc::planner

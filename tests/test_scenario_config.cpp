@@ -1,0 +1,126 @@
+// Scenario files: the shipped ones match the issue's definitions; bad files and
+// infeasible or oversized problems are rejected with a clear message.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "dmoc/planner/solver.hpp"
+#include "planner_scenarios.hpp"
+#include "scenario_config.hpp"
+
+namespace {
+
+using namespace dmoc;
+const std::string kScenarios = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/";
+
+std::string read(const std::string& path) {
+  std::ifstream file(path);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+config::LoadResult parse_b(const std::string& text, config::Scenario& scenario) {
+  return config::parse_scenario(text, "b.yaml", kScenarios, scenario);
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(ScenarioConfig, ShippedScenariosMatchTheIssue) {
+  config::Scenario a, b;
+  const auto loaded_a = config::load_scenario(kScenarios + "a_reach.yaml", a);
+  const auto loaded_b = config::load_scenario(kScenarios + "b_spheres.yaml", b);
+  ASSERT_TRUE(loaded_a.ok) << loaded_a.error;
+  ASSERT_TRUE(loaded_b.ok) << loaded_b.error;
+  const planner::ProblemDefinition ea = dmoc::testing::scenario_a(16);
+  const planner::ProblemDefinition eb = dmoc::testing::scenario_b(16);
+  EXPECT_EQ(a.problem.N, 16);
+  EXPECT_EQ(a.problem.boundary.p_final, ea.boundary.p_final);
+  EXPECT_EQ(a.problem.boundary.terminal_rotation, planner::TerminalRotation::full);
+  EXPECT_EQ(a.problem.h_min, 0.02);
+  EXPECT_EQ(a.problem.h_max, 0.5);
+  EXPECT_EQ(a.problem.weights.w_u, 1.0);
+  EXPECT_EQ(a.problem.weights.w_T, 0.0);
+  EXPECT_DOUBLE_EQ(a.problem.vehicle.bounds.u_c_max, 4 * 9.8);
+  ASSERT_EQ(b.problem.sphere_count, 3);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_LT((b.problem.spheres[j].center - eb.spheres[j].center).norm(), 1e-14);
+    EXPECT_EQ(b.problem.spheres[j].radius, 2.0);
+  }
+  EXPECT_TRUE(b.problem.floor.enabled);
+  EXPECT_EQ(b.problem.floor.height(1.0, 2.0), eb.floor.height(1.0, 2.0));
+}
+
+TEST(ScenarioConfig, MalformedFilesNameTheKey) {
+  const std::string good = read(kScenarios + "b_spheres.yaml");
+  struct Case {
+    std::string from, to, expected;
+  } cases[] = {
+      {"N: 16", "N: sixteen", "scenario.N: expected a number, got 'sixteen'"},
+      {"N: 16", "N: 16.5", "scenario.N: expected an integer"},
+      {"    p: [10.0, 5.0, 2.0]", "    p: [10.0, 5.0]", "scenario.goal.p"},
+      {"orientation: full", "orientation: sideways", "scenario.goal.orientation: expected full"},
+      {"w_alpha: 1.0", "w_alfa: 1.0", "scenario.weights.w_alfa: unknown key"},
+      {"      amplitude: 0.5", "      amplitude: [0.5]", "scenario.obstacles.floor.amplitude"},
+      {"vehicle: ../vehicle/helicopter.yaml", "vehicle: ../vehicle/missing.yaml", "cannot open"},
+      {"h: [0.02, 0.5]", "h: [0.5, 0.02]", "h bounds"},
+  };
+  for (const Case& c : cases) {
+    config::Scenario scenario;
+    const auto result = parse_b(replace(good, c.from, c.to), scenario);
+    EXPECT_FALSE(result.ok) << c.to;
+    EXPECT_NE(result.error.find(c.expected), std::string::npos)
+        << "error: " << result.error << "\nexpected: " << c.expected;
+  }
+}
+
+TEST(ScenarioConfig, GoalInsideASphereIsRejectedAsInfeasible) {
+  const std::string good = read(kScenarios + "b_spheres.yaml");
+  config::Scenario scenario;
+  const auto inside =
+      parse_b(replace(good, "    route_spheres:",
+                      "    spheres: [{center: [10.0, 5.0, 2.5], radius: 1.5, min_distance: 2.0}]\n"
+                      "    route_spheres:"),
+              scenario);
+  EXPECT_FALSE(inside.ok);
+  EXPECT_NE(inside.error.find("goal position is inside obstacle sphere 0"), std::string::npos)
+      << inside.error;
+  EXPECT_NE(inside.error.find("infeasible"), std::string::npos);
+}
+
+TEST(ScenarioConfig, SolverReportsAnInfeasibleProblemHonestly) {
+  // The same problem built in code, past the file checks: the solver must not crash and
+  // must not call it converged.
+  planner::ProblemDefinition P = dmoc::testing::scenario_b(16);
+  P.spheres[P.sphere_count++] = {P.boundary.p_final + Vector3(0, 0, 0.5), 2.0};
+  planner::InteriorPointSolver solver(P);
+  planner::Trajectory x(P.N);
+  solver.nlp().initial_guess(x);
+  const planner::SolveSummary summary = solver.solve(x);
+  EXPECT_NE(summary.status, planner::SolveStatus::converged);
+  EXPECT_GT(summary.max_violation, 1e-3);
+}
+
+TEST(ScenarioConfig, OversizedHorizonIsRejected) {
+  const std::string good = read(kScenarios + "a_reach.yaml");
+  config::Scenario scenario;
+  const auto result = parse_b(replace(good, "N: 16", "N: 100000"), scenario);
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.error.find("N = 100000 is outside [2, 2000]"), std::string::npos)
+      << result.error;
+}
+
+TEST(ScenarioConfig, SolverRejectsATrajectoryLargerThanItsWorkspace) {
+  // A solver sized for N = 16 given a 32-knot trajectory: an error status, no crash.
+  planner::InteriorPointSolver solver(dmoc::testing::scenario_a(16));
+  planner::Trajectory x(32);
+  planner::TrajectoryNlp(dmoc::testing::scenario_a(32)).initial_guess(x);
+  EXPECT_EQ(solver.solve(x).status, planner::SolveStatus::invalid_input);
+}
+
+}  // namespace

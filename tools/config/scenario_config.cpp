@@ -1,0 +1,210 @@
+#include "scenario_config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "yaml_reader.hpp"
+
+namespace dmoc::config {
+
+using namespace dmoc::config::yaml;
+using planner::ProblemDefinition;
+using planner::TerminalRotation;
+
+Matrix3 rotation_from_rpy(const Vector3& rpy) {
+  return (Eigen::AngleAxisd(rpy[2], Vector3::UnitZ()) *
+          Eigen::AngleAxisd(rpy[1], Vector3::UnitY()) * Eigen::AngleAxisd(rpy[0], Vector3::UnitX()))
+      .toRotationMatrix();
+}
+
+std::string check_problem(const ProblemDefinition& P) {
+  std::ostringstream out;
+  if (P.N < 2 || P.N > kMaxScenarioN) {
+    out << "N = " << P.N << " is outside [2, " << kMaxScenarioN << "]";
+    return out.str();
+  }
+  if (!(P.h_min > 0.0) || !(P.h_min <= P.h_max) || !std::isfinite(P.h_max)) {
+    return "h bounds must satisfy 0 < h_min <= h_max < inf";
+  }
+  const planner::BoundaryConditions& b = P.boundary;
+  for (const auto& [name, p] :
+       {std::pair<const char*, Vector3>{"start", b.p_initial}, {"goal", b.p_final}}) {
+    if (!p.allFinite()) return std::string(name) + " position is not finite";
+    for (int j = 0; j < P.sphere_count; ++j) {
+      const double distance = (p - P.spheres[j].center).norm();
+      if (distance < P.spheres[j].radius) {
+        out << name << " position is inside obstacle sphere " << j << " (distance " << distance
+            << " < minimum " << P.spheres[j].radius << "): the problem is infeasible";
+        return out.str();
+      }
+    }
+    if (P.floor.enabled && p.z() < P.floor.height(p.x(), p.y())) {
+      return std::string(name) + " position is below the floor: the problem is infeasible";
+    }
+  }
+  return {};
+}
+
+namespace {
+
+void read_end(const YAML::Node& node, const std::string& key, bool goal, ProblemDefinition& P) {
+  check_keys(node, key,
+             goal ? std::set<std::string>{"p", "orientation", "rpy", "yaw", "Omega", "velocity"}
+                  : std::set<std::string>{"p", "rpy", "Omega", "velocity"});
+  const Vector3 p = vector<3>(required(node, key, "p"), key + ".p");
+  const Vector3 rpy = node["rpy"] ? vector<3>(node["rpy"], key + ".rpy") : Vector3::Zero();
+  const Vector3 Omega = node["Omega"] ? vector<3>(node["Omega"], key + ".Omega") : Vector3::Zero();
+  const Vector3 velocity =
+      node["velocity"] ? vector<3>(node["velocity"], key + ".velocity") : Vector3::Zero();
+  planner::BoundaryConditions& b = P.boundary;
+  if (!goal) {
+    b.p_initial = p;
+    b.R_initial = rotation_from_rpy(rpy);
+    b.Omega_initial = Omega;
+    b.velocity_initial = velocity;
+    return;
+  }
+  b.p_final = p;
+  b.R_final = rotation_from_rpy(rpy);
+  b.Omega_final = Omega;
+  b.velocity_final = velocity;
+  const std::string orientation =
+      node["orientation"] ? node["orientation"].as<std::string>() : "full";
+  if (orientation == "full") {
+    b.terminal_rotation = TerminalRotation::full;
+  } else if (orientation == "yaw") {
+    b.terminal_rotation = TerminalRotation::yaw_only;
+    b.yaw_final = node["yaw"] ? number(node["yaw"], key + ".yaw") : rpy[2];
+  } else if (orientation == "free") {
+    b.terminal_rotation = TerminalRotation::free;
+  } else {
+    fail(node["orientation"], key + ".orientation",
+         "expected full, yaw or free, got '" + orientation + "'");
+  }
+}
+
+void read_obstacles(const YAML::Node& node, ProblemDefinition& P) {
+  const std::string key = "scenario.obstacles";
+  check_keys(node, key, {"spheres", "route_spheres", "floor"});
+  P.sphere_count = 0;
+  auto add = [&](const YAML::Node& at, const Vector3& center, double min_distance) {
+    if (P.sphere_count == planner::kMaxSphereObstacles) {
+      fail(at, key, "at most " + std::to_string(planner::kMaxSphereObstacles) + " spheres");
+    }
+    P.spheres[P.sphere_count++] = {center, min_distance};
+  };
+  if (const YAML::Node spheres = node["spheres"]) {
+    if (!spheres.IsSequence()) fail(spheres, key + ".spheres", "expected a list");
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      const std::string k = key + ".spheres[" + std::to_string(i) + "]";
+      check_keys(spheres[i], k, {"center", "radius", "min_distance"});
+      const Vector3 center = vector<3>(required(spheres[i], k, "center"), k + ".center");
+      const double radius = number(required(spheres[i], k, "radius"), k + ".radius");
+      const double min_distance = number_or(spheres[i], k, "min_distance", radius);
+      if (!(radius > 0.0) || !(min_distance >= radius)) {
+        fail(spheres[i], k, "need radius > 0 and min_distance >= radius");
+      }
+      add(spheres[i], center, min_distance);
+    }
+  }
+  if (const YAML::Node route = node["route_spheres"]) {
+    const std::string k = key + ".route_spheres";
+    check_keys(route, k, {"radius", "min_distance", "placements"});
+    const double radius = number(required(route, k, "radius"), k + ".radius");
+    const double min_distance = number_or(route, k, "min_distance", radius);
+    if (!(radius > 0.0) || !(min_distance >= radius)) {
+      fail(route, k, "need radius > 0 and min_distance >= radius");
+    }
+    const Vector3 d = P.boundary.p_final - P.boundary.p_initial;
+    const double horizontal = std::hypot(d.x(), d.y());
+    if (!(horizontal > 0.0)) fail(route, k, "start and goal are vertically aligned: no normal");
+    const Vector3 n(-d.y() / horizontal, d.x() / horizontal, 0.0);
+    const YAML::Node placements = required(route, k, "placements");
+    if (!placements.IsSequence()) fail(placements, k + ".placements", "expected a list of [s, o]");
+    for (std::size_t i = 0; i < placements.size(); ++i) {
+      const Vector2 so = vector<2>(placements[i], k + ".placements[" + std::to_string(i) + "]");
+      add(placements[i], P.boundary.p_initial + so[0] * d + so[1] * n, min_distance);
+    }
+  }
+  if (const YAML::Node floor = node["floor"]) {
+    const std::string k = key + ".floor";
+    check_keys(floor, k, {"amplitude", "frequency_x", "frequency_y", "offset"});
+    P.floor.enabled = true;
+    P.floor.amplitude = number_or(floor, k, "amplitude", 0.0);
+    P.floor.frequency_x = number_or(floor, k, "frequency_x", 0.0);
+    P.floor.frequency_y = number_or(floor, k, "frequency_y", 0.0);
+    P.floor.offset = number_or(floor, k, "offset", 0.0);
+  }
+}
+
+}  // namespace
+
+LoadResult parse_scenario(const std::string& yaml_text, const std::string& source,
+                          const std::string& directory, Scenario& scenario) {
+  LoadResult result;
+  try {
+    const YAML::Node root = YAML::Load(yaml_text);
+    if (!root.IsMap() || !root["scenario"]) fail(root, "scenario", "missing required key");
+    const YAML::Node s = root["scenario"];
+    check_keys(s, "scenario",
+               {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles"});
+    Scenario out;
+    out.name = s["name"] ? s["name"].as<std::string>() : source;
+    ProblemDefinition& P = out.problem;
+    const YAML::Node vehicle = required(s, "scenario", "vehicle");
+    if (vehicle.IsScalar()) {
+      std::filesystem::path path = vehicle.as<std::string>();
+      if (path.is_relative()) path = std::filesystem::path(directory) / path;
+      const LoadResult loaded = load_vehicle(path.string(), P.vehicle);
+      if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
+    } else {
+      YAML::Node wrapper;
+      wrapper["vehicle"] = vehicle;
+      const LoadResult loaded = parse_vehicle(YAML::Dump(wrapper), source, P.vehicle);
+      if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
+    }
+    const double N = number(required(s, "scenario", "N"), "scenario.N");
+    if (N != std::floor(N)) fail(s["N"], "scenario.N", "expected an integer");
+    P.N = static_cast<int>(N);
+    if (const YAML::Node h = s["h"]) {
+      const Vector2 bounds = vector<2>(h, "scenario.h");
+      P.h_min = bounds[0];
+      P.h_max = bounds[1];
+    }
+    if (const YAML::Node w = s["weights"]) {
+      check_keys(w, "scenario.weights", {"w_u", "w_alpha", "w_T"});
+      P.weights.w_u = number_or(w, "scenario.weights", "w_u", P.weights.w_u);
+      P.weights.w_alpha = number_or(w, "scenario.weights", "w_alpha", P.weights.w_alpha);
+      P.weights.w_T = number_or(w, "scenario.weights", "w_T", P.weights.w_T);
+    }
+    read_end(required(s, "scenario", "start"), "scenario.start", false, P);
+    read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);
+    if (const YAML::Node b = s["bounds"]) {
+      check_keys(b, "scenario.bounds", {"Omega_max", "tilt_max"});
+      P.Omega_max = number_or(b, "scenario.bounds", "Omega_max", 0.0);
+      P.tilt_max = number_or(b, "scenario.bounds", "tilt_max", 0.0);
+    }
+    if (const YAML::Node obstacles = s["obstacles"]) read_obstacles(obstacles, P);
+    const std::string problem = check_problem(P);
+    if (!problem.empty()) fail(s, "scenario", problem);
+    scenario = out;
+    result.ok = true;
+  } catch (const ConfigError& error) {
+    result.error = source + ":" + error.message;
+  } catch (const YAML::Exception& error) {
+    result.error = source + ":" + std::to_string(error.mark.line + 1) + ": " + error.msg;
+  }
+  return result;
+}
+
+LoadResult load_scenario(const std::string& path, Scenario& scenario) {
+  std::string text;
+  if (!yaml::read_text_file(path, text)) return {false, path + ": cannot open file"};
+  return parse_scenario(text, path, std::filesystem::path(path).parent_path().string(), scenario);
+}
+
+}  // namespace dmoc::config

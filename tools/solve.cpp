@@ -1,0 +1,197 @@
+// dmoc-solve: one-shot offline solve of a scenario file. Prints an iteration table and a
+// summary; optionally writes the result as JSON.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/reference_solvers.hpp"
+#include "scenario_config.hpp"
+
+namespace {
+
+using namespace dmoc;
+using namespace dmoc::planner;
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: dmoc-solve SCENARIO.yaml [--N n] [--solver sqp|ipopt|nlopt]\n"
+               "                  [--coarse-to-fine] [--json out.json] [--quiet]\n");
+}
+
+struct Options {
+  std::string scenario;
+  int N = 0;
+  Backend backend = Backend::sqp;
+  bool coarse_to_fine = false;
+  std::string json;
+  bool quiet = false;
+};
+
+bool parse(int argc, char** argv, Options& options) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (arg == "--N" && has_value) {
+      char* end = nullptr;
+      const long N = std::strtol(argv[++i], &end, 10);
+      if (*end != '\0' || N < 2 || N > config::kMaxScenarioN) {
+        std::fprintf(stderr, "dmoc-solve: --N needs an integer in [2, %d]\n",
+                     config::kMaxScenarioN);
+        return false;
+      }
+      options.N = static_cast<int>(N);
+    } else if (arg == "--solver" && has_value) {
+      const std::string name = argv[++i];
+      if (name == "sqp")
+        options.backend = Backend::sqp;
+      else if (name == "ipopt")
+        options.backend = Backend::ipopt;
+      else if (name == "nlopt")
+        options.backend = Backend::nlopt;
+      else {
+        std::fprintf(stderr, "dmoc-solve: unknown solver '%s' (sqp, ipopt, nlopt)\n", name.c_str());
+        return false;
+      }
+    } else if (arg == "--coarse-to-fine") {
+      options.coarse_to_fine = true;
+    } else if (arg == "--json" && has_value) {
+      options.json = argv[++i];
+    } else if (arg == "--quiet") {
+      options.quiet = true;
+    } else if (!arg.empty() && arg[0] != '-' && options.scenario.empty()) {
+      options.scenario = arg;
+    } else {
+      std::fprintf(stderr, "dmoc-solve: unknown or incomplete argument '%s'\n", arg.c_str());
+      return false;
+    }
+  }
+  if (options.scenario.empty()) {
+    std::fprintf(stderr, "dmoc-solve: no scenario file given\n");
+    return false;
+  }
+  if (options.coarse_to_fine && options.backend != Backend::sqp) {
+    std::fprintf(stderr, "dmoc-solve: --coarse-to-fine works with --solver sqp only\n");
+    return false;
+  }
+  return true;
+}
+
+void print_row(const IterationInfo& i) {
+  std::printf("%4d  %15.8e  %8.2e  %8.2e  %8.2e  %5.1f  %5s  %8.2e  %2d  %9.2f\n", i.iteration,
+              i.cost, i.primal, i.dual, i.complementarity, std::log10(std::max(i.mu, 1e-300)),
+              i.delta_w > 0.0
+                  ? (std::to_string(static_cast<int>(std::lround(std::log10(i.delta_w))))).c_str()
+                  : "-",
+              i.step, i.line_search_trials, i.elapsed_ms);
+}
+
+void write_vector(std::FILE* out, const double* v, int n) {
+  std::fputc('[', out);
+  for (int i = 0; i < n; ++i)
+    std::fprintf(out, "%s%.17g", i ? ", " : "", v[i]);
+  std::fputc(']', out);
+}
+
+bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
+                const std::string& scenario, Backend backend) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) return false;
+  std::fprintf(out, "{\n  \"scenario\": \"%s\",\n  \"solver\": \"%s\",\n", scenario.c_str(),
+               to_string(backend));
+  std::fprintf(out, "  \"status\": \"%s\",\n  \"cost\": %.17g,\n  \"T\": %.17g,\n",
+               to_string(s.status), s.cost, x.duration());
+  std::fprintf(out, "  \"N\": %d,\n  \"h\": %.17g,\n  \"iterations\": %d,\n  \"solve_ms\": %.6g,\n",
+               x.N, x.h, s.iterations, s.solve_ms);
+  std::fprintf(out, "  \"max_violation\": %.6g,\n  \"kkt_primal\": %.6g,\n  \"kkt_dual\": %.6g,\n",
+               s.max_violation, s.primal, s.dual);
+  std::fprintf(out, "  \"trajectory\": [\n");
+  for (int k = 0; k <= x.N; ++k) {
+    const Knot& knot = x.knots[k];
+    const Eigen::Quaterniond q(knot.R);
+    const double quaternion[4] = {q.w(), q.x(), q.y(), q.z()};
+    const Vector3 Omega = x.Omega[std::min(k, x.N - 1)];
+    std::fprintf(out, "    {\"t\": %.17g, \"q\": ", k * x.h);
+    write_vector(out, quaternion, 4);
+    std::fprintf(out, ", \"p\": ");
+    write_vector(out, knot.p.data(), 3);
+    std::fprintf(out, ", \"Omega\": ");
+    write_vector(out, Omega.data(), 3);
+    std::fprintf(out, ", \"u\": ");
+    write_vector(out, knot.u.data(), 2);
+    std::fprintf(out, ", \"alpha\": ");
+    write_vector(out, knot.alpha.data(), 2);
+    std::fprintf(out, "}%s\n", k < x.N ? "," : "");
+  }
+  std::fprintf(out, "  ]\n}\n");
+  return std::fclose(out) == 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  if (!parse(argc, argv, options)) {
+    usage();
+    return 2;
+  }
+  config::Scenario scenario;
+  const config::LoadResult loaded = config::load_scenario(options.scenario, scenario);
+  if (!loaded.ok) {
+    std::fprintf(stderr, "dmoc-solve: %s\n", loaded.error.c_str());
+    return 2;
+  }
+  ProblemDefinition& problem = scenario.problem;
+  if (options.N > 0) problem.N = options.N;
+  if (options.backend == Backend::nlopt && problem.N > 64) {
+    std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
+    return 2;
+  }
+
+  std::printf("dmoc-solve: %s, N = %d, solver %s%s\n", scenario.name.c_str(), problem.N,
+              to_string(options.backend), options.coarse_to_fine ? ", coarse-to-fine" : "");
+  if (!options.quiet) {
+    std::printf(
+        "iter        objective    inf_pr    inf_du     compl  lg(mu) lg(rg)  alpha_pr  ls    "
+        "time_ms\n");
+  }
+  const std::function<void(const IterationInfo&)> callback =
+      options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
+  SolverOptions solver_options;
+  Trajectory x(problem.N);
+  SolveSummary summary;
+  if (options.coarse_to_fine) {
+    const char* mu_refine = std::getenv("DMOC_MU_REFINE");
+    CoarseToFineSolver solver(problem, solver_options, 8, mu_refine ? std::atof(mu_refine) : 1e-4);
+    solver.set_iteration_callback(callback);
+    const CoarseToFineSummary& result = solver.solve(x);
+    summary = result.final;
+    std::printf("levels:");
+    for (int l = 0; l < result.levels; ++l) {
+      std::printf(" N=%d (%d it)", result.level_N[l], result.level_iterations[l]);
+    }
+    std::printf("\n");
+  } else {
+    TrajectoryNlp(problem).initial_guess(x);
+    summary = solve_with(options.backend, problem, x, solver_options, callback);
+  }
+  std::printf("\nstatus         %s\n", to_string(summary.status));
+  std::printf("cost           %.10g\n", summary.cost);
+  std::printf("T              %.6f s (h = %.6f s)\n", x.duration(), x.h);
+  std::printf("iterations     %d\n", summary.iterations);
+  std::printf("solve time     %.3f ms\n", summary.solve_ms);
+  std::printf("max violation  %.3e\n", summary.max_violation);
+  std::printf("kkt primal     %.3e\nkkt dual       %.3e\n", summary.primal, summary.dual);
+  if (!options.json.empty()) {
+    if (!write_json(options.json, summary, x, scenario.name, options.backend)) {
+      std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
+      return 1;
+    }
+    std::printf("wrote %s\n", options.json.c_str());
+  }
+  return summary.status == SolveStatus::converged ? 0 : 1;
+}
