@@ -262,6 +262,23 @@ TEST(PlannerSolution, IterationAndDeadlineLimitsReturnTheBestIterate) {
   EXPECT_EQ(s.summary.status, SolveStatus::deadline);
 }
 
+TEST(PlannerSolution, TiltAndAngularRateBoundsAreRespectedAndActive) {
+  ProblemDefinition P = scenario_a(32);
+  P.tilt_max = 0.15;
+  P.Omega_max = 0.8;
+  InteriorPointSolver solver(P);
+  const Solved s = solve(solver);
+  ASSERT_EQ(s.summary.status, SolveStatus::converged);
+  double max_tilt = 0.0, max_rate = 0.0;
+  for (int k = 0; k <= P.N; ++k) {
+    max_tilt = std::max(max_tilt, std::acos(std::clamp(s.x.knots[k].R(2, 2), -1.0, 1.0)));
+    if (k < P.N) max_rate = std::max(max_rate, s.x.Omega[k].norm());
+  }
+  EXPECT_LE(max_tilt, 0.15 + 1e-6);
+  EXPECT_LE(max_rate, 0.8 + 1e-6);
+  EXPECT_GE(std::max(max_tilt / 0.15, max_rate / 0.8), 1.0 - 1e-4);  // at least one active
+}
+
 TEST(PlannerSolution, NonFiniteInitialStateIsRejected) {
   const ProblemDefinition P = scenario_a(16);
   InteriorPointSolver solver(P);

@@ -176,7 +176,8 @@ class TrajectoryTnlp : public Ipopt::TNLP {
 
 SolveSummary solve_with_ipopt(const ProblemDefinition& problem, Trajectory& x,
                               const SolverOptions& options,
-                              const std::function<void(const IterationInfo&)>& callback) {
+                              const std::function<void(const IterationInfo&)>& callback,
+                              Multipliers* multipliers) {
   const auto start = std::chrono::steady_clock::now();
   SolveSummary summary;
   TrajectoryNlp nlp(problem);
@@ -202,6 +203,12 @@ SolveSummary solve_with_ipopt(const ProblemDefinition& problem, Trajectory& x,
   }
   Multipliers previous;
   const Multipliers* warm = nullptr;
+  if (multipliers &&
+      static_cast<int>(multipliers->y.size()) == nlp.equality_count() + nlp.inequality_count() &&
+      static_cast<int>(multipliers->z_lower.size()) == nlp.variable_count()) {
+    previous = *multipliers;
+    warm = &previous;
+  }
   for (int round = 0; round < 3; ++round) {
     Ipopt::SmartPtr<TrajectoryTnlp> tnlp = new TrajectoryTnlp(nlp, x, callback, warm);
     tnlp->iterations_offset = summary.iterations;
@@ -230,6 +237,7 @@ SolveSummary solve_with_ipopt(const ProblemDefinition& problem, Trajectory& x,
         summary.status = SolveStatus::numerical_failure;
         break;
     }
+    if (multipliers) *multipliers = tnlp->solution;
     if (summary.status != SolveStatus::converged || tnlp->step_norm < 1e-9) break;
     previous = tnlp->solution;
     warm = &previous;

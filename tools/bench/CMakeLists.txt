@@ -1,3 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(dmoc-bench-core core_bench.cpp)
 target_link_libraries(dmoc-bench-core PRIVATE dmoc_core benchmark::benchmark dmoc_warnings)
+
+add_executable(dmoc-bench planner_bench.cpp)
+target_link_libraries(dmoc-bench PRIVATE dmoc_planner dmoc_config dmoc_warnings)

@@ -16,9 +16,12 @@ const char* to_string(Backend backend);
 /// IPOPT with the exact Hessian of the Lagrangian; tolerances from options
 /// (primal, dual, complementarity), its own iteration count reported. Rounds: solves
 /// in the chart, re-centres, and solves again (warm) until the chart step is below 1e-9.
+/// multipliers: when given and sized for the problem (Multipliers::resize), they warm
+/// start IPOPT (with x as the primal point) and receive the solution's multipliers.
 SolveSummary solve_with_ipopt(const ProblemDefinition& problem, Trajectory& x,
                               const SolverOptions& options,
-                              const std::function<void(const IterationInfo&)>& callback = {});
+                              const std::function<void(const IterationInfo&)>& callback = {},
+                              Multipliers* multipliers = nullptr);
 
 /// NLopt LD_SLSQP (quasi-Newton, dense). Converged when its stopping test passes and the
 /// result meets the primal tolerance.

@@ -1,0 +1,232 @@
+// dmoc-bench: scenario x N x backend x {cold, coarse-to-fine, warm re-solve after moving
+// the goal 0.5 m in y}, medians over repeats, as a Markdown table and JSON; then the time
+// per SQP iteration against N.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/reference_solvers.hpp"
+#include "scenario_config.hpp"
+
+namespace {
+
+using namespace dmoc;
+using namespace dmoc::planner;
+
+struct Cell {
+  std::string scenario, backend, mode;
+  int N = 0;
+  double median_ms = 0.0;
+  int iterations = 0;
+  double cost = 0.0, violation = 0.0;
+  std::string status;
+};
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Runs `solve` repeats times; each call returns a summary; time is measured around it.
+template <class Solve>
+Cell measure(const std::string& scenario, Backend backend, const std::string& mode, int N,
+             int repeats, Solve&& solve) {
+  Cell cell;
+  cell.scenario = scenario;
+  cell.backend = to_string(backend);
+  cell.mode = mode;
+  cell.N = N;
+  std::vector<double> times;
+  SolveSummary last;
+  for (int r = 0; r < repeats; ++r) {
+    const double start = now_ms();
+    last = solve();
+    times.push_back(now_ms() - start);
+  }
+  cell.median_ms = median(times);
+  cell.iterations = last.iterations;
+  cell.cost = last.cost;
+  cell.violation = last.max_violation;
+  cell.status = to_string(last.status);
+  return cell;
+}
+
+std::vector<Cell> run_scenario(const config::Scenario& scenario, int N, int repeats) {
+  std::vector<Cell> cells;
+  ProblemDefinition P = scenario.problem;
+  P.N = N;
+  ProblemDefinition moved = P;
+  moved.boundary.p_final.y() += 0.5;
+  const SolverOptions options;
+  const std::string& name = scenario.name;
+
+  // SQP: cold, coarse-to-fine, warm (solver built once; the warm re-solve reuses it).
+  {
+    InteriorPointSolver solver(P, options);
+    Trajectory x(N), solution(N);
+    cells.push_back(measure(name, Backend::sqp, "cold", N, repeats, [&] {
+      solver.update_problem(P);
+      solver.nlp().initial_guess(x);
+      const SolveSummary s = solver.solve(x);
+      solution.assign(x);
+      return s;
+    }));
+    const Multipliers at_solution = solver.multipliers();
+    cells.push_back(measure(name, Backend::sqp, "warm", N, repeats, [&] {
+      solver.update_problem(moved);
+      solver.multipliers() = at_solution;  // copy into the preallocated buffers
+      x.assign(solution);
+      return solver.solve(x, true);
+    }));
+    CoarseToFineSolver c2f(P, options);
+    cells.push_back(measure(name, Backend::sqp, "coarse-to-fine", N, repeats,
+                            [&] { return c2f.solve(x).final; }));
+  }
+  // IPOPT: cold and warm (primal and multipliers from its own solution).
+  {
+    Trajectory x(N), solution(N);
+    TrajectoryNlp nlp(P);
+    cells.push_back(measure(name, Backend::ipopt, "cold", N, repeats, [&] {
+      nlp.initial_guess(x);
+      const SolveSummary s = solve_with_ipopt(P, x, options);
+      solution.assign(x);
+      return s;
+    }));
+    Multipliers at_solution;
+    at_solution.resize(nlp.variable_count(), nlp.equality_count(), nlp.inequality_count());
+    {
+      Trajectory again(N);
+      nlp.initial_guess(again);
+      solve_with_ipopt(P, again, options, {}, &at_solution);
+    }
+    cells.push_back(measure(name, Backend::ipopt, "warm", N, repeats, [&] {
+      x.assign(solution);
+      Multipliers warm = at_solution;
+      return solve_with_ipopt(moved, x, options, {}, &warm);
+    }));
+  }
+  // NLopt SLSQP: dense, so only the smallest N.
+  if (N <= 16) {
+    Trajectory x(N), solution(N);
+    TrajectoryNlp nlp(P);
+    cells.push_back(measure(name, Backend::nlopt, "cold", N, repeats, [&] {
+      nlp.initial_guess(x);
+      const SolveSummary s = solve_with_nlopt(P, x, options);
+      solution.assign(x);
+      return s;
+    }));
+    cells.push_back(measure(name, Backend::nlopt, "warm", N, repeats, [&] {
+      x.assign(solution);
+      return solve_with_nlopt(moved, x, options);
+    }));
+  }
+  return cells;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json = "out/bench/planner.json";
+  std::string scenarios = "config/scenarios";
+  int repeats = 5;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--json" && i + 1 < argc)
+      json = argv[++i];
+    else if (arg == "--scenarios" && i + 1 < argc)
+      scenarios = argv[++i];
+    else if (arg == "--repeats" && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::fprintf(stderr, "usage: dmoc-bench [--json FILE] [--scenarios DIR] [--repeats R]\n");
+      return 2;
+    }
+  }
+  std::vector<Cell> cells;
+  for (const char* file : {"a_reach.yaml", "b_spheres.yaml"}) {
+    config::Scenario scenario;
+    const config::LoadResult loaded = config::load_scenario(scenarios + "/" + file, scenario);
+    if (!loaded.ok) {
+      std::fprintf(stderr, "dmoc-bench: %s\n", loaded.error.c_str());
+      return 2;
+    }
+    for (int N : {16, 32, 64, 128}) {
+      for (Cell& cell : run_scenario(scenario, N, repeats))
+        cells.push_back(cell);
+    }
+  }
+  std::printf(
+      "| scenario | N | backend | mode | median ms | iterations | cost | max violation | status "
+      "|\n");
+  std::printf("|---|---:|---|---|---:|---:|---:|---:|---|\n");
+  for (const Cell& c : cells) {
+    std::printf("| %s | %d | %s | %s | %.2f | %d | %.6f | %.1e | %s |\n", c.scenario.c_str(), c.N,
+                c.backend.c_str(), c.mode.c_str(), c.median_ms, c.iterations, c.cost, c.violation,
+                c.status.c_str());
+  }
+
+  // Time per SQP iteration against N (scenario A, cold).
+  config::Scenario a;
+  config::load_scenario(scenarios + "/a_reach.yaml", a);
+  std::printf("\n| N | iterations | median ms | ms per iteration |\n|---:|---:|---:|---:|\n");
+  struct Scaling {
+    int N, iterations;
+    double ms;
+  };
+  std::vector<Scaling> scaling;
+  for (int N : {16, 32, 64, 128, 192, 256, 320}) {
+    ProblemDefinition P = a.problem;
+    P.N = N;
+    InteriorPointSolver solver(P);
+    Trajectory x(N);
+    const Cell c = measure(a.name, Backend::sqp, "cold", N, repeats, [&] {
+      solver.nlp().initial_guess(x);
+      return solver.solve(x);
+    });
+    scaling.push_back({N, c.iterations, c.median_ms});
+    std::printf("| %d | %d | %.2f | %.3f |\n", N, c.iterations, c.median_ms,
+                c.median_ms / std::max(1, c.iterations));
+  }
+
+  std::filesystem::create_directories(std::filesystem::path(json).parent_path());
+  std::FILE* out = std::fopen(json.c_str(), "w");
+  if (!out) {
+    std::fprintf(stderr, "dmoc-bench: cannot write %s\n", json.c_str());
+    return 1;
+  }
+  std::fprintf(out, "{\n  \"repeats\": %d,\n  \"cells\": [\n", repeats);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const Cell& c = cells[i];
+    std::fprintf(out,
+                 "    {\"scenario\": \"%s\", \"N\": %d, \"backend\": \"%s\", \"mode\": \"%s\", "
+                 "\"median_ms\": %.6g, \"iterations\": %d, \"cost\": %.12g, \"max_violation\": "
+                 "%.3g, \"status\": \"%s\"}%s\n",
+                 c.scenario.c_str(), c.N, c.backend.c_str(), c.mode.c_str(), c.median_ms,
+                 c.iterations, c.cost, c.violation, c.status.c_str(),
+                 i + 1 < cells.size() ? "," : "");
+  }
+  std::fprintf(out, "  ],\n  \"sqp_scaling\": [\n");
+  for (std::size_t i = 0; i < scaling.size(); ++i) {
+    std::fprintf(
+        out,
+        "    {\"N\": %d, \"iterations\": %d, \"median_ms\": %.6g, \"ms_per_iteration\": %.6g}%s\n",
+        scaling[i].N, scaling[i].iterations, scaling[i].ms,
+        scaling[i].ms / std::max(1, scaling[i].iterations), i + 1 < scaling.size() ? "," : "");
+  }
+  std::fprintf(out, "  ]\n}\n");
+  std::fclose(out);
+  std::printf("\nwrote %s\n", json.c_str());
+  return 0;
+}
