@@ -286,6 +286,16 @@ TEST(PlannerSolution, NonFiniteInitialStateIsRejected) {
   solver.nlp().initial_guess(x);
   x.knots[3].p.x() = NAN;
   EXPECT_EQ(solver.solve(x).status, SolveStatus::invalid_input);
+  // NaN in the initial state of the problem itself.
+  ProblemDefinition bad = P;
+  bad.boundary.Omega_initial.y() = NAN;
+  ASSERT_EQ(solver.update_problem(bad), Status::ok);
+  solver.nlp().initial_guess(x);
+  EXPECT_EQ(solver.solve(x).status, SolveStatus::invalid_input);
+  bad.boundary.Omega_initial.y() = 0.0;
+  bad.boundary.R_initial(0, 1) = INFINITY;
+  ASSERT_EQ(solver.update_problem(bad), Status::ok);
+  EXPECT_EQ(solver.solve(x).status, SolveStatus::invalid_input);
 }
 
 }  // namespace

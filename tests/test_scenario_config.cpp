@@ -69,6 +69,7 @@ TEST(ScenarioConfig, MalformedFilesNameTheKey) {
       {"      amplitude: 0.5", "      amplitude: [0.5]", "scenario.obstacles.floor.amplitude"},
       {"vehicle: ../vehicle/helicopter.yaml", "vehicle: ../vehicle/missing.yaml", "cannot open"},
       {"h: [0.02, 0.5]", "h: [0.5, 0.02]", "h bounds"},
+      {"    Omega: [0.0, 0.0, 0.0]", "    Omega: [.nan, 0.0, 0.0]", "not finite"},
   };
   for (const Case& c : cases) {
     config::Scenario scenario;

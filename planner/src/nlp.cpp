@@ -43,6 +43,25 @@ double AnalyticFloor::height(double x, double y) const {
   return amplitude * std::sin(frequency_x * x) * std::cos(frequency_y * y) + offset;
 }
 
+bool is_valid(const ProblemDefinition& P) {
+  const BoundaryConditions& b = P.boundary;
+  bool finite =
+      b.R_initial.allFinite() && b.p_initial.allFinite() && b.Omega_initial.allFinite() &&
+      b.velocity_initial.allFinite() && b.p_final.allFinite() && b.Omega_final.allFinite() &&
+      b.velocity_final.allFinite() && b.R_final.allFinite() && std::isfinite(b.yaw_final) &&
+      std::isfinite(P.weights.w_u) && std::isfinite(P.weights.w_alpha) &&
+      std::isfinite(P.weights.w_T) && std::isfinite(P.Omega_max) && std::isfinite(P.tilt_max);
+  for (int j = 0; j < P.sphere_count; ++j) {
+    finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
+  }
+  const AnalyticFloor& f = P.floor;
+  finite = finite && std::isfinite(f.amplitude) && std::isfinite(f.frequency_x) &&
+           std::isfinite(f.frequency_y) && std::isfinite(f.offset);
+  return finite && P.N >= 2 && P.h_min > 0.0 && P.h_min <= P.h_max && std::isfinite(P.h_max) &&
+         P.sphere_count >= 0 && P.sphere_count <= kMaxSphereObstacles &&
+         validate(P.vehicle) == Status::ok;
+}
+
 void Trajectory::assign(const Trajectory& other) {
   N = other.N;
   h = other.h;

@@ -287,7 +287,8 @@ bool InteriorPointSolver::restoration_step(Trajectory& x, double theta, double& 
 SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
   const auto start = std::chrono::steady_clock::now();
   SolveSummary summary;
-  if (x.N != nlp_.problem().N || x.capacity() < x.N || !(x.h > 0.0) || !std::isfinite(x.h)) {
+  if (!is_valid(nlp_.problem()) || x.N != nlp_.problem().N || x.capacity() < x.N || !(x.h > 0.0) ||
+      !std::isfinite(x.h)) {
     return summary;  // invalid_input
   }
   for (int k = 0; k <= x.N; ++k) {

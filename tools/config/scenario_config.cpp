@@ -30,6 +30,7 @@ std::string check_problem(const ProblemDefinition& P) {
   if (!(P.h_min > 0.0) || !(P.h_min <= P.h_max) || !std::isfinite(P.h_max)) {
     return "h bounds must satisfy 0 < h_min <= h_max < inf";
   }
+  if (!planner::is_valid(P)) return "a value is not finite (NaN or inf) or out of range";
   const planner::BoundaryConditions& b = P.boundary;
   for (const auto& [name, p] :
        {std::pair<const char*, Vector3>{"start", b.p_initial}, {"goal", b.p_final}}) {

@@ -69,6 +69,10 @@ struct ProblemDefinition {
   AnalyticFloor floor{};
 };
 
+/// True when every number of the definition that enters the NLP is finite, N >= 2 and
+/// 0 < h_min <= h_max.
+bool is_valid(const ProblemDefinition& problem);
+
 /// The iterate: knots 0..N, Omega_0..Omega_{N-1}, h. Storage is sized for N_max once.
 struct Trajectory {
   std::vector<Knot> knots;
