@@ -1,0 +1,269 @@
+#include "dmoc/planner/distance_field.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace dmoc::planner {
+
+namespace {
+
+// 1D squared distance transform of f (Felzenszwalb and Huttenlocher 2012), in place.
+// Non-features carry kFar, which stays far beyond any real squared distance.
+constexpr double kFar = 1e20;
+void distance_transform_1d(std::vector<double>& f, std::vector<double>& d, std::vector<int>& v,
+                           std::vector<double>& z, int n) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  int k = 0;
+  v[0] = 0;
+  z[0] = -kInfinity;
+  z[1] = kInfinity;
+  for (int q = 1; q < n; ++q) {
+    double s = ((f[q] + double(q) * q) - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * (q - v[k]));
+    while (s <= z[k]) {
+      --k;
+      s = ((f[q] + double(q) * q) - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * (q - v[k]));
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kInfinity;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q)
+      ++k;
+    const double diff = q - v[k];
+    d[q] = diff * diff + f[v[k]];
+  }
+  for (int q = 0; q < n; ++q)
+    f[q] = d[q];
+}
+
+// Squared Euclidean distance (in voxels) from every cell to the nearest feature cell.
+std::vector<double> squared_distance(const GridGeometry& g,
+                                     const std::vector<std::uint8_t>& feature) {
+  std::vector<double> grid(g.size());
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    grid[i] = feature[i] ? 0.0 : kFar;
+  const int longest = std::max({g.nx, g.ny, g.nz});
+  std::vector<double> f(longest), d(longest), z(longest + 1);
+  std::vector<int> v(longest);
+  auto pass = [&](int n, auto at) {
+    for (int q = 0; q < n; ++q)
+      f[q] = grid[at(q)];
+    distance_transform_1d(f, d, v, z, n);
+    for (int q = 0; q < n; ++q)
+      grid[at(q)] = f[q];
+  };
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      pass(g.nx, [&](int q) { return g.index(q, j, k); });
+  for (int k = 0; k < g.nz; ++k)
+    for (int i = 0; i < g.nx; ++i)
+      pass(g.ny, [&](int q) { return g.index(i, q, k); });
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      pass(g.nz, [&](int q) { return g.index(i, j, q); });
+  return grid;
+}
+
+// Cubic B-spline interpolation prefilter along one line (mirror boundaries; Unser 1999).
+void prefilter_line(std::vector<double>& c, int n) {
+  if (n < 2) return;
+  const double pole = std::sqrt(3.0) - 2.0;
+  for (int i = 0; i < n; ++i)
+    c[i] *= 6.0;                        // (1 - z)(1 - 1/z)
+  const int horizon = std::min(n, 30);  // |z|^30 < 1e-17
+  double sum = c[0], power = pole;
+  for (int i = 1; i < horizon; ++i) {
+    sum += power * c[i];
+    power *= pole;
+  }
+  c[0] = sum;
+  for (int i = 1; i < n; ++i)
+    c[i] += pole * c[i - 1];
+  c[n - 1] = (pole / (pole * pole - 1.0)) * (c[n - 1] + pole * c[n - 2]);
+  for (int i = n - 2; i >= 0; --i)
+    c[i] = pole * (c[i + 1] - c[i]);
+}
+
+int mirror(int i, int n) {
+  if (n == 1) return 0;
+  const int period = 2 * n - 2;
+  i = std::abs(i) % period;
+  return i < n ? i : period - i;
+}
+
+// Basis weights and derivatives at fraction t for taps -1, 0, 1, 2.
+struct Weights {
+  double w[4], d[4], dd[4];
+};
+Weights weights(double t) {
+  const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
+  Weights w;
+  w.w[0] = s * s * s / 6.0;
+  w.w[1] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
+  w.w[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
+  w.w[3] = t3 / 6.0;
+  w.d[0] = -0.5 * s * s;
+  w.d[1] = 1.5 * t2 - 2.0 * t;
+  w.d[2] = -1.5 * t2 + t + 0.5;
+  w.d[3] = 0.5 * t2;
+  w.dd[0] = s;
+  w.dd[1] = 3.0 * t - 2.0;
+  w.dd[2] = -3.0 * t + 1.0;
+  w.dd[3] = t;
+  return w;
+}
+
+}  // namespace
+
+SignedDistanceField SignedDistanceField::from_occupancy(const GridGeometry& grid,
+                                                        const std::vector<std::uint8_t>& occupied) {
+  SignedDistanceField field;
+  field.grid_ = grid;
+  const std::size_t size = grid.size();
+  std::vector<std::uint8_t> free_cells(size);
+  for (std::size_t i = 0; i < size; ++i)
+    free_cells[i] = occupied[i] ? 0 : 1;
+  const std::vector<double> to_occupied = squared_distance(grid, occupied);
+  const std::vector<double> to_free = squared_distance(grid, free_cells);
+  // Distances between voxel centres, less half a voxel: the surface lies between them.
+  const double cap =
+      std::sqrt(double(grid.nx) * grid.nx + double(grid.ny) * grid.ny + double(grid.nz) * grid.nz);
+  field.samples_.resize(size);
+  for (std::size_t i = 0; i < size; ++i) {
+    const double d = occupied[i] ? -(std::min(std::sqrt(to_free[i]), cap) - 0.5)
+                                 : std::min(std::sqrt(to_occupied[i]), cap) - 0.5;
+    field.samples_[i] = static_cast<float>(d * grid.resolution);
+  }
+  // Separable prefilter, in double, then stored as float.
+  std::vector<double> coefficients(field.samples_.begin(), field.samples_.end());
+  const int longest = std::max({grid.nx, grid.ny, grid.nz});
+  std::vector<double> line(longest);
+  auto filter = [&](int n, auto at) {
+    for (int q = 0; q < n; ++q)
+      line[q] = coefficients[at(q)];
+    prefilter_line(line, n);
+    for (int q = 0; q < n; ++q)
+      coefficients[at(q)] = line[q];
+  };
+  for (int k = 0; k < grid.nz; ++k)
+    for (int j = 0; j < grid.ny; ++j)
+      filter(grid.nx, [&](int q) { return grid.index(q, j, k); });
+  for (int k = 0; k < grid.nz; ++k)
+    for (int i = 0; i < grid.nx; ++i)
+      filter(grid.ny, [&](int q) { return grid.index(i, q, k); });
+  for (int j = 0; j < grid.ny; ++j)
+    for (int i = 0; i < grid.nx; ++i)
+      filter(grid.nz, [&](int q) { return grid.index(i, j, q); });
+  field.coefficients_.assign(coefficients.begin(), coefficients.end());
+  return field;
+}
+
+SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree,
+                                                     const Vector3& minimum, const Vector3& maximum,
+                                                     double resolution, bool unknown_is_occupied) {
+  GridGeometry grid;
+  grid.resolution = resolution > 0.0 ? resolution : tree.getResolution();
+  const Vector3 extent = maximum - minimum;
+  grid.nx = std::max(1, static_cast<int>(std::ceil(extent.x() / grid.resolution)));
+  grid.ny = std::max(1, static_cast<int>(std::ceil(extent.y() / grid.resolution)));
+  grid.nz = std::max(1, static_cast<int>(std::ceil(extent.z() / grid.resolution)));
+  grid.origin = minimum + Vector3::Constant(0.5 * grid.resolution);
+  std::vector<std::uint8_t> occupied(grid.size(), unknown_is_occupied ? 1 : 0);
+  const octomap::point3d low(minimum.x(), minimum.y(), minimum.z());
+  const octomap::point3d high(maximum.x(), maximum.y(), maximum.z());
+  const double r = grid.resolution;
+  for (auto it = tree.begin_leafs_bbx(low, high), end = tree.end_leafs_bbx(); it != end; ++it) {
+    const std::uint8_t value = tree.isNodeOccupied(*it) ? 1 : 0;
+    const double half = 0.5 * it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    // Cells whose centres fall inside this leaf.
+    auto range = [&](double centre, double origin, int n, int& first, int& last) {
+      first = std::max(0, static_cast<int>(std::ceil((centre - half - origin) / r - 1e-9)));
+      last = std::min(n - 1, static_cast<int>(std::floor((centre + half - origin) / r - 1e-9)));
+    };
+    int i0, i1, j0, j1, k0, k1;
+    range(c.x(), grid.origin.x(), grid.nx, i0, i1);
+    range(c.y(), grid.origin.y(), grid.ny, j0, j1);
+    range(c.z(), grid.origin.z(), grid.nz, k0, k1);
+    for (int k = k0; k <= k1; ++k)
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i)
+          occupied[grid.index(i, j, k)] = value;
+  }
+  return from_occupancy(grid, occupied);
+}
+
+double SignedDistanceField::distance(const Vector3& p, Vector3* gradient, Matrix3* hessian) const {
+  const GridGeometry& g = grid_;
+  const int n[3] = {g.nx, g.ny, g.nz};
+  int base[3];
+  Weights w[3];
+  bool inside[3];
+  for (int a = 0; a < 3; ++a) {
+    double u = (p[a] - g.origin[a]) / g.resolution;
+    inside[a] = u >= 0.0 && u <= n[a] - 1;
+    u = std::clamp(u, 0.0, static_cast<double>(std::max(n[a] - 1, 0)));
+    base[a] = std::min(static_cast<int>(std::floor(u)), std::max(n[a] - 2, 0));
+    w[a] = weights(u - base[a]);
+  }
+  int ix[4], iy[4], iz[4];
+  for (int t = 0; t < 4; ++t) {
+    ix[t] = mirror(base[0] - 1 + t, n[0]);
+    iy[t] = mirror(base[1] - 1 + t, n[1]);
+    iz[t] = mirror(base[2] - 1 + t, n[2]);
+  }
+  const float* c = coefficients_.data();
+  double value = 0.0;
+  double gx = 0.0, gy = 0.0, gz = 0.0;
+  double hxx = 0.0, hyy = 0.0, hzz = 0.0, hxy = 0.0, hxz = 0.0, hyz = 0.0;
+  for (int tz = 0; tz < 4; ++tz) {
+    for (int ty = 0; ty < 4; ++ty) {
+      const float* row = c + g.index(0, iy[ty], iz[tz]);
+      double s = 0.0, sx = 0.0, sxx = 0.0;
+      for (int tx = 0; tx < 4; ++tx) {
+        const double v = row[ix[tx]];
+        s += w[0].w[tx] * v;
+        sx += w[0].d[tx] * v;
+        sxx += w[0].dd[tx] * v;
+      }
+      const double wy = w[1].w[ty], dy = w[1].d[ty], wz = w[2].w[tz], dz = w[2].d[tz];
+      value += wy * wz * s;
+      if (!gradient && !hessian) continue;
+      gx += wy * wz * sx;
+      gy += dy * wz * s;
+      gz += wy * dz * s;
+      if (!hessian) continue;
+      hxx += wy * wz * sxx;
+      hyy += w[1].dd[ty] * wz * s;
+      hzz += wy * w[2].dd[tz] * s;
+      hxy += dy * wz * sx;
+      hxz += wy * dz * sx;
+      hyz += dy * dz * s;
+    }
+  }
+  const double scale = 1.0 / g.resolution;
+  if (gradient) {
+    *gradient = Vector3(inside[0] ? gx * scale : 0.0, inside[1] ? gy * scale : 0.0,
+                        inside[2] ? gz * scale : 0.0);
+  }
+  if (hessian) {
+    const double s2 = scale * scale;
+    *hessian << hxx * s2, hxy * s2, hxz * s2, hxy * s2, hyy * s2, hyz * s2, hxz * s2, hyz * s2,
+        hzz * s2;
+    for (int a = 0; a < 3; ++a) {
+      if (!inside[a]) {
+        hessian->row(a).setZero();
+        hessian->col(a).setZero();
+      }
+    }
+  }
+  return value;
+}
+
+}  // namespace dmoc::planner
