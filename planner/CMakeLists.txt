@@ -14,7 +14,8 @@ add_library(dmoc_planner
   src/coarse_to_fine.cpp
   src/ipopt_backend.cpp
   src/nlopt_backend.cpp
-  src/distance_field.cpp)
+  src/distance_field.cpp
+  src/clearance.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
 target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:include>)

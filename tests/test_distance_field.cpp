@@ -7,6 +7,7 @@
 #include <random>
 
 #include "allocation_counter.hpp"
+#include "dmoc/planner/clearance.hpp"
 #include "dmoc/planner/distance_field.hpp"
 
 namespace {
@@ -97,6 +98,86 @@ TEST(DistanceField, GradientAndHessianMatchFiniteDifferences) {
       EXPECT_NEAR((plus - minus) / (2 * e), gradient[a], 1e-6 * std::max(1.0, gradient.norm()));
       EXPECT_LT(((g_plus - g_minus) / (2 * e) - hessian.col(a)).norm(),
                 1e-5 * std::max(1.0, hessian.norm()));
+    }
+  }
+}
+
+// Evaluates the midpoint clearance at z = (delta, p_k, p_next, Omega, h) around a base.
+struct MidpointPoint {
+  Matrix3 R;
+  Vector3 p_k, p_next, Omega;
+  double h;
+  MidpointPoint moved(int i, double e) const {
+    MidpointPoint m = *this;
+    if (i < 3)
+      m.R = R * so3::cay(e * Vector3::Unit(i));
+    else if (i < 6)
+      m.p_k[i - 3] += e;
+    else if (i < 9)
+      m.p_next[i - 6] += e;
+    else if (i < 12)
+      m.Omega[i - 9] += e;
+    else
+      m.h += e;
+    return m;
+  }
+};
+
+TEST(Clearance, KnotAndMidpointDerivativesMatchFiniteDifferences) {
+  GridGeometry g;
+  g.resolution = 0.2;
+  g.nx = 30;
+  g.ny = 30;
+  g.nz = 30;
+  g.origin = Vector3(-3.0, -3.0, -3.0);
+  std::mt19937 random(9);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::vector<std::uint8_t> occupied(g.size());
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const Vector3 c = g.origin + g.resolution * Vector3(i, j, k);
+        occupied[g.index(i, j, k)] =
+            c.z() < 0.3 * std::sin(2.0 * c.x()) - 1.5 || (c - Vector3(1, 1, 1)).norm() < 0.8;
+      }
+  const SignedDistanceField field = SignedDistanceField::from_occupancy(g, occupied);
+  const double e = 1e-6;
+  for (int trial = 0; trial < 100; ++trial) {
+    MidpointPoint base{so3::cay(Vector3(uniform(random), uniform(random), uniform(random))),
+                       Vector3(uniform(random), uniform(random), uniform(random)),
+                       Vector3(uniform(random), uniform(random), uniform(random)),
+                       2.0 * Vector3(uniform(random), uniform(random), uniform(random)),
+                       0.1 + 0.3 * (1.0 + uniform(random))};
+    const Vector3 b(0.3 * uniform(random), 0.2 * uniform(random), 0.1 * uniform(random));
+    auto midpoint = [&](const MidpointPoint& m, bool hessian) {
+      ClearanceDerivatives d;
+      midpoint_clearance(field, m.R, m.p_k, m.p_next, m.Omega, m.h, b, 0.3, 0.2, hessian, d);
+      return d;
+    };
+    auto knot = [&](const MidpointPoint& m, bool hessian) {
+      ClearanceDerivatives d;
+      knot_clearance(field, m.R, m.p_k, b, 0.3, 0.2, hessian, d);
+      return d;
+    };
+    for (int form = 0; form < 2; ++form) {
+      auto evaluate = [&](const MidpointPoint& m, bool hessian) {
+        return form == 0 ? midpoint(m, hessian) : knot(m, hessian);
+      };
+      const int size = form == 0 ? 13 : 6;
+      const ClearanceDerivatives d = evaluate(base, true);
+      Eigen::MatrixXd numeric(size, size);
+      for (int i = 0; i < size; ++i) {
+        const ClearanceDerivatives plus = evaluate(base.moved(i, e), false);
+        const ClearanceDerivatives minus = evaluate(base.moved(i, -e), false);
+        EXPECT_NEAR((plus.value - minus.value) / (2 * e), d.gradient[i], 1e-6) << form << " " << i;
+        numeric.col(i) = (plus.gradient - minus.gradient).head(size) / (2 * e);
+      }
+      const Eigen::MatrixXd symmetric = 0.5 * (numeric + numeric.transpose());
+      EXPECT_LT((symmetric - d.hessian.topLeftCorner(size, size)).cwiseAbs().maxCoeff(),
+                1e-5 * std::max(1.0, d.hessian.cwiseAbs().maxCoeff()))
+          << "form " << form << "\nanalytic\n"
+          << d.hessian.topLeftCorner(size, size) << "\nnumeric\n"
+          << symmetric;
     }
   }
 }

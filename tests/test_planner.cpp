@@ -7,6 +7,7 @@
 
 #include "allocation_counter.hpp"
 #include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/solver.hpp"
 #include "planner_scenarios.hpp"
 
@@ -17,6 +18,40 @@ using namespace dmoc::planner;
 
 using dmoc::testing::scenario_a;
 using dmoc::testing::scenario_b;
+
+// Terrain over scenario A's region: a wavy ground at z ~ -1.5 and a hill across the
+// straight route, sampled at 0.2 m.
+const SignedDistanceField& test_terrain() {
+  static const SignedDistanceField field = [] {
+    GridGeometry g;
+    g.resolution = 0.2;
+    g.origin = Vector3(-3.0, -4.0, -3.0);
+    g.nx = 85;
+    g.ny = 65;
+    g.nz = 40;
+    std::vector<std::uint8_t> occupied(g.size());
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j)
+        for (int i = 0; i < g.nx; ++i) {
+          const Vector3 c = g.origin + g.resolution * Vector3(i, j, k);
+          const double ground = -1.5 + 0.3 * std::sin(0.7 * c.x()) * std::cos(0.5 * c.y());
+          const bool hill = (c - Vector3(5.0, 2.5, -1.0)).norm() < 2.5;
+          occupied[g.index(i, j, k)] = c.z() < ground || hill;
+        }
+    return SignedDistanceField::from_occupancy(g, occupied);
+  }();
+  return field;
+}
+
+ProblemDefinition with_terrain(ProblemDefinition P) {
+  P.vehicle.body.sphere_count = 2;
+  P.vehicle.body.spheres[0] = {Vector3(0.15, 0.0, 0.0), 0.35};
+  P.vehicle.body.spheres[1] = {Vector3(-0.35, 0.0, 0.0), 0.2};
+  P.terrain.field = &test_terrain();
+  P.terrain.safety_distance = 0.3;
+  P.ceiling = 4.0;
+  return P;
+}
 
 // A point near the straight-line guess with every variable disturbed, so no term is zero.
 Trajectory disturbed_guess(const TrajectoryNlp& nlp, std::mt19937& random) {
@@ -58,7 +93,7 @@ Eigen::VectorXd all_constraints(const TrajectoryNlp& nlp, const Trajectory& x) {
 
 TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
   std::mt19937 random(1);
-  for (const ProblemDefinition& P : {scenario_a(6), scenario_b(6)}) {
+  for (const ProblemDefinition& P : {scenario_a(6), scenario_b(6), with_terrain(scenario_a(6))}) {
     ProblemDefinition Q = P;
     Q.tilt_max = 0.6;
     Q.Omega_max = 3.0;
@@ -86,7 +121,7 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
 
 TEST(PlannerNlp, CostGradientAndHessianMatchFiniteDifferences) {
   std::mt19937 random(2);
-  ProblemDefinition P = scenario_b(6);
+  ProblemDefinition P = with_terrain(scenario_b(6));
   P.weights = {0.7, 1.3, 0.4};
   P.tilt_max = 0.6;
   P.Omega_max = 3.0;
@@ -277,6 +312,29 @@ TEST(PlannerSolution, TiltAndAngularRateBoundsAreRespectedAndActive) {
   EXPECT_LE(max_tilt, 0.15 + 1e-6);
   EXPECT_LE(max_rate, 0.8 + 1e-6);
   EXPECT_GE(std::max(max_tilt / 0.15, max_rate / 0.8), 1.0 - 1e-4);  // at least one active
+}
+
+TEST(PlannerSolution, TerrainHillIsFlownAroundWithTheClearanceActive) {
+  const ProblemDefinition P = with_terrain(scenario_a(32));
+  InteriorPointSolver solver(P);
+  const Solved s = solve(solver);
+  ASSERT_EQ(s.summary.status, SolveStatus::converged);
+  EXPECT_LE(s.summary.max_violation, 1e-8);
+  // The smallest terrain clearance over knots and midpoints is zero: the hill shapes the
+  // route.
+  std::vector<double> c(solver.nlp().equality_count()), g(solver.nlp().inequality_count());
+  ASSERT_EQ(solver.nlp().evaluate_constraints(s.x, c, g), Status::ok);
+  double smallest = 1e9;
+  for (double value : g)
+    smallest = std::min(smallest, value);
+  EXPECT_GE(smallest, -1e-8);
+  EXPECT_LE(smallest, 1e-6);
+  double closest_to_hill = 1e9;
+  for (int k = 0; k <= P.N; ++k) {
+    closest_to_hill = std::min(closest_to_hill, (s.x.knots[k].p - Vector3(5.0, 2.5, -1.0)).norm());
+  }
+  EXPECT_GT(closest_to_hill, 2.5 + 0.3);
+  EXPECT_LT(closest_to_hill, 2.5 + 0.3 + 0.6);
 }
 
 TEST(PlannerSolution, NonFiniteInitialStateIsRejected) {

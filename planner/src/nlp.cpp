@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "dmoc/core/discrete_hessians.hpp"
+#include "dmoc/planner/clearance.hpp"
 
 namespace dmoc::planner {
 
@@ -54,6 +55,8 @@ bool is_valid(const ProblemDefinition& P) {
   for (int j = 0; j < P.sphere_count; ++j) {
     finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
   }
+  finite = finite && std::isfinite(P.terrain.safety_distance) && !std::isnan(P.ceiling) &&
+           !(P.terrain.enabled() && P.terrain.field == nullptr);
   const AnalyticFloor& f = P.floor;
   finite = finite && std::isfinite(f.amplitude) && std::isfinite(f.frequency_x) &&
            std::isfinite(f.frequency_y) && std::isfinite(f.offset);
@@ -83,8 +86,17 @@ int terminal_rotation_rows(TerminalRotation terminal) {
   return 0;
 }
 
-int TrajectoryNlp::inequalities_per_knot(const ProblemDefinition& problem) const {
-  return problem.sphere_count + (problem.floor.enabled ? 1 : 0) + (problem.tilt_max > 0.0 ? 1 : 0);
+int TrajectoryNlp::inequalities_per_knot(const ProblemDefinition& problem) {
+  return problem.sphere_count + (problem.floor.enabled ? 1 : 0) + (problem.tilt_max > 0.0 ? 1 : 0) +
+         (problem.terrain.enabled() ? problem.vehicle.body.sphere_count : 0) +
+         (std::isfinite(problem.ceiling) ? 1 : 0);
+}
+
+int TrajectoryNlp::inequalities_per_segment(const ProblemDefinition& problem) {
+  return (problem.Omega_max > 0.0 ? 1 : 0) +
+         (problem.terrain.enabled() && problem.terrain.at_midpoints
+              ? problem.vehicle.body.sphere_count
+              : 0);
 }
 
 TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(problem) {
@@ -92,7 +104,7 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(proble
   constraints_.N = problem.N;
   constraints_.terminal_rows = terminal_rotation_rows(problem.boundary.terminal_rotation);
   constraints_.inequalities_per_knot = inequalities_per_knot(problem);
-  constraints_.Omega_bound = problem.Omega_max > 0.0;
+  constraints_.inequalities_per_segment = inequalities_per_segment(problem);
 
   const int n = variables_.size();
   lower_.assign(n, -kInfinity);
@@ -130,7 +142,11 @@ Status TrajectoryNlp::update(const ProblemDefinition& problem) {
   if (problem.N != problem_.N ||
       terminal_rotation_rows(problem.boundary.terminal_rotation) != constraints_.terminal_rows ||
       inequalities_per_knot(problem) != constraints_.inequalities_per_knot ||
-      (problem.Omega_max > 0.0) != constraints_.Omega_bound) {
+      inequalities_per_segment(problem) != constraints_.inequalities_per_segment ||
+      (problem.Omega_max > 0.0) != (problem_.Omega_max > 0.0) ||
+      (problem.tilt_max > 0.0) != (problem_.tilt_max > 0.0) ||
+      problem.sphere_count != problem_.sphere_count ||
+      problem.floor.enabled != problem_.floor.enabled) {
     return Status::invalid_size;
   }
   problem_ = problem;
@@ -245,6 +261,9 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
   }
 
   int row = 0;
+  const TerrainClearance& terrain = P.terrain;
+  const BodyGeometry& body = P.vehicle.body;
+  ClearanceDerivatives clearance;
   for (int k = 0; k <= N; ++k) {
     const Knot& knot = x.knots[k];
     for (int j = 0; j < P.sphere_count; ++j) {
@@ -253,10 +272,25 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
     }
     if (P.floor.enabled) g[row++] = knot.p.z() - P.floor.height(knot.p.x(), knot.p.y());
     if (P.tilt_max > 0.0) g[row++] = knot.R(2, 2) - std::cos(P.tilt_max);
+    if (terrain.enabled()) {
+      for (int j = 0; j < body.sphere_count; ++j) {
+        knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
+                       body.spheres[j].radius, terrain.safety_distance, false, clearance);
+        g[row++] = clearance.value;
+      }
+    }
+    if (std::isfinite(P.ceiling)) g[row++] = P.ceiling - knot.p.z();
   }
-  if (constraints_.Omega_bound) {
-    for (int k = 0; k < N; ++k)
-      g[row++] = P.Omega_max * P.Omega_max - x.Omega[k].squaredNorm();
+  for (int k = 0; k < N; ++k) {
+    if (P.Omega_max > 0.0) g[row++] = P.Omega_max * P.Omega_max - x.Omega[k].squaredNorm();
+    if (terrain.enabled() && terrain.at_midpoints) {
+      for (int j = 0; j < body.sphere_count; ++j) {
+        midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
+                           h, body.spheres[j].center, body.spheres[j].radius,
+                           terrain.safety_distance, false, clearance);
+        g[row++] = clearance.value;
+      }
+    }
   }
   for (double value : c) {
     if (!std::isfinite(value)) return Status::non_finite_result;
@@ -346,6 +380,9 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
 
   // Inequalities.
   int row = equality_count();
+  const TerrainClearance& terrain = P.terrain;
+  const BodyGeometry& body = P.vehicle.body;
+  ClearanceDerivatives clearance;
   for (int k = 0; k <= N; ++k) {
     const Knot& knot = x.knots[k];
     for (int j = 0; j < P.sphere_count; ++j) {
@@ -362,10 +399,33 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
       const Vector3 mu = knot.R.transpose() * kE3;
       w.block(row++, v.delta(k), kE3.cross(mu).transpose());
     }
+    if (terrain.enabled()) {
+      for (int j = 0; j < body.sphere_count; ++j) {
+        knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
+                       body.spheres[j].radius, terrain.safety_distance, false, clearance);
+        w.block(row, v.delta(k), clearance.gradient.segment<3>(0).transpose());
+        w.block(row, v.p(k), clearance.gradient.segment<3>(3).transpose());
+        ++row;
+      }
+    }
+    if (std::isfinite(P.ceiling)) w.block(row++, v.p(k), Vector3(0.0, 0.0, -1.0).transpose());
   }
-  if (constraints_.Omega_bound) {
-    for (int k = 0; k < N; ++k)
-      w.block(row++, v.Omega(k), (-2.0 * x.Omega[k]).transpose());
+  for (int k = 0; k < N; ++k) {
+    if (P.Omega_max > 0.0) w.block(row++, v.Omega(k), (-2.0 * x.Omega[k]).transpose());
+    if (terrain.enabled() && terrain.at_midpoints) {
+      for (int j = 0; j < body.sphere_count; ++j) {
+        midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
+                           h, body.spheres[j].center, body.spheres[j].radius,
+                           terrain.safety_distance, false, clearance);
+        const auto& gradient = clearance.gradient;
+        w.block(row, v.delta(k), gradient.segment<3>(0).transpose());
+        w.block(row, v.p(k), gradient.segment<3>(3).transpose());
+        w.block(row, v.p(k + 1), gradient.segment<3>(6).transpose());
+        w.block(row, v.Omega(k), gradient.segment<3>(9).transpose());
+        w.scalar(row, v.h(), gradient[12]);
+        ++row;
+      }
+    }
   }
 }
 
@@ -466,6 +526,9 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
 
   // Inequalities.
   int row = equality_count();
+  const TerrainClearance& terrain = P.terrain;
+  const BodyGeometry& body = P.vehicle.body;
+  ClearanceDerivatives clearance;
   for (int k = 0; k <= N; ++k) {
     const Knot& knot = x.knots[k];
     for (int j = 0; j < P.sphere_count; ++j) {
@@ -483,10 +546,37 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
       const Vector3 mu = knot.R.transpose() * kE3;
       w.symmetric(v.delta(k), v.delta(k), y[row++] * rotated_vector_hessian(mu, kE3));
     }
+    if (terrain.enabled()) {
+      for (int j = 0; j < body.sphere_count; ++j) {
+        knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
+                       body.spheres[j].radius, terrain.safety_distance, true, clearance);
+        const auto weighted = (y[row++] * clearance.hessian.topLeftCorner<6, 6>()).eval();
+        w.symmetric(v.delta(k), v.delta(k), weighted.topLeftCorner<3, 3>());
+        w.symmetric(v.delta(k), v.p(k), weighted.topRightCorner<3, 3>());
+        w.symmetric(v.p(k), v.p(k), weighted.bottomRightCorner<3, 3>());
+      }
+    }
+    if (std::isfinite(P.ceiling)) ++row;  // linear
   }
-  if (constraints_.Omega_bound) {
-    for (int k = 0; k < N; ++k) {
+  for (int k = 0; k < N; ++k) {
+    if (P.Omega_max > 0.0) {
       w.symmetric(v.Omega(k), v.Omega(k), (-2.0 * y[row++]) * Matrix3::Identity());
+    }
+    if (terrain.enabled() && terrain.at_midpoints) {
+      const std::array<int, 5> offset = {v.delta(k), v.p(k), v.p(k + 1), v.Omega(k), v.h()};
+      const std::array<int, 5> start = {0, 3, 6, 9, 12}, size = {3, 3, 3, 3, 1};
+      for (int j = 0; j < body.sphere_count; ++j) {
+        midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
+                           h, body.spheres[j].center, body.spheres[j].radius,
+                           terrain.safety_distance, true, clearance);
+        const Eigen::Matrix<double, 13, 13> weighted = y[row++] * clearance.hessian;
+        for (int first = 0; first < 5; ++first) {
+          for (int second = first; second < 5; ++second) {
+            w.symmetric(offset[first], offset[second],
+                        weighted.block(start[first], start[second], size[first], size[second]));
+          }
+        }
+      }
     }
   }
 }

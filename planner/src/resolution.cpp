@@ -84,7 +84,7 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
   for (int i = 0; i < 9 + b.terminal_rows; ++i)
     to.y[b.final() + i] = from.y[a.final() + i];
 
-  // Per-knot inequalities, slacks and their multipliers; then |Omega| rows per segment.
+  // Per-knot inequalities, slacks and their multipliers; then the per-segment ones.
   const int per_knot = b.inequalities_per_knot;
   const int from_inequality = from_nlp.equality_count(), to_inequality = to_nlp.equality_count();
   for (int j = 0; j <= N_new; ++j) {
@@ -96,13 +96,15 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
       to.v[g] = ratio * from.v[f];
     }
   }
-  if (b.Omega_bound) {
-    const int f0 = (N + 1) * per_knot, g0 = (N_new + 1) * per_knot;
-    for (int j = 0; j < N_new; ++j) {
-      const int k = nearest_segment(t_start + j * h_new, h, 0, N - 1);
-      to.y[to_inequality + g0 + j] = ratio * from.y[from_inequality + f0 + k];
-      to.slack[g0 + j] = from.slack[f0 + k];
-      to.v[g0 + j] = ratio * from.v[f0 + k];
+  const int per_segment = b.inequalities_per_segment;
+  const int f0 = (N + 1) * per_knot, g0 = (N_new + 1) * per_knot;
+  for (int j = 0; j < N_new; ++j) {
+    const int k = nearest_segment(t_start + (j + 0.5) * h_new - 0.5 * h, h, 0, N - 1);
+    for (int i = 0; i < per_segment; ++i) {
+      const int f = f0 + k * per_segment + i, g = g0 + j * per_segment + i;
+      to.y[to_inequality + g] = ratio * from.y[from_inequality + f];
+      to.slack[g] = from.slack[f];
+      to.v[g] = ratio * from.v[f];
     }
   }
   // Bound multipliers of u and alpha per knot; h's are reset (its scale changed).

@@ -115,7 +115,8 @@ class TrajectoryNlp {
   void write_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
   void write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
                      BlockWriter& writer) const;
-  int inequalities_per_knot(const ProblemDefinition& problem) const;
+  static int inequalities_per_knot(const ProblemDefinition& problem);
+  static int inequalities_per_segment(const ProblemDefinition& problem);
 
   ProblemDefinition problem_;
   VariableLayout variables_;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -54,6 +55,17 @@ struct AnalyticFloor {
 
 inline constexpr int kMaxSphereObstacles = 16;
 
+class SignedDistanceField;
+
+/// Terrain clearance (section V): for every body sphere (vehicle.body.spheres) at every
+/// knot, and at segment midpoints when at_midpoints, phi(centre) - radius - d_s >= 0.
+struct TerrainClearance {
+  const SignedDistanceField* field = nullptr;  ///< not owned; must outlive the solver
+  double safety_distance = 0.5;                ///< d_s (m)
+  bool at_midpoints = true;
+  bool enabled() const { return field != nullptr; }
+};
+
 struct ProblemDefinition {
   HelicopterParameters vehicle{};
   BoundaryConditions boundary{};
@@ -67,6 +79,9 @@ struct ProblemDefinition {
   std::array<SphereObstacle, kMaxSphereObstacles> spheres{};
   int sphere_count = 0;
   AnalyticFloor floor{};
+  TerrainClearance terrain{};
+  /// Optional ceiling z_k <= ceiling at every knot (+inf: none).
+  double ceiling = std::numeric_limits<double>::infinity();
 };
 
 /// True when every number of the definition that enters the NLP is finite, N >= 2 and
@@ -111,12 +126,13 @@ int terminal_rotation_rows(TerminalRotation terminal);
 /// Equality rows in order: initial (R_0, p_0, Omega_0, velocity: 12); per segment k:
 /// reconstruction (3) then, for k >= 1, rotation (3) and translation (3); final (p_N,
 /// Omega_{N-1}, velocity: 9, then 3, 1 or 0 for R_N).
-/// Inequality rows g >= 0 per knot: spheres, floor, tilt; then |Omega| per segment.
+/// Inequality rows g >= 0: per knot (spheres, floor, tilt, terrain per body sphere,
+/// ceiling), then per segment (|Omega|, terrain at the midpoint per body sphere).
 struct ConstraintLayout {
   int N = 0;
   int terminal_rows = 3;
   int inequalities_per_knot = 0;
-  bool Omega_bound = false;
+  int inequalities_per_segment = 0;
   int initial() const { return 0; }
   int segment(int k) const { return 12 + (k == 0 ? 0 : 3 + 9 * (k - 1)); }
   int reconstruction(int k) const { return segment(k); }
@@ -124,7 +140,9 @@ struct ConstraintLayout {
   int translation(int k) const { return segment(k) + 6; }
   int final() const { return 12 + 3 * N + 6 * (N - 1); }
   int equality_count() const { return final() + 9 + terminal_rows; }
-  int inequality_count() const { return (N + 1) * inequalities_per_knot + (Omega_bound ? N : 0); }
+  int inequality_count() const {
+    return (N + 1) * inequalities_per_knot + N * inequalities_per_segment;
+  }
 };
 
 }  // namespace dmoc::planner
