@@ -4,6 +4,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(NLopt REQUIRED)
 find_package(octomap REQUIRED)
+pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
 
 add_library(dmoc_planner
   src/nlp.cpp
@@ -15,11 +16,12 @@ add_library(dmoc_planner
   src/ipopt_backend.cpp
   src/nlopt_backend.cpp
   src/distance_field.cpp
-  src/clearance.cpp)
+  src/clearance.cpp
+  src/exact_check.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
 target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:include>)
 target_include_directories(dmoc_planner SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(dmoc_planner PUBLIC dmoc_core ${OCTOMAP_LIBRARIES} PRIVATE ${DMOC_LDL_LIBRARY} ${DMOC_AMD_LIBRARY} PkgConfig::IPOPT NLopt::nlopt
+target_link_libraries(dmoc_planner PUBLIC dmoc_core ${OCTOMAP_LIBRARIES} PRIVATE ${DMOC_LDL_LIBRARY} ${DMOC_AMD_LIBRARY} PkgConfig::IPOPT PkgConfig::CCD NLopt::nlopt
                                                              $<BUILD_INTERFACE:dmoc_warnings>)
 set_target_properties(dmoc_planner PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
 
 #include "vehicle_config.hpp"
@@ -42,8 +43,30 @@ TEST(VehicleConfig, ShippedVehicleLoads) {
   EXPECT_EQ(vehicle.g, 9.8);
   EXPECT_DOUBLE_EQ(vehicle.bounds.u_c_max, 4 * 1.0 * 9.8);
   EXPECT_EQ(vehicle.bounds.alpha_p_max, 0.5);
-  EXPECT_EQ(vehicle.body.sphere_count, 2);
-  EXPECT_EQ(vehicle.body.hull_vertex_count, 8);
+  EXPECT_EQ(vehicle.body.sphere_count, 3);
+  EXPECT_EQ(vehicle.body.hull_vertex_count, 12);
+  // The clearance spheres cover the hull: random convex combinations of hull vertices
+  // lie inside some sphere (so sphere clearance >= d_s implies hull clearance >= d_s).
+  std::mt19937 random(4);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int trial = 0; trial < 20000; ++trial) {
+    dmoc::Vector3 point = dmoc::Vector3::Zero();
+    double total = 0.0;
+    // Mostly pairs and triples of vertices: points on edges and faces of the hull.
+    for (int pick = 0; pick < 3; ++pick) {
+      const int i = static_cast<int>(uniform(random) * vehicle.body.hull_vertex_count);
+      const double w = pick == 2 && trial % 2 ? 0.0 : uniform(random);
+      point += w * vehicle.body.hull_vertices[i];
+      total += w;
+    }
+    if (total <= 0.0) continue;
+    point /= total;
+    bool covered = false;
+    for (int j = 0; j < vehicle.body.sphere_count; ++j) {
+      covered |= (point - vehicle.body.spheres[j].center).norm() <= vehicle.body.spheres[j].radius;
+    }
+    ASSERT_TRUE(covered) << point.transpose();
+  }
 }
 
 TEST(VehicleConfig, ParsesEveryField) {

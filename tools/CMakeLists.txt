@@ -13,3 +13,9 @@ endif()
 
 add_executable(dmoc-solve solve.cpp)
 target_link_libraries(dmoc-solve PRIVATE dmoc_planner dmoc_config dmoc_warnings)
+
+find_package(octomap REQUIRED)
+add_library(dmoc_terrain STATIC terrain/terrain.cpp)
+target_include_directories(dmoc_terrain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/terrain)
+target_include_directories(dmoc_terrain SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(dmoc_terrain PUBLIC ${OCTOMAP_LIBRARIES} PRIVATE dmoc_warnings)

@@ -12,15 +12,20 @@ vehicle:
     alpha_p_max: 0.5            # |alpha_p| (rad)
     alpha_r_max: 0.5            # |alpha_r| (rad)
   body:
-    spheres:                    # body-frame spheres for clearance
-      - {center: [0.15, 0.0, 0.0], radius: 0.35}
-      - {center: [-0.35, 0.0, 0.0], radius: 0.2}
-    hull:                       # body-frame convex hull vertices (m)
-      - [0.5, 0.3, 0.25]
-      - [0.5, -0.3, 0.25]
-      - [0.5, 0.3, -0.25]
-      - [0.5, -0.3, -0.25]
-      - [-0.6, 0.15, 0.2]
-      - [-0.6, -0.15, 0.2]
-      - [-0.6, 0.15, -0.2]
-      - [-0.6, -0.15, -0.2]
+    spheres:                    # body-frame spheres for clearance; together they cover the hull
+      - {center: [0.1, 0.0, 0.0], radius: 0.45}
+      - {center: [-0.3, 0.0, 0.0], radius: 0.3}
+      - {center: [-0.55, 0.0, 0.0], radius: 0.22}
+    hull:                       # body-frame convex hull vertices (m): cabin box and tail
+      - [0.4, 0.2, 0.15]
+      - [0.4, -0.2, 0.15]
+      - [0.4, 0.2, -0.15]
+      - [0.4, -0.2, -0.15]
+      - [-0.25, 0.2, 0.15]
+      - [-0.25, -0.2, 0.15]
+      - [-0.25, 0.2, -0.15]
+      - [-0.25, -0.2, -0.15]
+      - [-0.7, 0.08, 0.1]
+      - [-0.7, -0.08, 0.1]
+      - [-0.7, 0.08, -0.1]
+      - [-0.7, -0.08, -0.1]

@@ -1,0 +1,42 @@
+// The exact check of a plan against the map (section V's dist(A(R, p), O)): the vehicle's
+// convex hull (vehicle.body.hull_vertices) against the occupied voxels of an OcTree near
+// it, at the knots and at sub-samples between them reconstructed on the group
+// (R_k exp(s log(R_k^T R_{k+1})), p by cubic Hermite). libccd's GJK answers
+// intersection; distances come from bisection on an inflation radius of the hull
+// (libccd has no separation-distance call) to `tolerance`, and penetration from MPR.
+#pragma once
+
+#include "dmoc/planner/problem.hpp"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace dmoc::planner {
+
+struct ExactCheckOptions {
+  int substeps = 4;            ///< samples per segment (plus the final knot)
+  double search_radius = 3.0;  ///< clearances above this are reported as this
+  double tolerance = 1e-3;     ///< of the bisection on distance (m)
+};
+
+struct ExactCheckResult {
+  bool ok = false;             ///< min_clearance >= safety_distance everywhere
+  double min_clearance = 0.0;  ///< hull to occupied voxels (m); negative: penetration
+  double min_clearance_time = 0.0;
+  double first_violation_time = -1.0;  ///< first sample with clearance < d_s; -1 if none
+  int samples = 0;
+  int voxel_tests = 0;
+};
+
+/// Minimum distance between the hull placed at (R, p) and occupied voxels (capped at
+/// search_radius).
+double hull_clearance(const octomap::OcTree& tree, const BodyGeometry& body, const Matrix3& R,
+                      const Vector3& p, const ExactCheckOptions& options,
+                      int* voxel_tests = nullptr);
+
+ExactCheckResult check_plan(const Trajectory& x, const BodyGeometry& body,
+                            const octomap::OcTree& tree, double safety_distance,
+                            const ExactCheckOptions& options = {});
+
+}  // namespace dmoc::planner

@@ -1,0 +1,198 @@
+// Terrain inputs (ESRI ASCII grids, the canyon, OcTree building) and the exact libccd
+// check of plans.
+#include <gtest/gtest.h>
+
+#include <octomap/OcTree.h>
+
+#include <random>
+
+#include "dmoc/planner/exact_check.hpp"
+#include "terrain.hpp"
+
+namespace {
+
+using namespace dmoc;
+
+const std::string kGood =
+    "ncols 4\n"
+    "nrows 3\n"
+    "xllcorner 10.0\n"
+    "yllcorner 20.0\n"
+    "cellsize 2.0\n"
+    "NODATA_value -9999\n"
+    "1 2 3 4\n"
+    "5 -9999 7 8\n"
+    "9 10 11 12\n";
+
+TEST(EsriAscii, ParsesHeaderRowsAndOrientation) {
+  terrain::HeightGrid grid;
+  const terrain::ParseResult result = terrain::parse_esri_ascii(kGood, "good.asc", grid);
+  ASSERT_TRUE(result.ok) << result.error;
+  EXPECT_EQ(grid.columns, 4);
+  EXPECT_EQ(grid.rows, 3);
+  EXPECT_EQ(grid.x_center0, 11.0);  // corner + half a cell
+  EXPECT_EQ(grid.y_center0, 21.0);
+  EXPECT_EQ(grid.at(0, 2), 1.0);  // first data row is the north
+  EXPECT_EQ(grid.at(3, 0), 12.0);
+  // The NODATA cell is the mean of its four valid neighbours (2, 10, 5, 7).
+  EXPECT_EQ(result.nodata_cells, 1);
+  EXPECT_DOUBLE_EQ(grid.at(1, 1), (2.0 + 10.0 + 5.0 + 7.0) / 4.0);
+  EXPECT_DOUBLE_EQ(grid.height(11.0 + 2.0, 21.0), 10.0);
+  EXPECT_DOUBLE_EQ(grid.height(12.0, 21.0), 9.5);  // bilinear
+}
+
+TEST(EsriAscii, CenterHeaderKeysAndCaseAreAccepted) {
+  terrain::HeightGrid grid;
+  const std::string text = "NCOLS 2\nNROWS 1\nXLLCENTER 0\nYLLCENTER 0\nCELLSIZE 1\n3 4\n";
+  ASSERT_TRUE(terrain::parse_esri_ascii(text, "c.asc", grid).ok);
+  EXPECT_EQ(grid.x_center0, 0.0);
+  EXPECT_EQ(grid.at(1, 0), 4.0);
+}
+
+TEST(EsriAscii, MalformedFilesGiveTheLineAndTheReason) {
+  struct Case {
+    std::string text, expected;
+  } cases[] = {
+      {"ncols 4\nnrows 3\nxllcorner 10\nyllcorner 20\ncellsize 2\n1 2 3 4\n5 6 7 8\n",
+       "bad.asc:8: truncated: 2 of nrows = 3 rows"},
+      {"ncols 4\nnrows 3\nxllcorner 10\n", "bad.asc:4: missing data"},
+      {"ncols four\nnrows 3\n", "bad.asc:1: header value 'four' of 'ncols' is not a number"},
+      {"ncols 4\nrows 3\n", "bad.asc:2: unknown header key 'rows'"},
+      {"ncols 4\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n",
+       "bad.asc:6: row 1 has 3 values, expected ncols = 4"},
+      {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 x\n",
+       "bad.asc:6: value 'x' in row 1 is not a number"},
+      {"ncols 2\nnrows 1\nyllcorner 0\ncellsize 1\n1 2\n", "xllcorner or xllcenter is missing"},
+      {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 0\n1 2\n",
+       "cellsize must be positive"},
+      {"ncols 1\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value 5\n5\n",
+       "every cell is NODATA"},
+  };
+  for (const Case& c : cases) {
+    terrain::HeightGrid grid;
+    const terrain::ParseResult result = terrain::parse_esri_ascii(c.text, "bad.asc", grid);
+    EXPECT_FALSE(result.ok) << c.text;
+    EXPECT_NE(result.error.find(c.expected), std::string::npos)
+        << "error: " << result.error << "\nexpected: " << c.expected;
+  }
+}
+
+TEST(Terrain, OctreeHasGroundBelowAndFreeSpaceAbove) {
+  terrain::HeightGrid grid;
+  ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);
+  terrain::OctreeOptions options;
+  options.resolution = 0.5;
+  options.z_min = -2.0;
+  options.z_max = 16.0;
+  const auto tree = terrain::build_octree(grid, options);
+  auto occupied = [&](double x, double y, double z) {
+    const octomap::OcTreeNode* node = tree->search(x, y, z);
+    return node && tree->isNodeOccupied(node);
+  };
+  auto known_free = [&](double x, double y, double z) {
+    const octomap::OcTreeNode* node = tree->search(x, y, z);
+    return node && !tree->isNodeOccupied(node);
+  };
+  // Near (17.25, 21.25) the ground is ~12 m (south-east corner).
+  const double ground = grid.height(17.25, 21.25);
+  EXPECT_TRUE(occupied(17.25, 21.25, ground - 0.6));
+  EXPECT_TRUE(known_free(17.25, 21.25, ground + 0.6));
+  EXPECT_TRUE(occupied(11.25, 25.25, -1.75));
+  EXPECT_TRUE(known_free(11.25, 25.25, 15.75));
+}
+
+TEST(Terrain, CanyonHasAFloorWallsAndBends) {
+  terrain::CanyonParameters canyon;
+  const terrain::HeightGrid grid = terrain::make_canyon(canyon);
+  for (double x : {0.0, 30.0, 60.0, 90.0, 120.0}) {
+    const double centre = terrain::canyon_centre_y(canyon, x);
+    EXPECT_NEAR(grid.height(x, centre), 0.0, 1e-9) << x;  // floor
+    EXPECT_GT(grid.height(x, centre + 0.5 * canyon.width + canyon.depth * canyon.wall_slope + 1.0),
+              canyon.depth - 1e-9);  // plateau
+  }
+  EXPECT_GT(std::abs(terrain::canyon_centre_y(canyon, 30.0)), 5.0);  // it bends
+  EXPECT_GT(grid.height(-10.0, 0.0), canyon.depth - 1e-9);           // closed ends
+}
+
+// A single occupied voxel and a box-shaped hull: the libccd distance against brute force.
+TEST(ExactCheck, DistanceMatchesBruteForceOnSimpleShapes) {
+  octomap::OcTree tree(0.5);
+  tree.updateNode(octomap::point3d(0.25, 0.25, 0.25), true);
+  BodyGeometry body;
+  const double a = 0.4, b = 0.2, c = 0.1;  // half extents
+  for (int i = 0; i < 8; ++i) {
+    body.hull_vertices[i] = Vector3(i & 1 ? a : -a, i & 2 ? b : -b, i & 4 ? c : -c);
+  }
+  body.hull_vertex_count = 8;
+  std::mt19937 random(6);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  planner::ExactCheckOptions options;
+  options.tolerance = 1e-4;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Matrix3 R = so3::exp(1.5 * Vector3(uniform(random), uniform(random), uniform(random)));
+    const Vector3 p = Vector3(0.25, 0.25, 0.25) +
+                      1.6 * Vector3(uniform(random), uniform(random), uniform(random));
+    const double clearance = planner::hull_clearance(tree, body, R, p, options);
+    // Brute force: dense samples on the hull surface, closed-form distance to the voxel.
+    double brute = 1e9;
+    const int n = 40;
+    for (int face = 0; face < 6; ++face) {
+      for (int i = 0; i <= n; ++i) {
+        for (int j = 0; j <= n; ++j) {
+          const double s = -1.0 + 2.0 * i / n, t = -1.0 + 2.0 * j / n;
+          const double sign = face % 2 ? 1.0 : -1.0;
+          Vector3 local;
+          if (face / 2 == 0)
+            local = Vector3(sign * a, s * b, t * c);
+          else if (face / 2 == 1)
+            local = Vector3(s * a, sign * b, t * c);
+          else
+            local = Vector3(s * a, t * b, sign * c);
+          const Vector3 w = p + R * local;
+          const Vector3 outside =
+              ((w - Vector3(0.25, 0.25, 0.25)).cwiseAbs() - Vector3::Constant(0.25)).cwiseMax(0.0);
+          brute = std::min(brute, outside.norm());
+        }
+      }
+    }
+    if (brute > 1e-9) {
+      // Sampling overestimates by at most half a sample spacing.
+      EXPECT_LE(clearance, brute + 1e-3) << trial;
+      EXPECT_GE(clearance, brute - 2.0 * a / n - 1e-3) << trial;
+    } else {
+      EXPECT_LE(clearance, 1e-3) << trial;  // touching or penetrating
+    }
+  }
+}
+
+TEST(ExactCheck, PlanThroughAWallIsFlagged) {
+  octomap::OcTree tree(0.25);
+  for (double y = -2.0; y <= 2.0; y += 0.25)
+    for (double z = -2.0; z <= 2.0; z += 0.25)
+      tree.updateNode(octomap::point3d(5.125, y, z), true);
+  BodyGeometry body;
+  for (int i = 0; i < 8; ++i)
+    body.hull_vertices[i] = 0.2 * Vector3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+  body.hull_vertex_count = 8;
+  planner::Trajectory x(10);
+  x.N = 10;
+  x.h = 0.1;
+  for (int k = 0; k <= 10; ++k)
+    x.knots[k].p = Vector3(k, 0.0, 0.0);
+  for (int k = 0; k < 10; ++k)
+    x.Omega[k].setZero();
+  const planner::ExactCheckResult crossing = planner::check_plan(x, body, tree, 0.3);
+  EXPECT_FALSE(crossing.ok);
+  EXPECT_LT(crossing.min_clearance, 0.0);
+  // The inflated hull reaches the wall face (x = 5) when p_x + 0.2 + 0.3 >= 5.
+  EXPECT_NEAR(crossing.first_violation_time, 0.45, 0.1 / 4 + 1e-9);
+  // Stopping short of the wall: clear, and the minimum is at the last knot.
+  for (int k = 0; k <= 10; ++k)
+    x.knots[k].p = Vector3(0.4 * k, 0.0, 0.0);
+  const planner::ExactCheckResult short_of = planner::check_plan(x, body, tree, 0.3);
+  EXPECT_TRUE(short_of.ok);
+  EXPECT_NEAR(short_of.min_clearance, 5.0 - 4.0 - 0.2, 2e-3);
+  EXPECT_NEAR(short_of.min_clearance_time, 1.0, 1e-12);
+}
+
+}  // namespace

@@ -1,0 +1,74 @@
+// Terrain inputs for OctoMaps: ESRI ASCII grids (.asc), the paper's artificial canyon, and
+// the conversion of a height grid into an OcTree (ground occupied, space above free).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace octomap {
+class OcTree;
+}
+
+namespace dmoc::terrain {
+
+/// Heights on a regular grid. Cell (i, j) is column i (east) and row j counted from the
+/// south; its centre is (x_center0 + i cellsize, y_center0 + j cellsize).
+struct HeightGrid {
+  int columns = 0, rows = 0;
+  double x_center0 = 0.0, y_center0 = 0.0, cellsize = 1.0;
+  std::vector<double> z;  ///< rows * columns, row-major from the south
+  double at(int i, int j) const { return z[static_cast<std::size_t>(j) * columns + i]; }
+  double& at(int i, int j) { return z[static_cast<std::size_t>(j) * columns + i]; }
+  /// Bilinear height at (x, y), clamped to the grid.
+  double height(double x, double y) const;
+};
+
+struct ParseResult {
+  bool ok = false;
+  std::string error;     ///< "SOURCE:LINE: reason"
+  int nodata_cells = 0;  ///< NODATA cells that were filled
+};
+
+/// Parses an ESRI ASCII grid. Header keys (any case, any order): ncols, nrows,
+/// xllcorner or xllcenter, yllcorner or yllcenter, cellsize, optional NODATA_value. Then
+/// nrows lines of ncols numbers, north first.
+/// NODATA policy: each NODATA cell is filled with the mean of its valid 4-neighbours,
+/// sweeping until no hole is left (holes close from their rims); a grid with no valid
+/// cell is an error.
+ParseResult parse_esri_ascii(const std::string& text, const std::string& source, HeightGrid& grid);
+ParseResult load_esri_ascii(const std::string& path, HeightGrid& grid);
+
+/// The paper's "artificial canyon": a corridor along x that bends in y, cut into a
+/// plateau, with rough walls.
+struct CanyonParameters {
+  double length = 120.0;         ///< along x (m)
+  double width = 14.0;           ///< floor width (m)
+  double depth = 25.0;           ///< rim height above the floor (m)
+  int bends = 2;                 ///< half-waves of the centreline
+  double bend_amplitude = 12.0;  ///< lateral excursion of the centreline (m)
+  double wall_slope = 0.35;      ///< horizontal run of the walls per metre of height
+  double roughness = 1.0;        ///< amplitude of wall noise (m)
+  unsigned seed = 1;
+  double margin = 20.0;  ///< plateau beyond the ends and sides (m)
+  double cellsize = 0.5;
+};
+HeightGrid make_canyon(const CanyonParameters& parameters);
+/// Centreline of the canyon floor at x.
+double canyon_centre_y(const CanyonParameters& parameters, double x);
+
+struct OctreeOptions {
+  double resolution = 0.5;
+  double z_min = -5.0;  ///< ground fills down to here
+  double z_max = 40.0;  ///< free space up to here
+  bool crop = false;    ///< keep only x in [x_min, x_max], y in [y_min, y_max]
+  double x_min = 0.0, y_min = 0.0, x_max = 0.0, y_max = 0.0;
+};
+
+/// Ground below the surface occupied, space above it free, over the vertical extent.
+std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const OctreeOptions& options);
+
+/// Loads a .bt (binary) or .ot (full) OctoMap as it is; nullptr and error on failure.
+std::unique_ptr<octomap::OcTree> load_octree(const std::string& path, std::string& error);
+
+}  // namespace dmoc::terrain
