@@ -2,7 +2,7 @@ find_package(yaml-cpp REQUIRED)
 
 add_library(dmoc_config STATIC config/vehicle_config.cpp config/scenario_config.cpp)
 target_include_directories(dmoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/config)
-target_link_libraries(dmoc_config PUBLIC dmoc_core dmoc_planner PRIVATE yaml-cpp dmoc_warnings)
+target_link_libraries(dmoc_config PUBLIC dmoc_core dmoc_planner dmoc_terrain PRIVATE yaml-cpp dmoc_warnings)
 
 add_executable(dmoc-simulate simulate_demo.cpp)
 target_link_libraries(dmoc-simulate PRIVATE dmoc_core dmoc_config dmoc_warnings)
@@ -19,3 +19,6 @@ add_library(dmoc_terrain STATIC terrain/terrain.cpp)
 target_include_directories(dmoc_terrain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/terrain)
 target_include_directories(dmoc_terrain SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(dmoc_terrain PUBLIC ${OCTOMAP_LIBRARIES} PRIVATE dmoc_warnings)
+
+add_executable(dmoc-terrain terrain_tool.cpp)
+target_link_libraries(dmoc-terrain PRIVATE dmoc_terrain dmoc_warnings)

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/reference_solvers.hpp"
 #include "scenario_config.hpp"
 
@@ -18,9 +19,10 @@ using namespace dmoc;
 using namespace dmoc::planner;
 
 void usage() {
-  std::fprintf(stderr,
-               "usage: dmoc-solve SCENARIO.yaml [--N n] [--solver sqp|ipopt|nlopt]\n"
-               "                  [--coarse-to-fine] [--json out.json] [--quiet]\n");
+  std::fprintf(
+      stderr,
+      "usage: dmoc-solve SCENARIO.yaml [--N n] [--solver sqp|ipopt|nlopt]\n"
+      "                  [--coarse-to-fine [--coarsest N0]] [--json out.json] [--quiet]\n");
 }
 
 struct Options {
@@ -28,6 +30,7 @@ struct Options {
   int N = 0;
   Backend backend = Backend::sqp;
   bool coarse_to_fine = false;
+  int coarsest_N = 16;
   std::string json;
   bool quiet = false;
 };
@@ -59,6 +62,12 @@ bool parse(int argc, char** argv, Options& options) {
       }
     } else if (arg == "--coarse-to-fine") {
       options.coarse_to_fine = true;
+    } else if (arg == "--coarsest" && has_value) {
+      options.coarsest_N = std::atoi(argv[++i]);
+      if (options.coarsest_N < 4) {
+        std::fprintf(stderr, "dmoc-solve: --coarsest needs an integer >= 4\n");
+        return false;
+      }
     } else if (arg == "--json" && has_value) {
       options.json = argv[++i];
     } else if (arg == "--quiet") {
@@ -97,14 +106,26 @@ void write_vector(std::FILE* out, const double* v, int n) {
   std::fputc(']', out);
 }
 
+struct Clearance {
+  bool checked = false;
+  ExactCheckResult result;
+};
+
 bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
-                const std::string& scenario, Backend backend) {
+                const std::string& scenario, Backend backend, const Clearance& clearance,
+                const char* status) {
   std::FILE* out = std::fopen(path.c_str(), "w");
   if (!out) return false;
   std::fprintf(out, "{\n  \"scenario\": \"%s\",\n  \"solver\": \"%s\",\n", scenario.c_str(),
                to_string(backend));
-  std::fprintf(out, "  \"status\": \"%s\",\n  \"cost\": %.17g,\n  \"T\": %.17g,\n",
-               to_string(s.status), s.cost, x.duration());
+  std::fprintf(out, "  \"status\": \"%s\",\n  \"cost\": %.17g,\n  \"T\": %.17g,\n", status, s.cost,
+               x.duration());
+  if (clearance.checked) {
+    std::fprintf(out, "  \"min_clearance\": %.6g,\n  \"clearance_ok\": %s,\n",
+                 clearance.result.min_clearance, clearance.result.ok ? "true" : "false");
+    std::fprintf(out, "  \"min_clearance_time\": %.6g,\n  \"first_violation_time\": %.6g,\n",
+                 clearance.result.min_clearance_time, clearance.result.first_violation_time);
+  }
   std::fprintf(out, "  \"N\": %d,\n  \"h\": %.17g,\n  \"iterations\": %d,\n  \"solve_ms\": %.6g,\n",
                x.N, x.h, s.iterations, s.solve_ms);
   std::fprintf(out, "  \"max_violation\": %.6g,\n  \"kkt_primal\": %.6g,\n  \"kkt_dual\": %.6g,\n",
@@ -164,9 +185,27 @@ int main(int argc, char** argv) {
   SolverOptions solver_options;
   Trajectory x(problem.N);
   SolveSummary summary;
+  Clearance clearance;
+  // With a map, every plan is checked exactly; a violation larger than 1 cm is repaired
+  // by raising the optimizer's margin and re-solving warm (SQP only).
+  auto check = [&](InteriorPointSolver* solver) {
+    if (!scenario.map) return;
+    clearance.checked = true;
+    if (solver) {
+      const RepairResult repaired = enforce_exact_clearance(*solver, x, summary, *scenario.map);
+      summary = repaired.summary;
+      clearance.result = repaired.check;
+      if (repaired.repairs > 0) {
+        std::printf("exact check    %d repair(s): optimizer margin +%.3f m\n", repaired.repairs,
+                    repaired.margin);
+      }
+    } else {
+      clearance.result =
+          check_plan(x, problem.vehicle.body, *scenario.map, problem.terrain.safety_distance);
+    }
+  };
   if (options.coarse_to_fine) {
-    const char* mu_refine = std::getenv("DMOC_MU_REFINE");
-    CoarseToFineSolver solver(problem, solver_options, 8, mu_refine ? std::atof(mu_refine) : 1e-4);
+    CoarseToFineSolver solver(problem, solver_options, options.coarsest_N);
     solver.set_iteration_callback(callback);
     const CoarseToFineSummary& result = solver.solve(x);
     summary = result.final;
@@ -175,23 +214,48 @@ int main(int argc, char** argv) {
       std::printf(" N=%d (%d it)", result.level_N[l], result.level_iterations[l]);
     }
     std::printf("\n");
+    check(&solver.finest());
+  } else if (options.backend == Backend::sqp) {
+    InteriorPointSolver solver(problem, solver_options);
+    if (callback) solver.set_iteration_callback(callback);
+    solver.nlp().initial_guess(x);
+    summary = solver.solve(x);
+    check(&solver);
   } else {
     TrajectoryNlp(problem).initial_guess(x);
     summary = solve_with(options.backend, problem, x, solver_options, callback);
+    check(nullptr);
   }
-  std::printf("\nstatus         %s\n", to_string(summary.status));
+  const char* status = to_string(summary.status);
+  if (clearance.checked && !clearance.result.ok && summary.status == SolveStatus::converged) {
+    status = "clearance_violation";  // never reported as converged-and-safe
+  }
+  std::printf("\nstatus         %s\n", status);
   std::printf("cost           %.10g\n", summary.cost);
   std::printf("T              %.6f s (h = %.6f s)\n", x.duration(), x.h);
   std::printf("iterations     %d\n", summary.iterations);
   std::printf("solve time     %.3f ms\n", summary.solve_ms);
   std::printf("max violation  %.3e\n", summary.max_violation);
   std::printf("kkt primal     %.3e\nkkt dual       %.3e\n", summary.primal, summary.dual);
+  if (clearance.checked) {
+    std::printf(
+        "exact check    min clearance %.3f m at t = %.2f s (d_s = %.2f m), %s, %d samples\n",
+        clearance.result.min_clearance, clearance.result.min_clearance_time,
+        problem.terrain.safety_distance, clearance.result.ok ? "clear" : "VIOLATION",
+        clearance.result.samples);
+    std::printf(
+        "map            built in %.2f s; distance field %d x %d x %d, %.1f MB, built in %.2f s\n",
+        scenario.map_build_seconds, scenario.field->grid().nx, scenario.field->grid().ny,
+        scenario.field->grid().nz, scenario.field->memory_bytes() / 1e6,
+        scenario.field_build_seconds);
+  }
   if (!options.json.empty()) {
-    if (!write_json(options.json, summary, x, scenario.name, options.backend)) {
+    if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, status)) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }
     std::printf("wrote %s\n", options.json.c_str());
   }
-  return summary.status == SolveStatus::converged ? 0 : 1;
+  const bool safe = !clearance.checked || clearance.result.ok;
+  return summary.status == SolveStatus::converged && safe ? 0 : 1;
 }

@@ -55,6 +55,10 @@ bool is_valid(const ProblemDefinition& P) {
   for (int j = 0; j < P.sphere_count; ++j) {
     finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
   }
+  for (int i = 0; i < P.guess.waypoint_count; ++i)
+    finite = finite && P.guess.waypoints[i].allFinite();
+  finite = finite && P.guess.waypoint_count >= 0 && P.guess.waypoint_count <= kMaxGuessWaypoints &&
+           P.guess.duration > 0.0 && std::isfinite(P.guess.duration);
   finite = finite && std::isfinite(P.terrain.safety_distance) && !std::isnan(P.ceiling) &&
            !(P.terrain.enabled() && P.terrain.field == nullptr);
   const AnalyticFloor& f = P.floor;
@@ -596,15 +600,35 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
   const ProblemDefinition& P = problem_;
   const int N = P.N;
   x.N = N;
-  x.h = std::clamp(5.0 / N, P.h_min, P.h_max);
-  const Vector3 start = P.boundary.p_initial, goal = P.boundary.p_final;
+  x.h = std::clamp(P.guess.duration / N, P.h_min, P.h_max);
+  // The polyline start -> waypoints -> goal and its length.
+  const int points = P.guess.waypoint_count + 2;
+  auto point = [&](int i) {
+    if (i == 0) return P.boundary.p_initial;
+    if (i == points - 1) return P.boundary.p_final;
+    return P.guess.waypoints[i - 1];
+  };
+  double length = 0.0;
+  for (int i = 1; i < points; ++i)
+    length += (point(i) - point(i - 1)).norm();
   for (int k = 0; k <= N; ++k) {
-    // p_0 = p_1 and p_{N-1} = p_N: the interior knots share the straight line.
+    // p_0 = p_1 and p_{N-1} = p_N: the interior knots share the path.
     const int j = std::clamp(k, 1, N - 1);
     const double s = N > 2 ? static_cast<double>(j - 1) / (N - 2) : (k == 0 ? 0.0 : 1.0);
+    double remaining = s * length;
+    Vector3 p = point(points - 1);
+    for (int i = 1; i < points; ++i) {
+      const double segment = (point(i) - point(i - 1)).norm();
+      if (remaining <= segment || i == points - 1) {
+        const double t = segment > 0.0 ? std::min(remaining / segment, 1.0) : 1.0;
+        p = point(i - 1) + t * (point(i) - point(i - 1));
+        break;
+      }
+      remaining -= segment;
+    }
     Knot& knot = x.knots[k];
     knot.R = P.boundary.R_initial;
-    knot.p = start + s * (goal - start);
+    knot.p = p;
     knot.u = Vector2(P.vehicle.m * P.vehicle.g, 0.0);
     knot.alpha = Vector2::Zero();
     if (k < N) x.Omega[k] = Vector3::Zero();

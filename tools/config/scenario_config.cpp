@@ -7,6 +7,11 @@
 
 #include <Eigen/Geometry>
 
+#include <octomap/OcTree.h>
+
+#include <chrono>
+
+#include "terrain.hpp"
 #include "yaml_reader.hpp"
 
 namespace dmoc::config {
@@ -46,6 +51,10 @@ std::string check_problem(const ProblemDefinition& P) {
     if (P.floor.enabled && p.z() < P.floor.height(p.x(), p.y())) {
       return std::string(name) + " position is below the floor: the problem is infeasible";
     }
+    if (P.terrain.enabled() && P.terrain.field->distance(p) < 0.0) {
+      return std::string(name) + " position is inside the terrain: the problem is infeasible";
+    }
+    if (p.z() > P.ceiling) return std::string(name) + " position is above the ceiling";
   }
   return {};
 }
@@ -142,6 +151,111 @@ void read_obstacles(const YAML::Node& node, ProblemDefinition& P) {
   }
 }
 
+void read_guess(const YAML::Node& node, ProblemDefinition& P) {
+  const std::string key = "scenario.initial_guess";
+  check_keys(node, key, {"duration", "waypoints"});
+  P.guess.duration = number_or(node, key, "duration", P.guess.duration);
+  if (!(P.guess.duration > 0.0)) fail(node, key + ".duration", "must be positive");
+  P.guess.waypoint_count = 0;
+  if (const YAML::Node points = node["waypoints"]) {
+    if (!points.IsSequence()) fail(points, key + ".waypoints", "expected a list of [x, y, z]");
+    if (points.size() > static_cast<std::size_t>(planner::kMaxGuessWaypoints)) {
+      fail(points, key + ".waypoints", "at most " + std::to_string(planner::kMaxGuessWaypoints));
+    }
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      P.guess.waypoints[i] = vector<3>(points[i], key + ".waypoints[" + std::to_string(i) + "]");
+    }
+    P.guess.waypoint_count = static_cast<int>(points.size());
+  }
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void read_terrain(const YAML::Node& node, const std::string& directory, Scenario& out) {
+  const std::string key = "scenario.terrain";
+  check_keys(node, key,
+             {"canyon", "asc", "map", "resolution", "z_range", "field_box", "safety_distance",
+              "midpoints"});
+  const int sources = (node["canyon"] ? 1 : 0) + (node["asc"] ? 1 : 0) + (node["map"] ? 1 : 0);
+  if (sources != 1) fail(node, key, "give exactly one of canyon, asc, map");
+  terrain::OctreeOptions options;
+  options.resolution = number_or(node, key, "resolution", options.resolution);
+  if (const YAML::Node z = node["z_range"]) {
+    const Vector2 range = vector<2>(z, key + ".z_range");
+    options.z_min = range[0];
+    options.z_max = range[1];
+  }
+  if (!(options.resolution > 0.0) || !(options.z_min < options.z_max)) {
+    fail(node, key, "need resolution > 0 and z_range [min, max] with min < max");
+  }
+  auto resolve = [&](const std::string& path) {
+    std::filesystem::path p = path;
+    return (p.is_relative() ? std::filesystem::path(directory) / p : p).string();
+  };
+  const auto start = Clock::now();
+  std::unique_ptr<octomap::OcTree> tree;
+  if (const YAML::Node c = node["canyon"]) {
+    const std::string k = key + ".canyon";
+    check_keys(c, k,
+               {"length", "width", "depth", "bends", "amplitude", "wall_slope", "roughness", "seed",
+                "margin"});
+    terrain::CanyonParameters canyon;
+    canyon.length = number_or(c, k, "length", canyon.length);
+    canyon.width = number_or(c, k, "width", canyon.width);
+    canyon.depth = number_or(c, k, "depth", canyon.depth);
+    canyon.bends = static_cast<int>(number_or(c, k, "bends", canyon.bends));
+    canyon.bend_amplitude = number_or(c, k, "amplitude", canyon.bend_amplitude);
+    canyon.wall_slope = number_or(c, k, "wall_slope", canyon.wall_slope);
+    canyon.roughness = number_or(c, k, "roughness", canyon.roughness);
+    canyon.seed = static_cast<unsigned>(number_or(c, k, "seed", canyon.seed));
+    canyon.margin = number_or(c, k, "margin", canyon.margin);
+    canyon.cellsize = options.resolution;
+    if (!(canyon.length > 0 && canyon.width > 0 && canyon.depth > 0 && canyon.bends >= 0)) {
+      fail(c, k, "need length, width, depth > 0 and bends >= 0");
+    }
+    tree = terrain::build_octree(terrain::make_canyon(canyon), options);
+  } else if (const YAML::Node asc = node["asc"]) {
+    terrain::HeightGrid grid;
+    const terrain::ParseResult parsed =
+        terrain::load_esri_ascii(resolve(asc.as<std::string>()), grid);
+    if (!parsed.ok) fail(asc, key + ".asc", parsed.error);
+    tree = terrain::build_octree(grid, options);
+  } else {
+    std::string error;
+    tree = terrain::load_octree(resolve(node["map"].as<std::string>()), error);
+    if (!tree) fail(node["map"], key + ".map", error);
+  }
+  out.map_build_seconds = seconds_since(start);
+  double x0, y0, z0, x1, y1, z1;
+  tree->getMetricMin(x0, y0, z0);
+  tree->getMetricMax(x1, y1, z1);
+  Vector3 low(x0, y0, std::max(z0, options.z_min)), high(x1, y1, std::min(z1, options.z_max));
+  if (const YAML::Node box = node["field_box"]) {
+    if (!box.IsSequence() || box.size() != 6)
+      fail(box, key + ".field_box", "expected [xmin, ymin, zmin, xmax, ymax, zmax]");
+    for (int a = 0; a < 3; ++a) {
+      low[a] = number(box[a], key + ".field_box");
+      high[a] = number(box[a + 3], key + ".field_box");
+    }
+    if (!(low.array() < high.array()).all()) fail(box, key + ".field_box", "need min < max");
+  }
+  const auto field_start = Clock::now();
+  out.field = std::make_shared<planner::SignedDistanceField>(
+      planner::SignedDistanceField::from_octree(*tree, low, high, options.resolution));
+  out.field_build_seconds = seconds_since(field_start);
+  out.map = std::move(tree);
+  ProblemDefinition& P = out.problem;
+  P.terrain.field = out.field.get();
+  P.terrain.safety_distance = number_or(node, key, "safety_distance", P.terrain.safety_distance);
+  if (!(P.terrain.safety_distance >= 0.0)) fail(node, key + ".safety_distance", "must be >= 0");
+  if (const YAML::Node midpoints = node["midpoints"]) P.terrain.at_midpoints = midpoints.as<bool>();
+  if (P.vehicle.body.sphere_count == 0)
+    fail(node, key, "the vehicle has no body spheres for clearance");
+}
+
 }  // namespace
 
 LoadResult parse_scenario(const std::string& yaml_text, const std::string& source,
@@ -152,7 +266,8 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     if (!root.IsMap() || !root["scenario"]) fail(root, "scenario", "missing required key");
     const YAML::Node s = root["scenario"];
     check_keys(s, "scenario",
-               {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles"});
+               {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles",
+                "terrain", "ceiling", "initial_guess"});
     Scenario out;
     out.name = s["name"] ? s["name"].as<std::string>() : source;
     ProblemDefinition& P = out.problem;
@@ -190,6 +305,9 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
       P.tilt_max = number_or(b, "scenario.bounds", "tilt_max", 0.0);
     }
     if (const YAML::Node obstacles = s["obstacles"]) read_obstacles(obstacles, P);
+    if (const YAML::Node guess = s["initial_guess"]) read_guess(guess, P);
+    if (const YAML::Node ceiling = s["ceiling"]) P.ceiling = number(ceiling, "scenario.ceiling");
+    if (const YAML::Node terrain_node = s["terrain"]) read_terrain(terrain_node, directory, out);
     const std::string problem = check_problem(P);
     if (!problem.empty()) fail(s, "scenario", problem);
     scenario = out;

@@ -3,10 +3,16 @@
 // obstacle, N out of range) is rejected here with the reason.
 #pragma once
 
+#include <memory>
 #include <string>
 
+#include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/problem.hpp"
 #include "vehicle_config.hpp"
+
+namespace octomap {
+class OcTree;
+}
 
 namespace dmoc::config {
 
@@ -15,6 +21,12 @@ inline constexpr int kMaxScenarioN = 2000;
 struct Scenario {
   std::string name;
   planner::ProblemDefinition problem;
+  /// With a `terrain` block: the map and its distance field (problem.terrain.field points
+  /// into `field`, so keep the Scenario alive while solving).
+  std::shared_ptr<octomap::OcTree> map;
+  std::shared_ptr<planner::SignedDistanceField> field;
+  double map_build_seconds = 0.0;
+  double field_build_seconds = 0.0;
 };
 
 /// directory: where relative paths (the vehicle file) are resolved.

@@ -23,7 +23,7 @@ class CoarseToFineSolver {
   /// Refined levels start their barrier at mu_refine: the resampled point is close to
   /// but not on the finer solution, so the warm mu of a re-solve would be too small.
   CoarseToFineSolver(const ProblemDefinition& problem, const SolverOptions& options = {},
-                     int coarsest_N = 8, double mu_refine = 1e-4);
+                     int coarsest_N = 16, double mu_refine = 1e-2);
 
   /// Same structure, new data (goal, start, obstacles) for every level.
   Status update_problem(const ProblemDefinition& problem);

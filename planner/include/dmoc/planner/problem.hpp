@@ -54,6 +54,16 @@ struct AnalyticFloor {
 };
 
 inline constexpr int kMaxSphereObstacles = 16;
+inline constexpr int kMaxGuessWaypoints = 64;
+
+/// The initial guess: p along start -> waypoints -> goal by arc length (p_0 = p_1 and
+/// p_{N-1} = p_N), R = R_initial, Omega = 0, hover thrust, h = duration / N clipped to
+/// its bounds. Without waypoints this is the straight line of the planner issue.
+struct InitialGuess {
+  double duration = 5.0;
+  std::array<Vector3, kMaxGuessWaypoints> waypoints{};
+  int waypoint_count = 0;
+};
 
 class SignedDistanceField;
 
@@ -80,6 +90,7 @@ struct ProblemDefinition {
   int sphere_count = 0;
   AnalyticFloor floor{};
   TerrainClearance terrain{};
+  InitialGuess guess{};
   /// Optional ceiling z_k <= ceiling at every knot (+inf: none).
   double ceiling = std::numeric_limits<double>::infinity();
 };
