@@ -75,7 +75,7 @@ TEST(Resolution, CoarseToFineFindsTheColdOptimum) {
        {dmoc::testing::scenario_a(64), dmoc::testing::scenario_b(32)}) {
     InteriorPointSolver cold(P);
     const Trajectory reference = solved(cold);
-    CoarseToFineSolver solver(P);
+    CoarseToFineSolver solver(P, SolverOptions{}, 8);
     Trajectory x(P.N);
     const CoarseToFineSummary& summary = solver.solve(x);
     ASSERT_EQ(summary.final.status, SolveStatus::converged);
