@@ -30,6 +30,7 @@ add_compile_options("$<$<CONFIG:Debug>:${DMOC_SANITIZE_FLAGS}>")
 add_link_options("$<$<CONFIG:Debug>:${DMOC_SANITIZE_FLAGS}>")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(planner)

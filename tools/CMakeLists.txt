@@ -1,4 +1,4 @@
-find_package(yaml-cpp REQUIRED)
+
 
 add_library(dmoc_config STATIC config/vehicle_config.cpp config/scenario_config.cpp)
 target_include_directories(dmoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/config)

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/reference_solvers.hpp"
 #include "scenario_config.hpp"
@@ -111,9 +112,38 @@ struct Clearance {
   ExactCheckResult result;
 };
 
+// Surface heights on a coarse grid over the distance field's box, from the zero crossing
+// of the field along z, for plots.
+void write_heightmap(std::FILE* out, const SignedDistanceField& field) {
+  const GridGeometry& g = field.grid();
+  const double step = std::max(1.0, 4.0 * g.resolution);
+  const Vector3 low = g.origin,
+                high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
+  const int nx = static_cast<int>((high.x() - low.x()) / step) + 1;
+  const int ny = static_cast<int>((high.y() - low.y()) / step) + 1;
+  std::fprintf(out, "  \"terrain\": {\"x0\": %.6g, \"y0\": %.6g, \"step\": %.6g, \"z\": [\n",
+               low.x(), low.y(), step);
+  for (int j = 0; j < ny; ++j) {
+    std::fprintf(out, "    [");
+    for (int i = 0; i < nx; ++i) {
+      const double x = low.x() + i * step, y = low.y() + j * step;
+      double z = low.z();
+      for (double zz = high.z(); zz >= low.z(); zz -= 0.5 * g.resolution) {
+        if (field.distance(Vector3(x, y, zz)) <= 0.0) {
+          z = zz;
+          break;
+        }
+      }
+      std::fprintf(out, "%s%.3f", i ? ", " : "", z);
+    }
+    std::fprintf(out, "]%s\n", j + 1 < ny ? "," : "");
+  }
+  std::fprintf(out, "  ]},\n");
+}
+
 bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
                 const std::string& scenario, Backend backend, const Clearance& clearance,
-                const char* status) {
+                const char* status, const SignedDistanceField* field) {
   std::FILE* out = std::fopen(path.c_str(), "w");
   if (!out) return false;
   std::fprintf(out, "{\n  \"scenario\": \"%s\",\n  \"solver\": \"%s\",\n", scenario.c_str(),
@@ -130,6 +160,7 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
                x.N, x.h, s.iterations, s.solve_ms);
   std::fprintf(out, "  \"max_violation\": %.6g,\n  \"kkt_primal\": %.6g,\n  \"kkt_dual\": %.6g,\n",
                s.max_violation, s.primal, s.dual);
+  if (field) write_heightmap(out, *field);
   std::fprintf(out, "  \"trajectory\": [\n");
   for (int k = 0; k <= x.N; ++k) {
     const Knot& knot = x.knots[k];
@@ -250,7 +281,8 @@ int main(int argc, char** argv) {
         scenario.field_build_seconds);
   }
   if (!options.json.empty()) {
-    if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, status)) {
+    if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, status,
+                    scenario.field.get())) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }

@@ -1,0 +1,66 @@
+// The canyon flight of section V at a small resolution: converged, and the exact libccd
+// check clears the hull by d_s (within 1 cm).
+#include <gtest/gtest.h>
+
+#include <octomap/OcTree.h>
+
+#include "dmoc/planner/exact_check.hpp"
+#include "scenario_config.hpp"
+#include "yaml_reader.hpp"
+
+namespace {
+
+using namespace dmoc;
+const std::string kCanyon = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml";
+
+TEST(Canyon, SolvedAtSmallResolutionAndExactlyClear) {
+  config::Scenario scenario;
+  const config::LoadResult loaded = config::load_scenario(kCanyon, scenario);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  ASSERT_TRUE(scenario.map && scenario.field);
+  planner::ProblemDefinition P = scenario.problem;
+  P.N = 24;
+  planner::InteriorPointSolver solver(P);
+  planner::Trajectory x(P.N);
+  solver.nlp().initial_guess(x);
+  const planner::SolveSummary first = solver.solve(x);
+  ASSERT_EQ(first.status, planner::SolveStatus::converged);
+  const planner::RepairResult result =
+      planner::enforce_exact_clearance(solver, x, first, *scenario.map);
+  EXPECT_EQ(result.summary.status, planner::SolveStatus::converged);
+  EXPECT_TRUE(result.check.ok);
+  EXPECT_GE(result.check.min_clearance, P.terrain.safety_distance - 0.01);
+  EXPECT_LE(result.repairs, 3);
+  // It flies from one end of the canyon to the other under the ceiling.
+  EXPECT_NEAR(x.knots[P.N].p.x(), 120.0, 1e-8);
+  for (int k = 0; k <= P.N; ++k)
+    EXPECT_LE(x.knots[k].p.z(), P.ceiling + 1e-8);
+}
+
+TEST(Canyon, StartInsideTheTerrainIsRejected) {
+  config::Scenario scenario;
+  std::string text;
+  ASSERT_TRUE(config::yaml::read_text_file(kCanyon, text));
+  const std::string from = "    p: [0.0, 0.0, 3.0]";
+  text.replace(text.find(from), from.size(), "    p: [0.0, 0.0, -1.0]");
+  const config::LoadResult loaded = config::parse_scenario(
+      text, "canyon.yaml", std::string(DMOC_SOURCE_DIR) + "/config/scenarios", scenario);
+  EXPECT_FALSE(loaded.ok);
+  EXPECT_NE(loaded.error.find("start position is inside the terrain"), std::string::npos)
+      << loaded.error;
+}
+
+TEST(Canyon, MalformedTerrainBlockNamesTheKey) {
+  config::Scenario scenario;
+  std::string text;
+  ASSERT_TRUE(config::yaml::read_text_file(kCanyon, text));
+  const std::string from = "    resolution: 0.5";
+  text.replace(text.find(from), from.size(), "    resolution: -0.5");
+  const config::LoadResult loaded = config::parse_scenario(
+      text, "canyon.yaml", std::string(DMOC_SOURCE_DIR) + "/config/scenarios", scenario);
+  EXPECT_FALSE(loaded.ok);
+  EXPECT_NE(loaded.error.find("scenario.terrain: need resolution > 0"), std::string::npos)
+      << loaded.error;
+}
+
+}  // namespace
