@@ -213,10 +213,18 @@ double SignedDistanceField::distance(const Vector3& p, Vector3* gradient, Matrix
     w[a] = weights(u - base[a]);
   }
   int ix[4], iy[4], iz[4];
+  const bool interior = base[0] >= 1 && base[0] + 2 < n[0] && base[1] >= 1 && base[1] + 2 < n[1] &&
+                        base[2] >= 1 && base[2] + 2 < n[2];
   for (int t = 0; t < 4; ++t) {
-    ix[t] = mirror(base[0] - 1 + t, n[0]);
-    iy[t] = mirror(base[1] - 1 + t, n[1]);
-    iz[t] = mirror(base[2] - 1 + t, n[2]);
+    if (interior) {  // no mirroring (and no integer division) away from the faces
+      ix[t] = base[0] - 1 + t;
+      iy[t] = base[1] - 1 + t;
+      iz[t] = base[2] - 1 + t;
+    } else {
+      ix[t] = mirror(base[0] - 1 + t, n[0]);
+      iy[t] = mirror(base[1] - 1 + t, n[1]);
+      iz[t] = mirror(base[2] - 1 + t, n[2]);
+    }
   }
   const float* c = coefficients_.data();
   double value = 0.0;
@@ -226,12 +234,11 @@ double SignedDistanceField::distance(const Vector3& p, Vector3* gradient, Matrix
     for (int ty = 0; ty < 4; ++ty) {
       const float* row = c + g.index(0, iy[ty], iz[tz]);
       double s = 0.0, sx = 0.0, sxx = 0.0;
-      for (int tx = 0; tx < 4; ++tx) {
-        const double v = row[ix[tx]];
-        s += w[0].w[tx] * v;
-        sx += w[0].d[tx] * v;
-        sxx += w[0].dd[tx] * v;
-      }
+      const double v0 = row[ix[0]], v1 = row[ix[1]], v2 = row[ix[2]], v3 = row[ix[3]];
+      s = w[0].w[0] * v0 + w[0].w[1] * v1 + w[0].w[2] * v2 + w[0].w[3] * v3;
+      if (gradient || hessian)
+        sx = w[0].d[0] * v0 + w[0].d[1] * v1 + w[0].d[2] * v2 + w[0].d[3] * v3;
+      if (hessian) sxx = w[0].dd[0] * v0 + w[0].dd[1] * v1 + w[0].dd[2] * v2 + w[0].dd[3] * v3;
       const double wy = w[1].w[ty], dy = w[1].d[ty], wz = w[2].w[tz], dz = w[2].d[tz];
       value += wy * wz * s;
       if (!gradient && !hessian) continue;

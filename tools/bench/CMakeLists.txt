@@ -4,3 +4,6 @@ target_link_libraries(dmoc-bench-core PRIVATE dmoc_core benchmark::benchmark dmo
 
 add_executable(dmoc-bench planner_bench.cpp)
 target_link_libraries(dmoc-bench PRIVATE dmoc_planner dmoc_config dmoc_warnings)
+
+add_executable(dmoc-bench-terrain terrain_bench.cpp)
+target_link_libraries(dmoc-bench-terrain PRIVATE dmoc_planner dmoc_config dmoc_terrain dmoc_warnings)
