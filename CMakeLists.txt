@@ -47,7 +47,7 @@ include(GNUInstallDirs)
 install(TARGETS dmoc_core dmoc_warnings EXPORT dmocTargets)
 install(DIRECTORY core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT dmocTargets NAMESPACE dmoc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmoc)
-configure_package_config_file(cmake/dmocConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dmocConfig.cmake
+configure_package_config_file(tools/cmake/dmocConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dmocConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmoc)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dmocConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
