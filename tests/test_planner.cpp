@@ -50,6 +50,7 @@ ProblemDefinition with_terrain(ProblemDefinition P) {
   P.terrain.field = &test_terrain();
   P.terrain.safety_distance = 0.3;
   P.ceiling = 4.0;
+  P.corridor = {true, -1.0, 11.0, -2.0, 7.0};
   return P;
 }
 

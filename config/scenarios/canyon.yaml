@@ -19,6 +19,7 @@ scenario:
     orientation: yaw
     yaw: 0.0
   ceiling: 18.0                  # below the 25 m rim: the flight stays in the canyon
+  corridor: {x: [-2.0, 122.0], y: [-20.0, 20.0]}   # optional horizontal box for every knot
   terrain:
     canyon: {length: 120.0, width: 14.0, depth: 25.0, bends: 2, amplitude: 12.0, roughness: 1.0, seed: 3}
     resolution: 0.5

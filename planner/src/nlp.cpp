@@ -59,6 +59,10 @@ bool is_valid(const ProblemDefinition& P) {
     finite = finite && P.guess.waypoints[i].allFinite();
   finite = finite && P.guess.waypoint_count >= 0 && P.guess.waypoint_count <= kMaxGuessWaypoints &&
            P.guess.duration > 0.0 && std::isfinite(P.guess.duration);
+  const auto& c = P.corridor;
+  finite = finite && (!c.enabled ||
+                      (std::isfinite(c.x_min) && std::isfinite(c.x_max) && std::isfinite(c.y_min) &&
+                       std::isfinite(c.y_max) && c.x_min < c.x_max && c.y_min < c.y_max));
   finite = finite && std::isfinite(P.terrain.safety_distance) && !std::isnan(P.ceiling) &&
            !(P.terrain.enabled() && P.terrain.field == nullptr);
   const AnalyticFloor& f = P.floor;
@@ -93,7 +97,7 @@ int terminal_rotation_rows(TerminalRotation terminal) {
 int TrajectoryNlp::inequalities_per_knot(const ProblemDefinition& problem) {
   return problem.sphere_count + (problem.floor.enabled ? 1 : 0) + (problem.tilt_max > 0.0 ? 1 : 0) +
          (problem.terrain.enabled() ? problem.vehicle.body.sphere_count : 0) +
-         (std::isfinite(problem.ceiling) ? 1 : 0);
+         (std::isfinite(problem.ceiling) ? 1 : 0) + (problem.corridor.enabled ? 4 : 0);
 }
 
 int TrajectoryNlp::inequalities_per_segment(const ProblemDefinition& problem) {
@@ -150,7 +154,9 @@ Status TrajectoryNlp::update(const ProblemDefinition& problem) {
       (problem.Omega_max > 0.0) != (problem_.Omega_max > 0.0) ||
       (problem.tilt_max > 0.0) != (problem_.tilt_max > 0.0) ||
       problem.sphere_count != problem_.sphere_count ||
-      problem.floor.enabled != problem_.floor.enabled) {
+      problem.floor.enabled != problem_.floor.enabled ||
+      std::isfinite(problem.ceiling) != std::isfinite(problem_.ceiling) ||
+      problem.corridor.enabled != problem_.corridor.enabled) {
     return Status::invalid_size;
   }
   problem_ = problem;
@@ -284,6 +290,12 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
       }
     }
     if (std::isfinite(P.ceiling)) g[row++] = P.ceiling - knot.p.z();
+    if (P.corridor.enabled) {
+      g[row++] = knot.p.x() - P.corridor.x_min;
+      g[row++] = P.corridor.x_max - knot.p.x();
+      g[row++] = knot.p.y() - P.corridor.y_min;
+      g[row++] = P.corridor.y_max - knot.p.y();
+    }
   }
   for (int k = 0; k < N; ++k) {
     if (P.Omega_max > 0.0) g[row++] = P.Omega_max * P.Omega_max - x.Omega[k].squaredNorm();
@@ -413,6 +425,12 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
       }
     }
     if (std::isfinite(P.ceiling)) w.block(row++, v.p(k), Vector3(0.0, 0.0, -1.0).transpose());
+    if (P.corridor.enabled) {
+      w.scalar(row++, v.p(k), 1.0);
+      w.scalar(row++, v.p(k), -1.0);
+      w.scalar(row++, v.p(k) + 1, 1.0);
+      w.scalar(row++, v.p(k) + 1, -1.0);
+    }
   }
   for (int k = 0; k < N; ++k) {
     if (P.Omega_max > 0.0) w.block(row++, v.Omega(k), (-2.0 * x.Omega[k]).transpose());
@@ -561,6 +579,7 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
       }
     }
     if (std::isfinite(P.ceiling)) ++row;  // linear
+    if (P.corridor.enabled) row += 4;     // linear
   }
   for (int k = 0; k < N; ++k) {
     if (P.Omega_max > 0.0) {

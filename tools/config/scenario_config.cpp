@@ -55,6 +55,10 @@ std::string check_problem(const ProblemDefinition& P) {
       return std::string(name) + " position is inside the terrain: the problem is infeasible";
     }
     if (p.z() > P.ceiling) return std::string(name) + " position is above the ceiling";
+    const auto& c = P.corridor;
+    if (c.enabled && (p.x() < c.x_min || p.x() > c.x_max || p.y() < c.y_min || p.y() > c.y_max)) {
+      return std::string(name) + " position is outside the corridor";
+    }
   }
   return {};
 }
@@ -267,7 +271,7 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     const YAML::Node s = root["scenario"];
     check_keys(s, "scenario",
                {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles",
-                "terrain", "ceiling", "initial_guess"});
+                "terrain", "ceiling", "corridor", "initial_guess"});
     Scenario out;
     out.name = s["name"] ? s["name"].as<std::string>() : source;
     ProblemDefinition& P = out.problem;
@@ -307,6 +311,15 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     if (const YAML::Node obstacles = s["obstacles"]) read_obstacles(obstacles, P);
     if (const YAML::Node guess = s["initial_guess"]) read_guess(guess, P);
     if (const YAML::Node ceiling = s["ceiling"]) P.ceiling = number(ceiling, "scenario.ceiling");
+    if (const YAML::Node corridor = s["corridor"]) {
+      check_keys(corridor, "scenario.corridor", {"x", "y"});
+      const Vector2 x =
+          vector<2>(required(corridor, "scenario.corridor", "x"), "scenario.corridor.x");
+      const Vector2 y =
+          vector<2>(required(corridor, "scenario.corridor", "y"), "scenario.corridor.y");
+      if (!(x[0] < x[1] && y[0] < y[1])) fail(corridor, "scenario.corridor", "need min < max");
+      P.corridor = {true, x[0], x[1], y[0], y[1]};
+    }
     if (const YAML::Node terrain_node = s["terrain"]) read_terrain(terrain_node, directory, out);
     const std::string problem = check_problem(P);
     if (!problem.empty()) fail(s, "scenario", problem);

@@ -93,6 +93,12 @@ struct ProblemDefinition {
   InitialGuess guess{};
   /// Optional ceiling z_k <= ceiling at every knot (+inf: none).
   double ceiling = std::numeric_limits<double>::infinity();
+  /// Optional horizontal corridor x_min <= x_k <= x_max, y_min <= y_k <= y_max (4 rows
+  /// per knot when enabled).
+  struct Corridor {
+    bool enabled = false;
+    double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;
+  } corridor{};
 };
 
 /// True when every number of the definition that enters the NLP is finite, N >= 2 and
@@ -138,7 +144,7 @@ int terminal_rotation_rows(TerminalRotation terminal);
 /// reconstruction (3) then, for k >= 1, rotation (3) and translation (3); final (p_N,
 /// Omega_{N-1}, velocity: 9, then 3, 1 or 0 for R_N).
 /// Inequality rows g >= 0: per knot (spheres, floor, tilt, terrain per body sphere,
-/// ceiling), then per segment (|Omega|, terrain at the midpoint per body sphere).
+/// ceiling, corridor), then per segment (|Omega|, terrain at the midpoint per body sphere).
 struct ConstraintLayout {
   int N = 0;
   int terminal_rows = 3;
