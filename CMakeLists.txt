@@ -34,6 +34,7 @@ find_package(yaml-cpp REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(planner)
+add_subdirectory(lcmtypes)
 add_subdirectory(tools)
 
 if(DMOC_BUILD_TESTS)

@@ -22,3 +22,15 @@ target_link_libraries(dmoc_terrain PUBLIC ${OCTOMAP_LIBRARIES} PRIVATE dmoc_warn
 
 add_executable(dmoc-terrain terrain_tool.cpp)
 target_link_libraries(dmoc-terrain PRIVATE dmoc_terrain dmoc_warnings)
+
+# LCM side: message checks and conversions, the simulated vehicle.
+add_library(dmoc_lcm STATIC lcm/messages.cpp)
+target_include_directories(dmoc_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lcm)
+target_link_libraries(dmoc_lcm PUBLIC dmoc_planner dmoc_lcmtypes PRIVATE dmoc_warnings)
+
+add_library(dmoc_sim STATIC sim/simulator.cpp)
+target_include_directories(dmoc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim)
+target_link_libraries(dmoc_sim PUBLIC dmoc_lcm PRIVATE dmoc_warnings)
+
+add_executable(dmoc-sim sim_main.cpp)
+target_link_libraries(dmoc-sim PRIVATE dmoc_sim dmoc_config yaml-cpp dmoc_warnings)

@@ -19,6 +19,7 @@ struct ContinuousState {
 struct ControlInput {
   Vector2 u = Vector2::Zero();
   Vector2 alpha = Vector2::Zero();
+  Vector3 external_force = Vector3::Zero();  ///< world frame (N): wind, disturbances
 };
 
 struct ContinuousDerivative {
@@ -29,7 +30,7 @@ struct ContinuousDerivative {
 };
 
 /// dR/dt = R Omega^ (6); I dOmega/dt = I Omega x Omega + F_Omega u (7, 8);
-/// m dv/dt = R F_V u + f_g.
+/// m dv/dt = R F_V u + f_g + external force.
 ContinuousDerivative continuous_derivative(const HelicopterParameters& parameters,
                                            const ContinuousState& state, const ControlInput& input);
 

@@ -1,0 +1,204 @@
+#include "messages.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+
+namespace dmoc::messages {
+
+namespace {
+
+bool finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+Check check_quaternion(const double q[4], const char* what) {
+  if (!finite(q, 4)) return std::string(what) + ": quaternion is not finite";
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (std::abs(norm - 1.0) > kQuaternionTolerance) {
+    return std::string(what) + ": quaternion is not unit (norm " + std::to_string(norm) + ")";
+  }
+  return {};
+}
+
+// Decodes with the generated code after the caller's length checks.
+template <class Message>
+bool decode_checked(const void* data, int size, Message& message, Check& reason) {
+  if (data == nullptr || size < 8) {
+    reason = "truncated message";
+    return false;
+  }
+  const int used = message.decode(data, 0, size);
+  if (used < 0) {
+    reason = "bytes are not a valid message of this type";
+    return false;
+  }
+  return true;
+}
+
+// The big-endian int32 at byte offset `at`.
+std::int32_t read_int32(const void* data, int at) {
+  const auto* b = static_cast<const std::uint8_t*>(data) + at;
+  return static_cast<std::int32_t>((std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) |
+                                   (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]));
+}
+
+}  // namespace
+
+Check check(const vehicle_state_t& m) {
+  if (m.utime <= 0) return "vehicle state: utime must be positive";
+  if (Check c = check_quaternion(m.q, "vehicle state"); !c.empty()) return c;
+  if (!finite(m.p, 3) || !finite(m.Omega, 3) || !finite(m.velocity, 3) || !std::isfinite(m.u_c) ||
+      !std::isfinite(m.u_psi) || !std::isfinite(m.alpha_p) || !std::isfinite(m.alpha_r)) {
+    return "vehicle state: a field is NaN or inf";
+  }
+  return {};
+}
+
+Check check(const goal_t& m) {
+  if (m.utime <= 0) return "goal: utime must be positive";
+  if (!finite(m.p, 3) || !std::isfinite(m.yaw)) return "goal: position or yaw is NaN or inf";
+  if (m.has_arrival_time && !(std::isfinite(m.arrival_time) && m.arrival_time > 0.0)) {
+    return "goal: arrival time must be positive and finite";
+  }
+  return {};
+}
+
+Check check(const plan_t& m) {
+  if (m.n < 2 || m.n > plan_t::MAX_KNOTS) {
+    return "plan: n = " + std::to_string(m.n) + " outside [2, " +
+           std::to_string(plan_t::MAX_KNOTS) + "]";
+  }
+  for (int k = 0; k < m.n; ++k) {
+    const plan_knot_t& knot = m.knots[k];
+    if (Check c = check_quaternion(knot.q, "plan knot"); !c.empty()) return c;
+    if (!std::isfinite(knot.t) || !finite(knot.p, 3) || !finite(knot.Omega, 3) ||
+        !std::isfinite(knot.u_c) || !std::isfinite(knot.u_psi) || !std::isfinite(knot.alpha_p) ||
+        !std::isfinite(knot.alpha_r)) {
+      return "plan: knot " + std::to_string(k) + " has NaN or inf";
+    }
+    if (k > 0 && !(knot.t > m.knots[k - 1].t)) return "plan: knot times must increase";
+  }
+  return {};
+}
+
+bool decode(const void* data, int size, vehicle_state_t& m, Check& reason) {
+  return decode_checked(data, size, m, reason);
+}
+bool decode(const void* data, int size, goal_t& m, Check& reason) {
+  return decode_checked(data, size, m, reason);
+}
+bool decode(const void* data, int size, plan_t& m, Check& reason) {
+  return decode_checked(data, size, m, reason);  // fixed-size arrays: n is checked by check()
+}
+bool decode(const void* data, int size, map_update_t& m, Check& reason) {
+  // Layout: hash (8), utime (8), map_id (8), size (4), data. Check the length field first.
+  if (data == nullptr || size < 28) {
+    reason = "truncated message";
+    return false;
+  }
+  const std::int32_t blob = read_int32(data, 24);
+  if (blob < 0 || blob > map_update_t::MAX_SIZE || blob != size - 28) {
+    reason = "map update: size field " + std::to_string(blob) + " disagrees with the " +
+             std::to_string(size - 28) + " bytes received";
+    return false;
+  }
+  return decode_checked(data, size, m, reason);
+}
+
+Matrix3 rotation(const double q[4]) {
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+}
+
+void quaternion(const Matrix3& R, double q[4]) {
+  Eigen::Quaterniond e(R);
+  e.normalize();
+  if (e.w() < 0.0) e.coeffs() = -e.coeffs();
+  q[0] = e.w();
+  q[1] = e.x();
+  q[2] = e.y();
+  q[3] = e.z();
+}
+
+ContinuousState to_state(const vehicle_state_t& m) {
+  ContinuousState s;
+  s.R = rotation(m.q);
+  s.p = Vector3(m.p[0], m.p[1], m.p[2]);
+  s.v = Vector3(m.velocity[0], m.velocity[1], m.velocity[2]);
+  s.Omega = Vector3(m.Omega[0], m.Omega[1], m.Omega[2]);
+  return s;
+}
+
+void from_state(const ContinuousState& s, const ControlInput& applied, std::int64_t utime,
+                vehicle_state_t& m) {
+  m.utime = utime;
+  quaternion(s.R, m.q);
+  for (int i = 0; i < 3; ++i) {
+    m.p[i] = s.p[i];
+    m.Omega[i] = s.Omega[i];
+    m.velocity[i] = s.v[i];
+  }
+  m.u_c = applied.u[0];
+  m.u_psi = applied.u[1];
+  m.alpha_p = applied.alpha[0];
+  m.alpha_r = applied.alpha[1];
+}
+
+bool to_plan(const planner::Trajectory& x, std::int64_t utime, std::int64_t plan_id,
+             std::int64_t start_utime, std::int32_t status, plan_t& m) {
+  m.utime = utime;
+  m.plan_id = plan_id;
+  m.start_utime = start_utime;
+  m.status = status;
+  const int n = std::min(x.N + 1, static_cast<int>(plan_t::MAX_KNOTS));
+  m.n = n;
+  for (int k = 0; k < n; ++k) {
+    plan_knot_t& knot = m.knots[k];
+    knot.t = k * x.h;
+    quaternion(x.knots[k].R, knot.q);
+    const Vector3 Omega = x.Omega[std::min(k, x.N - 1)];
+    for (int i = 0; i < 3; ++i) {
+      knot.p[i] = x.knots[k].p[i];
+      knot.Omega[i] = Omega[i];
+    }
+    knot.u_c = x.knots[k].u[0];
+    knot.u_psi = x.knots[k].u[1];
+    knot.alpha_p = x.knots[k].alpha[0];
+    knot.alpha_r = x.knots[k].alpha[1];
+  }
+  return n == x.N + 1;
+}
+
+ControlInput controls_at(const plan_t& plan, double t) {
+  ControlInput c;
+  const int n = plan.n;
+  auto from = [](const plan_knot_t& k, ControlInput& out) {
+    out.u = Vector2(k.u_c, k.u_psi);
+    out.alpha = Vector2(k.alpha_p, k.alpha_r);
+  };
+  if (t <= plan.knots[0].t) {
+    from(plan.knots[0], c);
+    return c;
+  }
+  if (t >= plan.knots[n - 1].t) {
+    from(plan.knots[n - 1], c);
+    return c;
+  }
+  int k = 0;
+  while (k + 1 < n && plan.knots[k + 1].t <= t)
+    ++k;
+  const plan_knot_t& a = plan.knots[k];
+  const plan_knot_t& b = plan.knots[k + 1];
+  const double s = (t - a.t) / (b.t - a.t);
+  ControlInput ca, cb;
+  from(a, ca);
+  from(b, cb);
+  c.u = (1 - s) * ca.u + s * cb.u;
+  c.alpha = (1 - s) * ca.alpha + s * cb.alpha;
+  return c;
+}
+
+}  // namespace dmoc::messages

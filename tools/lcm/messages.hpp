@@ -1,0 +1,54 @@
+// Conversions between the planner's types and the LCM messages, with the checks every
+// received message goes through: lengths against fixed maxima, finiteness, unit
+// quaternions, time order. Decoding of raw bytes never trusts a length field.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "dmoc/core/continuous_dynamics.hpp"
+#include "dmoc/goal_t.hpp"
+#include "dmoc/map_update_t.hpp"
+#include "dmoc/plan_t.hpp"
+#include "dmoc/planner/problem.hpp"
+#include "dmoc/planner_status_t.hpp"
+#include "dmoc/vehicle_state_t.hpp"
+
+namespace dmoc::messages {
+
+/// Empty when the message is acceptable, else the reason.
+using Check = std::string;
+
+/// Unit quaternions are accepted within this of norm 1 (and then normalized).
+inline constexpr double kQuaternionTolerance = 1e-6;
+
+Check check(const vehicle_state_t& message);
+Check check(const goal_t& message);
+Check check(const plan_t& message);
+
+/// Decodes bytes into a message; false with a reason when they are not one (wrong hash,
+/// truncated, lengths beyond the maxima).
+bool decode(const void* data, int size, vehicle_state_t& message, Check& reason);
+bool decode(const void* data, int size, goal_t& message, Check& reason);
+bool decode(const void* data, int size, plan_t& message, Check& reason);
+bool decode(const void* data, int size, map_update_t& message, Check& reason);
+
+/// R from (w, x, y, z) (normalized), and back.
+Matrix3 rotation(const double q[4]);
+void quaternion(const Matrix3& R, double q[4]);
+
+/// State message <-> continuous state (R, p, world velocity, body Omega).
+ContinuousState to_state(const vehicle_state_t& message);
+void from_state(const ContinuousState& state, const ControlInput& applied, std::int64_t utime,
+                vehicle_state_t& message);
+
+/// A trajectory as a plan starting at start_utime (knots beyond MAX_KNOTS are dropped:
+/// false). Omega of the last knot repeats Omega_{N-1}.
+bool to_plan(const planner::Trajectory& x, std::int64_t utime, std::int64_t plan_id,
+             std::int64_t start_utime, std::int32_t status, plan_t& message);
+
+/// The controls of a plan at time t (s after start_utime), linearly interpolated between
+/// knots and held beyond the ends.
+ControlInput controls_at(const plan_t& plan, double t);
+
+}  // namespace dmoc::messages
