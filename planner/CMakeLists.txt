@@ -17,7 +17,8 @@ add_library(dmoc_planner
   src/nlopt_backend.cpp
   src/distance_field.cpp
   src/clearance.cpp
-  src/exact_check.cpp)
+  src/exact_check.cpp
+  src/receding_horizon.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
 target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:include>)

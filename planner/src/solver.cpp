@@ -38,6 +38,8 @@ const char* to_string(SolveStatus status) {
   switch (status) {
     case SolveStatus::converged:
       return "converged";
+    case SolveStatus::acceptable:
+      return "acceptable";
     case SolveStatus::deadline:
       return "deadline";
     case SolveStatus::iteration_limit:
@@ -545,6 +547,17 @@ SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
     }
   }
 
+  const bool stopped_early = summary.status == SolveStatus::iteration_limit ||
+                             summary.status == SolveStatus::deadline ||
+                             summary.status == SolveStatus::numerical_failure ||
+                             summary.status == SolveStatus::locally_infeasible;
+  if (stopped_early && summary.evaluation_status == Status::ok &&
+      summary.primal <= options_.acceptable_primal_tolerance &&
+      summary.dual <= options_.acceptable_dual_tolerance &&
+      summary.complementarity <= options_.acceptable_complementarity_tolerance) {
+    summary.status = SolveStatus::acceptable;  // the current iterate meets them
+    best_.assign(x);
+  }
   if (summary.status != SolveStatus::converged) x.assign(best_);
   // Report the violation of the returned iterate.
   summary.max_violation = nlp_.max_violation(x, c_, g_);

@@ -20,6 +20,7 @@ namespace dmoc::planner {
 
 enum class SolveStatus {
   converged,
+  acceptable,          ///< stopped (stalled, cap or deadline) within the acceptable tolerances
   deadline,            ///< wall-clock deadline reached; best iterate returned
   iteration_limit,     ///< max_iterations reached; best iterate returned
   locally_infeasible,  ///< the line search stalled away from feasibility
@@ -46,6 +47,10 @@ struct SolverOptions {
   double epsilon_w = 1e-9;        ///< primal regularization, removed by refinement
   int refinement_steps = 3;
   int max_line_search_trials = 30;
+  /// A solve that stalls, or hits its cap or deadline, within these is `acceptable`.
+  double acceptable_primal_tolerance = 1e-6;
+  double acceptable_dual_tolerance = 1e-4;
+  double acceptable_complementarity_tolerance = 1e-5;
 };
 
 struct IterationInfo {

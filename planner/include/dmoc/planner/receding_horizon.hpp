@@ -1,0 +1,70 @@
+// Receding-horizon replanning (the planner daemon's core, transport-free): a full plan to
+// the goal (coarse-to-fine), then at every cycle a warm-started re-solve over a window that
+// starts at the measured state (advanced by the expected latency) and ends on the full
+// plan, or at rest at the goal once the goal is within the window. Every replan has a
+// deadline and always yields a plan: the new one, the previous one shifted, or a hover
+// plan, with the reason. Solvers and buffers are sized at construction.
+#pragma once
+
+#include <memory>
+
+#include "dmoc/core/continuous_dynamics.hpp"
+#include "dmoc/planner/coarse_to_fine.hpp"
+
+namespace dmoc::planner {
+
+struct RecedingHorizonOptions {
+  int full_N = 64;                ///< knots of the full plan to the goal
+  int horizon_N = 40;             ///< knots of a window replan
+  double window = 3.0;            ///< window length (s)
+  double latency = 0.01;          ///< state-to-actuation delay compensated (s)
+  double replan_deadline = 0.04;  ///< per window replan (s)
+  double full_deadline = 2.0;     ///< per full plan (s)
+};
+
+enum class PlanSource { new_plan, previous_shifted, hover, none };
+const char* to_string(PlanSource source);
+
+struct ReplanResult {
+  PlanSource source = PlanSource::none;
+  SolveSummary summary;
+  double start_time = 0.0;  ///< time (s) of the plan's first knot
+  const char* reason = "";  ///< why a fallback was used
+};
+
+class RecedingHorizonPlanner {
+ public:
+  /// base: vehicle, weights, bounds, obstacles and terrain; its N and boundary conditions
+  /// are replaced per solve.
+  RecedingHorizonPlanner(const ProblemDefinition& base, const RecedingHorizonOptions& options);
+
+  /// A new goal (rest at p with heading yaw): a full plan from the state at time t.
+  ReplanResult set_goal(const Vector3& p, double yaw, const ContinuousState& state, double t);
+  /// A window replan from the state measured at time t. Allocation-free after the first.
+  ReplanResult replan(const ContinuousState& state, double t);
+
+  bool has_goal() const { return has_goal_; }
+  /// The plan to fly, starting at result.start_time.
+  const Trajectory& plan() const { return plan_; }
+  const Trajectory& full_plan() const { return full_; }
+  double full_plan_start() const { return full_start_; }
+
+ private:
+  void boundary_from_state(const ContinuousState& state, BoundaryConditions& b) const;
+  void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
+
+  ProblemDefinition base_;
+  RecedingHorizonOptions options_;
+  std::unique_ptr<CoarseToFineSolver> full_solver_;
+  std::unique_ptr<InteriorPointSolver> window_solver_;
+  enum class Origin { full, window, hover };
+  Trajectory full_, plan_, candidate_;
+  Multipliers window_good_;  // multipliers of the last converged window plan
+  Origin origin_ = Origin::hover;
+  double full_start_ = 0.0, plan_start_ = 0.0;
+  bool has_goal_ = false, has_plan_ = false;
+  Vector3 goal_ = Vector3::Zero();
+  double goal_yaw_ = 0.0;
+};
+
+}  // namespace dmoc::planner

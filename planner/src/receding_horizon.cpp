@@ -1,0 +1,200 @@
+#include "dmoc/planner/receding_horizon.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dmoc::planner {
+
+const char* to_string(PlanSource source) {
+  switch (source) {
+    case PlanSource::new_plan:
+      return "new plan";
+    case PlanSource::previous_shifted:
+      return "previous plan, shifted";
+    case PlanSource::hover:
+      return "hover";
+    case PlanSource::none:
+      return "none";
+  }
+  return "unknown";
+}
+
+namespace {
+
+ProblemDefinition with_structure(ProblemDefinition base, int N) {
+  base.N = N;
+  base.boundary.terminal_rotation = TerminalRotation::yaw_only;
+  return base;
+}
+
+double yaw_of(const Matrix3& R) {
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+}  // namespace
+
+RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
+                                               const RecedingHorizonOptions& options)
+    : base_(base),
+      options_(options),
+      full_(options.full_N),
+      plan_(std::max(options.full_N, options.horizon_N)),
+      candidate_(options.horizon_N) {
+  SolverOptions full_options;
+  full_options.deadline_seconds = options.full_deadline;
+  full_solver_ =
+      std::make_unique<CoarseToFineSolver>(with_structure(base, options.full_N), full_options);
+  SolverOptions window_options;
+  window_options.deadline_seconds = options.replan_deadline;
+  window_options.max_iterations = 50;
+  window_options.mu_warm = 1e-5;  // the measured state is off the plan: start less tight
+  window_solver_ = std::make_unique<InteriorPointSolver>(with_structure(base, options.horizon_N),
+                                                         window_options);
+  window_good_.resize(window_solver_->nlp().variable_count(),
+                      window_solver_->nlp().equality_count(),
+                      window_solver_->nlp().inequality_count());
+}
+
+void RecedingHorizonPlanner::boundary_from_state(const ContinuousState& state,
+                                                 BoundaryConditions& b) const {
+  // Advance by the latency along the current velocities: the plan starts when it lands.
+  const double dt = options_.latency;
+  b.R_initial = state.R * so3::exp(dt * state.Omega);
+  b.p_initial = state.p + dt * state.v;
+  b.Omega_initial = state.Omega;
+  b.velocity_initial = state.v;
+}
+
+ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
+                                              const ContinuousState& state, double t) {
+  ReplanResult result;
+  goal_ = p;
+  goal_yaw_ = yaw;
+  ProblemDefinition problem = with_structure(base_, options_.full_N);
+  boundary_from_state(state, problem.boundary);
+  problem.boundary.p_final = p;
+  problem.boundary.yaw_final = yaw;
+  problem.boundary.Omega_final.setZero();
+  problem.boundary.velocity_final.setZero();
+  if (full_solver_->update_problem(problem) != Status::ok) {
+    result.reason = "goal problem has the wrong structure";
+    hover_plan(state, t, result);
+    return result;
+  }
+  result.summary = full_solver_->solve(full_).final;
+  if (result.summary.status != SolveStatus::converged) {
+    result.reason = "full plan to the goal failed";
+    has_goal_ = false;
+    hover_plan(state, t, result);
+    return result;
+  }
+  has_goal_ = true;
+  full_start_ = t + options_.latency;
+  plan_.assign(full_);
+  plan_start_ = full_start_;
+  has_plan_ = true;
+  origin_ = Origin::full;
+  result.source = PlanSource::new_plan;
+  result.start_time = plan_start_;
+  return result;
+}
+
+ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t) {
+  ReplanResult result;
+  if (!has_goal_) {
+    result.reason = "no goal";
+    hover_plan(state, t, result);
+    return result;
+  }
+  const double start = t + options_.latency;
+  const double along = start - full_start_;  // time along the full plan
+  const double remaining = full_.duration() - along;
+  ProblemDefinition problem = with_structure(base_, options_.horizon_N);
+  boundary_from_state(state, problem.boundary);
+  double window = options_.window;
+  if (remaining <= options_.window) {
+    // The goal is inside the window: end at rest at the goal.
+    window = std::max(remaining, 1.5 * options_.horizon_N * problem.h_min);
+    problem.boundary.p_final = goal_;
+    problem.boundary.yaw_final = goal_yaw_;
+    problem.boundary.Omega_final.setZero();
+    problem.boundary.velocity_final.setZero();
+  } else {
+    // End on the full plan: its position, heading and average velocities there.
+    const double end = along + options_.window;
+    const Knot target = sample(full_, end);
+    BoundaryConditions ending;
+    start_from(full_, std::max(end - full_.h, 0.0), ending);
+    problem.boundary.p_final = target.p;
+    problem.boundary.yaw_final = yaw_of(target.R);
+    problem.boundary.Omega_final = ending.Omega_initial;
+    problem.boundary.velocity_final = ending.velocity_initial;
+  }
+  problem.h_max = std::max(problem.h_max, 2.0 * window / options_.horizon_N);
+  if (window_solver_->update_problem(problem) != Status::ok) {
+    result.reason = "window problem has the wrong structure";
+    hover_plan(state, t, result);
+    return result;
+  }
+  // Warm start: the current plan resampled over the new window, multipliers carried.
+  const double elapsed = start - plan_start_;
+  resample(plan_, std::max(elapsed, 0.0), window, options_.horizon_N, candidate_);
+  candidate_.knots[0].R = problem.boundary.R_initial;
+  candidate_.knots[0].p = problem.boundary.p_initial;
+  // Multipliers of whichever solve produced the plan being flown (none after a hover).
+  const double shift = std::max(elapsed, 0.0);
+  if (origin_ == Origin::window) {
+    resample_multipliers(window_solver_->nlp(), window_good_, plan_, shift, window,
+                         window_solver_->nlp(), window_solver_->multipliers());
+  } else if (origin_ == Origin::full) {
+    resample_multipliers(full_solver_->finest().nlp(), full_solver_->finest().multipliers(), plan_,
+                         shift, window, window_solver_->nlp(), window_solver_->multipliers());
+  }
+  result.summary = window_solver_->solve(candidate_, origin_ != Origin::hover);
+  if (result.summary.status == SolveStatus::converged ||
+      result.summary.status == SolveStatus::acceptable) {
+    plan_.assign(candidate_);
+    plan_start_ = start;
+    origin_ = Origin::window;
+    const Multipliers& m = window_solver_->multipliers();  // same sizes: no allocation
+    window_good_.y = m.y;
+    window_good_.z_lower = m.z_lower;
+    window_good_.z_upper = m.z_upper;
+    window_good_.slack = m.slack;
+    window_good_.v = m.v;
+    result.source = PlanSource::new_plan;
+    result.start_time = plan_start_;
+    return result;
+  }
+  result.reason = to_string(result.summary.status);
+  if (has_plan_ && start - plan_start_ < plan_.duration()) {
+    result.source = PlanSource::previous_shifted;  // keep flying the last plan in time
+    result.start_time = plan_start_;
+    return result;
+  }
+  hover_plan(state, t, result);
+  return result;
+}
+
+void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
+                                        ReplanResult& result) {
+  // Hold the current position and attitude at hover thrust.
+  const int N = options_.horizon_N;
+  plan_.N = N;
+  plan_.h = options_.window / N;
+  for (int k = 0; k <= N; ++k) {
+    Knot& knot = plan_.knots[k];
+    knot.R = state.R;
+    knot.p = state.p;
+    knot.u = Vector2(base_.vehicle.m * base_.vehicle.g, 0.0);
+    knot.alpha.setZero();
+    if (k < N) plan_.Omega[k].setZero();
+  }
+  plan_start_ = t + options_.latency;
+  has_plan_ = true;
+  origin_ = Origin::hover;
+  result.source = PlanSource::hover;
+  result.start_time = plan_start_;
+}
+
+}  // namespace dmoc::planner
