@@ -34,3 +34,14 @@ target_link_libraries(dmoc_sim PUBLIC dmoc_lcm PRIVATE dmoc_warnings)
 
 add_executable(dmoc-sim sim_main.cpp)
 target_link_libraries(dmoc-sim PRIVATE dmoc_sim dmoc_config yaml-cpp dmoc_warnings)
+
+add_executable(dmoc-planner planner_daemon.cpp)
+target_link_libraries(dmoc-planner PRIVATE dmoc_lcm dmoc_config dmoc_warnings)
+
+# dmoc-send-goal: publishes one goal_t (the demo and tests use it; tools/goal_client.py is
+# the Python equivalent for users with PyPI's lcm).
+add_executable(dmoc-send-goal send_goal.cpp)
+target_link_libraries(dmoc-send-goal PRIVATE dmoc_lcm dmoc_warnings)
+
+add_executable(dmoc-flight-report flight_report.cpp)
+target_link_libraries(dmoc-flight-report PRIVATE dmoc_lcm dmoc_config dmoc_warnings)
