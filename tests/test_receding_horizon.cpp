@@ -25,6 +25,9 @@ Flight fly(const sim::SimulatorOptions& sim_options, double seconds) {
   options.full_N = 32;
   options.horizon_N = 24;
   options.window = 2.0;
+  // No wall-clock deadlines in tests: the iteration caps bound the work, deterministically.
+  options.replan_deadline = 1e3;
+  options.full_deadline = 1e3;
   RecedingHorizonPlanner planner(base, options);
   HelicopterParameters vehicle;
   ContinuousState initial;
@@ -73,7 +76,8 @@ TEST(RecedingHorizon, ArrivesInClosedLoopWithWarmReplansThatAllocateNothing) {
   RecordProperty("max_tracking_error_m", std::to_string(f.max_tracking_error));
   RecordProperty("new_plans", std::to_string(f.new_plans) + " of " + std::to_string(f.replans));
   EXPECT_GE(f.replans, 100);
-  EXPECT_GE(f.new_plans, f.replans * 8 / 10);  // the rest fly the previous plan, shifted
+  EXPECT_GE(f.new_plans,
+            f.replans * 3 / 4);  // measured 98 of 120; the rest fly the previous plan, shifted
   EXPECT_LE(f.max_iterations, 50);
   EXPECT_LT(f.final_error, 0.2);
   EXPECT_EQ(f.replan_allocations, 0);

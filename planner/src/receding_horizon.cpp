@@ -130,7 +130,14 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     problem.boundary.Omega_final = ending.Omega_initial;
     problem.boundary.velocity_final = ending.velocity_initial;
   }
-  problem.h_max = std::max(problem.h_max, 2.0 * window / options_.horizon_N);
+  // The window's duration is (nearly) fixed: successive windows end at consistent times,
+  // so each warm start is the previous solution shifted by one cycle. Near the goal the
+  // arrival time stays free within the original bounds.
+  const double h_window = window / options_.horizon_N;
+  if (remaining > options_.window && h_window >= base_.h_min && h_window <= base_.h_max) {
+    problem.h_min = 0.99 * h_window;
+    problem.h_max = 1.01 * h_window;
+  }
   if (window_solver_->update_problem(problem) != Status::ok) {
     result.reason = "window problem has the wrong structure";
     hover_plan(state, t, result);
@@ -138,7 +145,24 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   }
   // Warm start: the current plan resampled over the new window, multipliers carried.
   const double elapsed = start - plan_start_;
-  resample(plan_, std::max(elapsed, 0.0), window, options_.horizon_N, candidate_);
+  // Past the end of the plan being flown, the guess continues along the full plan.
+  {
+    const int N = options_.horizon_N;
+    candidate_.N = N;
+    candidate_.h = window / N;
+    const double shift = std::max(elapsed, 0.0);
+    for (int j = 0; j <= N; ++j) {
+      const double tau = shift + j * candidate_.h;  // time along plan_
+      candidate_.knots[j] = tau <= plan_.duration() || origin_ == Origin::hover
+                                ? sample(plan_, tau)
+                                : sample(full_, plan_start_ + tau - full_start_);
+    }
+    for (int j = 0; j < N; ++j) {
+      candidate_.Omega[j] =
+          so3::cay_inverse(candidate_.knots[j].R.transpose() * candidate_.knots[j + 1].R) /
+          candidate_.h;
+    }
+  }
   candidate_.knots[0].R = problem.boundary.R_initial;
   candidate_.knots[0].p = problem.boundary.p_initial;
   // Multipliers of whichever solve produced the plan being flown (none after a hover).
