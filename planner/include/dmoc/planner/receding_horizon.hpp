@@ -48,6 +48,9 @@ class RecedingHorizonPlanner {
   const Trajectory& plan() const { return plan_; }
   const Trajectory& full_plan() const { return full_; }
   double full_plan_start() const { return full_start_; }
+  /// The solvers, for iteration callbacks and diagnostics.
+  InteriorPointSolver& window_solver() { return *window_solver_; }
+  CoarseToFineSolver& full_solver() { return *full_solver_; }
 
  private:
   void boundary_from_state(const ContinuousState& state, BoundaryConditions& b) const;
