@@ -115,6 +115,11 @@ class TrajectoryNlp {
   void write_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
   void write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
                      BlockWriter& writer) const;
+  // The inequality rows (nlp_inequalities.cpp), in one order for all three.
+  void write_inequality_values(const Trajectory& x, std::span<double> g) const;
+  void write_inequality_jacobian(const Trajectory& x, BlockWriter& writer) const;
+  void write_inequality_hessian(const Trajectory& x, std::span<const double> y,
+                                BlockWriter& writer) const;
   static int inequalities_per_knot(const ProblemDefinition& problem);
   static int inequalities_per_segment(const ProblemDefinition& problem);
 
