@@ -101,6 +101,28 @@ TEST(Terrain, OctreeHasGroundBelowAndFreeSpaceAbove) {
   EXPECT_TRUE(known_free(11.25, 25.25, 15.75));
 }
 
+TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
+  terrain::HeightGrid grid;
+  ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);
+  const auto tree = terrain::build_octree(grid, terrain::OctreeOptions{});
+  const std::string dir = ::testing::TempDir();
+  ASSERT_TRUE(tree->writeBinaryConst(dir + "/map.bt"));
+  ASSERT_TRUE(tree->write(dir + "/map.ot"));
+  for (const char* name : {"/map.bt", "/map.ot"}) {
+    std::string error;
+    const auto loaded = terrain::load_octree(dir + name, error);
+    ASSERT_TRUE(loaded) << error;
+    EXPECT_EQ(loaded->getResolution(), tree->getResolution());
+    EXPECT_EQ(loaded->getNumLeafNodes(), tree->getNumLeafNodes());
+    const octomap::OcTreeNode* node = loaded->search(17.25, 21.25, -1.0);
+    ASSERT_NE(node, nullptr);
+    EXPECT_TRUE(loaded->isNodeOccupied(node));
+  }
+  std::string error;
+  EXPECT_EQ(terrain::load_octree(dir + "/missing.bt", error), nullptr);
+  EXPECT_NE(error.find("not a readable"), std::string::npos);
+}
+
 TEST(Terrain, CanyonHasAFloorWallsAndBends) {
   terrain::CanyonParameters canyon;
   const terrain::HeightGrid grid = terrain::make_canyon(canyon);
