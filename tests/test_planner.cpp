@@ -283,6 +283,21 @@ TEST(PlannerSolution, WarmResolveAfterMovingTheGoalIsFastAndAllocationFree) {
   }
 }
 
+TEST(PlannerSolution, UpdatedBoundsTakeEffect) {
+  ProblemDefinition P = scenario_a(16);
+  InteriorPointSolver solver(P);
+  Solved s = solve(solver);
+  ASSERT_EQ(s.summary.status, SolveStatus::converged);
+  ASSERT_GT(s.x.h, 0.15);
+  P.h_max = 0.15;  // a shorter step bound on the same structure
+  ASSERT_EQ(solver.update_problem(P), Status::ok);
+  EXPECT_EQ(solver.nlp().upper_bounds()[solver.nlp().variables().h()], 0.15);
+  solver.nlp().initial_guess(s.x);
+  const SolveSummary again = solver.solve(s.x);
+  EXPECT_EQ(again.status, SolveStatus::converged);
+  EXPECT_LE(s.x.h, 0.15 + 1e-12);
+}
+
 TEST(PlannerSolution, IterationAndDeadlineLimitsReturnTheBestIterate) {
   const ProblemDefinition P = scenario_a(32);
   SolverOptions options;

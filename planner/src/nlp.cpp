@@ -101,20 +101,7 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(proble
   const int n = variables_.size();
   lower_.assign(n, -kInfinity);
   upper_.assign(n, kInfinity);
-  const ControlBounds& b = problem.vehicle.bounds;
-  for (int k = 0; k <= problem.N; ++k) {
-    const int u = variables_.u(k), a = variables_.alpha(k);
-    lower_[u] = b.u_c_min;
-    upper_[u] = b.u_c_max;
-    lower_[u + 1] = -b.u_psi_max;
-    upper_[u + 1] = b.u_psi_max;
-    lower_[a] = -b.alpha_p_max;
-    upper_[a] = b.alpha_p_max;
-    lower_[a + 1] = -b.alpha_r_max;
-    upper_[a + 1] = b.alpha_r_max;
-  }
-  lower_[variables_.h()] = problem.h_min;
-  upper_[variables_.h()] = problem.h_max;
+  set_bounds();
   for (int i = 0; i < n; ++i) {
     if (std::isfinite(lower_[i])) lower_bounded_.push_back(i);
     if (std::isfinite(upper_[i])) upper_bounded_.push_back(i);
@@ -144,7 +131,25 @@ Status TrajectoryNlp::update(const ProblemDefinition& problem) {
     return Status::invalid_size;
   }
   problem_ = problem;
+  set_bounds();  // same bounded set, new values (vehicle bounds, h range)
   return Status::ok;
+}
+
+void TrajectoryNlp::set_bounds() {
+  const ControlBounds& b = problem_.vehicle.bounds;
+  for (int k = 0; k <= problem_.N; ++k) {
+    const int u = variables_.u(k), a = variables_.alpha(k);
+    lower_[u] = b.u_c_min;
+    upper_[u] = b.u_c_max;
+    lower_[u + 1] = -b.u_psi_max;
+    upper_[u + 1] = b.u_psi_max;
+    lower_[a] = -b.alpha_p_max;
+    upper_[a] = b.alpha_p_max;
+    lower_[a + 1] = -b.alpha_r_max;
+    upper_[a + 1] = b.alpha_r_max;
+  }
+  lower_[variables_.h()] = problem_.h_min;
+  upper_[variables_.h()] = problem_.h_max;
 }
 
 double TrajectoryNlp::value(const Trajectory& x, int i) const {

@@ -130,14 +130,6 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     problem.boundary.Omega_final = ending.Omega_initial;
     problem.boundary.velocity_final = ending.velocity_initial;
   }
-  // The window's duration is (nearly) fixed: successive windows end at consistent times,
-  // so each warm start is the previous solution shifted by one cycle. Near the goal the
-  // arrival time stays free within the original bounds.
-  const double h_window = window / options_.horizon_N;
-  if (remaining > options_.window && h_window >= base_.h_min && h_window <= base_.h_max) {
-    problem.h_min = 0.99 * h_window;
-    problem.h_max = 1.01 * h_window;
-  }
   if (window_solver_->update_problem(problem) != Status::ok) {
     result.reason = "window problem has the wrong structure";
     hover_plan(state, t, result);

@@ -70,8 +70,8 @@ class TrajectoryNlp {
   explicit TrajectoryNlp(const ProblemDefinition& problem);
 
   const ProblemDefinition& problem() const { return problem_; }
-  /// Replaces boundary conditions, weights and obstacles for the same N and the same
-  /// constraint set (same counts); returns invalid_size otherwise. No allocation.
+  /// Replaces boundary conditions, weights, obstacles and bound values for the same N and
+  /// the same constraint set (same counts); returns invalid_size otherwise. No allocation.
   Status update(const ProblemDefinition& problem);
 
   const VariableLayout& variables() const { return variables_; }
@@ -120,6 +120,7 @@ class TrajectoryNlp {
   void write_inequality_jacobian(const Trajectory& x, BlockWriter& writer) const;
   void write_inequality_hessian(const Trajectory& x, std::span<const double> y,
                                 BlockWriter& writer) const;
+  void set_bounds();
   static int inequalities_per_knot(const ProblemDefinition& problem);
   static int inequalities_per_segment(const ProblemDefinition& problem);
 
