@@ -9,6 +9,7 @@ pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
 add_library(dmoc_planner
   src/nlp.cpp
   src/nlp_inequalities.cpp
+  src/nlp_boundary.cpp
   src/kkt.cpp
   src/solver.cpp
   src/chart.cpp

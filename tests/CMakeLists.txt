@@ -34,4 +34,5 @@ target_include_directories(test_canyon PRIVATE ${PROJECT_SOURCE_DIR}/tools/confi
 dmoc_test(test_messages test_messages.cpp)
 target_link_libraries(test_messages PRIVATE dmoc_sim)
 dmoc_test(test_receding_horizon test_receding_horizon.cpp allocation_counter.cpp)
-target_link_libraries(test_receding_horizon PRIVATE dmoc_sim)
+target_link_libraries(test_receding_horizon PRIVATE dmoc_sim dmoc_config)
+target_include_directories(test_receding_horizon PRIVATE ${PROJECT_SOURCE_DIR}/tools/config)

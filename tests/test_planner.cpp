@@ -100,6 +100,10 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
     Q.Omega_max = 3.0;
     Q.boundary.terminal_rotation = TerminalRotation::yaw_only;
     Q.boundary.yaw_final = 0.3;
+    // Exact initial velocities (the discrete Legendre transform at t_0).
+    Q.boundary.exact_initial_velocity = true;
+    Q.boundary.Omega_initial = Vector3(0.3, -0.2, 0.5);
+    Q.boundary.velocity_initial = Vector3(1.0, -0.5, 0.3);
     for (const ProblemDefinition& problem : {P, Q}) {
       TrajectoryNlp nlp(problem);
       const Trajectory x = disturbed_guess(nlp, random);
@@ -120,12 +124,17 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
   }
 }
 
-TEST(PlannerNlp, CostGradientAndHessianMatchFiniteDifferences) {
+class PlannerHessian : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   std::mt19937 random(2);
   ProblemDefinition P = with_terrain(scenario_b(6));
-  P.weights = {0.7, 1.3, 0.4};
+  P.weights = {0.7, 1.3, 0.4, 0.6};
   P.tilt_max = 0.6;
   P.Omega_max = 3.0;
+  P.boundary.exact_initial_velocity = GetParam();
+  P.boundary.Omega_initial = Vector3(0.3, -0.2, 0.5);
+  P.boundary.velocity_initial = Vector3(1.0, -0.5, 0.3);
   TrajectoryNlp nlp(P);
   const Trajectory x = disturbed_guess(nlp, random);
   const int n = nlp.variable_count(), m = nlp.equality_count() + nlp.inequality_count();
@@ -170,6 +179,11 @@ TEST(PlannerNlp, CostGradientAndHessianMatchFiniteDifferences) {
   const Eigen::MatrixXd symmetric = 0.5 * (numeric + numeric.transpose());
   EXPECT_LT((symmetric - H).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
 }
+
+INSTANTIATE_TEST_SUITE_P(InitialVelocity, PlannerHessian, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "exact" : "average";
+                         });
 
 TEST(PlannerNlp, TrapezoidEffortPenalizesTheAlternatingMode) {
   // u_k = u + (-1)^k b: invisible to the forces h/4 (u_{k-1} + 2 u_k + u_{k+1}) and to the

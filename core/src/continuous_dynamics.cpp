@@ -15,7 +15,7 @@ ContinuousDerivative continuous_derivative(const HelicopterParameters& parameter
   d.R_dot = state.R * so3::hat(state.Omega);
   d.p_dot = state.v;
   d.v_dot =
-      (state.R * forces.force + gravity_force(parameters) + input.external_force) / parameters.m;
+      (state.R * forces.force + constant_force(parameters) + input.external_force) / parameters.m;
   d.Omega_dot = parameters.inertia.inverse() * (Pi.cross(state.Omega) + forces.torque);
   return d;
 }

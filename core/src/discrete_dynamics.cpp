@@ -72,7 +72,7 @@ void translation_residual(const HelicopterParameters& parameters,
     world_force[j] = knots[j]->R * forces[j]->force;
     world_force_sum += weight[j] * world_force[j];
   }
-  const Vector3 f_g = gravity_force(parameters);
+  const Vector3 f_g = constant_force(parameters);
   residual = (m / h) * second_difference - 0.25 * h * world_force_sum - h * f_g;
   if (!jacobian) return;
 

@@ -72,7 +72,7 @@ Status forward_step(const HelicopterParameters& parameters, const Knot& previous
   // h (17) solved for p_{k+1}.
   const Vector3 world_force_sum = previous.R * forces[0].force + 2.0 * current.R * forces[1].force +
                                   result.R_next * forces[2].force;
-  const Vector3 impulse = 0.25 * h * world_force_sum + h * gravity_force(parameters);
+  const Vector3 impulse = 0.25 * h * world_force_sum + h * constant_force(parameters);
   result.p_next = 2.0 * current.p - previous.p + (h / parameters.m) * impulse;
   if (!result.R_next.allFinite() || !result.p_next.allFinite() || !Omega.allFinite()) {
     return Status::non_finite_result;

@@ -15,7 +15,7 @@ bool finite_nonnegative(double value) {
 Status validate(const HelicopterParameters& parameters) {
   const HelicopterParameters& q = parameters;
   if (!(std::isfinite(q.m) && q.m > 0.0)) return Status::invalid_parameters;
-  if (!q.inertia.allFinite()) return Status::invalid_parameters;
+  if (!q.inertia.allFinite() || !q.external_force.allFinite()) return Status::invalid_parameters;
   if ((q.inertia - q.inertia.transpose()).cwiseAbs().maxCoeff() > 1e-12 * q.inertia.norm()) {
     return Status::invalid_parameters;
   }

@@ -2,6 +2,7 @@
 
 #include "nlp_detail.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -30,12 +31,13 @@ double AnalyticFloor::height(double x, double y) const {
 
 bool is_valid(const ProblemDefinition& P) {
   const BoundaryConditions& b = P.boundary;
-  bool finite =
-      b.R_initial.allFinite() && b.p_initial.allFinite() && b.Omega_initial.allFinite() &&
-      b.velocity_initial.allFinite() && b.p_final.allFinite() && b.Omega_final.allFinite() &&
-      b.velocity_final.allFinite() && b.R_final.allFinite() && std::isfinite(b.yaw_final) &&
-      std::isfinite(P.weights.w_u) && std::isfinite(P.weights.w_alpha) &&
-      std::isfinite(P.weights.w_T) && std::isfinite(P.Omega_max) && std::isfinite(P.tilt_max);
+  bool finite = b.R_initial.allFinite() && b.p_initial.allFinite() && b.Omega_initial.allFinite() &&
+                b.velocity_initial.allFinite() && b.p_final.allFinite() &&
+                b.Omega_final.allFinite() && b.velocity_final.allFinite() &&
+                b.R_final.allFinite() && std::isfinite(b.yaw_final) && b.u_initial.allFinite() &&
+                b.alpha_initial.allFinite() && std::isfinite(P.weights.w_u) &&
+                std::isfinite(P.weights.w_alpha) && std::isfinite(P.weights.w_T) &&
+                std::isfinite(P.Omega_max) && std::isfinite(P.tilt_max);
   for (int j = 0; j < P.sphere_count; ++j) {
     finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
   }
@@ -127,7 +129,8 @@ Status TrajectoryNlp::update(const ProblemDefinition& problem) {
       problem.sphere_count != problem_.sphere_count ||
       problem.floor.enabled != problem_.floor.enabled ||
       std::isfinite(problem.ceiling) != std::isfinite(problem_.ceiling) ||
-      problem.corridor.enabled != problem_.corridor.enabled) {
+      problem.corridor.enabled != problem_.corridor.enabled ||
+      problem.boundary.exact_initial_velocity != problem_.boundary.exact_initial_velocity) {
     return Status::invalid_size;
   }
   problem_ = problem;
@@ -147,6 +150,20 @@ void TrajectoryNlp::set_bounds() {
     upper_[a] = b.alpha_p_max;
     lower_[a + 1] = -b.alpha_r_max;
     upper_[a + 1] = b.alpha_r_max;
+  }
+  const BoundaryConditions& bc = problem_.boundary;
+  if (bc.fix_initial_controls) {
+    // The controls being applied when the plan starts, inside the vehicle's bounds.
+    const int u = variables_.u(0), a = variables_.alpha(0);
+    const double values[4] = {bc.u_initial[0], bc.u_initial[1], bc.alpha_initial[0],
+                              bc.alpha_initial[1]};
+    const int index[4] = {u, u + 1, a, a + 1};
+    for (int i = 0; i < 4; ++i) {
+      const double value = std::clamp(values[i], lower_[index[i]] + kInitialControlPlay,
+                                      upper_[index[i]] - kInitialControlPlay);
+      lower_[index[i]] = value - kInitialControlPlay;
+      upper_[index[i]] = value + kInitialControlPlay;
+    }
   }
   lower_[variables_.h()] = problem_.h_min;
   upper_[variables_.h()] = problem_.h_max;
@@ -187,9 +204,13 @@ double TrajectoryNlp::cost(const Trajectory& x) const {
   double effort = 0.0, smoothness = 0.0;
   for (int k = 0; k <= N; ++k)
     effort += trapezoid_weight(k, N) * x.knots[k].u.squaredNorm();
-  for (int k = 0; k < N; ++k)
+  double rates = 0.0;
+  for (int k = 0; k < N; ++k) {
     smoothness += (x.knots[k + 1].alpha - x.knots[k].alpha).squaredNorm();
-  return x.h * w.w_u * effort + w.w_alpha * smoothness / x.h + w.w_T * N * x.h;
+    rates += x.Omega[k].squaredNorm();
+  }
+  return x.h * (w.w_u * effort + w.w_Omega * rates) + w.w_alpha * smoothness / x.h +
+         w.w_T * N * x.h;
 }
 
 void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradient) const {
@@ -213,7 +234,14 @@ void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradien
       gradient[variables_.alpha(k) + i] -= g[i];
     }
   }
-  gradient[variables_.h()] = w.w_u * effort - w.w_alpha * smoothness / (x.h * x.h) + w.w_T * N;
+  double rates = 0.0;
+  for (int k = 0; k < N; ++k) {
+    rates += x.Omega[k].squaredNorm();
+    for (int i = 0; i < 3; ++i)
+      gradient[variables_.Omega(k) + i] = 2.0 * x.h * w.w_Omega * x.Omega[k][i];
+  }
+  gradient[variables_.h()] =
+      w.w_u * effort + w.w_Omega * rates - w.w_alpha * smoothness / (x.h * x.h) + w.w_T * N;
 }
 
 Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double> c,
@@ -231,8 +259,12 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
   if (!(Cayley::domain_margin(Q0) > kMinimumDomainMargin)) return Status::singular_rotation;
   put3(c, 0, so3::cay_inverse(Q0));
   put3(c, 3, x.knots[0].p - bc.p_initial);
-  put3(c, 6, x.Omega[0] - bc.Omega_initial);
-  put3(c, 9, x.knots[1].p - x.knots[0].p - h * bc.velocity_initial);
+  if (bc.exact_initial_velocity) {
+    write_initial_velocity_values(x, c);
+  } else {
+    put3(c, 6, x.Omega[0] - bc.Omega_initial);
+    put3(c, 9, x.knots[1].p - x.knots[0].p - h * bc.velocity_initial);
+  }
   Vector3 residual;
   Status status =
       reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
@@ -286,10 +318,14 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
   w.block(0, v.delta(0),
           Cayley::dtau_inverse(-so3::cay_inverse(bc.R_initial.transpose() * x.knots[0].R)));
   w.diagonal(3, v.p(0), 1.0, 3);
-  w.diagonal(6, v.Omega(0), 1.0, 3);
-  w.diagonal(9, v.p(1), 1.0, 3);
-  w.diagonal(9, v.p(0), -1.0, 3);
-  w.block(9, v.h(), -bc.velocity_initial);
+  if (bc.exact_initial_velocity) {
+    write_initial_velocity_jacobian(x, w);
+  } else {
+    w.diagonal(6, v.Omega(0), 1.0, 3);
+    w.diagonal(9, v.p(1), 1.0, 3);
+    w.diagonal(9, v.p(0), -1.0, 3);
+    w.block(9, v.h(), -bc.velocity_initial);
+  }
 
   // Segment 0 reconstruction, then stages k = 1..N-1.
   auto write_reconstruction = [&](int k, const ReconstructionJacobian& J) {
@@ -390,10 +426,17 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
   }
   w.symmetric(
       H, H, Eigen::Matrix<double, 1, 1>(2.0 * sigma * weights.w_alpha * smoothness / (h * h * h)));
+  // Rate damping w_Omega h |Omega_k|^2 (blocks written even when w_Omega = 0: fixed pattern).
+  for (int k = 0; k < N; ++k) {
+    w.symmetric(v.Omega(k), v.Omega(k), (2.0 * sigma * h * weights.w_Omega) * Matrix3::Identity());
+    w.symmetric(v.Omega(k), H, (2.0 * sigma * weights.w_Omega) * x.Omega[k]);
+  }
 
   // Initial orientation.
   w.symmetric(v.delta(0), v.delta(0),
               reconstruction_hessian(bc.R_initial.transpose() * x.knots[0].R, y3(0)).d_bb);
+
+  if (bc.exact_initial_velocity) write_initial_velocity_hessian(x, y, w);
 
   // Reconstruction of every segment: cay^-1 part and -h Omega . lambda.
   for (int k = 0; k < N; ++k) {
@@ -422,14 +465,7 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
     w.symmetric(H, H, Eigen::Matrix<double, 1, 1>(r.d_h_h + t.d_h_h));
     for (int j = 0; j < 3; ++j) {
       const int knot = k - 1 + j;
-      w.symmetric(v.u(knot), v.u(knot), r.d_control_control[j]);  // (u, alpha) contiguous
-      w.symmetric(v.u(knot), H, r.d_control_h[j]);
-      const Matrix7& K = t.d_knot_knot[j];
-      w.symmetric(v.delta(knot), v.delta(knot), K.topLeftCorner<3, 3>());
-      w.symmetric(v.delta(knot), v.u(knot), K.topRightCorner<3, 4>());
-      w.symmetric(v.u(knot), v.u(knot), K.bottomRightCorner<4, 4>());
-      w.symmetric(v.delta(knot), H, t.d_knot_h[j].head<3>());
-      w.symmetric(v.u(knot), H, t.d_knot_h[j].tail<4>());
+      detail::write_knot_dynamics_hessian(w, v, knot, r, t, j);
       w.symmetric(v.p(knot), H, t.d_p_h[j] * lt);
     }
   }

@@ -3,7 +3,8 @@
 
 #include <cmath>
 
-#include "dmoc/planner/problem.hpp"
+#include "dmoc/core/discrete_hessians.hpp"
+#include "dmoc/planner/nlp.hpp"
 
 namespace dmoc::planner::detail {
 
@@ -23,6 +24,23 @@ inline FloorDerivatives floor_derivatives(const AnalyticFloor& floor, double x, 
   d.hessian << -a * fx * fx * sx * cy, -a * fx * fy * cx * sy, -a * fx * fy * cx * sy,
       -a * fy * fy * sx * cy;
   return d;
+}
+
+// The per-knot blocks of the dynamics Hessian at knot `knot` (entry j of a stage's
+// rotation and translation Hessians): (u, alpha) and (delta, u, alpha) squares and their
+// h columns.
+inline void write_knot_dynamics_hessian(BlockWriter& w, const VariableLayout& v, int knot,
+                                        const RotationHessian& r, const TranslationHessian& t,
+                                        int j) {
+  const int H = v.h();
+  w.symmetric(v.u(knot), v.u(knot), r.d_control_control[j]);  // (u, alpha) contiguous
+  w.symmetric(v.u(knot), H, r.d_control_h[j]);
+  const Matrix7& K = t.d_knot_knot[j];
+  w.symmetric(v.delta(knot), v.delta(knot), K.topLeftCorner<3, 3>());
+  w.symmetric(v.delta(knot), v.u(knot), K.topRightCorner<3, 4>());
+  w.symmetric(v.u(knot), v.u(knot), K.bottomRightCorner<4, 4>());
+  w.symmetric(v.delta(knot), H, t.d_knot_h[j].head<3>());
+  w.symmetric(v.u(knot), H, t.d_knot_h[j].tail<4>());
 }
 
 }  // namespace dmoc::planner::detail

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#ifdef DMOC_DEBUG_WINDOW
+#include <cstdio>
+#include <vector>
+#endif
 
 namespace dmoc::planner {
 
@@ -24,6 +28,7 @@ namespace {
 ProblemDefinition with_structure(ProblemDefinition base, int N) {
   base.N = N;
   base.boundary.terminal_rotation = TerminalRotation::yaw_only;
+  base.boundary.exact_initial_velocity = true;  // the measured state's velocities
   return base;
 }
 
@@ -65,13 +70,47 @@ void RecedingHorizonPlanner::boundary_from_state(const ContinuousState& state,
   b.velocity_initial = state.v;
 }
 
+void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
+  // m (v - v_last) / dt = mean commanded force + f_g + disturbance (translation only),
+  // the commanded force taken from the plan flown since the last measurement.
+  const HelicopterParameters& vehicle = base_.vehicle;
+  auto commanded_force = [&](const Matrix3& R, double time) -> Vector3 {
+    if (!has_plan_) return R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
+    const Knot commanded = sample(plan_, time - plan_start_);
+    return R * (F_V(commanded.alpha) * commanded.u);
+  };
+  const double dt = t - last_time_;
+  const double tau = options_.disturbance_time_constant;
+  if (tau > 0.0 && has_last_ && dt > 0.0 && dt < 0.5 && state.v.allFinite()) {
+    const Vector3 mean_force =
+        0.5 * (commanded_force(last_R_, last_time_) + commanded_force(state.R, t));
+    const Vector3 raw =
+        vehicle.m * (state.v - last_velocity_) / dt - mean_force - gravity_force(vehicle);
+    disturbance_ += (dt / (tau + dt)) * (raw - disturbance_);
+    const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
+    if (disturbance_.norm() > limit) disturbance_ *= limit / disturbance_.norm();
+  }
+  last_velocity_ = state.v;
+  last_R_ = state.R;
+  last_time_ = t;
+  has_last_ = true;
+}
+
 ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
                                               const ContinuousState& state, double t) {
   ReplanResult result;
+  observe(state, t);
   goal_ = p;
   goal_yaw_ = yaw;
   ProblemDefinition problem = with_structure(base_, options_.full_N);
+  problem.vehicle.external_force = disturbance_;
   boundary_from_state(state, problem.boundary);
+  // The scenario's route guess belongs to the scenario's goal; other goals start from the
+  // straight line, timed at a moderate speed.
+  if ((p - base_.boundary.p_final).norm() > 1.0) {
+    problem.guess.waypoint_count = 0;
+    problem.guess.duration = std::max(2.0, (p - problem.boundary.p_initial).norm() / 4.0);
+  }
   problem.boundary.p_final = p;
   problem.boundary.yaw_final = yaw;
   problem.boundary.Omega_final.setZero();
@@ -101,6 +140,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
 
 ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t) {
   ReplanResult result;
+  observe(state, t);
   if (!has_goal_) {
     result.reason = "no goal";
     hover_plan(state, t, result);
@@ -110,18 +150,21 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   const double along = start - full_start_;  // time along the full plan
   const double remaining = full_.duration() - along;
   ProblemDefinition problem = with_structure(base_, options_.horizon_N);
+  problem.vehicle.external_force = disturbance_;
+  problem.weights.w_Omega = options_.rate_weight;
   boundary_from_state(state, problem.boundary);
-  double window = options_.window;
-  if (remaining <= options_.window) {
-    // The goal is inside the window: end at rest at the goal.
-    window = std::max(remaining, 1.5 * options_.horizon_N * problem.h_min);
+  // A window of fixed length (a fixed-time problem, well posed at any distance to go).
+  // It ends on the full plan or, once the full plan ends inside it, at rest at the goal:
+  // the vehicle arrives and holds there.
+  const double window = options_.window;
+  if (remaining <= window) {
     problem.boundary.p_final = goal_;
     problem.boundary.yaw_final = goal_yaw_;
     problem.boundary.Omega_final.setZero();
     problem.boundary.velocity_final.setZero();
   } else {
     // End on the full plan: its position, heading and average velocities there.
-    const double end = along + options_.window;
+    const double end = along + window;
     const Knot target = sample(full_, end);
     BoundaryConditions ending;
     start_from(full_, std::max(end - full_.h, 0.0), ending);
@@ -130,6 +173,22 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     problem.boundary.Omega_final = ending.Omega_initial;
     problem.boundary.velocity_final = ending.velocity_initial;
   }
+  // A free duration would let the window end anywhere on the full plan (a slow,
+  // ill-posed direction for the solver): it keeps its length to a small tolerance.
+  const double h = window / options_.horizon_N;
+  problem.h_min = std::max(base_.h_min, h * (1.0 - options_.duration_tolerance));
+  problem.h_max = std::min(base_.h_max, h * (1.0 + options_.duration_tolerance));
+  if (problem.h_min > problem.h_max) {  // window / N outside the vehicle's h range
+    problem.h_min = base_.h_min;
+    problem.h_max = base_.h_max;
+  }
+  // Continuity: the plan starts with the controls the vehicle applies at its start.
+  {
+    const Knot applied = sample(plan_, start - plan_start_);
+    problem.boundary.fix_initial_controls = true;
+    problem.boundary.u_initial = applied.u;
+    problem.boundary.alpha_initial = applied.alpha;
+  }
   if (window_solver_->update_problem(problem) != Status::ok) {
     result.reason = "window problem has the wrong structure";
     hover_plan(state, t, result);
@@ -137,17 +196,30 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   }
   // Warm start: the current plan resampled over the new window, multipliers carried.
   const double elapsed = start - plan_start_;
-  // Past the end of the plan being flown, the guess continues along the full plan.
   {
     const int N = options_.horizon_N;
     candidate_.N = N;
     candidate_.h = window / N;
     const double shift = std::max(elapsed, 0.0);
+    // Past the end of the plan being flown, the guess continues along the full plan,
+    // re-anchored at that end (the window's end matches the full plan only in p and yaw):
+    // g = g_end * (full(tau_end)^-1 full(tau)), so the last segments keep the full plan's
+    // body velocities.
+    const double end = plan_.duration();
+    const bool continue_on_full = origin_ != Origin::hover;
+    const Knot plan_end = sample(plan_, end);
+    const Knot full_end = sample(full_, plan_start_ + end - full_start_);
     for (int j = 0; j <= N; ++j) {
       const double tau = shift + j * candidate_.h;  // time along plan_
-      candidate_.knots[j] = tau <= plan_.duration() || origin_ == Origin::hover
-                                ? sample(plan_, tau)
-                                : sample(full_, plan_start_ + tau - full_start_);
+      if (tau <= end || !continue_on_full) {
+        candidate_.knots[j] = sample(plan_, tau);
+        continue;
+      }
+      const Knot beyond = sample(full_, plan_start_ + tau - full_start_);
+      Knot& knot = candidate_.knots[j];
+      knot = beyond;
+      knot.R = plan_end.R * (full_end.R.transpose() * beyond.R);
+      knot.p = plan_end.p + (beyond.p - full_end.p);
     }
     for (int j = 0; j < N; ++j) {
       candidate_.Omega[j] =
@@ -157,6 +229,8 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   }
   candidate_.knots[0].R = problem.boundary.R_initial;
   candidate_.knots[0].p = problem.boundary.p_initial;
+  candidate_.knots[0].u = problem.boundary.u_initial;
+  candidate_.knots[0].alpha = problem.boundary.alpha_initial;
   // Multipliers of whichever solve produced the plan being flown (none after a hover).
   const double shift = std::max(elapsed, 0.0);
   if (origin_ == Origin::window) {
@@ -166,6 +240,22 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     resample_multipliers(full_solver_->finest().nlp(), full_solver_->finest().multipliers(), plan_,
                          shift, window, window_solver_->nlp(), window_solver_->multipliers());
   }
+#ifdef DMOC_DEBUG_WINDOW
+  {
+    const TrajectoryNlp& nlp = window_solver_->nlp();
+    std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
+    nlp.evaluate_constraints(candidate_, c, g);
+    int worst = 0;
+    for (int i = 0; i < (int)c.size(); ++i)
+      if (std::abs(c[i]) > std::abs(c[worst])) worst = i;
+    int worst_g = 0;
+    for (int i = 0; i < (int)g.size(); ++i)
+      if (g[i] < g[worst_g]) worst_g = i;
+    std::fprintf(stderr, "window guess: c[%d] = %.3e of %zu (final row %d), g[%d] = %.3e\n", worst,
+                 c[worst], c.size(), nlp.constraints().final(), worst_g,
+                 g.empty() ? 0.0 : g[worst_g]);
+  }
+#endif
   result.summary = window_solver_->solve(candidate_, origin_ != Origin::hover);
   if (result.summary.status == SolveStatus::converged ||
       result.summary.status == SolveStatus::acceptable) {

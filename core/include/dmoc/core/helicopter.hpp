@@ -42,6 +42,9 @@ struct HelicopterParameters {
   double d_t = 0.2;                                          ///< Main rotor to centre of mass (m).
   double d_r = 0.4;                                          ///< Rear rotor to centre of mass (m).
   double g = 9.8;  ///< Gravity (m/s^2); f_g = (0, 0, -g m).
+  /// A constant world-frame force besides gravity (N), e.g. an estimated disturbance
+  /// (wind, mass error) that a receding-horizon planner feeds back. Default none.
+  Vector3 external_force = Vector3::Zero();
   ControlBounds bounds{};
   BodyGeometry body{};
 };
@@ -73,6 +76,11 @@ void evaluate_knot_forces(const HelicopterParameters& parameters, const Vector2&
 /// Gravity f_g = (0, 0, -g m).
 inline Vector3 gravity_force(const HelicopterParameters& parameters) {
   return Vector3(0.0, 0.0, -parameters.g * parameters.m);
+}
+
+/// The constant world force of (17): f_g plus external_force.
+inline Vector3 constant_force(const HelicopterParameters& parameters) {
+  return gravity_force(parameters) + parameters.external_force;
 }
 
 }  // namespace dmoc

@@ -120,6 +120,11 @@ class TrajectoryNlp {
   void write_inequality_jacobian(const Trajectory& x, BlockWriter& writer) const;
   void write_inequality_hessian(const Trajectory& x, std::span<const double> y,
                                 BlockWriter& writer) const;
+  // Rows 6..11 when boundary.exact_initial_velocity (nlp_boundary.cpp).
+  void write_initial_velocity_values(const Trajectory& x, std::span<double> c) const;
+  void write_initial_velocity_jacobian(const Trajectory& x, BlockWriter& writer) const;
+  void write_initial_velocity_hessian(const Trajectory& x, std::span<const double> y,
+                                      BlockWriter& writer) const;
   void set_bounds();
   static int inequalities_per_knot(const ProblemDefinition& problem);
   static int inequalities_per_segment(const ProblemDefinition& problem);

@@ -16,11 +16,25 @@ namespace dmoc::planner {
 enum class TerminalRotation { full, yaw_only, free };
 
 /// Boundary conditions (section IV: average velocities at both ends).
+/// Half-width of the box that holds fixed initial controls (an interior point needs one).
+inline constexpr double kInitialControlPlay = 1e-3;
+
 struct BoundaryConditions {
   Matrix3 R_initial = Matrix3::Identity();
   Vector3 p_initial = Vector3::Zero();
-  Vector3 Omega_initial = Vector3::Zero();     ///< Omega_0
-  Vector3 velocity_initial = Vector3::Zero();  ///< (p_1 - p_0)/h
+  Vector3 Omega_initial = Vector3::Zero();     ///< Omega_0 (or Omega(0), see below)
+  Vector3 velocity_initial = Vector3::Zero();  ///< (p_1 - p_0)/h (or v(0), see below)
+  /// false: the average velocities of the first segment are given, as in (18). true:
+  /// Omega_initial and velocity_initial are the instantaneous velocities at t_0, matched
+  /// through the discrete Legendre transform with the half impulses f_0^- (section IV
+  /// remark); what a receding-horizon replan from a measured state needs.
+  bool exact_initial_velocity = false;
+  /// true: u_0 and alpha_0 are held (within +-kInitialControlPlay) at u_initial and
+  /// alpha_initial, the controls applied when the plan starts, so that consecutive
+  /// receding-horizon plans are continuous in the controls.
+  bool fix_initial_controls = false;
+  Vector2 u_initial = Vector2::Zero();
+  Vector2 alpha_initial = Vector2::Zero();
   Vector3 p_final = Vector3::Zero();
   Vector3 Omega_final = Vector3::Zero();     ///< Omega_{N-1}
   Vector3 velocity_final = Vector3::Zero();  ///< (p_N - p_{N-1})/h
@@ -30,11 +44,14 @@ struct BoundaryConditions {
 };
 
 /// J = h sum_k c_k w_u |u_k|^2 + w_alpha sum_k |alpha_{k+1} - alpha_k|^2 / h + w_T N h,
-/// trapezoid weights c_0 = c_N = 1/2, c_k = 1 otherwise.
+/// trapezoid weights c_0 = c_N = 1/2, c_k = 1 otherwise; plus w_Omega h sum_k |Omega_k|^2,
+/// an angular-rate damping term outside the paper's cost (default off; receding-horizon
+/// windows use it, since minimum effort alone leaves rates undamped between replans).
 struct CostWeights {
   double w_u = 1.0;
   double w_alpha = 1.0;
   double w_T = 0.0;
+  double w_Omega = 0.0;
 };
 
 /// A spherical obstacle: |p_k - center| >= radius at every knot.

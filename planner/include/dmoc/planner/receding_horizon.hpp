@@ -20,6 +20,16 @@ struct RecedingHorizonOptions {
   double latency = 0.01;          ///< state-to-actuation delay compensated (s)
   double replan_deadline = 0.04;  ///< per window replan (s)
   double full_deadline = 2.0;     ///< per full plan (s)
+  /// Relative play of a window's duration around window (a fixed-time window).
+  double duration_tolerance = 1e-3;
+  /// Offset-free tracking: a constant world force (wind, mass error) is estimated from
+  /// successive measured velocities and the commanded forces, low-pass filtered with this
+  /// time constant (s; 0 disables), bounded by disturbance_max * m g, and added to the
+  /// model of every solve (HelicopterParameters::external_force).
+  double disturbance_time_constant = 0.5;
+  double disturbance_max = 0.3;
+  /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
+  double rate_weight = 1.0;
 };
 
 enum class PlanSource { new_plan, previous_shifted, hover, none };
@@ -44,6 +54,8 @@ class RecedingHorizonPlanner {
   ReplanResult replan(const ContinuousState& state, double t);
 
   bool has_goal() const { return has_goal_; }
+  /// The current disturbance estimate (N, world frame).
+  const Vector3& disturbance() const { return disturbance_; }
   /// The plan to fly, starting at result.start_time.
   const Trajectory& plan() const { return plan_; }
   const Trajectory& full_plan() const { return full_; }
@@ -55,6 +67,7 @@ class RecedingHorizonPlanner {
  private:
   void boundary_from_state(const ContinuousState& state, BoundaryConditions& b) const;
   void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
+  void observe(const ContinuousState& state, double t);
 
   ProblemDefinition base_;
   RecedingHorizonOptions options_;
@@ -68,6 +81,12 @@ class RecedingHorizonPlanner {
   bool has_goal_ = false, has_plan_ = false;
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0;
+  // Disturbance estimation: the previous measurement.
+  Vector3 disturbance_ = Vector3::Zero();
+  Vector3 last_velocity_ = Vector3::Zero();
+  Matrix3 last_R_ = Matrix3::Identity();
+  double last_time_ = 0.0;
+  bool has_last_ = false;
 };
 
 }  // namespace dmoc::planner
