@@ -15,9 +15,9 @@ using dmoc::Vector3;
 
 template <class Work>
 long allocations_during(Work&& work) {
-  const long before = dmoc::testing::allocation_count();
+  const long before = dmoc::diagnostics::allocation_count();
   work();
-  return dmoc::testing::allocation_count() - before;
+  return dmoc::diagnostics::allocation_count() - before;
 }
 
 TEST(Allocation, CounterSeesAllocations) {
@@ -30,7 +30,7 @@ TEST(Allocation, CounterSeesAllocations) {
     sink = v.data();
   });
   EXPECT_EQ(seen, 2);
-  if (dmoc::testing::counts_malloc()) {
+  if (dmoc::diagnostics::counts_malloc()) {
     const long c_seen = allocations_during([] {
       void* volatile p = std::malloc(64);
       std::free(p);

@@ -213,10 +213,10 @@ TEST(DistanceField, QueriesAllocateNothing) {
   Vector3 gradient;
   Matrix3 hessian;
   double sum = 0.0;
-  const long before = dmoc::testing::allocation_count();
+  const long before = dmoc::diagnostics::allocation_count();
   for (int i = 0; i < 1000; ++i)
     sum += field.distance(Vector3(1.0, 2.0, 0.001 * i), &gradient, &hessian);
-  EXPECT_EQ(dmoc::testing::allocation_count() - before, 0);
+  EXPECT_EQ(dmoc::diagnostics::allocation_count() - before, 0);
   EXPECT_GT(sum, 0.0);
 }
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/planner/solver.hpp"
 #include "messages.hpp"
@@ -75,6 +76,8 @@ TEST(Messages, BadFieldsAreRejectedWithAReason) {
   plan.n = 1;
   EXPECT_NE(messages::check(plan).find("outside"), std::string::npos);
   plan.n = 2;
+  EXPECT_NE(messages::check(plan).find("0 knots but n = 2"), std::string::npos);
+  plan.knots.resize(2);
   plan.knots[0].q[0] = plan.knots[1].q[0] = 1.0;
   plan.knots[1].t = 0.0;  // not increasing
   EXPECT_NE(messages::check(plan).find("increase"), std::string::npos);
@@ -114,6 +117,20 @@ TEST(Messages, UndecodableBytesAndLyingLengthsAreRejected) {
   const auto plan_bytes = encode(plan);
   EXPECT_FALSE(
       messages::decode(plan_bytes.data(), static_cast<int>(plan_bytes.size()) - 10, plan, reason));
+  // A plan whose n claims more knots than were sent, or more than MAX_KNOTS.
+  auto lying = plan_bytes;
+  lying[35] = static_cast<std::uint8_t>(lying[35] + 1);  // n is big-endian at bytes 32..35
+  EXPECT_FALSE(messages::decode(lying.data(), static_cast<int>(lying.size()), plan, reason));
+  EXPECT_NE(reason.find("disagrees"), std::string::npos);
+  lying[32] = 0x7F;
+  EXPECT_FALSE(messages::decode(lying.data(), static_cast<int>(lying.size()), plan, reason));
+  // Decoding into a reserved plan allocates nothing.
+  plan_t reserved;
+  messages::reserve(reserved);
+  const long before = diagnostics::allocation_count();
+  EXPECT_TRUE(
+      messages::decode(plan_bytes.data(), static_cast<int>(plan_bytes.size()), reserved, reason));
+  EXPECT_EQ(diagnostics::allocation_count() - before, 0);
 }
 
 TEST(Messages, MemqTransportCarriesAPlan) {

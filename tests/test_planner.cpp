@@ -287,9 +287,9 @@ TEST(PlannerSolution, WarmResolveAfterMovingTheGoalIsFastAndAllocationFree) {
     ASSERT_EQ(s.summary.status, SolveStatus::converged);
     P.boundary.p_final.y() += 0.5;
     ASSERT_EQ(solver.update_problem(P), Status::ok);
-    const long before = dmoc::testing::allocation_count();
+    const long before = dmoc::diagnostics::allocation_count();
     const SolveSummary warm = solver.solve(s.x, true);
-    const long allocations = dmoc::testing::allocation_count() - before;
+    const long allocations = dmoc::diagnostics::allocation_count() - before;
     EXPECT_EQ(warm.status, SolveStatus::converged) << N;
     EXPECT_LE(warm.iterations, 5) << N;
     EXPECT_EQ(allocations, 0) << N;

@@ -80,10 +80,10 @@ Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
     const double t = now();
     const Knot predicted = sample(planner.plan(), t - last_start);
     const double prediction_error = (predicted.p - simulator.state().p).norm();
-    const long before = dmoc::testing::allocation_count();
+    const long before = dmoc::diagnostics::allocation_count();
     const ReplanResult r = planner.replan(simulator.state(), t);
     last_start = r.start_time;
-    if (f.replans >= 3) f.replan_allocations += dmoc::testing::allocation_count() - before;
+    if (f.replans >= 3) f.replan_allocations += dmoc::diagnostics::allocation_count() - before;
     ++f.replans;
     if (r.source == PlanSource::new_plan) {
       ++f.new_plans;
@@ -169,7 +169,11 @@ TEST(RecedingHorizon, FliesTheCanyonInWindWithTerrainClearance) {
   RecordProperty("new_plans", std::to_string(f.new_plans) + " of " + std::to_string(f.replans));
   std::vector<int> sorted = f.iterations;
   std::sort(sorted.begin(), sorted.end());
-  if (!sorted.empty()) RecordProperty("median_iterations", sorted[sorted.size() / 2]);
+  if (!sorted.empty()) {
+    RecordProperty("median_iterations", sorted[sorted.size() / 2]);
+    RecordProperty("p90_iterations", sorted[sorted.size() * 9 / 10]);
+    RecordProperty("max_iterations", sorted.back());
+  }
   RecordProperty("min_plan_clearance_m", std::to_string(f.min_plan_clearance));
   // Measured 515 of 520 new plans, final error 0.21 m, at most 2.5 m from the full plan
   // (the sim's air drag at ~13 m/s is not in the model; the estimator absorbs it).

@@ -1,5 +1,10 @@
 
 
+# Counts heap allocations by interposing operator new and malloc (tests, the daemon).
+add_library(dmoc_allocation_counter OBJECT diagnostics/allocation_counter.cpp)
+target_include_directories(dmoc_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics)
+target_link_libraries(dmoc_allocation_counter PRIVATE dmoc_warnings)
+
 add_library(dmoc_config STATIC config/vehicle_config.cpp config/scenario_config.cpp)
 target_include_directories(dmoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/config)
 target_link_libraries(dmoc_config PUBLIC dmoc_core dmoc_planner dmoc_terrain PRIVATE yaml-cpp dmoc_warnings)
@@ -35,8 +40,14 @@ target_link_libraries(dmoc_sim PUBLIC dmoc_lcm PRIVATE dmoc_warnings)
 add_executable(dmoc-sim sim_main.cpp)
 target_link_libraries(dmoc-sim PRIVATE dmoc_sim dmoc_config yaml-cpp dmoc_warnings)
 
+# The daemon's transport-free core (dmoc-planner, playback tests).
+add_library(dmoc_planner_service STATIC planner/planner_service.cpp)
+target_include_directories(dmoc_planner_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/planner)
+target_link_libraries(dmoc_planner_service PUBLIC dmoc_lcm dmoc_config dmoc_allocation_counter
+                                           PRIVATE dmoc_warnings)
+
 add_executable(dmoc-planner planner_daemon.cpp)
-target_link_libraries(dmoc-planner PRIVATE dmoc_lcm dmoc_config dmoc_warnings)
+target_link_libraries(dmoc-planner PRIVATE dmoc_planner_service dmoc_warnings)
 
 # dmoc-send-goal: publishes one goal_t (the demo and tests use it; tools/goal_client.py is
 # the Python equivalent for users with PyPI's lcm).
@@ -45,3 +56,6 @@ target_link_libraries(dmoc-send-goal PRIVATE dmoc_lcm dmoc_warnings)
 
 add_executable(dmoc-flight-report flight_report.cpp)
 target_link_libraries(dmoc-flight-report PRIVATE dmoc_lcm dmoc_config dmoc_warnings)
+
+add_executable(dmoc-mission mission.cpp)
+target_link_libraries(dmoc-mission PRIVATE dmoc_lcm dmoc_warnings)

@@ -45,15 +45,65 @@ Vector3 plan_position(const plan_t& plan, std::int64_t t_us) {
   return Vector3(last.p[0], last.p[1], last.p[2]);
 }
 
+// The flown path (10 Hz) and the goal's first plan, for tools/plot_flight.
+bool write_flown(const std::string& path, const std::vector<vehicle_state_t>& states,
+                 const plan_t& plan, const Vector3& goal) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) return false;
+  std::fprintf(out, "{\n  \"goal\": [%.4f, %.4f, %.4f],\n  \"flown\": [", goal.x(), goal.y(),
+               goal.z());
+  const std::int64_t t0 = states.front().utime;
+  for (std::size_t i = 0; i < states.size(); i += 10) {
+    const vehicle_state_t& s = states[i];
+    std::fprintf(
+        out, "%s\n    {\"t\": %.3f, \"p\": [%.4f, %.4f, %.4f], \"q\": [%.6f, %.6f, %.6f, %.6f]}",
+        i ? "," : "", 1e-6 * static_cast<double>(s.utime - t0), s.p[0], s.p[1], s.p[2], s.q[0],
+        s.q[1], s.q[2], s.q[3]);
+  }
+  std::fprintf(out, "\n  ],\n  \"planned\": [");
+  for (int k = 0; k < plan.n; ++k) {
+    const plan_knot_t& knot = plan.knots[k];
+    std::fprintf(out, "%s\n    {\"t\": %.3f, \"p\": [%.4f, %.4f, %.4f]}", k ? "," : "",
+                 1e-6 * static_cast<double>(plan.start_utime - t0) + knot.t, knot.p[0], knot.p[1],
+                 knot.p[2]);
+  }
+  std::fprintf(out, "\n  ]\n}\n");
+  return std::fclose(out) == 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 5) {
+  std::string flown_path, statuses_path;
+  bool usage = argc < 5;
+  for (int i = 5; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--flown" && i + 1 < argc)
+      flown_path = argv[++i];
+    else if (arg == "--statuses" && i + 1 < argc)
+      statuses_path = argv[++i];
+    else
+      usage = true;
+  }
+  if (usage) {
     std::fprintf(stderr,
-                 "usage: dmoc-flight-report LOG SCENARIO.yaml GOAL_X,GOAL_Y,GOAL_Z SUMMARY.json\n");
+                 "usage: dmoc-flight-report LOG SCENARIO.yaml GOAL_X,GOAL_Y,GOAL_Z SUMMARY.json\n"
+                 "  [--flown FLIGHT.json]     the flown path and the first plan to the goal\n"
+                 "  [--statuses STATUS.csv]   every planner status, one per line\n");
     return 2;
   }
   const std::string log_path = argv[1], scenario_path = argv[2], output = argv[4];
+  std::FILE* statuses_csv = nullptr;
+  if (!statuses_path.empty()) {
+    statuses_csv = std::fopen(statuses_path.c_str(), "w");
+    if (!statuses_csv) {
+      std::fprintf(stderr, "dmoc-flight-report: cannot write %s\n", statuses_path.c_str());
+      return 1;
+    }
+    std::fprintf(statuses_csv,
+                 "utime,plan_id,goal_id,iterations,solve_ms,check_ms,allocations,"
+                 "status,text\n");
+  }
   Vector3 goal;
   if (std::sscanf(argv[3], "%lf,%lf,%lf", &goal.x(), &goal.y(), &goal.z()) != 3) {
     std::fprintf(stderr, "dmoc-flight-report: goal must be x,y,z\n");
@@ -71,7 +121,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::vector<vehicle_state_t> states;
-  std::vector<double> replan_ms;
+  std::vector<double> replan_ms, full_ms, check_ms;
+  std::vector<long> allocations;
+  std::vector<plan_t> plans_by_order;  // kept only until the goal's first plan is known
+  std::int64_t goal_utime = 0, goal_plan_id = 0;
+  plan_t goal_plan{};
   plan_t plan{};
   bool has_plan = false;
   double tracking_max = 0.0;
@@ -99,6 +153,7 @@ int main(int argc, char** argv) {
       }
       plan = incoming;
       has_plan = true;
+      if (goal_plan_id == 0) plans_by_order.push_back(incoming);
       ++plans;
       if (plan.status != plan_t::STATUS_OK) ++fallbacks;
     } else if (channel == "DMOC_PLANNER_STATUS") {
@@ -107,20 +162,47 @@ int main(int argc, char** argv) {
         ++bad;
         continue;
       }
-      if (status.plan_id > 0) replan_ms.push_back(1e-3 * static_cast<double>(status.solve_us));
+      if (statuses_csv) {
+        std::fprintf(statuses_csv, "%lld,%lld,%lld,%d,%.3f,%.3f,%lld,%d,%s\n",
+                     static_cast<long long>(status.utime), static_cast<long long>(status.plan_id),
+                     static_cast<long long>(status.goal_id), status.iterations,
+                     1e-3 * static_cast<double>(status.solve_us),
+                     1e-3 * static_cast<double>(status.check_us),
+                     static_cast<long long>(status.allocations), status.status,
+                     reinterpret_cast<const char*>(status.text));
+      }
+      if (status.plan_id <= 0) continue;
+      const double ms = 1e-3 * static_cast<double>(status.solve_us);
+      check_ms.push_back(1e-3 * static_cast<double>(status.check_us));
+      if (status.allocations >= 0) {
+        replan_ms.push_back(ms);  // a window replan
+        allocations.push_back(status.allocations);
+      } else {
+        full_ms.push_back(ms);  // a full plan (goal, hold, or from scratch)
+      }
+      if (status.goal_id != 0 && goal_plan_id == 0) {
+        goal_utime = status.utime;
+        goal_plan_id = status.plan_id;
+        for (const plan_t& p : plans_by_order)
+          if (p.plan_id == goal_plan_id) goal_plan = p;
+        plans_by_order.clear();
+      }
     }
   }
+  if (statuses_csv) std::fclose(statuses_csv);
   if (states.empty()) {
     std::fprintf(stderr, "dmoc-flight-report: no states in %s\n", log_path.c_str());
     return 1;
   }
-  // Arrival: within 1 m of the goal and slower than 0.5 m/s.
+  // Arrival (as dmoc-mission): within 0.5 m of the goal and slower than 0.3 m/s, timed
+  // from the goal's first plan.
   double arrival = -1.0;
-  const std::int64_t t0 = states.front().utime;
+  const std::int64_t t0 = goal_utime != 0 ? goal_utime : states.front().utime;
   for (const vehicle_state_t& s : states) {
+    if (s.utime < t0) continue;
     const Vector3 p(s.p[0], s.p[1], s.p[2]);
     const Vector3 v(s.velocity[0], s.velocity[1], s.velocity[2]);
-    if ((p - goal).norm() < 1.0 && v.norm() < 0.5) {
+    if ((p - goal).norm() < 0.5 && v.norm() < 0.3) {
       arrival = 1e-6 * static_cast<double>(s.utime - t0);
       break;
     }
@@ -138,6 +220,14 @@ int main(int argc, char** argv) {
                                                        Vector3(s.p[0], s.p[1], s.p[2]), check));
     }
   }
+  // Allocations per window replan: the largest count seen (0 means every replan was free).
+  std::string allocation_text = "null";
+  if (!allocations.empty())
+    allocation_text = std::to_string(*std::max_element(allocations.begin(), allocations.end()));
+  if (!flown_path.empty() && !write_flown(flown_path, states, goal_plan, goal)) {
+    std::fprintf(stderr, "dmoc-flight-report: cannot write %s\n", flown_path.c_str());
+    return 1;
+  }
   std::FILE* out = std::fopen(output.c_str(), "w");
   if (!out) {
     std::fprintf(stderr, "dmoc-flight-report: cannot write %s\n", output.c_str());
@@ -148,12 +238,17 @@ int main(int argc, char** argv) {
       "{\n  \"arrived\": %s,\n  \"arrival_time_s\": %.3f,\n  \"tracking_error_max_m\": %.4f,\n"
       "  \"min_clearance\": %.4f,\n  \"replan_ms\": {\"p50\": %.3f, \"p99\": %.3f, \"max\": "
       "%.3f},\n"
-      "  \"allocations_per_replan\": null,\n  \"plans\": %d,\n  \"fallback_plans\": %d,\n"
+      "  \"allocations_per_replan\": %s,\n  \"full_plan_ms\": {\"p50\": %.3f, \"max\": %.3f},\n"
+      "  \"exact_check_ms\": {\"p50\": %.3f, \"p99\": %.3f},\n"
+      "  \"replans\": %zu,\n  \"plans\": %d,\n  \"fallback_plans\": %d,\n"
       "  \"undecodable_messages\": %d,\n  \"states\": %zu\n}\n",
       arrival >= 0.0 ? "true" : "false", arrival, tracking_max, min_clearance,
       percentile(replan_ms, 0.5), percentile(replan_ms, 0.99),
-      replan_ms.empty() ? 0.0 : *std::max_element(replan_ms.begin(), replan_ms.end()), plans,
-      fallbacks, bad, states.size());
+      replan_ms.empty() ? 0.0 : *std::max_element(replan_ms.begin(), replan_ms.end()),
+      allocation_text.c_str(), percentile(full_ms, 0.5),
+      full_ms.empty() ? 0.0 : *std::max_element(full_ms.begin(), full_ms.end()),
+      percentile(check_ms, 0.5), percentile(check_ms, 0.99), replan_ms.size(), plans, fallbacks,
+      bad, states.size());
   std::fclose(out);
   std::printf(
       "arrived %s (t = %.2f s), tracking error max %.2f m, min clearance %.2f m, replan ms p50 "

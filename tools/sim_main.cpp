@@ -155,9 +155,9 @@ int main(int argc, char** argv) {
   };
   class Handler {
    public:
-    explicit Handler(sim::Simulator& s) : simulator(s) {}
+    explicit Handler(sim::Simulator& s) : simulator(s) { dmoc::messages::reserve(plan_message); }
     void plan(const ::lcm::ReceiveBuffer* buffer, const std::string&) {
-      plan_t plan;
+      plan_t& plan = plan_message;  // reused: decoding allocates nothing
       dmoc::messages::Check reason;
       if (!dmoc::messages::decode(buffer->data, static_cast<int>(buffer->data_size), plan,
                                   reason) ||
@@ -177,6 +177,7 @@ int main(int argc, char** argv) {
       pending += message.steps;
     }
     sim::Simulator& simulator;
+    plan_t plan_message;
     long pending = 0;
   } handler(simulator);
   bus.subscribe(options.plan_channel, &Handler::plan, &handler);

@@ -2,10 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#ifdef DMOC_DEBUG_WINDOW
-#include <cstdio>
-#include <vector>
-#endif
 
 namespace dmoc::planner {
 
@@ -25,8 +21,9 @@ const char* to_string(PlanSource source) {
 
 namespace {
 
-ProblemDefinition with_structure(ProblemDefinition base, int N) {
+ProblemDefinition with_structure(ProblemDefinition base, int N, double clearance_margin) {
   base.N = N;
+  base.terrain.safety_distance += clearance_margin;
   base.boundary.terminal_rotation = TerminalRotation::yaw_only;
   base.boundary.exact_initial_velocity = true;  // the measured state's velocities
   return base;
@@ -44,17 +41,18 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
       options_(options),
       full_(options.full_N),
       plan_(std::max(options.full_N, options.horizon_N)),
-      candidate_(options.horizon_N) {
+      candidate_(options.horizon_N),
+      previous_(std::max(options.full_N, options.horizon_N)) {
   SolverOptions full_options;
   full_options.deadline_seconds = options.full_deadline;
-  full_solver_ =
-      std::make_unique<CoarseToFineSolver>(with_structure(base, options.full_N), full_options);
+  full_solver_ = std::make_unique<CoarseToFineSolver>(
+      with_structure(base, options.full_N, options.clearance_margin), full_options);
   SolverOptions window_options;
   window_options.deadline_seconds = options.replan_deadline;
   window_options.max_iterations = 50;
   window_options.mu_warm = 1e-5;  // the measured state is off the plan: start less tight
-  window_solver_ = std::make_unique<InteriorPointSolver>(with_structure(base, options.horizon_N),
-                                                         window_options);
+  window_solver_ = std::make_unique<InteriorPointSolver>(
+      with_structure(base, options.horizon_N, options.clearance_margin), window_options);
   window_good_.resize(window_solver_->nlp().variable_count(),
                       window_solver_->nlp().equality_count(),
                       window_solver_->nlp().inequality_count());
@@ -102,7 +100,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   observe(state, t);
   goal_ = p;
   goal_yaw_ = yaw;
-  ProblemDefinition problem = with_structure(base_, options_.full_N);
+  ProblemDefinition problem = with_structure(base_, options_.full_N, options_.clearance_margin);
   problem.vehicle.external_force = disturbance_;
   boundary_from_state(state, problem.boundary);
   // The scenario's route guess belongs to the scenario's goal; other goals start from the
@@ -129,6 +127,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   }
   has_goal_ = true;
   full_start_ = t + options_.latency;
+  keep_previous();
   plan_.assign(full_);
   plan_start_ = full_start_;
   has_plan_ = true;
@@ -138,7 +137,8 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   return result;
 }
 
-ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t) {
+ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t,
+                                            bool from_scratch) {
   ReplanResult result;
   observe(state, t);
   if (!has_goal_) {
@@ -149,7 +149,7 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   const double start = t + options_.latency;
   const double along = start - full_start_;  // time along the full plan
   const double remaining = full_.duration() - along;
-  ProblemDefinition problem = with_structure(base_, options_.horizon_N);
+  ProblemDefinition problem = with_structure(base_, options_.horizon_N, options_.clearance_margin);
   problem.vehicle.external_force = disturbance_;
   problem.weights.w_Omega = options_.rate_weight;
   boundary_from_state(state, problem.boundary);
@@ -194,32 +194,38 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     hover_plan(state, t, result);
     return result;
   }
-  // Warm start: the current plan resampled over the new window, multipliers carried.
-  const double elapsed = start - plan_start_;
+  // Warm start: the current plan resampled over the new window, multipliers carried. From
+  // scratch (or after a hover), the full plan is the reference instead, offset so that it
+  // starts at the measured position, the offset fading out over the window.
+  const bool scratch = from_scratch || origin_ == Origin::hover;
+  const Trajectory& reference = scratch ? full_ : plan_;
+  const double reference_start = scratch ? full_start_ : plan_start_;
+  const Origin reference_origin = scratch ? Origin::full : origin_;
+  const double shift = std::max(start - reference_start, 0.0);
   {
     const int N = options_.horizon_N;
     candidate_.N = N;
     candidate_.h = window / N;
-    const double shift = std::max(elapsed, 0.0);
-    // Past the end of the plan being flown, the guess continues along the full plan,
-    // re-anchored at that end (the window's end matches the full plan only in p and yaw):
+    // Past the end of the reference, the guess continues along the full plan, re-anchored
+    // at that end (a window's end matches the full plan only in p and yaw):
     // g = g_end * (full(tau_end)^-1 full(tau)), so the last segments keep the full plan's
     // body velocities.
-    const double end = plan_.duration();
-    const bool continue_on_full = origin_ != Origin::hover;
-    const Knot plan_end = sample(plan_, end);
-    const Knot full_end = sample(full_, plan_start_ + end - full_start_);
+    const double end = reference.duration();
+    const Knot reference_end = sample(reference, end);
+    const Knot full_end = sample(full_, reference_start + end - full_start_);
+    const Vector3 offset = problem.boundary.p_initial - sample(reference, shift).p;
     for (int j = 0; j <= N; ++j) {
-      const double tau = shift + j * candidate_.h;  // time along plan_
-      if (tau <= end || !continue_on_full) {
-        candidate_.knots[j] = sample(plan_, tau);
-        continue;
-      }
-      const Knot beyond = sample(full_, plan_start_ + tau - full_start_);
+      const double tau = shift + j * candidate_.h;  // time along the reference
       Knot& knot = candidate_.knots[j];
-      knot = beyond;
-      knot.R = plan_end.R * (full_end.R.transpose() * beyond.R);
-      knot.p = plan_end.p + (beyond.p - full_end.p);
+      if (tau <= end) {
+        knot = sample(reference, tau);
+      } else {
+        const Knot beyond = sample(full_, reference_start + tau - full_start_);
+        knot = beyond;
+        knot.R = reference_end.R * (full_end.R.transpose() * beyond.R);
+        knot.p = reference_end.p + (beyond.p - full_end.p);
+      }
+      if (scratch) knot.p += (1.0 - static_cast<double>(j) / N) * offset;
     }
     for (int j = 0; j < N; ++j) {
       candidate_.Omega[j] =
@@ -231,34 +237,25 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   candidate_.knots[0].p = problem.boundary.p_initial;
   candidate_.knots[0].u = problem.boundary.u_initial;
   candidate_.knots[0].alpha = problem.boundary.alpha_initial;
-  // Multipliers of whichever solve produced the plan being flown (none after a hover).
-  const double shift = std::max(elapsed, 0.0);
-  if (origin_ == Origin::window) {
-    resample_multipliers(window_solver_->nlp(), window_good_, plan_, shift, window,
+  // Multipliers of whichever solve produced the reference.
+  if (reference_origin == Origin::window) {
+    resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, window,
                          window_solver_->nlp(), window_solver_->multipliers());
-  } else if (origin_ == Origin::full) {
-    resample_multipliers(full_solver_->finest().nlp(), full_solver_->finest().multipliers(), plan_,
-                         shift, window, window_solver_->nlp(), window_solver_->multipliers());
+  } else {
+    resample_multipliers(full_solver_->finest().nlp(), full_solver_->finest().multipliers(),
+                         reference, shift, window, window_solver_->nlp(),
+                         window_solver_->multipliers());
   }
-#ifdef DMOC_DEBUG_WINDOW
-  {
-    const TrajectoryNlp& nlp = window_solver_->nlp();
-    std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
-    nlp.evaluate_constraints(candidate_, c, g);
-    int worst = 0;
-    for (int i = 0; i < (int)c.size(); ++i)
-      if (std::abs(c[i]) > std::abs(c[worst])) worst = i;
-    int worst_g = 0;
-    for (int i = 0; i < (int)g.size(); ++i)
-      if (g[i] < g[worst_g]) worst_g = i;
-    std::fprintf(stderr, "window guess: c[%d] = %.3e of %zu (final row %d), g[%d] = %.3e\n", worst,
-                 c[worst], c.size(), nlp.constraints().final(), worst_g,
-                 g.empty() ? 0.0 : g[worst_g]);
-  }
-#endif
-  result.summary = window_solver_->solve(candidate_, origin_ != Origin::hover);
+  result.summary = window_solver_->solve(candidate_, true);
+  // A window stopped by its deadline or cap on a feasible iterate is flown (dynamically
+  // exact, not optimal) rather than a shifted plan the vehicle has already left.
+  const bool feasible =
+      result.summary.feasible && (result.summary.status == SolveStatus::deadline ||
+                                  result.summary.status == SolveStatus::iteration_limit);
   if (result.summary.status == SolveStatus::converged ||
-      result.summary.status == SolveStatus::acceptable) {
+      result.summary.status == SolveStatus::acceptable || feasible) {
+    if (feasible) result.reason = "feasible, not optimal (deadline or iteration cap)";
+    keep_previous();
     plan_.assign(candidate_);
     plan_start_ = start;
     origin_ = Origin::window;
@@ -275,6 +272,32 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   result.reason = to_string(result.summary.status);
   if (has_plan_ && start - plan_start_ < plan_.duration()) {
     result.source = PlanSource::previous_shifted;  // keep flying the last plan in time
+    result.start_time = plan_start_;
+    return result;
+  }
+  hover_plan(state, t, result);
+  return result;
+}
+
+void RecedingHorizonPlanner::keep_previous() {
+  has_previous_ = has_plan_;
+  if (!has_plan_) return;
+  previous_.assign(plan_);
+  previous_start_ = plan_start_;
+  previous_origin_ = origin_;
+}
+
+ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& state, double t,
+                                                     const char* reason) {
+  ReplanResult result;
+  result.reason = reason;
+  const double start = t + options_.latency;
+  if (has_previous_ && start - previous_start_ < previous_.duration()) {
+    plan_.assign(previous_);
+    plan_start_ = previous_start_;
+    origin_ = previous_origin_;
+    has_previous_ = false;
+    result.source = PlanSource::previous_shifted;
     result.start_time = plan_start_;
     return result;
   }

@@ -72,7 +72,8 @@ InteriorPointSolver::InteriorPointSolver(const ProblemDefinition& problem,
       m_equality_(nlp_.equality_count()),
       m_inequality_(nlp_.inequality_count()),
       trial_(problem.N),
-      best_(problem.N) {
+      best_(problem.N),
+      feasible_(problem.N) {
   const int m = m_equality_ + m_inequality_;
   multipliers_.resize(n_, m_equality_, m_inequality_);
   gradient_.assign(n_, 0.0);
@@ -310,6 +311,7 @@ SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
   double theta_max = 0.0, theta_min = 0.0;
   double best_error = std::numeric_limits<double>::infinity();
   best_.assign(x);
+  bool has_feasible = false;
   double last_step = 0.0;
   int last_trials = 0;
   last_delta_w_ = 0.0;
@@ -331,6 +333,10 @@ SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
     if (overall < best_error) {
       best_error = overall;
       best_.assign(x);
+    }
+    if (e.primal <= options_.acceptable_primal_tolerance) {
+      feasible_.assign(x);
+      has_feasible = true;
     }
     if (e.primal <= options_.primal_tolerance && e.scaled_dual <= options_.dual_tolerance &&
         e.scaled_complementarity <= options_.complementarity_tolerance) {
@@ -558,7 +564,13 @@ SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
     summary.status = SolveStatus::acceptable;  // the current iterate meets them
     best_.assign(x);
   }
-  if (summary.status != SolveStatus::converged) x.assign(best_);
+  if (summary.status == SolveStatus::acceptable) {
+    x.assign(best_);
+  } else if (summary.status != SolveStatus::converged) {
+    // Stopped early: a feasible (dynamically exact, suboptimal) iterate beats the best one.
+    summary.feasible = has_feasible;
+    x.assign(has_feasible ? feasible_ : best_);
+  }
   // Report the violation of the returned iterate.
   summary.max_violation = nlp_.max_violation(x, c_, g_);
   summary.cost = nlp_.cost(x);

@@ -72,6 +72,9 @@ Check check(const plan_t& m) {
     return "plan: n = " + std::to_string(m.n) + " outside [2, " +
            std::to_string(plan_t::MAX_KNOTS) + "]";
   }
+  if (static_cast<int>(m.knots.size()) != m.n) {
+    return "plan: " + std::to_string(m.knots.size()) + " knots but n = " + std::to_string(m.n);
+  }
   for (int k = 0; k < m.n; ++k) {
     const plan_knot_t& knot = m.knots[k];
     if (Check c = check_quaternion(knot.q, "plan knot"); !c.empty()) return c;
@@ -92,7 +95,24 @@ bool decode(const void* data, int size, goal_t& m, Check& reason) {
   return decode_checked(data, size, m, reason);
 }
 bool decode(const void* data, int size, plan_t& m, Check& reason) {
-  return decode_checked(data, size, m, reason);  // fixed-size arrays: n is checked by check()
+  // Layout: hash (8), utime, plan_id, start_utime (24), n (4), n knots, status (4). Check n
+  // and the size it implies before LCM sizes the knot array from it.
+  if (data == nullptr || size < 40) {
+    reason = "truncated message";
+    return false;
+  }
+  const std::int32_t n = read_int32(data, 32);
+  const int knot_size = plan_knot_t{}._getEncodedSizeNoHash();
+  if (n < 2 || n > plan_t::MAX_KNOTS || size != 40 + n * knot_size) {
+    reason = "plan: n = " + std::to_string(n) + " disagrees with the " + std::to_string(size) +
+             " bytes received or is outside [2, " + std::to_string(plan_t::MAX_KNOTS) + "]";
+    return false;
+  }
+  return decode_checked(data, size, m, reason);
+}
+
+void reserve(plan_t& m) {
+  m.knots.reserve(plan_t::MAX_KNOTS);
 }
 bool decode(const void* data, int size, map_update_t& m, Check& reason) {
   // Layout: hash (8), utime (8), map_id (8), size (4), data. Check the length field first.
@@ -155,6 +175,7 @@ bool to_plan(const planner::Trajectory& x, std::int64_t utime, std::int64_t plan
   m.status = status;
   const int n = std::min(x.N + 1, static_cast<int>(plan_t::MAX_KNOTS));
   m.n = n;
+  m.knots.resize(static_cast<std::size_t>(n));  // no allocation after reserve(m)
   for (int k = 0; k < n; ++k) {
     plan_knot_t& knot = m.knots[k];
     knot.t = k * x.h;

@@ -33,6 +33,9 @@ bool decode(const void* data, int size, goal_t& message, Check& reason);
 bool decode(const void* data, int size, plan_t& message, Check& reason);
 bool decode(const void* data, int size, map_update_t& message, Check& reason);
 
+/// Capacity for MAX_KNOTS knots, so that decoding and to_plan never allocate afterwards.
+void reserve(plan_t& message);
+
 /// R from (w, x, y, z) (normalized), and back.
 Matrix3 rotation(const double q[4]);
 void quaternion(const Matrix3& R, double q[4]);

@@ -12,6 +12,7 @@ Simulator::Simulator(const HelicopterParameters& vehicle, const SimulatorOptions
       state_(initial),
       utime_(start_utime),
       start_utime_(start_utime) {
+  messages::reserve(plan_);  // set_plan copies into this capacity
   true_vehicle_.m *= options.mass_scale;
   true_vehicle_.inertia *= options.inertia_scale;
   std::mt19937 random(options.wind.seed);

@@ -34,7 +34,7 @@ class Simulator {
   Simulator(const HelicopterParameters& vehicle, const SimulatorOptions& options,
             const ContinuousState& initial, std::int64_t start_utime);
 
-  /// Replaces the plan (already checked with lcm::check). Allocation-free.
+  /// Replaces the plan (already checked with messages::check). Allocation-free.
   void set_plan(const plan_t& plan);
   /// Advances one step; returns false (and holds the state) if integration failed.
   bool step();

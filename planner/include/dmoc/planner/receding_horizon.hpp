@@ -30,6 +30,9 @@ struct RecedingHorizonOptions {
   double disturbance_max = 0.3;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
+  /// Added to d_s in every solve: the distance field lower-bounds the exact distance only
+  /// approximately, and plans are checked exactly against d_s before they are flown.
+  double clearance_margin = 0.05;
 };
 
 enum class PlanSource { new_plan, previous_shifted, hover, none };
@@ -51,7 +54,13 @@ class RecedingHorizonPlanner {
   /// A new goal (rest at p with heading yaw): a full plan from the state at time t.
   ReplanResult set_goal(const Vector3& p, double yaw, const ContinuousState& state, double t);
   /// A window replan from the state measured at time t. Allocation-free after the first.
-  ReplanResult replan(const ContinuousState& state, double t);
+  /// from_scratch: warm-start from the full plan instead of the plan being flown (after
+  /// the vehicle left that plan); also done after a hover fallback.
+  ReplanResult replan(const ContinuousState& state, double t, bool from_scratch = false);
+
+  /// The caller's check (e.g. exact clearance) refused the plan just made at time t: go
+  /// back to the plan flown before it, shifted, or hover. Allocation-free.
+  ReplanResult reject_new_plan(const ContinuousState& state, double t, const char* reason);
 
   bool has_goal() const { return has_goal_; }
   /// The current disturbance estimate (N, world frame).
@@ -68,16 +77,19 @@ class RecedingHorizonPlanner {
   void boundary_from_state(const ContinuousState& state, BoundaryConditions& b) const;
   void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
   void observe(const ContinuousState& state, double t);
+  void keep_previous();
 
   ProblemDefinition base_;
   RecedingHorizonOptions options_;
   std::unique_ptr<CoarseToFineSolver> full_solver_;
   std::unique_ptr<InteriorPointSolver> window_solver_;
   enum class Origin { full, window, hover };
-  Trajectory full_, plan_, candidate_;
+  Trajectory full_, plan_, candidate_, previous_;
   Multipliers window_good_;  // multipliers of the last converged window plan
   Origin origin_ = Origin::hover;
-  double full_start_ = 0.0, plan_start_ = 0.0;
+  double full_start_ = 0.0, plan_start_ = 0.0, previous_start_ = 0.0;
+  Origin previous_origin_ = Origin::hover;
+  bool has_previous_ = false;
   bool has_goal_ = false, has_plan_ = false;
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0;

@@ -74,6 +74,9 @@ struct SolveSummary {
   double dual = 0.0;  ///< scaled, as in the termination test
   double complementarity = 0.0;
   double max_violation = 0.0;  ///< max equality residual and inequality violation
+  /// Stopped early (cap, deadline, failure) but the returned x is the last iterate whose
+  /// primal violation met acceptable_primal_tolerance: feasible, not optimal.
+  bool feasible = false;
   double solve_ms = 0.0;
   Status evaluation_status = Status::ok;  ///< the last core error, if any
 };
@@ -127,7 +130,7 @@ class InteriorPointSolver {
 
   // Workspace (sized once).
   int n_, m_equality_, m_inequality_;
-  Trajectory trial_, best_;
+  Trajectory trial_, best_, feasible_;
   std::vector<double> gradient_, c_, g_, jacobian_, hessian_;
   std::vector<double> c_trial_, g_trial_, slack_trial_;
   std::vector<double> x_values_, lower_gap_, upper_gap_;

@@ -8,7 +8,7 @@ namespace {
 std::atomic<long> allocations{0};
 }
 
-namespace dmoc::testing {
+namespace dmoc::diagnostics {
 long allocation_count() {
   return allocations.load();
 }
@@ -21,7 +21,7 @@ bool counts_malloc() {
   return true;
 }
 #endif
-}  // namespace dmoc::testing
+}  // namespace dmoc::diagnostics
 
 #if !defined(__SANITIZE_ADDRESS__)
 // glibc's own entry points; interposing malloc lets every C allocation be counted too.

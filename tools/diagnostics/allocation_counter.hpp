@@ -2,7 +2,7 @@
 // not sanitized) so tests can assert that hot paths allocate nothing.
 #pragma once
 
-namespace dmoc::testing {
+namespace dmoc::diagnostics {
 
 /// Allocations since the process started (monotonic).
 long allocation_count();
@@ -10,4 +10,4 @@ long allocation_count();
 /// True when malloc itself is counted (not under AddressSanitizer, which owns malloc).
 bool counts_malloc();
 
-}  // namespace dmoc::testing
+}  // namespace dmoc::diagnostics

@@ -1,0 +1,221 @@
+// dmoc-mission: flies one goal against a running dmoc-planner and dmoc-sim. Waits for the
+// planner to hold position, sends the goal, and watches the vehicle until it has arrived
+// (within --tolerance of the goal, slower than 0.3 m/s) and settled, or until --timeout.
+// With --lockstep it also drives the simulator's clock: it advances the sim in 10 ms
+// steps and, at every planner cycle, waits for that cycle's plan, so that a run is
+// reproducible. Exit status 0 arrived, 3 timed out, 1 transport error, 2 usage.
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+
+#include "dmoc/goal_t.hpp"
+#include "dmoc/sim_step_t.hpp"
+#include "messages.hpp"
+
+namespace {
+
+using namespace dmoc;
+
+struct Options {
+  std::string url, state_channel = "DMOC_STATE", plan_channel = "DMOC_PLAN",
+                   status_channel = "DMOC_PLANNER_STATUS", goal_channel = "DMOC_GOAL",
+                   step_channel = "DMOC_SIM_STEP";
+  bool lockstep = false;
+  double timeout = 60.0, settle = 2.0, tolerance = 0.5, goal_after = 1.0, rate = 20.0;
+  int step_ms = 10;
+  long id = 1;
+  double goal[4] = {0, 0, 0, 0};
+};
+
+class Mission {
+ public:
+  Mission(const Options& options, lcm::LCM& bus) : options_(options), bus_(bus) {
+    bus.subscribe(options.state_channel, &Mission::on_state, this);
+    bus.subscribe(options.plan_channel, &Mission::on_plan, this);
+    bus.subscribe(options.status_channel, &Mission::on_status, this);
+  }
+
+  int run() {
+    // 1. The planner is up and planning (real time: it plans at its own rate).
+    if (options_.lockstep) {
+      if (!step()) return 1;
+    } else if (!wait([&] { return last_status_plan_ > 0; }, 60.0)) {
+      std::fprintf(stderr, "dmoc-mission: no planner status within 60 s\n");
+      return 1;
+    }
+    const std::int64_t t0 = state_utime_;
+    // 2. Fly until arrival + settle, or timeout (simulated time).
+    std::int64_t goal_sent = 0, arrived = 0;
+    double last_send_wall = -1.0;
+    while (true) {
+      const double since_start = 1e-6 * static_cast<double>(state_utime_ - t0);
+      if (goal_sent == 0 && since_start >= options_.goal_after) {
+        send_goal();
+        goal_sent = state_utime_;
+        last_send_wall = wall();
+      }
+      if (goal_sent != 0 && status_goal_ != options_.id && !options_.lockstep &&
+          wall() - last_send_wall > 0.5) {
+        send_goal();  // not acknowledged yet (real time only: lockstep has no losses)
+        last_send_wall = wall();
+      }
+      if (goal_sent != 0) {
+        const double flying = 1e-6 * static_cast<double>(state_utime_ - goal_sent);
+        const bool close = (p_ - goal()).norm() < options_.tolerance && v_.norm() < 0.3;
+        if (close && arrived == 0) {
+          arrived = state_utime_;
+          std::printf("arrived %.2f s after the goal\n", flying);
+          std::fflush(stdout);
+        }
+        if (arrived != 0 && 1e-6 * static_cast<double>(state_utime_ - arrived) >= options_.settle)
+          return 0;
+        if (flying > options_.timeout) {
+          std::printf("not arrived after %.0f s: %.2f m from the goal\n", flying,
+                      (p_ - goal()).norm());
+          return 3;
+        }
+      }
+      if (options_.lockstep) {
+        if (!step()) return 1;
+      } else {
+        bus_.handleTimeout(20);
+      }
+    }
+  }
+
+ private:
+  Vector3 goal() const { return Vector3(options_.goal[0], options_.goal[1], options_.goal[2]); }
+  static double wall() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+  bool wait(const std::function<bool()>& done, double seconds) {
+    const double until = wall() + seconds;
+    while (!done()) {
+      if (wall() > until) return false;
+      bus_.handleTimeout(10);
+    }
+    return true;
+  }
+  // Lockstep: advance the sim, take its state and, at a planner cycle, that cycle's plan.
+  bool step() {
+    const std::int64_t before = state_utime_;
+    sim_step_t message{};
+    message.utime = before;
+    message.steps = options_.step_ms;
+    bus_.publish(options_.step_channel, &message);
+    if (!wait([&] { return state_utime_ > before; }, 10.0)) {
+      std::fprintf(stderr, "dmoc-mission: the simulator did not step\n");
+      return false;
+    }
+    const auto period = static_cast<std::int64_t>(std::llround(1e6 / options_.rate));
+    if (next_cycle_ == 0) {
+      // The first state the planner saw started its schedule: learn it from its first plan.
+      if (!wait([&] { return plan_utime_ > 0; }, 120.0)) {
+        std::fprintf(stderr, "dmoc-mission: no plan from the planner\n");
+        return false;
+      }
+      next_cycle_ = plan_utime_ + period;
+    }
+    if (state_utime_ < next_cycle_) return true;
+    const std::int64_t cycle = next_cycle_;
+    if (!wait([&] { return plan_utime_ >= cycle; }, 120.0)) {
+      std::fprintf(stderr, "dmoc-mission: no plan for the cycle at %lld\n",
+                   static_cast<long long>(cycle));
+      return false;
+    }
+    next_cycle_ = plan_utime_ + period;
+    return true;
+  }
+  void send_goal() {
+    goal_t message{};
+    message.utime = state_utime_;
+    message.goal_id = options_.id;
+    for (int i = 0; i < 3; ++i)
+      message.p[i] = options_.goal[i];
+    message.yaw = options_.goal[3];
+    bus_.publish(options_.goal_channel, &message);
+    std::printf("sent goal %ld: (%g, %g, %g), yaw %g\n", options_.id, options_.goal[0],
+                options_.goal[1], options_.goal[2], options_.goal[3]);
+    std::fflush(stdout);
+  }
+  void on_state(const lcm::ReceiveBuffer* b, const std::string&) {
+    vehicle_state_t message;
+    messages::Check reason;
+    if (!messages::decode(b->data, static_cast<int>(b->data_size), message, reason)) return;
+    if (message.utime <= state_utime_) return;
+    state_utime_ = message.utime;
+    p_ = Vector3(message.p[0], message.p[1], message.p[2]);
+    v_ = Vector3(message.velocity[0], message.velocity[1], message.velocity[2]);
+  }
+  void on_plan(const lcm::ReceiveBuffer* b, const std::string&) {
+    plan_t message;
+    messages::Check reason;
+    if (messages::decode(b->data, static_cast<int>(b->data_size), message, reason))
+      plan_utime_ = message.utime;
+  }
+  void on_status(const lcm::ReceiveBuffer* b, const std::string&) {
+    planner_status_t message;
+    if (message.decode(b->data, 0, static_cast<int>(b->data_size)) < 0) return;
+    last_status_plan_ = message.plan_id;
+    status_goal_ = message.goal_id;
+  }
+
+  const Options& options_;
+  lcm::LCM& bus_;
+  std::int64_t state_utime_ = 0, plan_utime_ = 0, next_cycle_ = 0, last_status_plan_ = 0,
+               status_goal_ = 0;
+  Vector3 p_ = Vector3::Zero(), v_ = Vector3::Zero();
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  int count = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (arg == "--lcm-url" && has_value)
+      options.url = argv[++i];
+    else if (arg == "--lockstep")
+      options.lockstep = true;
+    else if (arg == "--timeout" && has_value)
+      options.timeout = std::atof(argv[++i]);
+    else if (arg == "--settle" && has_value)
+      options.settle = std::atof(argv[++i]);
+    else if (arg == "--tolerance" && has_value)
+      options.tolerance = std::atof(argv[++i]);
+    else if (arg == "--goal-after" && has_value)
+      options.goal_after = std::atof(argv[++i]);
+    else if (arg == "--rate" && has_value)
+      options.rate = std::atof(argv[++i]);
+    else if (arg == "--id" && has_value)
+      options.id = std::atol(argv[++i]);
+    else if (count < 4) {
+      char* end = nullptr;
+      options.goal[count++] = std::strtod(argv[i], &end);
+      if (*end != '\0') count = 99;
+    } else {
+      count = 99;
+    }
+  }
+  if (count < 3 || count > 4 || !(options.rate > 0.0) || !(options.timeout > 0.0)) {
+    std::fprintf(stderr,
+                 "usage: dmoc-mission [--lcm-url URL] [--lockstep] [--timeout s] [--settle s]\n"
+                 "  [--tolerance m] [--goal-after s] [--rate Hz] [--id n] x y z [yaw]\n");
+    return 2;
+  }
+  lcm::LCM bus(options.url);
+  if (!bus.good()) {
+    std::fprintf(stderr, "dmoc-mission: cannot open LCM at '%s'\n", options.url.c_str());
+    return 1;
+  }
+  Mission mission(options, bus);
+  return mission.run();
+}

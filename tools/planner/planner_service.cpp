@@ -1,0 +1,216 @@
+#include "planner_service.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <string>
+
+#include "allocation_counter.hpp"
+#include "dmoc/planner/exact_check.hpp"
+
+namespace dmoc::service {
+
+using namespace dmoc::planner;
+
+PlannerService::PlannerService(const ServiceOptions& options, config::Scenario& scenario,
+                               ServiceOutput output)
+    : options_(options),
+      scenario_(scenario),
+      output_(std::move(output)),
+      planner_(std::make_unique<RecedingHorizonPlanner>(scenario.problem, options.horizon)) {
+  messages::reserve(plan_);
+}
+
+void PlannerService::log(int level, const char* format, ...) const {
+  if (!output_.log) return;
+  char text[256];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  output_.log(level, text);
+}
+
+void PlannerService::on_state(const void* data, int size) {
+  vehicle_state_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason) ||
+      !(reason = messages::check(message)).empty()) {
+    log(1, "rejected state: %s", reason.c_str());
+    return;
+  }
+  if (has_state_ && message.utime <= state_utime_) {
+    log(1, "rejected state: stale or out of order (utime %lld <= %lld)",
+        static_cast<long long>(message.utime), static_cast<long long>(state_utime_));
+    return;
+  }
+  state_ = messages::to_state(message);
+  state_utime_ = message.utime;
+  has_state_ = true;
+}
+
+void PlannerService::on_goal(const void* data, int size) {
+  goal_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason) ||
+      !(reason = messages::check(message)).empty()) {
+    log(1, "rejected goal: %s", reason.c_str());
+    return;
+  }
+  const Vector3 p(message.p[0], message.p[1], message.p[2]);
+  if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
+    const GridGeometry& g = field->grid();
+    const Vector3 high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
+    if ((p.array() < g.origin.array()).any() || (p.array() > high.array()).any()) {
+      log(1, "rejected goal %lld: outside the map", static_cast<long long>(message.goal_id));
+      return;
+    }
+    if (field->distance(p) < scenario_.problem.terrain.safety_distance) {
+      log(1, "rejected goal %lld: inside the terrain or closer than d_s",
+          static_cast<long long>(message.goal_id));
+      return;
+    }
+  }
+  goal_ = p;
+  goal_yaw_ = message.yaw;
+  goal_id_ = message.goal_id;
+  goal_pending_ = true;
+  log(2, "goal %lld: (%.1f, %.1f, %.1f)", static_cast<long long>(message.goal_id), p.x(), p.y(),
+      p.z());
+}
+
+void PlannerService::on_map(const void* data, int size) {
+  map_update_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason)) {
+    log(1, "rejected map: %s", reason.c_str());
+    return;
+  }
+  if (!scenario_.field) {
+    log(1, "rejected map %lld: the scenario has no terrain",
+        static_cast<long long>(message.map_id));
+    return;
+  }
+  std::istringstream blob(std::string(message.data.begin(), message.data.end()));
+  auto tree = std::make_shared<octomap::OcTree>(0.1);
+  if (!tree->readBinary(blob) || tree->size() == 0) {
+    log(1, "rejected map %lld: not a binary OctoMap", static_cast<long long>(message.map_id));
+    return;
+  }
+  const GridGeometry& g = scenario_.field->grid();
+  const Vector3 low = g.origin - Vector3::Constant(0.5 * g.resolution);
+  const Vector3 high = low + g.resolution * Vector3(g.nx, g.ny, g.nz);
+  *scenario_.field = SignedDistanceField::from_octree(*tree, low, high, g.resolution);
+  scenario_.map = tree;
+  planner_ = std::make_unique<RecedingHorizonPlanner>(scenario_.problem, options_.horizon);
+  goal_pending_ = has_goal_;  // the full plan is redone on the new map
+  has_goal_ = false;
+  log(2, "map %lld loaded; replanning", static_cast<long long>(message.map_id));
+}
+
+bool PlannerService::cycle_on_state_time() {
+  if (!has_state_) return false;
+  const auto period = static_cast<std::int64_t>(std::llround(1e6 / options_.rate));
+  if (next_cycle_ == 0) next_cycle_ = state_utime_;
+  if (state_utime_ < next_cycle_) return false;
+  cycle(state_utime_);
+  while (next_cycle_ <= state_utime_)
+    next_cycle_ += period;
+  return true;
+}
+
+void PlannerService::cycle(std::int64_t t_us) {
+  planner_status_t& status = status_;
+  status = planner_status_t{};
+  status.utime = t_us;
+  status.allocations = -1;
+  if (!has_state_) {
+    publish_status(status, 0, "waiting for a vehicle state");
+    return;
+  }
+  const double t = 1e-6 * static_cast<double>(t_us);
+  const auto start = std::chrono::steady_clock::now();
+  const bool far =
+      has_goal_ && has_plan_ &&
+      (state_.p - sample(planner_->plan(), t - plan_start_).p).norm() > options_.far_from_plan;
+  if (!has_goal_ && !goal_pending_ && options_.hold) {
+    // Station keeping: hold the first measured position and heading until a goal comes.
+    goal_ = state_.p;
+    goal_yaw_ = std::atan2(state_.R(1, 0), state_.R(0, 0));
+    goal_id_ = 0;
+    goal_pending_ = true;
+    log(2, "holding position (%.1f, %.1f, %.1f)", goal_.x(), goal_.y(), goal_.z());
+  }
+  // Recovery: a state far from the plan, or a run of failed window replans, leaves no plan
+  // worth warm-starting from; the window is then solved from the full plan.
+  const bool stuck = has_goal_ && failures_ >= options_.failures_before_scratch;
+  ReplanResult result;
+  if (goal_pending_) {
+    result = planner_->set_goal(goal_, goal_yaw_, state_, t);
+    goal_pending_ = false;
+    has_goal_ = result.source == PlanSource::new_plan;
+  } else {
+    if (far) log(1, "state is far from the plan: replanning from the full plan");
+    if (stuck) log(1, "%d failed replans: replanning from the full plan", failures_);
+    const long before = diagnostics::allocation_count();
+    result = planner_->replan(state_, t, far || stuck);
+    status.allocations = diagnostics::allocation_count() - before;
+  }
+  const auto solved = std::chrono::steady_clock::now();
+  // The exact check of what will be published; a new plan that fails it is not flown.
+  double min_clearance = -1.0;
+  if (scenario_.map) {
+    ExactCheckOptions check;
+    check.substeps = options_.check_substeps;
+    const BodyGeometry& body = scenario_.problem.vehicle.body;
+    const double d_s = scenario_.problem.terrain.safety_distance;
+    ExactCheckResult exact = check_plan(planner_->plan(), body, *scenario_.map, d_s, check);
+    if (!exact.ok && result.source == PlanSource::new_plan) {
+      log(1, "plan fails the exact check (clearance %.3f m): falling back", exact.min_clearance);
+      const SolveSummary summary = result.summary;
+      result = planner_->reject_new_plan(state_, t, "new plan failed the exact clearance check");
+      result.summary = summary;
+      exact = check_plan(planner_->plan(), body, *scenario_.map, d_s, check);
+    }
+    min_clearance = exact.min_clearance;
+  }
+  const auto checked = std::chrono::steady_clock::now();
+  const double solve_us = std::chrono::duration<double, std::micro>(solved - start).count();
+  const double check_us = std::chrono::duration<double, std::micro>(checked - solved).count();
+  failures_ = result.source == PlanSource::new_plan ? 0 : failures_ + 1;
+  std::int32_t plan_status = plan_t::STATUS_OK;
+  if (result.source == PlanSource::previous_shifted) plan_status = plan_t::STATUS_PREVIOUS_SHIFTED;
+  if (result.source == PlanSource::hover) plan_status = plan_t::STATUS_HOVER;
+  plan_start_ = result.start_time;
+  has_plan_ = true;
+  ++plan_id_;
+  messages::to_plan(planner_->plan(), t_us, plan_id_,
+                    static_cast<std::int64_t>(std::llround(result.start_time * 1e6)), plan_status,
+                    plan_);
+  if (output_.plan) output_.plan(plan_);
+  status.plan_id = plan_id_;
+  status.goal_id = goal_id_;
+  status.solve_us = static_cast<std::int64_t>(solve_us);
+  status.check_us = static_cast<std::int64_t>(check_us);
+  status.iterations = result.summary.iterations;
+  status.cost = result.summary.cost;
+  status.max_violation = result.summary.max_violation;
+  status.min_clearance = min_clearance;
+  publish_status(status, plan_status, result.source == PlanSource::new_plan ? "ok" : result.reason);
+  log(3, "plan %lld: %s, %d iterations, %.0f us", static_cast<long long>(plan_id_),
+      to_string(result.source), result.summary.iterations, solve_us);
+}
+
+void PlannerService::publish_status(planner_status_t& status, std::int32_t code, const char* text) {
+  status.status = code;
+  std::memset(status.text, 0, sizeof status.text);
+  std::strncpy(reinterpret_cast<char*>(status.text), text, sizeof status.text - 1);
+  if (output_.status) output_.status(status);
+}
+
+}  // namespace dmoc::service

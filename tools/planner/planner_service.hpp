@@ -1,0 +1,75 @@
+// The planner daemon without its transport: decoded-and-checked message handling, the
+// cycle that replans, checks and publishes, and the lockstep schedule. dmoc-planner wraps
+// it in LCM; playback tests drive it from recorded logs and compare what it publishes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "dmoc/planner/receding_horizon.hpp"
+#include "messages.hpp"
+#include "scenario_config.hpp"
+
+namespace dmoc::service {
+
+struct ServiceOptions {
+  planner::RecedingHorizonOptions horizon;
+  double rate = 20.0;          ///< replans per second
+  double far_from_plan = 2.0;  ///< m: a state this far from the plan replans from scratch
+  bool hold = true;            ///< before the first goal, hold the first measured position
+  int check_substeps = 2;      ///< exact-check samples per plan segment
+  /// Window replans that may fail in a row (flying the previous plan) before the window
+  /// is solved from the full plan instead (as after a hover fallback).
+  int failures_before_scratch = 3;
+};
+
+/// Where plans, statuses and log lines go (LCM and stderr in the daemon).
+struct ServiceOutput {
+  std::function<void(const plan_t&)> plan;
+  std::function<void(const planner_status_t&)> status;
+  std::function<void(int level, const char* text)> log;  ///< 0 error, 1 warn, 2 info, 3 debug
+};
+
+class PlannerService {
+ public:
+  /// scenario must outlive the service (its field and map are used by reference).
+  PlannerService(const ServiceOptions& options, config::Scenario& scenario, ServiceOutput output);
+
+  // Raw message bytes as received; anything undecodable or invalid is rejected with a log
+  // line and changes nothing.
+  void on_state(const void* data, int size);
+  void on_goal(const void* data, int size);
+  void on_map(const void* data, int size);
+
+  /// One planning cycle at time t_us (replan, exact check, publish plan and status).
+  void cycle(std::int64_t t_us);
+  /// Lockstep: runs a cycle when the latest state's time has reached the next cycle time
+  /// (the first state starts the schedule). Returns true when it ran one.
+  bool cycle_on_state_time();
+
+  bool has_state() const { return has_state_; }
+  std::int64_t state_utime() const { return state_utime_; }
+  std::int64_t goal_id() const { return goal_id_; }
+  const planner::RecedingHorizonPlanner& planner() const { return *planner_; }
+
+ private:
+  void log(int level, const char* format, ...) const;
+  void publish_status(planner_status_t& status, std::int32_t code, const char* text);
+
+  ServiceOptions options_;
+  config::Scenario& scenario_;
+  ServiceOutput output_;
+  std::unique_ptr<planner::RecedingHorizonPlanner> planner_;
+  ContinuousState state_;
+  std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
+  int failures_ = 0;  // consecutive cycles without a new plan
+  bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
+  double plan_start_ = 0.0;
+  Vector3 goal_ = Vector3::Zero();
+  double goal_yaw_ = 0.0;
+  plan_t plan_{};
+  planner_status_t status_{};
+};
+
+}  // namespace dmoc::service
