@@ -118,11 +118,7 @@ int main(int argc, char** argv) {
                  plan_t::MAX_KNOTS);
     return 2;
   }
-  if (options.lockstep) {
-    // Reproducible runs: iteration caps bound every solve, wall-clock deadlines do not.
-    options.service.horizon.replan_deadline = std::numeric_limits<double>::infinity();
-    options.service.horizon.full_deadline = std::numeric_limits<double>::infinity();
-  }
+  if (options.lockstep) options.service = service::lockstep_options(options.service);
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(options.config, scenario);
   if (!loaded.ok) {

@@ -129,6 +129,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   full_start_ = t + options_.latency;
   keep_previous();
   plan_.assign(full_);
+  plan_force_ = problem.vehicle.external_force;
   plan_start_ = full_start_;
   has_plan_ = true;
   origin_ = Origin::full;
@@ -257,6 +258,7 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     if (feasible) result.reason = "feasible, not optimal (deadline or iteration cap)";
     keep_previous();
     plan_.assign(candidate_);
+    plan_force_ = problem.vehicle.external_force;
     plan_start_ = start;
     origin_ = Origin::window;
     const Multipliers& m = window_solver_->multipliers();  // same sizes: no allocation
@@ -283,6 +285,7 @@ void RecedingHorizonPlanner::keep_previous() {
   has_previous_ = has_plan_;
   if (!has_plan_) return;
   previous_.assign(plan_);
+  previous_force_ = plan_force_;
   previous_start_ = plan_start_;
   previous_origin_ = origin_;
 }
@@ -294,6 +297,7 @@ ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& stat
   const double start = t + options_.latency;
   if (has_previous_ && start - previous_start_ < previous_.duration()) {
     plan_.assign(previous_);
+    plan_force_ = previous_force_;
     plan_start_ = previous_start_;
     origin_ = previous_origin_;
     has_previous_ = false;
@@ -320,6 +324,7 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
     if (k < N) plan_.Omega[k].setZero();
   }
   plan_start_ = t + options_.latency;
+  plan_force_ = disturbance_;
   has_plan_ = true;
   origin_ = Origin::hover;
   result.source = PlanSource::hover;

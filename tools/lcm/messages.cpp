@@ -1,6 +1,7 @@
 #include "messages.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -95,15 +96,20 @@ bool decode(const void* data, int size, goal_t& m, Check& reason) {
   return decode_checked(data, size, m, reason);
 }
 bool decode(const void* data, int size, plan_t& m, Check& reason) {
-  // Layout: hash (8), utime, plan_id, start_utime (24), n (4), n knots, status (4). Check n
-  // and the size it implies before LCM sizes the knot array from it.
-  if (data == nullptr || size < 40) {
+  // Layout: hash (8), utime, plan_id, start_utime (24), n (4), n knots, then fixed-size
+  // fields. Check n and the size it implies before LCM sizes the knot array from it.
+  static const int fixed_size = [] {
+    plan_t empty{};
+    empty.n = 0;
+    return empty.getEncodedSize();
+  }();
+  static const int knot_size = plan_knot_t{}._getEncodedSizeNoHash();
+  if (data == nullptr || size < fixed_size) {
     reason = "truncated message";
     return false;
   }
   const std::int32_t n = read_int32(data, 32);
-  const int knot_size = plan_knot_t{}._getEncodedSizeNoHash();
-  if (n < 2 || n > plan_t::MAX_KNOTS || size != 40 + n * knot_size) {
+  if (n < 2 || n > plan_t::MAX_KNOTS || size != fixed_size + n * knot_size) {
     reason = "plan: n = " + std::to_string(n) + " disagrees with the " + std::to_string(size) +
              " bytes received or is outside [2, " + std::to_string(plan_t::MAX_KNOTS) + "]";
     return false;
@@ -191,6 +197,24 @@ bool to_plan(const planner::Trajectory& x, std::int64_t utime, std::int64_t plan
     knot.alpha_r = x.knots[k].alpha[1];
   }
   return n == x.N + 1;
+}
+
+bool to_trajectory(const plan_t& m, planner::Trajectory& x) {
+  const int N = m.n - 1;
+  if (N < 1 || x.capacity() < N) return false;
+  x.N = N;
+  x.h = m.knots[1].t - m.knots[0].t;
+  for (int k = 0; k <= N; ++k) {
+    const plan_knot_t& knot = m.knots[k];
+    if (std::abs(knot.t - k * x.h) > 1e-9 * std::max(1.0, knot.t)) return false;
+    Knot& out = x.knots[k];
+    out.R = rotation(knot.q);
+    out.p = Vector3(knot.p[0], knot.p[1], knot.p[2]);
+    out.u = Vector2(knot.u_c, knot.u_psi);
+    out.alpha = Vector2(knot.alpha_p, knot.alpha_r);
+    if (k < N) x.Omega[k] = Vector3(knot.Omega[0], knot.Omega[1], knot.Omega[2]);
+  }
+  return true;
 }
 
 ControlInput controls_at(const plan_t& plan, double t) {

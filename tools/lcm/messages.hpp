@@ -50,6 +50,10 @@ void from_state(const ContinuousState& state, const ControlInput& applied, std::
 bool to_plan(const planner::Trajectory& x, std::int64_t utime, std::int64_t plan_id,
              std::int64_t start_utime, std::int32_t status, plan_t& message);
 
+/// A checked plan back as a trajectory (x needs capacity n - 1; h from the first two knot
+/// times). False when the capacity is short or the knots are not evenly spaced.
+bool to_trajectory(const plan_t& plan, planner::Trajectory& x);
+
 /// The controls of a plan at time t (s after start_utime), linearly interpolated between
 /// knots and held beyond the ends.
 ControlInput controls_at(const plan_t& plan, double t);

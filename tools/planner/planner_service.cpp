@@ -192,6 +192,8 @@ void PlannerService::cycle(std::int64_t t_us) {
   messages::to_plan(planner_->plan(), t_us, plan_id_,
                     static_cast<std::int64_t>(std::llround(result.start_time * 1e6)), plan_status,
                     plan_);
+  for (int i = 0; i < 3; ++i)
+    plan_.external_force[i] = planner_->plan_external_force()[i];
   if (output_.plan) output_.plan(plan_);
   status.plan_id = plan_id_;
   status.goal_id = goal_id_;

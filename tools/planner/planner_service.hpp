@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "dmoc/planner/receding_horizon.hpp"
@@ -23,6 +24,14 @@ struct ServiceOptions {
   /// is solved from the full plan instead (as after a hover fallback).
   int failures_before_scratch = 3;
 };
+
+/// The options dmoc-planner --lockstep runs with: no wall-clock deadlines (iteration caps
+/// bound every solve), so that a run is reproducible and playback can recompute it.
+inline ServiceOptions lockstep_options(ServiceOptions options) {
+  options.horizon.replan_deadline = std::numeric_limits<double>::infinity();
+  options.horizon.full_deadline = std::numeric_limits<double>::infinity();
+  return options;
+}
 
 /// Where plans, statuses and log lines go (LCM and stderr in the daemon).
 struct ServiceOutput {

@@ -67,6 +67,8 @@ class RecedingHorizonPlanner {
   const Vector3& disturbance() const { return disturbance_; }
   /// The plan to fly, starting at result.start_time.
   const Trajectory& plan() const { return plan_; }
+  /// The external force (HelicopterParameters::external_force) plan() was solved with.
+  const Vector3& plan_external_force() const { return plan_force_; }
   const Trajectory& full_plan() const { return full_; }
   double full_plan_start() const { return full_start_; }
   /// The solvers, for iteration callbacks and diagnostics.
@@ -95,6 +97,7 @@ class RecedingHorizonPlanner {
   double goal_yaw_ = 0.0;
   // Disturbance estimation: the previous measurement.
   Vector3 disturbance_ = Vector3::Zero();
+  Vector3 plan_force_ = Vector3::Zero(), previous_force_ = Vector3::Zero();
   Vector3 last_velocity_ = Vector3::Zero();
   Matrix3 last_R_ = Matrix3::Identity();
   double last_time_ = 0.0;
