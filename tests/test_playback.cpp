@@ -46,8 +46,8 @@ template <class Message>
 Message decode_or_fail(const OwnedEvent& event) {
   Message message;
   messages::Check reason;
-  EXPECT_TRUE(messages::decode(event.data.data(), static_cast<int>(event.data.size()), message,
-                               reason))
+  EXPECT_TRUE(
+      messages::decode(event.data.data(), static_cast<int>(event.data.size()), message, reason))
       << event.channel << ": " << reason;
   return message;
 }
@@ -78,10 +78,9 @@ double plan_difference(const plan_t& a, const plan_t& b) {
       worst = std::max(worst, relative_difference(x.p[i], y.p[i]));
       worst = std::max(worst, relative_difference(x.Omega[i], y.Omega[i]));
     }
-    worst = std::max({worst, relative_difference(x.u_c, y.u_c),
-                      relative_difference(x.u_psi, y.u_psi),
-                      relative_difference(x.alpha_p, y.alpha_p),
-                      relative_difference(x.alpha_r, y.alpha_r)});
+    worst = std::max(
+        {worst, relative_difference(x.u_c, y.u_c), relative_difference(x.u_psi, y.u_psi),
+         relative_difference(x.alpha_p, y.alpha_p), relative_difference(x.alpha_r, y.alpha_r)});
   }
   return worst;
 }
@@ -91,8 +90,8 @@ double dynamics_residual(const HelicopterParameters& vehicle, const planner::Tra
   double worst = 0.0;
   StageResiduals r;
   for (int k = 1; k < x.N; ++k) {
-    if (evaluate_stage<Cayley>(vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
-                               x.Omega[k - 1], x.Omega[k], x.h, r) != Status::ok)
+    if (evaluate_stage<Cayley>(vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1], x.Omega[k - 1],
+                               x.Omega[k], x.h, r) != Status::ok)
       return INFINITY;
     worst = std::max({worst, r.reconstruction.cwiseAbs().maxCoeff(),
                       r.rotation.cwiseAbs().maxCoeff(), r.translation.cwiseAbs().maxCoeff()});
@@ -126,8 +125,8 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
 
   service::ServiceOutput output;
   output.plan = [&](const plan_t& plan) { recomputed.push_back(plan); };
-  service::PlannerService planner(service::lockstep_options(service::ServiceOptions{}),
-                                  *scenario_, output);
+  service::PlannerService planner(service::lockstep_options(service::ServiceOptions{}), *scenario_,
+                                  output);
   for (const OwnedEvent& e : *events_) {
     const int size = static_cast<int>(e.data.size());
     if (e.channel == "DMOC_STATE") {
@@ -177,8 +176,7 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
     planner::Trajectory before(plan_t::MAX_KNOTS);
     ASSERT_TRUE(messages::to_trajectory(previous, before));
     const Vector3 p0(plan.knots[0].p[0], plan.knots[0].p[1], plan.knots[0].p[2]);
-    worst_position_jump =
-        std::max(worst_position_jump, (p0 - planner::sample(before, t).p).norm());
+    worst_position_jump = std::max(worst_position_jump, (p0 - planner::sample(before, t).p).norm());
   }
   RecordProperty("plans", static_cast<int>(recorded.size()));
   RecordProperty("new_plans", new_plans);

@@ -1,0 +1,232 @@
+// Every kind of bad input the planner daemon can receive, sent to its transport-free core
+// (the code dmoc-planner runs on each LCM message): each is rejected or handled with a
+// status and a log line, nothing crashes, and a valid plan is still published every cycle.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "planner_service.hpp"
+
+namespace {
+
+using namespace dmoc;
+
+const std::string kScenario = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml";
+
+template <class Message>
+std::vector<std::uint8_t> encode(const Message& m) {
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+class BadInput : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    shared_ = new config::Scenario;
+    const config::LoadResult loaded = config::load_scenario(kScenario, *shared_);
+    ASSERT_TRUE(loaded.ok) << loaded.error;
+  }
+  static void TearDownTestSuite() { delete shared_; }
+  void SetUp() override {
+    ASSERT_TRUE(shared_ && shared_->map);
+    config::Scenario& scenario_ = *shared_;  // loaded once: terrain and field take a second
+    service::ServiceOutput output;
+    output.plan = [this](const plan_t& plan) { plans_.push_back(plan); };
+    output.status = [this](const planner_status_t& status) { statuses_.push_back(status); };
+    output.log = [this](int level, const char* text) {
+      if (level <= 1) warnings_.push_back(text);
+    };
+    // Iteration caps, no wall-clock deadlines: the test is deterministic.
+    service_ = std::make_unique<service::PlannerService>(
+        service::lockstep_options(service::ServiceOptions{}), scenario_, output);
+    state_.p = scenario_.problem.boundary.p_initial;
+    vehicle_ = scenario_.problem.vehicle;
+  }
+
+  std::vector<std::uint8_t> state_bytes(std::int64_t utime, const ContinuousState& s) {
+    vehicle_state_t message;
+    ControlInput hover;
+    hover.u = Vector2(vehicle_.m * vehicle_.g, 0.0);
+    messages::from_state(s, hover, utime, message);
+    return encode(message);
+  }
+  void send_state(const std::vector<std::uint8_t>& bytes) {
+    service_->on_state(bytes.data(), static_cast<int>(bytes.size()));
+  }
+  // A good state at utime, then a cycle there.
+  void fly_to(std::int64_t utime) {
+    send_state(state_bytes(utime, state_));
+    service_->cycle(utime);
+  }
+  // The last warning contains text.
+  bool warned(const std::string& text) const {
+    return !warnings_.empty() && warnings_.back().find(text) != std::string::npos;
+  }
+  goal_t goal(double x, double y, double z) const {
+    goal_t g{};
+    g.utime = 5;
+    g.goal_id = 9;
+    g.p[0] = x;
+    g.p[1] = y;
+    g.p[2] = z;
+    return g;
+  }
+  void send_goal(const goal_t& g) {
+    const auto bytes = encode(g);
+    service_->on_goal(bytes.data(), static_cast<int>(bytes.size()));
+  }
+
+  static config::Scenario* shared_;
+  HelicopterParameters vehicle_;
+  std::unique_ptr<service::PlannerService> service_;
+  std::vector<plan_t> plans_;
+  std::vector<planner_status_t> statuses_;
+  std::vector<std::string> warnings_;
+  ContinuousState state_;
+};
+
+config::Scenario* BadInput::shared_ = nullptr;
+
+TEST_F(BadInput, UndecodableBytesOnEveryChannelAreRejected) {
+  const std::vector<std::uint8_t> junk(97, 0x5A);
+  service_->on_state(junk.data(), static_cast<int>(junk.size()));
+  EXPECT_TRUE(warned("rejected state"));
+  service_->on_goal(junk.data(), static_cast<int>(junk.size()));
+  EXPECT_TRUE(warned("rejected goal"));
+  service_->on_map(junk.data(), static_cast<int>(junk.size()));
+  EXPECT_TRUE(warned("rejected map"));
+  service_->on_state(nullptr, 0);
+  EXPECT_TRUE(warned("rejected state"));
+  const std::vector<std::uint8_t> one(1, 0);
+  service_->on_goal(one.data(), 1);
+  EXPECT_TRUE(warned("rejected goal"));
+  EXPECT_FALSE(service_->has_state());
+  // Without a state the cycle publishes a status and no plan.
+  service_->cycle(1000000);
+  EXPECT_TRUE(plans_.empty());
+  ASSERT_EQ(statuses_.size(), 1u);
+  EXPECT_STREQ(reinterpret_cast<const char*>(statuses_[0].text), "waiting for a vehicle state");
+}
+
+TEST_F(BadInput, BadStatesAreRejectedAndTheLastGoodOneKept) {
+  fly_to(1000000);
+  ASSERT_EQ(plans_.size(), 1u);  // holding position
+  auto good = state_bytes(1010000, state_);
+  // NaN and inf fields.
+  ContinuousState nan_state = state_;
+  nan_state.v.x() = NAN;
+  send_state(state_bytes(1010000, nan_state));
+  EXPECT_TRUE(warned("NaN or inf"));
+  ContinuousState inf_state = state_;
+  inf_state.Omega.z() = INFINITY;
+  send_state(state_bytes(1010000, inf_state));
+  EXPECT_TRUE(warned("NaN or inf"));
+  // A non-unit quaternion.
+  vehicle_state_t message;
+  messages::Check reason;
+  ASSERT_TRUE(messages::decode(good.data(), static_cast<int>(good.size()), message, reason));
+  message.q[0] = 0.7;
+  send_state(encode(message));
+  EXPECT_TRUE(warned("not unit"));
+  // Truncated in transit.
+  service_->on_state(good.data(), static_cast<int>(good.size()) - 8);
+  EXPECT_TRUE(warned("rejected state"));
+  // Stale (same time) and out of order (older).
+  send_state(state_bytes(1000000, state_));
+  EXPECT_TRUE(warned("stale or out of order"));
+  send_state(state_bytes(999000, state_));
+  EXPECT_TRUE(warned("stale or out of order"));
+  EXPECT_EQ(service_->state_utime(), 1000000);
+  // The good one still goes through, and cycles keep publishing valid plans.
+  send_state(good);
+  EXPECT_EQ(service_->state_utime(), 1010000);
+  service_->cycle(1050000);
+  ASSERT_EQ(plans_.size(), 2u);
+  EXPECT_EQ(messages::check(plans_.back()), "");
+  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+}
+
+TEST_F(BadInput, GoalsInsideTheTerrainOutsideTheMapOrNotFiniteAreRejected) {
+  fly_to(1000000);
+  const std::int64_t held = service_->goal_id();
+  send_goal(goal(60.0, 0.0, -2.0));  // below the canyon floor
+  EXPECT_TRUE(warned("inside the terrain"));
+  send_goal(goal(60.0, 24.5, 10.0));  // inside the canyon wall
+  EXPECT_TRUE(warned("inside the terrain"));
+  send_goal(goal(500.0, 0.0, 3.0));
+  EXPECT_TRUE(warned("outside the map"));
+  send_goal(goal(NAN, 0.0, 3.0));
+  EXPECT_TRUE(warned("NaN or inf"));
+  goal_t timed = goal(10.0, 6.0, 3.0);
+  timed.has_arrival_time = true;
+  timed.arrival_time = -1.0;
+  send_goal(timed);
+  EXPECT_TRUE(warned("arrival time"));
+  EXPECT_EQ(service_->goal_id(), held);
+  // A good goal is taken.
+  send_goal(goal(10.0, 6.0, 3.0));
+  service_->cycle(1050000);
+  EXPECT_EQ(service_->goal_id(), 9);
+  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+  EXPECT_EQ(statuses_.back().goal_id, 9);
+}
+
+TEST_F(BadInput, MapUpdatesThatLieOrAreNotOctoMapsAreRejected) {
+  fly_to(1000000);
+  map_update_t update{};
+  update.utime = 1;
+  update.map_id = 3;
+  update.data = {1, 2, 3, 4, 5, 6, 7, 8};
+  update.size = static_cast<int>(update.data.size());
+  auto bytes = encode(update);
+  service_->on_map(bytes.data(), static_cast<int>(bytes.size()));
+  EXPECT_TRUE(warned("not a binary OctoMap"));
+  bytes[25] = 0x40;  // the size field (bytes 24..27) now claims far more than was sent
+  service_->on_map(bytes.data(), static_cast<int>(bytes.size()));
+  EXPECT_TRUE(warned("size field"));
+  // The planner is unaffected.
+  fly_to(1050000);
+  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+}
+
+TEST_F(BadInput, AStateFarFromThePlanReplansFromTheFullPlan) {
+  fly_to(1000000);
+  send_goal(goal(10.0, 6.0, 3.0));
+  fly_to(1050000);
+  fly_to(1100000);
+  ContinuousState pushed = state_;  // a gust moved the vehicle 3 m
+  pushed.p += Vector3(0.0, 0.0, 3.0);
+  send_state(state_bytes(1150000, pushed));
+  service_->cycle(1150000);
+  bool far = false;
+  for (const std::string& w : warnings_)
+    far = far || w.find("far from the plan") != std::string::npos;
+  EXPECT_TRUE(far);
+  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+  // The new plan starts at the measured (pushed) state.
+  EXPECT_NEAR(plans_.back().knots[0].p[2], pushed.p.z(), 0.05);
+}
+
+TEST(BadPlans, LengthsAboveTheMaximumOrDisagreeingWithNAreRejected) {
+  // What dmoc-sim receives: plans whose n lies about the knots sent, or exceeds MAX_KNOTS.
+  planner::Trajectory x(3);
+  x.N = 3;
+  x.h = 0.1;
+  plan_t plan;
+  messages::to_plan(x, 1, 1, 1, 0, plan);
+  auto bytes = encode(plan);
+  messages::Check reason;
+  plan_t decoded;
+  ASSERT_TRUE(messages::decode(bytes.data(), static_cast<int>(bytes.size()), decoded, reason));
+  bytes[35] = 9;  // n = 9 with 4 knots sent
+  EXPECT_FALSE(messages::decode(bytes.data(), static_cast<int>(bytes.size()), decoded, reason));
+  bytes[34] = 1;  // n = 265 > MAX_KNOTS
+  EXPECT_FALSE(messages::decode(bytes.data(), static_cast<int>(bytes.size()), decoded, reason));
+  decoded.n = 200;
+  EXPECT_NE(messages::check(decoded).find("outside"), std::string::npos);
+}
+
+}  // namespace
