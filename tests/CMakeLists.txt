@@ -41,3 +41,16 @@ dmoc_test(test_playback test_playback.cpp)
 target_link_libraries(test_playback PRIVATE dmoc_planner_service)
 dmoc_test(test_bad_input test_bad_input.cpp)
 target_link_libraries(test_bad_input PRIVATE dmoc_planner_service)
+
+# Processes over udpm in a private network namespace (tools/flight); serial, since it
+# measures rates in real time.
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set(DMOC_PROCESS_MIN_PLAN_HZ 5)  # sanitized builds replan slower
+else()
+  set(DMOC_PROCESS_MIN_PLAN_HZ 15)
+endif()
+add_test(NAME process_flight_over_udpm
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/process_test.sh $<TARGET_FILE_DIR:dmoc-planner>
+                 ${DMOC_PROCESS_MIN_PLAN_HZ})
+set_tests_properties(process_flight_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                                                         TIMEOUT 180)

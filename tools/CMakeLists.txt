@@ -59,3 +59,6 @@ target_link_libraries(dmoc-flight-report PRIVATE dmoc_lcm dmoc_config dmoc_warni
 
 add_executable(dmoc-mission mission.cpp)
 target_link_libraries(dmoc-mission PRIVATE dmoc_lcm dmoc_warnings)
+
+add_executable(dmoc-log-check log_check.cpp)
+target_link_libraries(dmoc-log-check PRIVATE dmoc_lcm dmoc_config dmoc_warnings)

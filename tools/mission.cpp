@@ -1,6 +1,7 @@
 // dmoc-mission: flies one goal against a running dmoc-planner and dmoc-sim. Waits for the
 // planner to hold position, sends the goal, and watches the vehicle until it has arrived
-// (within --tolerance of the goal, slower than 0.3 m/s) and settled, or until --timeout.
+// (within --tolerance of the goal, slower than 0.3 m/s) and settled for --settle s, or
+// until --timeout passes without arrival.
 // With --lockstep it also drives the simulator's clock: it advances the sim in 10 ms
 // steps and, at every planner cycle, waits for that cycle's plan, so that a run is
 // reproducible. Exit status 0 arrived, 3 timed out, 1 transport error, 2 usage.
@@ -74,7 +75,7 @@ class Mission {
         }
         if (arrived != 0 && 1e-6 * static_cast<double>(state_utime_ - arrived) >= options_.settle)
           return 0;
-        if (flying > options_.timeout) {
+        if (arrived == 0 && flying > options_.timeout) {
           std::printf("not arrived after %.0f s: %.2f m from the goal\n", flying,
                       (p_ - goal()).norm());
           return 3;

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The process test: dmoc-sim, dmoc-planner and lcm-logger over real UDP multicast in a
+# private network namespace (loopback only, ttl=0) for a few seconds of real time, flying
+# a short hop in the canyon. The log must carry every channel at its rate, and every
+# message must be valid (plans: the discrete dynamics to 1e-6).
+# usage: tests/process_test.sh BIN_DIR MIN_PLAN_HZ     (exit 77: no namespaces, skipped)
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bin=$1 min_plan_hz=${2:-15}
+cd "$top"
+if ! unshare -n true 2>/dev/null && ! unshare -rn true 2>/dev/null; then
+  echo "process test: network namespaces are not available here; skipped" >&2
+  exit 77
+fi
+out=$(mktemp -d /tmp/dmoc-process-test.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+status=0
+DMOC_BIN=$bin tools/flight --output "$out" --goal "10 6 3 0" --timeout 6 --settle 1 || status=$?
+if [[ $status -ne 0 && $status -ne 3 ]]; then  # 3: not arrived in time (allowed here)
+  echo "process test: the flight failed ($status)" >&2
+  cat "$out"/*.log >&2 || true
+  exit 1
+fi
+"$bin/dmoc-log-check" "$out/flight.lcmlog" --vehicle config/vehicle/helicopter.yaml \
+  --expect DMOC_STATE:80 --expect DMOC_PLAN:"$min_plan_hz" \
+  --expect DMOC_PLANNER_STATUS:"$min_plan_hz"
+grep -q '"undecodable_messages": 0' "$out/summary.json"
+cat "$out/summary.json"

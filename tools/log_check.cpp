@@ -1,0 +1,150 @@
+// dmoc-log-check: reads an LCM log, decodes and checks every dmoc message in it, and
+// reports each channel's count and rate. With --expect CHANNEL:MIN_HZ it fails (exit 1)
+// when a channel is slower than that or any message is invalid; plans must also satisfy
+// the discrete dynamics (10), (16), h (17) with their recorded disturbance.
+#include <lcm/lcm-cpp.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "dmoc/core/discrete_dynamics.hpp"
+#include "messages.hpp"
+#include "vehicle_config.hpp"
+
+namespace {
+
+using namespace dmoc;
+
+struct Channel {
+  long count = 0, invalid = 0;
+  std::int64_t first = 0, last = 0;
+};
+
+double plan_residual(const HelicopterParameters& vehicle, const plan_t& plan,
+                     planner::Trajectory& x) {
+  if (!messages::to_trajectory(plan, x)) return INFINITY;
+  HelicopterParameters model = vehicle;
+  model.external_force =
+      Vector3(plan.external_force[0], plan.external_force[1], plan.external_force[2]);
+  double worst = 0.0;
+  StageResiduals r;
+  for (int k = 1; k < x.N; ++k) {
+    if (evaluate_stage<Cayley>(model, x.knots[k - 1], x.knots[k], x.knots[k + 1], x.Omega[k - 1],
+                               x.Omega[k], x.h, r) != Status::ok)
+      return INFINITY;
+    worst = std::max({worst, r.reconstruction.cwiseAbs().maxCoeff(),
+                      r.rotation.cwiseAbs().maxCoeff(), r.translation.cwiseAbs().maxCoeff()});
+  }
+  return worst;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string log_path, vehicle_path;
+  std::vector<std::pair<std::string, double>> expected;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--expect" && i + 1 < argc) {
+      const std::string spec = argv[++i];
+      const auto colon = spec.find(':');
+      if (colon == std::string::npos) {
+        std::fprintf(stderr, "dmoc-log-check: --expect needs CHANNEL:MIN_HZ\n");
+        return 2;
+      }
+      expected.emplace_back(spec.substr(0, colon), std::atof(spec.c_str() + colon + 1));
+    } else if (arg == "--vehicle" && i + 1 < argc) {
+      vehicle_path = argv[++i];
+    } else if (log_path.empty()) {
+      log_path = arg;
+    } else {
+      log_path.clear();
+      break;
+    }
+  }
+  if (log_path.empty()) {
+    std::fprintf(
+        stderr,
+        "usage: dmoc-log-check LOG [--vehicle VEHICLE.yaml] [--expect CHANNEL:MIN_HZ]...\n");
+    return 2;
+  }
+  HelicopterParameters vehicle;
+  if (!vehicle_path.empty()) {
+    const config::LoadResult loaded = config::load_vehicle(vehicle_path, vehicle);
+    if (!loaded.ok) {
+      std::fprintf(stderr, "dmoc-log-check: %s\n", loaded.error.c_str());
+      return 2;
+    }
+  }
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) {
+    std::fprintf(stderr, "dmoc-log-check: cannot read %s\n", log_path.c_str());
+    return 1;
+  }
+  std::map<std::string, Channel> channels;
+  planner::Trajectory x(plan_t::MAX_KNOTS);
+  double worst_residual = 0.0;
+  long new_plans = 0;
+  while (const lcm::LogEvent* event = log.readNextEvent()) {
+    Channel& c = channels[event->channel];
+    if (c.count++ == 0) c.first = event->timestamp;
+    c.last = event->timestamp;
+    messages::Check reason;
+    bool ok = true;
+    const std::string& name = event->channel;
+    if (name == "DMOC_STATE") {
+      vehicle_state_t m;
+      ok = messages::decode(event->data, event->datalen, m, reason) &&
+           (reason = messages::check(m)).empty();
+    } else if (name == "DMOC_GOAL") {
+      goal_t m;
+      ok = messages::decode(event->data, event->datalen, m, reason) &&
+           (reason = messages::check(m)).empty();
+    } else if (name == "DMOC_PLAN") {
+      plan_t m;
+      ok = messages::decode(event->data, event->datalen, m, reason) &&
+           (reason = messages::check(m)).empty();
+      if (ok && m.status == plan_t::STATUS_OK && !vehicle_path.empty()) {
+        ++new_plans;
+        worst_residual = std::max(worst_residual, plan_residual(vehicle, m, x));
+      }
+    } else if (name == "DMOC_PLANNER_STATUS") {
+      planner_status_t m;
+      ok = m.decode(event->data, 0, event->datalen) >= 0;
+    }
+    if (!ok) {
+      ++c.invalid;
+      std::fprintf(stderr, "dmoc-log-check: invalid %s message: %s\n", name.c_str(),
+                   reason.c_str());
+    }
+  }
+  bool pass = true;
+  std::printf("%-22s %8s %8s %8s\n", "channel", "messages", "invalid", "Hz");
+  for (const auto& [name, c] : channels) {
+    const double seconds = 1e-6 * static_cast<double>(c.last - c.first);
+    const double rate = seconds > 0.0 ? (c.count - 1) / seconds : 0.0;
+    std::printf("%-22s %8ld %8ld %8.1f\n", name.c_str(), c.count, c.invalid, rate);
+    pass = pass && c.invalid == 0;
+  }
+  for (const auto& [name, min_hz] : expected) {
+    const auto it = channels.find(name);
+    const Channel* c = it == channels.end() ? nullptr : &it->second;
+    const double seconds = c ? 1e-6 * static_cast<double>(c->last - c->first) : 0.0;
+    const double rate = c && seconds > 0.0 ? (c->count - 1) / seconds : 0.0;
+    if (rate < min_hz) {
+      std::fprintf(stderr, "dmoc-log-check: %s at %.1f Hz, expected at least %.1f\n", name.c_str(),
+                   rate, min_hz);
+      pass = false;
+    }
+  }
+  if (!vehicle_path.empty()) {
+    std::printf("new plans: %ld, worst dynamics residual %.3g\n", new_plans, worst_residual);
+    pass = pass && worst_residual <= 1e-6;
+  }
+  return pass ? 0 : 1;
+}
