@@ -145,6 +145,7 @@ TEST_F(BadInput, BadStatesAreRejectedAndTheLastGoodOneKept) {
   EXPECT_EQ(service_->state_utime(), 1010000);
   service_->cycle(1050000);
   ASSERT_EQ(plans_.size(), 2u);
+  EXPECT_EQ(statuses_.back().allocations, 0);  // the first window replan allocates nothing
   EXPECT_EQ(messages::check(plans_.back()), "");
   EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
 }

@@ -1,16 +1,17 @@
 #include "allocation_counter.hpp"
 
-#include <atomic>
 #include <cstdlib>
 #include <new>
 
 namespace {
-std::atomic<long> allocations{0};
-}
+// Per thread: a hot path is measured on its own thread, and other threads (LCM's receive
+// thread grows its buffer pool) must not count against it.
+thread_local long allocations __attribute__((tls_model("initial-exec"))) = 0;
+}  // namespace
 
 namespace dmoc::diagnostics {
 long allocation_count() {
-  return allocations.load();
+  return allocations;
 }
 #if defined(__SANITIZE_ADDRESS__)
 bool counts_malloc() {
@@ -30,15 +31,15 @@ extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
 extern "C" void* __libc_realloc(void* pointer, std::size_t size);
 
 extern "C" void* malloc(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
+  ++allocations;
   return __libc_malloc(size);
 }
 extern "C" void* calloc(std::size_t count, std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
+  ++allocations;
   return __libc_calloc(count, size);
 }
 extern "C" void* realloc(void* pointer, std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
+  ++allocations;
   return __libc_realloc(pointer, size);
 }
 #define DMOC_RAW_MALLOC __libc_malloc
@@ -47,7 +48,7 @@ extern "C" void* realloc(void* pointer, std::size_t size) {
 #endif
 
 void* operator new(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
+  ++allocations;
   if (void* pointer = DMOC_RAW_MALLOC(size == 0 ? 1 : size)) return pointer;
   throw std::bad_alloc();
 }
@@ -55,7 +56,7 @@ void* operator new[](std::size_t size) {
   return operator new(size);
 }
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  allocations.fetch_add(1, std::memory_order_relaxed);
+  ++allocations;
   return DMOC_RAW_MALLOC(size == 0 ? 1 : size);
 }
 void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {

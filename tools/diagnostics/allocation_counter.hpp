@@ -4,7 +4,7 @@
 
 namespace dmoc::diagnostics {
 
-/// Allocations since the process started (monotonic).
+/// Allocations made by the calling thread since it started (monotonic).
 long allocation_count();
 
 /// True when malloc itself is counted (not under AddressSanitizer, which owns malloc).
