@@ -1,7 +1,7 @@
-# LCM message types (package dmoc), generated at build time. C++ always; Python and Java
-# with -DDMOC_LCM_PYTHON=ON / -DDMOC_LCM_JAVA=ON (or `lcm-gen -p` / `lcm-gen -j` by hand).
+# LCM message types (package dmoc), generated at build time: C++ and Python (for
+# tools/goal_client.py) by default, Java with -DDMOC_LCM_JAVA=ON (or `lcm-gen -j` by hand).
 find_program(LCM_GEN lcm-gen REQUIRED)
-option(DMOC_LCM_PYTHON "Generate the Python bindings of the message types" OFF)
+option(DMOC_LCM_PYTHON "Generate the Python bindings of the message types" ON)
 option(DMOC_LCM_JAVA "Generate the Java sources of the message types" OFF)
 
 file(GLOB DMOC_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The Python client (tools/goal_client.py, PyPI's lcm) against a live dmoc-planner and
+# dmoc-sim over udpm in a private network namespace: it sends a goal and receives plans.
+# usage: tests/python_client_test.sh BIN_DIR        (exit 77: skipped)
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bin=$1
+python="$top/build/python-venv/bin/python"
+if [[ -z "${DMOC_IN_NAMESPACE:-}" ]]; then
+  if [[ ! -x "$python" ]] || ! "$python" -c "import lcm" 2>/dev/null; then
+    echo "python client test: no PyPI lcm (tools/setup installs it); skipped" >&2
+    exit 77
+  fi
+  if [[ $(id -u) -eq 0 ]]; then namespace=(unshare -n); else namespace=(unshare -rn); fi
+  "${namespace[@]}" true 2>/dev/null || { echo "no network namespaces; skipped" >&2; exit 77; }
+  DMOC_IN_NAMESPACE=1 exec "${namespace[@]}" "$0" "$@"
+fi
+ip link set lo up
+ip link set lo multicast on
+ip route add 239.0.0.0/8 dev lo
+url="udpm://239.255.76.67:7667?ttl=0"
+out=$(mktemp -d /tmp/dmoc-python-client.XXXXXX)
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$out"
+}
+trap cleanup EXIT
+cd "$top"
+"$bin/dmoc-planner" --lcm-url "$url" --config config/scenarios/canyon.yaml >"$out/planner.log" 2>&1 &
+pids+=($!)
+for _ in $(seq 600); do grep -q ready "$out/planner.log" && break; sleep 0.1; done
+"$bin/dmoc-sim" --lcm-url "$url" --config config/sim/default.yaml >"$out/sim.log" 2>&1 &
+pids+=($!)
+DMOC_LCM_PYTHON_PATH="$(dirname "$bin")/lcmtypes/python" \
+  "$python" tools/goal_client.py 10 6 3 0 --lcm-url "$url" --id 4 --count 5 --timeout 30 \
+  | tee "$out/client.log"
+grep -q "goal 4" "$out/client.log"
+[[ $(grep -c "^plan " "$out/client.log") -ge 5 ]]
