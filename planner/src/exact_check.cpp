@@ -128,11 +128,16 @@ ExactCheckResult check_plan(const Trajectory& x, const BodyGeometry& body,
   if (body.hull_vertex_count == 0 || x.N < 1) return result;
   const int substeps = std::max(1, options.substeps);
   const int samples = x.N * substeps + 1;
+  // Only clearances below max(d_s, the minimum so far) can change the result, so each
+  // pose searches no farther than that (the voxels near the hull, not within 3 m).
+  ExactCheckOptions pose_options = options;
   for (int s = 0; s < samples; ++s) {
     const double t = x.h * s / substeps;
     const Knot pose = sample(x, t);
+    pose_options.search_radius =
+        std::min(options.search_radius, std::max(safety_distance, result.min_clearance));
     const double clearance =
-        hull_clearance(tree, body, pose.R, pose.p, options, &result.voxel_tests);
+        hull_clearance(tree, body, pose.R, pose.p, pose_options, &result.voxel_tests);
     if (clearance < result.min_clearance) {
       result.min_clearance = clearance;
       result.min_clearance_time = t;

@@ -7,3 +7,7 @@ target_link_libraries(dmoc-bench PRIVATE dmoc_planner dmoc_config dmoc_warnings)
 
 add_executable(dmoc-bench-terrain terrain_bench.cpp)
 target_link_libraries(dmoc-bench-terrain PRIVATE dmoc_planner dmoc_config dmoc_terrain dmoc_warnings)
+
+add_executable(dmoc-bench-replan replan_bench.cpp)
+target_link_libraries(dmoc-bench-replan PRIVATE dmoc_sim dmoc_config dmoc_allocation_counter
+                                                dmoc_warnings)

@@ -23,7 +23,8 @@ struct ExactCheckOptions {
 
 struct ExactCheckResult {
   bool ok = false;             ///< min_clearance >= safety_distance everywhere
-  double min_clearance = 0.0;  ///< hull to occupied voxels (m); negative: penetration
+  double min_clearance = 0.0;  ///< hull to occupied voxels (m); negative: penetration; exact
+                               ///< below search_radius
   double min_clearance_time = 0.0;
   double first_violation_time = -1.0;  ///< first sample with clearance < d_s; -1 if none
   int samples = 0;
