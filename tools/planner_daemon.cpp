@@ -3,6 +3,7 @@
 // rate warm-started from its last plan, publishes plans and a status every cycle, and
 // survives bad messages.
 #include <octomap/OcTree.h>
+#include <sys/resource.h>
 #include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
@@ -161,6 +162,7 @@ int main(int argc, char** argv) {
       options.service.rate, horizon.full_N, horizon.horizon_N, horizon.window,
       options.lockstep ? ", lockstep" : "");
 
+  const std::int64_t started_us = now_us();
   const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / options.service.rate));
   std::int64_t next = 0;
   while (!stop) {
@@ -180,6 +182,11 @@ int main(int argc, char** argv) {
     }
     bus.handleTimeout(static_cast<int>(std::max<std::int64_t>(1, (next - now) / 1000)));
   }
-  log(2, "stopped");
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  const double wall = 1e-6 * static_cast<double>(now_us() - started_us);
+  log(2, "stopped; cpu %.1f %% of one core over %.1f s", 100.0 * cpu / wall, wall);
   return 0;
 }
