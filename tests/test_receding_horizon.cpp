@@ -196,3 +196,29 @@ TEST(RecedingHorizon, HoversWithoutAGoal) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RecedingHorizon, GoalArrivalTimeFixesTheFullPlansDuration) {
+  using namespace dmoc;
+  using namespace dmoc::planner;
+  RecedingHorizonOptions options;
+  options.full_N = 32;
+  options.horizon_N = 24;
+  options.window = 2.0;
+  options.full_deadline = 1e3;
+  RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+  ContinuousState state;
+  const ReplanResult timed = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0, 4.0);
+  ASSERT_EQ(timed.source, PlanSource::new_plan) << timed.reason;
+  EXPECT_NEAR(planner.full_plan().duration(), 4.0, 4.0 * kDurationPlay + 1e-12);
+  const ReplanResult free = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
+  ASSERT_EQ(free.source, PlanSource::new_plan);
+  EXPECT_GT(std::abs(planner.full_plan().duration() - 4.0), 0.05);  // the optimum differs
+  // 32 knots cannot span 0.3 s with h >= 0.02 s: refused with a reason, hover meanwhile.
+  const ReplanResult impossible = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0, 0.3);
+  EXPECT_EQ(impossible.source, PlanSource::hover);
+  EXPECT_NE(std::string(impossible.reason).find("arrival time"), std::string::npos);
+}
+
+}  // namespace

@@ -54,6 +54,7 @@ bool is_valid(const ProblemDefinition& P) {
   const AnalyticFloor& f = P.floor;
   finite = finite && std::isfinite(f.amplitude) && std::isfinite(f.frequency_x) &&
            std::isfinite(f.frequency_y) && std::isfinite(f.offset);
+  finite = finite && std::isfinite(P.duration) && P.duration >= 0.0;
   return finite && P.N >= 2 && P.h_min > 0.0 && P.h_min <= P.h_max && std::isfinite(P.h_max) &&
          P.sphere_count >= 0 && P.sphere_count <= kMaxSphereObstacles &&
          validate(P.vehicle) == Status::ok;
@@ -167,6 +168,13 @@ void TrajectoryNlp::set_bounds() {
   }
   lower_[variables_.h()] = problem_.h_min;
   upper_[variables_.h()] = problem_.h_max;
+  if (problem_.duration > 0.0) {
+    // The duration sets h (coarse levels of a coarse-to-fine solve may lie outside the
+    // vehicle's h range; the caller checks the target level).
+    const double h = problem_.duration / problem_.N;
+    lower_[variables_.h()] = h * (1.0 - kDurationPlay);
+    upper_[variables_.h()] = h * (1.0 + kDurationPlay);
+  }
 }
 
 double TrajectoryNlp::value(const Trajectory& x, int i) const {
@@ -498,7 +506,7 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
   const ProblemDefinition& P = problem_;
   const int N = P.N;
   x.N = N;
-  x.h = std::clamp(P.guess.duration / N, P.h_min, P.h_max);
+  x.h = std::clamp((P.duration > 0.0 ? P.duration : P.guess.duration) / N, P.h_min, P.h_max);
   // The polyline start -> waypoints -> goal and its length.
   const int points = P.guess.waypoint_count + 2;
   auto point = [&](int i) {

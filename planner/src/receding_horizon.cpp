@@ -95,7 +95,8 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
 }
 
 ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
-                                              const ContinuousState& state, double t) {
+                                              const ContinuousState& state, double t,
+                                              double arrival) {
   ReplanResult result;
   observe(state, t);
   goal_ = p;
@@ -113,6 +114,14 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   problem.boundary.yaw_final = yaw;
   problem.boundary.Omega_final.setZero();
   problem.boundary.velocity_final.setZero();
+  problem.duration = arrival;
+  if (arrival > 0.0 &&
+      !(arrival / options_.full_N >= base_.h_min && arrival / options_.full_N <= base_.h_max)) {
+    result.reason = "arrival time outside what the h range allows";
+    has_goal_ = false;
+    hover_plan(state, t, result);
+    return result;
+  }
   if (full_solver_->update_problem(problem) != Status::ok) {
     result.reason = "goal problem has the wrong structure";
     hover_plan(state, t, result);

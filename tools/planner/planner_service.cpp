@@ -79,6 +79,8 @@ void PlannerService::on_goal(const void* data, int size) {
   goal_ = p;
   goal_yaw_ = message.yaw;
   goal_id_ = message.goal_id;
+  goal_arrival_ = message.has_arrival_time ? message.arrival_time : 0.0;
+  goal_utime_ = message.utime;
   goal_pending_ = true;
   log(2, "goal %lld: (%.1f, %.1f, %.1f)", static_cast<long long>(message.goal_id), p.x(), p.y(),
       p.z());
@@ -143,6 +145,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     goal_ = state_.p;
     goal_yaw_ = std::atan2(state_.R(1, 0), state_.R(0, 0));
     goal_id_ = 0;
+    goal_arrival_ = 0.0;
     goal_pending_ = true;
     log(2, "holding position (%.1f, %.1f, %.1f)", goal_.x(), goal_.y(), goal_.z());
   }
@@ -151,7 +154,16 @@ void PlannerService::cycle(std::int64_t t_us) {
   const bool stuck = has_goal_ && failures_ >= options_.failures_before_scratch;
   ReplanResult result;
   if (goal_pending_) {
-    result = planner_->set_goal(goal_, goal_yaw_, state_, t);
+    // A goal's arrival time counts from its utime; a hold has none.
+    const double arrival =
+        goal_arrival_ > 0.0 ? goal_arrival_ - 1e-6 * static_cast<double>(t_us - goal_utime_) : 0.0;
+    if (goal_arrival_ > 0.0 && arrival <= 0.0) {
+      log(1, "goal %lld: its arrival time has passed; flying it at the optimal duration",
+          static_cast<long long>(goal_id_));
+    }
+    result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
+    if (result.source != PlanSource::new_plan)
+      log(1, "goal %lld refused: %s", static_cast<long long>(goal_id_), result.reason);
     goal_pending_ = false;
     has_goal_ = result.source == PlanSource::new_plan;
   } else {

@@ -76,7 +76,8 @@ class PlannerService {
   bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
   double plan_start_ = 0.0;
   Vector3 goal_ = Vector3::Zero();
-  double goal_yaw_ = 0.0;
+  double goal_yaw_ = 0.0, goal_arrival_ = 0.0;  // arrival: s after goal_utime_, 0 none
+  std::int64_t goal_utime_ = 0;
   plan_t plan_{};
   planner_status_t status_{};
 };

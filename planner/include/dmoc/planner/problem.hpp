@@ -16,6 +16,9 @@ namespace dmoc::planner {
 enum class TerminalRotation { full, yaw_only, free };
 
 /// Boundary conditions (section IV: average velocities at both ends).
+/// Relative half-width of the h box that holds a fixed duration.
+inline constexpr double kDurationPlay = 1e-4;
+
 /// Half-width of the box that holds fixed initial controls (an interior point needs one).
 inline constexpr double kInitialControlPlay = 1e-3;
 
@@ -100,6 +103,10 @@ struct ProblemDefinition {
   int N = 16;
   double h_min = 0.02;
   double h_max = 0.5;
+  /// > 0: the duration T = N h is fixed to this (within kDurationPlay relative), e.g. a
+  /// goal's arrival time; it overrides [h_min, h_max], which the caller should check
+  /// duration / N against. 0: T is free.
+  double duration = 0.0;
   /// Optional bounds; a value <= 0 disables them.
   double Omega_max = 0.0;  ///< |Omega_k| <= Omega_max (rad/s)
   double tilt_max = 0.0;   ///< angle between body z and world z <= tilt_max (rad)

@@ -51,8 +51,11 @@ class RecedingHorizonPlanner {
   /// are replaced per solve.
   RecedingHorizonPlanner(const ProblemDefinition& base, const RecedingHorizonOptions& options);
 
-  /// A new goal (rest at p with heading yaw): a full plan from the state at time t.
-  ReplanResult set_goal(const Vector3& p, double yaw, const ContinuousState& state, double t);
+  /// A new goal (rest at p with heading yaw): a full plan from the state at time t,
+  /// arriving after `arrival` s (0: the optimal duration). An arrival the vehicle's h range
+  /// cannot meet is refused (hover, reason given).
+  ReplanResult set_goal(const Vector3& p, double yaw, const ContinuousState& state, double t,
+                        double arrival = 0.0);
   /// A window replan from the state measured at time t. Allocation-free after the first.
   /// from_scratch: warm-start from the full plan instead of the plan being flown (after
   /// the vehicle left that plan); also done after a hover fallback.
