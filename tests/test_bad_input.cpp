@@ -7,6 +7,11 @@
 #include <string>
 #include <vector>
 
+#include <octomap/OcTree.h>
+
+#include <sstream>
+
+#include "dmoc/planner/exact_check.hpp"
 #include "planner_service.hpp"
 
 namespace {
@@ -228,6 +233,85 @@ TEST(BadPlans, LengthsAboveTheMaximumOrDisagreeingWithNAreRejected) {
   EXPECT_FALSE(messages::decode(bytes.data(), static_cast<int>(bytes.size()), decoded, reason));
   decoded.n = 200;
   EXPECT_NE(messages::check(decoded).find("outside"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(MapUpdate, ANewMapIsLoadedAndTheFullPlanRedoneAroundItsObstacle) {
+  using namespace dmoc;
+  config::Scenario scenario;  // its own copy: the update replaces the map and the field
+  ASSERT_TRUE(config::load_scenario(kScenario, scenario).ok);
+  std::vector<std::string> logs;
+  std::vector<planner_status_t> statuses;
+  std::vector<plan_t> plans;
+  service::ServiceOutput output;
+  output.plan = [&](const plan_t& p) { plans.push_back(p); };
+  output.status = [&](const planner_status_t& s) { statuses.push_back(s); };
+  output.log = [&](int, const char* text) { logs.push_back(text); };
+  service::PlannerService service(service::lockstep_options(service::ServiceOptions{}), scenario,
+                                  output);
+  ContinuousState state;
+  state.p = scenario.problem.boundary.p_initial;
+  auto send_state = [&](std::int64_t utime) {
+    vehicle_state_t message;
+    ControlInput hover;
+    hover.u = Vector2(scenario.problem.vehicle.m * scenario.problem.vehicle.g, 0.0);
+    messages::from_state(state, hover, utime, message);
+    const auto bytes = encode(message);
+    service.on_state(bytes.data(), static_cast<int>(bytes.size()));
+  };
+  send_state(1000000);
+  service.cycle(1000000);
+  goal_t goal{};
+  goal.utime = 1000000;
+  goal.goal_id = 2;
+  goal.p[0] = 20.0;
+  goal.p[1] = 10.0;
+  goal.p[2] = 3.0;
+  auto bytes = encode(goal);
+  service.on_goal(bytes.data(), static_cast<int>(bytes.size()));
+  send_state(1050000);
+  service.cycle(1050000);
+  ASSERT_EQ(plans.back().status, plan_t::STATUS_OK);
+  const plan_t before = plans.back();
+
+  // The same terrain plus a pillar across the planned route at x = 10.
+  octomap::OcTree tree(*scenario.map);
+  for (double x = 9.0; x <= 11.0; x += 0.25)
+    for (double y = 3.0; y <= 9.0; y += 0.25)
+      for (double z = -1.0; z <= 12.0; z += 0.25)
+        tree.updateNode(octomap::point3d(x, y, z), true);
+  tree.updateInnerOccupancy();
+  std::ostringstream blob;
+  ASSERT_TRUE(tree.writeBinary(blob));
+  const std::string data = blob.str();
+  map_update_t update{};
+  update.utime = 1060000;
+  update.map_id = 7;
+  update.data.assign(data.begin(), data.end());
+  update.size = static_cast<int>(update.data.size());
+  bytes = encode(update);
+  service.on_map(bytes.data(), static_cast<int>(bytes.size()));
+  EXPECT_NE(logs.back().find("map 7 loaded"), std::string::npos) << logs.back();
+  send_state(1100000);
+  service.cycle(1100000);
+  EXPECT_EQ(statuses.back().allocations, -1);  // a full plan, not a window replan
+  ASSERT_EQ(plans.back().status, plan_t::STATUS_OK)
+      << reinterpret_cast<const char*>(statuses.back().text);
+  planner::Trajectory x(plan_t::MAX_KNOTS);
+  ASSERT_TRUE(messages::to_trajectory(plans.back(), x));
+  const planner::ExactCheckResult exact = planner::check_plan(
+      x, scenario.problem.vehicle.body, *scenario.map, scenario.problem.terrain.safety_distance);
+  RecordProperty("clearance_with_pillar_m", std::to_string(exact.min_clearance));
+  planner::Trajectory old_route(plan_t::MAX_KNOTS);
+  ASSERT_TRUE(messages::to_trajectory(before, old_route));
+  EXPECT_FALSE(planner::check_plan(old_route, scenario.problem.vehicle.body, *scenario.map,
+                                   scenario.problem.terrain.safety_distance)
+                   .ok);  // the old route runs into the pillar
+  EXPECT_TRUE(exact.ok) << exact.min_clearance;
+  EXPECT_EQ(scenario.map->size(), tree.size());  // the service flies the new map
 }
 
 }  // namespace
