@@ -1,7 +1,6 @@
 # LCM message types (package dmoc), generated at build time: C++ and Python (for
 # tools/goal_client.py) by default, Java with -DDMOC_LCM_JAVA=ON (or `lcm-gen -j` by hand).
 find_program(LCM_GEN lcm-gen REQUIRED)
-option(DMOC_LCM_PYTHON "Generate the Python bindings of the message types" ON)
 option(DMOC_LCM_JAVA "Generate the Java sources of the message types" OFF)
 
 file(GLOB DMOC_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
@@ -18,12 +17,10 @@ add_custom_command(
   COMMENT "lcm-gen: C++ message types")
 add_custom_target(dmoc_lcmtypes_cpp DEPENDS ${generated})
 
-if(DMOC_LCM_PYTHON)
-  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/python/dmoc/__init__.py
-                     COMMAND ${LCM_GEN} -p --ppath ${CMAKE_CURRENT_BINARY_DIR}/python ${DMOC_LCM_FILES}
-                     DEPENDS ${DMOC_LCM_FILES} COMMENT "lcm-gen: Python message types")
-  add_custom_target(dmoc_lcmtypes_python ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/python/dmoc/__init__.py)
-endif()
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/python/dmoc/__init__.py
+                   COMMAND ${LCM_GEN} -p --ppath ${CMAKE_CURRENT_BINARY_DIR}/python ${DMOC_LCM_FILES}
+                   DEPENDS ${DMOC_LCM_FILES} COMMENT "lcm-gen: Python message types")
+add_custom_target(dmoc_lcmtypes_python ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/python/dmoc/__init__.py)
 if(DMOC_LCM_JAVA)
   add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/java/dmoc/plan_t.java
                      COMMAND ${LCM_GEN} -j --jpath ${CMAKE_CURRENT_BINARY_DIR}/java ${DMOC_LCM_FILES}

@@ -3,10 +3,10 @@
 # private network namespace (loopback only, ttl=0) for a few seconds of real time, flying
 # a short hop in the canyon. The log must carry every channel at its rate, and every
 # message must be valid (plans: the discrete dynamics to 1e-6).
-# usage: tests/process_test.sh BIN_DIR MIN_PLAN_HZ     (exit 77: no namespaces, skipped)
+# usage: tests/process_test.sh BIN_DIR MIN_PLAN_HZ [PLANNER_ARGS]   (exit 77: skipped)
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-bin=$1 min_plan_hz=${2:-15}
+bin=$1 min_plan_hz=${2:-15} planner_args=${3:-}
 cd "$top"
 if ! unshare -n true 2>/dev/null && ! unshare -rn true 2>/dev/null; then
   echo "process test: network namespaces are not available here; skipped" >&2
@@ -15,7 +15,8 @@ fi
 out=$(mktemp -d /tmp/dmoc-process-test.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 status=0
-DMOC_BIN=$bin tools/flight --output "$out" --goal "10 6 3 0" --timeout 6 --settle 1 || status=$?
+DMOC_BIN=$bin tools/flight --output "$out" --goal "10 6 3 0" --timeout 6 --settle 1 \
+  --planner-args "$planner_args" || status=$?
 if [[ $status -ne 0 && $status -ne 3 ]]; then  # 3: not arrived in time (allowed here)
   echo "process test: the flight failed ($status)" >&2
   cat "$out"/*.log >&2 || true

@@ -60,7 +60,8 @@ void usage() {
   std::fprintf(stderr,
                "usage: dmoc-planner [--config SCENARIO.yaml] [--lcm-url URL] [--rate Hz]\n"
                "  [--lockstep] [--no-hold] [--full-N n] [--horizon-N n] [--window s]\n"
-               "  [--latency s] [--deadline s] [--log-level error|warn|info|debug]\n"
+               "  [--latency s] [--deadline s] [--full-deadline s]\n"
+               "  [--log-level error|warn|info|debug]\n"
                "  [--state-channel C] [--goal-channel C] [--plan-channel C]\n"
                "  [--status-channel C] [--map-channel C]\n");
 }
@@ -90,6 +91,8 @@ int main(int argc, char** argv) {
       options.service.horizon.window = std::atof(argv[++i]);
     else if (arg == "--latency" && has_value)
       options.service.horizon.latency = std::atof(argv[++i]);
+    else if (arg == "--full-deadline" && has_value)
+      options.service.horizon.full_deadline = std::atof(argv[++i]);
     else if (arg == "--deadline" && has_value)
       options.service.horizon.replan_deadline = std::atof(argv[++i]);
     else if (arg == "--state-channel" && has_value)
@@ -175,9 +178,14 @@ int main(int argc, char** argv) {
     const std::int64_t now = now_us();
     if (next == 0) next = now;
     if (now >= next) {
-      daemon.cycle(now);
+      // Take every waiting message first (the freshest state, goals, maps): a cycle that
+      // overran must not starve the inputs.
+      while (bus.handleTimeout(0) > 0) {
+      }
+      daemon.cycle(now_us());
       next += period_us;
-      if (next < now) next = now + period_us;  // overran: skip, do not burst
+      const std::int64_t after = now_us();
+      if (next < after) next = after + period_us;  // overran: skip, do not burst
       continue;
     }
     bus.handleTimeout(static_cast<int>(std::max<std::int64_t>(1, (next - now) / 1000)));

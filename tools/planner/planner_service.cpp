@@ -82,6 +82,7 @@ void PlannerService::on_goal(const void* data, int size) {
   goal_arrival_ = message.has_arrival_time ? message.arrival_time : 0.0;
   goal_utime_ = message.utime;
   goal_pending_ = true;
+  goal_attempts_ = 0;
   log(2, "goal %lld: (%.1f, %.1f, %.1f)", static_cast<long long>(message.goal_id), p.x(), p.y(),
       p.z());
 }
@@ -162,10 +163,18 @@ void PlannerService::cycle(std::int64_t t_us) {
           static_cast<long long>(goal_id_));
     }
     result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
-    if (result.source != PlanSource::new_plan)
-      log(1, "goal %lld refused: %s", static_cast<long long>(goal_id_), result.reason);
     goal_pending_ = false;
     has_goal_ = result.source == PlanSource::new_plan;
+    if (has_goal_) {
+      goal_attempts_ = 0;
+    } else if (++goal_attempts_ < options_.goal_attempts) {
+      goal_pending_ = true;  // e.g. a full plan cut by its deadline: try again next cycle
+      log(1, "goal %lld: %s; trying again", static_cast<long long>(goal_id_), result.reason);
+    } else {
+      log(1, "goal %lld refused after %d attempts: %s", static_cast<long long>(goal_id_),
+          goal_attempts_, result.reason);
+      goal_attempts_ = 0;
+    }
   } else {
     if (far) log(1, "state is far from the plan: replanning from the full plan");
     if (stuck) log(1, "%d failed replans: replanning from the full plan", failures_);

@@ -23,6 +23,8 @@ struct ServiceOptions {
   /// Window replans that may fail in a row (flying the previous plan) before the window
   /// is solved from the full plan instead (as after a hover fallback).
   int failures_before_scratch = 3;
+  /// Full plans tried for a goal (one per cycle) before it is refused.
+  int goal_attempts = 3;
 };
 
 /// The options dmoc-planner --lockstep runs with: no wall-clock deadlines (iteration caps
@@ -72,7 +74,8 @@ class PlannerService {
   std::unique_ptr<planner::RecedingHorizonPlanner> planner_;
   ContinuousState state_;
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
-  int failures_ = 0;  // consecutive cycles without a new plan
+  int failures_ = 0;       // consecutive cycles without a new plan
+  int goal_attempts_ = 0;  // failed full plans for the current goal
   bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
   double plan_start_ = 0.0;
   Vector3 goal_ = Vector3::Zero();
