@@ -175,7 +175,7 @@ TEST(RecedingHorizon, FliesTheCanyonInWindWithTerrainClearance) {
     RecordProperty("max_iterations", sorted.back());
   }
   RecordProperty("min_plan_clearance_m", std::to_string(f.min_plan_clearance));
-  // Measured 515 of 520 new plans, final error 0.21 m, at most 2.5 m from the full plan
+  // Measured 516 of 520 new plans, final error 0.21 m, at most 2.6 m from the full plan
   // (the sim's air drag at ~13 m/s is not in the model; the estimator absorbs it).
   EXPECT_GE(f.new_plans, f.replans * 19 / 20);
   EXPECT_LT(f.final_error, 0.35);

@@ -50,7 +50,9 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
   SolverOptions window_options;
   window_options.deadline_seconds = options.replan_deadline;
   window_options.max_iterations = 50;
-  window_options.mu_warm = 1e-5;  // the measured state is off the plan: start less tight
+  window_options.mu_warm = options.window_mu;
+  window_options.dual_tolerance = options.window_dual_tolerance;
+  window_options.complementarity_tolerance = options.window_complementarity_tolerance;
   window_solver_ = std::make_unique<InteriorPointSolver>(
       with_structure(base, options.horizon_N, options.clearance_margin), window_options);
   window_good_.resize(window_solver_->nlp().variable_count(),
@@ -256,6 +258,10 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
                          reference, shift, window, window_solver_->nlp(),
                          window_solver_->multipliers());
   }
+  // From the full plan (another resolution: close to, not on, the window's solution) the
+  // barrier starts higher, as a refined level of coarse-to-fine does.
+  window_solver_->options().mu_warm =
+      reference_origin == Origin::full ? options_.refine_mu : options_.window_mu;
   result.summary = window_solver_->solve(candidate_, true);
   // A window stopped by its deadline or cap on a feasible iterate is flown (dynamically
   // exact, not optimal) rather than a shifted plan the vehicle has already left.

@@ -30,6 +30,15 @@ struct RecedingHorizonOptions {
   double disturbance_max = 0.3;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
+  /// Window termination (scaled, as SolverOptions): the dynamics stay at the solver's
+  /// primal tolerance (1e-8); optimality is relaxed to IPOPT's acceptable levels, since the
+  /// next replan refines it 50 ms later (saves ~3 of 13 iterations on the canyon).
+  double window_dual_tolerance = 1e-4;
+  /// Barrier at the start of a window solve warm-started from the previous window (the
+  /// measured state is off that plan), and from the full plan (a resampled solution).
+  double window_mu = 1e-5;
+  double refine_mu = 1e-2;
+  double window_complementarity_tolerance = 1e-6;
   /// Added to d_s in every solve: the distance field lower-bounds the exact distance only
   /// approximately, and plans are checked exactly against d_s before they are flown.
   double clearance_margin = 0.05;
