@@ -12,6 +12,9 @@ add_library(dmoc_planner
   src/nlp_boundary.cpp
   src/kkt.cpp
   src/solver.cpp
+  src/solver_steps.cpp
+  src/solver_line_search.cpp
+  src/solver_rti.cpp
   src/chart.cpp
   src/resolution.cpp
   src/coarse_to_fine.cpp
@@ -20,6 +23,7 @@ add_library(dmoc_planner
   src/distance_field.cpp
   src/clearance.cpp
   src/exact_check.cpp
+  src/reintegrate.cpp
   src/receding_horizon.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
 target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

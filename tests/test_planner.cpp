@@ -104,6 +104,12 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
     Q.boundary.exact_initial_velocity = true;
     Q.boundary.Omega_initial = Vector3(0.3, -0.2, 0.5);
     Q.boundary.velocity_initial = Vector3(1.0, -0.5, 0.3);
+    // Held initial controls and duration (receding-horizon windows): equality rows.
+    Q.boundary.fix_initial_controls = true;
+    Q.boundary.u_initial = Vector2(9.0, 0.2);
+    Q.boundary.alpha_initial = Vector2(0.05, -0.02);
+    Q.duration = 3.0;
+    Q.hold_duration = true;
     for (const ProblemDefinition& problem : {P, Q}) {
       TrajectoryNlp nlp(problem);
       const Trajectory x = disturbed_guess(nlp, random);
@@ -321,9 +327,10 @@ TEST(PlannerSolution, IterationAndDeadlineLimitsReturnTheBestIterate) {
   EXPECT_EQ(s.summary.status, SolveStatus::iteration_limit);
   EXPECT_EQ(s.summary.iterations, 3);
   EXPECT_TRUE(std::isfinite(s.summary.cost));
-  solver.options().max_iterations = 200;
-  solver.options().deadline_seconds = 0.0;
-  s = solve(solver);
+  options.max_iterations = 200;
+  options.deadline_seconds = 0.0;
+  InteriorPointSolver late(P, options);
+  s = solve(late);
   EXPECT_EQ(s.summary.status, SolveStatus::deadline);
 }
 

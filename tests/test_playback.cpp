@@ -164,7 +164,7 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
     lowest_clearance = std::min(lowest_clearance, exact.min_clearance);
     if (i == 0) continue;
     // Continuity: the plan starts where the previous one had the vehicle, with the
-    // controls it was applying (held to +-kInitialControlPlay).
+    // controls it was applying (held exactly).
     const plan_t& previous = recorded[i - 1];
     const double t = 1e-6 * static_cast<double>(plan.start_utime - previous.start_utime);
     const ControlInput applied = messages::controls_at(previous, t);
@@ -187,7 +187,7 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
   RecordProperty("lowest_exact_clearance_m", text(lowest_clearance));
   EXPECT_LE(worst_match, 1e-9);
   EXPECT_LE(worst_residual, 1e-6);
-  EXPECT_LE(worst_control_jump, planner::kInitialControlPlay + 1e-9);
+  EXPECT_LE(worst_control_jump, 1e-9);  // measured 1.3e-12
   EXPECT_LT(worst_position_jump, 0.2);
   EXPECT_GE(lowest_clearance, P.terrain.safety_distance - 1e-9);
   EXPECT_GE(new_plans, static_cast<int>(recorded.size()) * 9 / 10);

@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/receding_horizon.hpp"
 #include "messages.hpp"
 #include "planner_scenarios.hpp"
@@ -21,10 +23,13 @@ using namespace dmoc;
 using namespace dmoc::planner;
 
 struct Flight {
-  int replans = 0, new_plans = 0, fallbacks = 0, max_iterations = 0;
-  long replan_allocations = 0;
+  int replans = 0, new_plans = 0, fallbacks = 0, rejected = 0, prepared = 0;
+  long replan_allocations = 0;  // replans and preparations after the first 3
   double final_error = 0.0, max_tracking_error = 0.0;
-  double min_plan_clearance = 1e9;
+  double min_plan_clearance = 1e9;       // distance field, knots of every new plan
+  double min_flown_plan_check = 1e9;     // exact check of every plan flown
+  double min_flown_clearance = 1e9;      // exact, along the flown path (10 ms)
+  double worst_dynamics_residual = 0.0;  // of every new plan, (10), (16), (17)
   std::vector<int> iterations;
 };
 
@@ -35,37 +40,50 @@ struct FlightSetup {
   Vector3 goal = Vector3(10, 5, 2);
   double seconds = 6.0;
   std::function<double(const Trajectory&)> min_clearance;  // optional, per new plan
+  const octomap::OcTree* map = nullptr;  // optional: every plan is checked exactly (d_s)
+  double safety_distance = 0.0;
 };
 
-FlightSetup scenario_a_setup(double seconds) {
+FlightSetup scenario_a_setup(double seconds, WindowMode mode) {
   FlightSetup setup;
   setup.options.full_N = 32;
   setup.options.horizon_N = 24;
   setup.options.window = 2.0;
+  setup.options.window_mode = mode;
   setup.seconds = seconds;
   return setup;
 }
 
+double dynamics_residual(const TrajectoryNlp& nlp, const Trajectory& x, std::vector<double>& c,
+                         std::vector<double>& g) {
+  // Rows 12 .. final(): reconstruction (10), rotation (16), translation (17).
+  if (nlp.evaluate_constraints(x, c, g) != Status::ok) return 1e9;
+  double worst = 0.0;
+  for (int i = 12; i < nlp.constraints().final(); ++i)
+    worst = std::max(worst, std::abs(c[i]));
+  return worst;
+}
+
+// The planner in closed loop with the simulated vehicle, as dmoc-planner runs it: replan,
+// exact check (a failing new plan falls back), publish, then prepare the next step.
 Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
   // No wall-clock deadlines in tests: the iteration caps bound the work, deterministically.
   setup.options.replan_deadline = 1e3;
   setup.options.full_deadline = 1e3;
   RecedingHorizonPlanner planner(setup.base, setup.options);
-  HelicopterParameters vehicle = setup.base.vehicle;
+  const TrajectoryNlp& window_nlp = planner.window_solver().nlp();
+  std::vector<double> c(window_nlp.equality_count()), g(window_nlp.inequality_count());
   const std::int64_t t0 = 1000000;
-  sim::Simulator simulator(vehicle, sim_options, setup.initial, t0);
+  sim::Simulator simulator(setup.base.vehicle, sim_options, setup.initial, t0);
   auto now = [&] { return 1e-6 * static_cast<double>(simulator.utime() - t0); };
   auto publish = [&](const ReplanResult& r, plan_t& plan) {
     messages::to_plan(planner.plan(), simulator.utime(), 1,
                       t0 + static_cast<std::int64_t>(std::llround(r.start_time * 1e6)), 0, plan);
     simulator.set_plan(plan);
   };
-  if (std::getenv("DMOC_TRACE_IT"))
-    planner.window_solver().set_iteration_callback([](const IterationInfo& i) {
-      std::fprintf(stderr, "   %3d f %.6e pr %.2e du %.2e co %.2e mu %.1e dw %.1e st %.2e ls %d\n",
-                   i.iteration, i.cost, i.primal, i.dual, i.complementarity, i.mu, i.delta_w,
-                   i.step, i.line_search_trials);
-    });
+  ExactCheckOptions check;
+  check.substeps = 2;
+  const BodyGeometry& body = setup.base.vehicle.body;
   plan_t plan;
   const ReplanResult first = planner.set_goal(setup.goal, 0.0, simulator.state(), now());
   EXPECT_EQ(first.source, PlanSource::new_plan);
@@ -76,87 +94,117 @@ Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
   const int total = static_cast<int>(setup.seconds / sim_options.dt);
   for (int i = 1; i <= total; ++i) {
     EXPECT_TRUE(simulator.step());
+    const ContinuousState& state = simulator.state();
+    if (setup.map && i % 10 == 0) {
+      f.min_flown_clearance = std::min(f.min_flown_clearance,
+                                       hull_clearance(*setup.map, body, state.R, state.p, check));
+    }
     if (i % steps_per_replan != 0) continue;
     const double t = now();
-    const Knot predicted = sample(planner.plan(), t - last_start);
-    const double prediction_error = (predicted.p - simulator.state().p).norm();
     const long before = dmoc::diagnostics::allocation_count();
-    const ReplanResult r = planner.replan(simulator.state(), t);
-    last_start = r.start_time;
-    if (f.replans >= 3) f.replan_allocations += dmoc::diagnostics::allocation_count() - before;
+    ReplanResult r = planner.replan(state, t);
+    long allocations = dmoc::diagnostics::allocation_count() - before;
     ++f.replans;
     if (r.source == PlanSource::new_plan) {
-      ++f.new_plans;
-      f.max_iterations = std::max(f.max_iterations, r.summary.iterations);
       f.iterations.push_back(r.summary.iterations);
+      f.worst_dynamics_residual =
+          std::max(f.worst_dynamics_residual, dynamics_residual(window_nlp, planner.plan(), c, g));
       if (setup.min_clearance)
         f.min_plan_clearance = std::min(f.min_plan_clearance, setup.min_clearance(planner.plan()));
-    } else {
-      ++f.fallbacks;
+      if (r.prepared) ++f.prepared;
     }
+    if (setup.map) {
+      ExactCheckResult exact =
+          check_plan(planner.plan(), body, *setup.map, setup.safety_distance, check);
+      if (!exact.ok && r.source == PlanSource::new_plan) {
+        ++f.rejected;
+        r = planner.reject_new_plan(state, t, "new plan failed the exact clearance check");
+        exact = check_plan(planner.plan(), body, *setup.map, setup.safety_distance, check);
+      }
+      f.min_flown_plan_check = std::min(f.min_flown_plan_check, exact.min_clearance);
+    }
+    if (r.source == PlanSource::new_plan)
+      ++f.new_plans;
+    else
+      ++f.fallbacks;
     publish(r, plan);
+    last_start = r.start_time;
+    const long before_prepare = dmoc::diagnostics::allocation_count();
+    planner.prepare(t + 0.05);
+    allocations += dmoc::diagnostics::allocation_count() - before_prepare;
+    if (f.replans > 3) f.replan_allocations += allocations;
     const Knot expected = sample(planner.full_plan(), t - planner.full_plan_start());
     if (std::getenv("DMOC_TRACE"))  // a per-replan trace for diagnosis
-      std::fprintf(stderr, "t %6.2f %-22s %-18s it %3d error %6.3f prediction %.4f\n", t,
+      std::fprintf(stderr, "t %6.2f %-22s %-15s it %3d error %6.3f miss %.4f %s\n", t,
                    to_string(r.source), to_string(r.summary.status), r.summary.iterations,
-                   (simulator.state().p - expected.p).norm(), prediction_error);
-    f.max_tracking_error =
-        std::max(f.max_tracking_error, (simulator.state().p - expected.p).norm());
+                   (state.p - expected.p).norm(), r.terminal_miss, r.reason);
+    f.max_tracking_error = std::max(f.max_tracking_error, (state.p - expected.p).norm());
   }
+  (void)last_start;
   f.final_error = (simulator.state().p - setup.goal).norm();
   return f;
 }
 
-TEST(RecedingHorizon, ArrivesInClosedLoopWithWarmReplansThatAllocateNothing) {
+int median(std::vector<int> v) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+class WindowModes : public ::testing::TestWithParam<WindowMode> {};
+
+TEST_P(WindowModes, ArrivesInClosedLoopWithWarmReplansThatAllocateNothing) {
   sim::SimulatorOptions calm;
-  const Flight f = fly(calm, scenario_a_setup(6.0));
+  const Flight f = fly(calm, scenario_a_setup(6.0, GetParam()));
   RecordProperty("final_error_m", std::to_string(f.final_error));
   RecordProperty("max_tracking_error_m", std::to_string(f.max_tracking_error));
   RecordProperty("new_plans", std::to_string(f.new_plans) + " of " + std::to_string(f.replans));
   EXPECT_GE(f.replans, 100);
-  EXPECT_GE(f.new_plans, f.replans * 19 / 20);  // measured 120 of 120
-  EXPECT_LE(f.max_iterations, 50);
-  EXPECT_LT(f.final_error, 0.2);  // measured 0.15 m
+  EXPECT_EQ(f.new_plans, f.replans);  // measured 120 of 120 in both modes
+  EXPECT_LT(f.final_error, 0.2);      // measured 0.14 (real time), 0.15 m (converged)
+  EXPECT_LE(f.worst_dynamics_residual, 1e-6);
   EXPECT_EQ(f.replan_allocations, 0);
+  if (GetParam() == WindowMode::real_time) {
+    // One QP iteration on the prepared factor is the rule; every window after the first
+    // was prepared before its state arrived.
+    EXPECT_EQ(median(f.iterations), 1);
+    EXPECT_EQ(f.prepared, f.new_plans - 1);
+  }
 }
 
-TEST(RecedingHorizon, RejectsWindAndModelMismatch) {
+TEST_P(WindowModes, RejectsWindAndModelMismatch) {
   sim::SimulatorOptions gusty;
   gusty.wind.steady = Vector3(1.0, -0.5, 0.0);
   gusty.wind.gust_amplitude = 0.5;
   gusty.wind.drag = 0.3;
   gusty.mass_scale = 1.05;
   gusty.inertia_scale = 1.1;
-  const Flight f = fly(gusty, scenario_a_setup(7.0));
+  const Flight f = fly(gusty, scenario_a_setup(7.0, GetParam()));
   RecordProperty("final_error_m", std::to_string(f.final_error));
   RecordProperty("new_plans", std::to_string(f.new_plans) + " of " + std::to_string(f.replans));
   EXPECT_EQ(f.replan_allocations, 0);
-  EXPECT_GE(f.new_plans, f.replans * 19 / 20);  // measured 140 of 140
-  EXPECT_LT(f.final_error, 0.3);                // measured 0.19 m
+  EXPECT_EQ(f.new_plans, f.replans);  // measured 140 of 140
+  EXPECT_LT(f.final_error, 0.3);      // measured 0.19 m
+  EXPECT_LE(f.worst_dynamics_residual, 1e-6);
 }
 
-TEST(RecedingHorizon, FliesTheCanyonInWindWithTerrainClearance) {
+INSTANTIATE_TEST_SUITE_P(RecedingHorizon, WindowModes,
+                         ::testing::Values(WindowMode::real_time, WindowMode::converged),
+                         [](const auto& mode) { return std::string(to_string(mode.param)); });
+
+TEST(RecedingHorizon, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanCheckedExactly) {
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(
       std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml", scenario);
   ASSERT_TRUE(loaded.ok) << loaded.error;
   FlightSetup setup;
   setup.base = scenario.problem;
+  setup.options.window_mode = WindowMode::real_time;
   setup.initial.p = scenario.problem.boundary.p_initial;
   setup.goal = scenario.problem.boundary.p_final;
   setup.seconds = 26.0;
-  const SignedDistanceField& field = *scenario.field;
-  const double d_s = scenario.problem.terrain.safety_distance;
-  const BodyGeometry& body = scenario.problem.vehicle.body;
-  setup.min_clearance = [&](const Trajectory& x) {
-    double lowest = 1e9;
-    for (int k = 0; k <= x.N; ++k)
-      for (int s = 0; s < body.sphere_count; ++s) {
-        const Vector3 centre = x.knots[k].p + x.knots[k].R * body.spheres[s].center;
-        lowest = std::min(lowest, field.distance(centre) - body.spheres[s].radius - d_s);
-      }
-    return lowest;
-  };
+  setup.map = scenario.map.get();
+  setup.safety_distance = scenario.problem.terrain.safety_distance;
   sim::SimulatorOptions windy;  // as config/sim/default.yaml
   windy.wind.steady = Vector3(0.5, 0.0, 0.0);
   windy.wind.gust_amplitude = 0.3;
@@ -167,20 +215,19 @@ TEST(RecedingHorizon, FliesTheCanyonInWindWithTerrainClearance) {
   RecordProperty("final_error_m", std::to_string(f.final_error));
   RecordProperty("max_tracking_error_m", std::to_string(f.max_tracking_error));
   RecordProperty("new_plans", std::to_string(f.new_plans) + " of " + std::to_string(f.replans));
-  std::vector<int> sorted = f.iterations;
-  std::sort(sorted.begin(), sorted.end());
-  if (!sorted.empty()) {
-    RecordProperty("median_iterations", sorted[sorted.size() / 2]);
-    RecordProperty("p90_iterations", sorted[sorted.size() * 9 / 10]);
-    RecordProperty("max_iterations", sorted.back());
-  }
-  RecordProperty("min_plan_clearance_m", std::to_string(f.min_plan_clearance));
-  // Measured 516 of 520 new plans, final error 0.21 m, at most 2.6 m from the full plan
-  // (the sim's air drag at ~13 m/s is not in the model; the estimator absorbs it).
-  EXPECT_GE(f.new_plans, f.replans * 19 / 20);
-  EXPECT_LT(f.final_error, 0.35);
-  EXPECT_LT(f.max_tracking_error, 3.0);
-  EXPECT_GE(f.min_plan_clearance, -0.05);  // the field's clearance of every new plan's knots
+  RecordProperty("median_iterations", median(f.iterations));
+  RecordProperty("min_flown_clearance_m", std::to_string(f.min_flown_clearance));
+  const double d_s = setup.safety_distance;
+  // Every plan flown passed the exact check; the path flown clears the terrain.
+  EXPECT_GE(f.min_flown_plan_check, d_s);
+  EXPECT_GT(f.min_flown_clearance, 0.8 * d_s);  // measured 0.57 m (d_s = 0.5)
+  EXPECT_GE(f.new_plans, f.replans * 19 / 20);  // measured 518 of 520 (1 rejected)
+  EXPECT_LE(f.rejected, f.replans / 50);
+  EXPECT_LT(f.final_error, 0.35);              // measured 0.21 m
+  EXPECT_LT(f.max_tracking_error, 3.0);        // from the full plan; measured 2.6 m
+  EXPECT_LE(f.worst_dynamics_residual, 1e-6);  // re-integrated: measured ~1e-12
+  EXPECT_EQ(median(f.iterations), 1);
+  EXPECT_GE(f.prepared, f.new_plans * 9 / 10);
   EXPECT_EQ(f.replan_allocations, 0);
 }
 

@@ -3,9 +3,12 @@
 // rate warm-started from its last plan, publishes plans and a status every cycle, and
 // survives bad messages.
 #include <octomap/OcTree.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -54,13 +57,44 @@ struct Options {
   std::string state_channel = "DMOC_STATE", goal_channel = "DMOC_GOAL", plan_channel = "DMOC_PLAN",
               status_channel = "DMOC_PLANNER_STATUS", map_channel = "DMOC_MAP";
   bool lockstep = false;  // replan on state time, not wall time (deterministic runs)
+  // Real-time process options (each falls back with a warning where not permitted).
+  bool lock_memory = false;  // mlockall: no page faults on the hot path
+  int priority = 0;          // > 0: SCHED_FIFO at this priority
+  int cpu = -1;              // >= 0: pinned to this CPU
 };
+
+// mlockall, SCHED_FIFO and CPU affinity, before LCM starts its threads (they inherit
+// them). Where the kernel refuses (no CAP_SYS_NICE, RLIMIT_MEMLOCK, a CPU not in the
+// cgroup), the daemon warns and runs without.
+void apply_realtime(const Options& options) {
+  if (options.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    log(1, "mlockall failed (%s); memory stays pageable", std::strerror(errno));
+  if (options.priority > 0) {
+    sched_param parameter{};
+    parameter.sched_priority = options.priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &parameter) != 0)
+      log(1, "SCHED_FIFO %d refused (%s); normal scheduling", options.priority,
+          std::strerror(errno));
+  }
+  if (options.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(options.cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0)
+      log(1, "affinity to CPU %d refused (%s); not pinned", options.cpu, std::strerror(errno));
+  }
+  if (options.lock_memory || options.priority > 0 || options.cpu >= 0) {
+    log(2, "real time: memory %s, policy %s, cpu %d", options.lock_memory ? "locked" : "pageable",
+        sched_getscheduler(0) == SCHED_FIFO ? "SCHED_FIFO" : "normal", sched_getcpu());
+  }
+}
 
 void usage() {
   std::fprintf(stderr,
                "usage: dmoc-planner [--config SCENARIO.yaml] [--lcm-url URL] [--rate Hz]\n"
                "  [--lockstep] [--no-hold] [--full-N n] [--horizon-N n] [--window s]\n"
                "  [--latency s] [--deadline s] [--full-deadline s]\n"
+               "  [--window-solver real_time|converged] [--mlockall] [--priority p] [--cpu c]\n"
                "  [--log-level error|warn|info|debug]\n"
                "  [--state-channel C] [--goal-channel C] [--plan-channel C]\n"
                "  [--status-channel C] [--map-channel C]\n");
@@ -95,6 +129,17 @@ int main(int argc, char** argv) {
       options.service.horizon.full_deadline = std::atof(argv[++i]);
     else if (arg == "--deadline" && has_value)
       options.service.horizon.replan_deadline = std::atof(argv[++i]);
+    else if (arg == "--window-solver" && has_value) {
+      if (!planner::parse_window_mode(argv[++i], options.service.horizon.window_mode)) {
+        usage();
+        return 2;
+      }
+    } else if (arg == "--mlockall")
+      options.lock_memory = true;
+    else if (arg == "--priority" && has_value)
+      options.priority = std::atoi(argv[++i]);
+    else if (arg == "--cpu" && has_value)
+      options.cpu = std::atoi(argv[++i]);
     else if (arg == "--state-channel" && has_value)
       options.state_channel = argv[++i];
     else if (arg == "--goal-channel" && has_value)
@@ -129,6 +174,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-planner: %s\n", loaded.error.c_str());
     return 2;
   }
+  apply_realtime(options);
   ::lcm::LCM bus(options.url);
   if (!bus.good()) {
     std::fprintf(stderr, "dmoc-planner: cannot open LCM at '%s'\n", options.url.c_str());
@@ -161,9 +207,9 @@ int main(int argc, char** argv) {
   bus.subscribe(options.goal_channel, &Dispatch::goal, &dispatch);
   bus.subscribe(options.map_channel, &Dispatch::map, &dispatch);
   const auto& horizon = options.service.horizon;
-  log(2, "ready: %s, %.0f Hz, full N = %d, window N = %d over %.1f s%s", scenario.name.c_str(),
-      options.service.rate, horizon.full_N, horizon.horizon_N, horizon.window,
-      options.lockstep ? ", lockstep" : "");
+  log(2, "ready: %s, %.0f Hz, full N = %d, window N = %d over %.1f s, %s windows%s",
+      scenario.name.c_str(), options.service.rate, horizon.full_N, horizon.horizon_N,
+      horizon.window, to_string(horizon.window_mode), options.lockstep ? ", lockstep" : "");
 
   const std::int64_t started_us = now_us();
   const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / options.service.rate));

@@ -6,34 +6,19 @@
 
 namespace dmoc {
 
+namespace {
+
+// Newton's method on A(Omega) = dtau^-1(h Omega)^T I Omega = b from Omega_start, with
+// J = dA/dOmega = dtau^-1(h Omega)^T I + h d/dx[dtau^-1(x)^T Pi]; writes Omega, the
+// iteration count and the final residual into result.
 template <class Map>
-Status forward_step(const HelicopterParameters& parameters, const Knot& previous,
-                    const Knot& current, const Vector2& u_next, const Vector2& alpha_next,
-                    const Vector3& Omega_previous, double h, const NewtonOptions& options,
-                    StepResult& result) {
-  if (!all_finite(previous) || !all_finite(current) || !u_next.allFinite() ||
-      !alpha_next.allFinite() || !Omega_previous.allFinite() || !std::isfinite(h)) {
-    return Status::non_finite_input;
-  }
-  if (!(h > 0.0)) return Status::invalid_time_step;
-
-  std::array<KnotForces, 3> forces;
-  evaluate_knot_forces(parameters, previous.u, previous.alpha, false, forces[0]);
-  evaluate_knot_forces(parameters, current.u, current.alpha, false, forces[1]);
-  evaluate_knot_forces(parameters, u_next, alpha_next, false, forces[2]);
-
-  // (16) as A(Omega_k) = b with A(Omega) = dtau^-1(h Omega)^T I Omega.
-  const Matrix3& inertia = parameters.inertia;
-  const Vector3 b =
-      Map::dtau_inverse_transpose_times(-h * Omega_previous, inertia * Omega_previous) +
-      0.25 * h * (forces[0].torque + 2.0 * forces[1].torque + forces[2].torque);
+Status solve_momentum(const Matrix3& inertia, const Vector3& b, const Vector3& Omega_start,
+                      double h, const NewtonOptions& options, StepResult& result) {
   const double tolerance = options.tolerance * std::max(1.0, b.lpNorm<Eigen::Infinity>());
-
-  Vector3 Omega = Omega_previous;
+  Vector3 Omega = Omega_start;
   Matrix3 dN;
   Vector3 residual = Map::dtau_inverse_transpose_times(h * Omega, inertia * Omega, &dN) - b;
   double residual_norm = residual.lpNorm<Eigen::Infinity>();
-  // Newton on A(Omega) = b; J = dA/dOmega = dtau^-1(h Omega)^T I + h d/dx[dtau^-1(x)^T Pi].
   auto newton_step = [&](const Vector3& from, const Vector3& from_residual, Vector3& to,
                          Vector3& to_residual) {
     const Matrix3 J = Map::dtau_inverse(h * from).transpose() * inertia + h * dN;
@@ -65,6 +50,35 @@ Status forward_step(const HelicopterParameters& parameters, const Knot& previous
   result.Omega = Omega;
   result.newton_iterations = iterations;
   result.newton_residual = residual_norm;
+  return Status::ok;
+}
+
+}  // namespace
+
+template <class Map>
+Status forward_step(const HelicopterParameters& parameters, const Knot& previous,
+                    const Knot& current, const Vector2& u_next, const Vector2& alpha_next,
+                    const Vector3& Omega_previous, double h, const NewtonOptions& options,
+                    StepResult& result) {
+  if (!all_finite(previous) || !all_finite(current) || !u_next.allFinite() ||
+      !alpha_next.allFinite() || !Omega_previous.allFinite() || !std::isfinite(h)) {
+    return Status::non_finite_input;
+  }
+  if (!(h > 0.0)) return Status::invalid_time_step;
+
+  std::array<KnotForces, 3> forces;
+  evaluate_knot_forces(parameters, previous.u, previous.alpha, false, forces[0]);
+  evaluate_knot_forces(parameters, current.u, current.alpha, false, forces[1]);
+  evaluate_knot_forces(parameters, u_next, alpha_next, false, forces[2]);
+
+  // (16) as A(Omega_k) = b with A(Omega) = dtau^-1(h Omega)^T I Omega.
+  const Matrix3& inertia = parameters.inertia;
+  const Vector3 b =
+      Map::dtau_inverse_transpose_times(-h * Omega_previous, inertia * Omega_previous) +
+      0.25 * h * (forces[0].torque + 2.0 * forces[1].torque + forces[2].torque);
+  const Status solved = solve_momentum<Map>(inertia, b, Omega_previous, h, options, result);
+  if (solved != Status::ok) return solved;
+  const Vector3 Omega = result.Omega;
 
   // (10): R_{k+1} = R_k tau(h Omega_k).
   result.R_next = current.R * Map::tau(h * Omega);
@@ -77,6 +91,31 @@ Status forward_step(const HelicopterParameters& parameters, const Knot& previous
   if (!result.R_next.allFinite() || !result.p_next.allFinite() || !Omega.allFinite()) {
     return Status::non_finite_result;
   }
+  return Status::ok;
+}
+
+template <class Map>
+Status initial_step(const HelicopterParameters& parameters, const Knot& first,
+                    const Vector2& u_next, const Vector2& alpha_next, const Vector3& Omega_0,
+                    const Vector3& v_0, double h, const NewtonOptions& options,
+                    StepResult& result) {
+  if (!all_finite(first) || !u_next.allFinite() || !alpha_next.allFinite() ||
+      !Omega_0.allFinite() || !v_0.allFinite() || !std::isfinite(h)) {
+    return Status::non_finite_input;
+  }
+  if (!(h > 0.0)) return Status::invalid_time_step;
+  KnotForces forces_0, forces_1;
+  evaluate_knot_forces(parameters, first.u, first.alpha, false, forces_0);
+  evaluate_knot_forces(parameters, u_next, alpha_next, false, forces_1);
+  const Vector3 b = parameters.inertia * Omega_0 + 0.25 * h * (forces_0.torque + forces_1.torque);
+  const Status solved = solve_momentum<Map>(parameters.inertia, b, Omega_0, h, options, result);
+  if (solved != Status::ok) return solved;
+  result.R_next = first.R * Map::tau(h * result.Omega);
+  const Vector3 impulse = parameters.m * v_0 +
+                          0.25 * h * (first.R * forces_0.force + result.R_next * forces_1.force) +
+                          0.5 * h * constant_force(parameters);
+  result.p_next = first.p + (h / parameters.m) * impulse;
+  if (!result.R_next.allFinite() || !result.p_next.allFinite()) return Status::non_finite_result;
   return Status::ok;
 }
 
@@ -116,6 +155,9 @@ Status simulate(const HelicopterParameters& parameters, std::span<Knot> knots,
 #define DMOC_INSTANTIATE_FORWARD_SIMULATION(MAP)                                                  \
   template Status forward_step<MAP>(const HelicopterParameters&, const Knot&, const Knot&,        \
                                     const Vector2&, const Vector2&, const Vector3&, double,       \
+                                    const NewtonOptions&, StepResult&);                           \
+  template Status initial_step<MAP>(const HelicopterParameters&, const Knot&, const Vector2&,     \
+                                    const Vector2&, const Vector3&, const Vector3&, double,       \
                                     const NewtonOptions&, StepResult&);                           \
   template Status simulate<MAP>(const HelicopterParameters&, std::span<Knot>, std::span<Vector3>, \
                                 double, const NewtonOptions&, SimulationReport*);

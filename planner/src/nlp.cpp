@@ -98,6 +98,8 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(proble
   variables_.N = problem.N;
   constraints_.N = problem.N;
   constraints_.terminal_rows = terminal_rotation_rows(problem.boundary.terminal_rotation);
+  constraints_.held_rows =
+      (problem.boundary.fix_initial_controls ? 4 : 0) + (problem.hold_duration ? 1 : 0);
   constraints_.inequalities_per_knot = inequalities_per_knot(problem);
   constraints_.inequalities_per_segment = inequalities_per_segment(problem);
 
@@ -108,6 +110,24 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(proble
   for (int i = 0; i < n; ++i) {
     if (std::isfinite(lower_[i])) lower_bounded_.push_back(i);
     if (std::isfinite(upper_[i])) upper_bounded_.push_back(i);
+  }
+
+  // Terrain rows: after spheres, floor and tilt at each knot; after |Omega| per segment.
+  if (problem.terrain.enabled()) {
+    const int per_knot = constraints_.inequalities_per_knot;
+    const int per_segment = constraints_.inequalities_per_segment;
+    const int body = problem.vehicle.body.sphere_count;
+    const int knot_offset =
+        problem.sphere_count + (problem.floor.enabled ? 1 : 0) + (problem.tilt_max > 0.0 ? 1 : 0);
+    for (int k = 0; k <= problem.N; ++k)
+      for (int j = 0; j < body; ++j)
+        terrain_rows_.push_back(k * per_knot + knot_offset + j);
+    if (problem.terrain.at_midpoints) {
+      const int segment_offset = (problem.N + 1) * per_knot + (problem.Omega_max > 0.0 ? 1 : 0);
+      for (int k = 0; k < problem.N; ++k)
+        for (int j = 0; j < body; ++j)
+          terrain_rows_.push_back(segment_offset + k * per_segment + j);
+    }
   }
 
   Trajectory guess(problem.N);
@@ -131,12 +151,22 @@ Status TrajectoryNlp::update(const ProblemDefinition& problem) {
       problem.floor.enabled != problem_.floor.enabled ||
       std::isfinite(problem.ceiling) != std::isfinite(problem_.ceiling) ||
       problem.corridor.enabled != problem_.corridor.enabled ||
-      problem.boundary.exact_initial_velocity != problem_.boundary.exact_initial_velocity) {
+      problem.boundary.exact_initial_velocity != problem_.boundary.exact_initial_velocity ||
+      problem.boundary.fix_initial_controls != problem_.boundary.fix_initial_controls ||
+      problem.hold_duration != problem_.hold_duration) {
     return Status::invalid_size;
   }
   problem_ = problem;
   set_bounds();  // same bounded set, new values (vehicle bounds, h range)
   return Status::ok;
+}
+
+void TrajectoryNlp::set_initial_state(const BoundaryConditions& measured) {
+  BoundaryConditions& b = problem_.boundary;
+  b.R_initial = measured.R_initial;
+  b.p_initial = measured.p_initial;
+  b.Omega_initial = measured.Omega_initial;
+  b.velocity_initial = measured.velocity_initial;
 }
 
 void TrajectoryNlp::set_bounds() {
@@ -152,29 +182,45 @@ void TrajectoryNlp::set_bounds() {
     lower_[a + 1] = -b.alpha_r_max;
     upper_[a + 1] = b.alpha_r_max;
   }
-  const BoundaryConditions& bc = problem_.boundary;
-  if (bc.fix_initial_controls) {
-    // The controls being applied when the plan starts, inside the vehicle's bounds.
-    const int u = variables_.u(0), a = variables_.alpha(0);
-    const double values[4] = {bc.u_initial[0], bc.u_initial[1], bc.alpha_initial[0],
-                              bc.alpha_initial[1]};
-    const int index[4] = {u, u + 1, a, a + 1};
-    for (int i = 0; i < 4; ++i) {
-      const double value = std::clamp(values[i], lower_[index[i]] + kInitialControlPlay,
-                                      upper_[index[i]] - kInitialControlPlay);
-      lower_[index[i]] = value - kInitialControlPlay;
-      upper_[index[i]] = value + kInitialControlPlay;
-    }
-  }
   lower_[variables_.h()] = problem_.h_min;
   upper_[variables_.h()] = problem_.h_max;
-  if (problem_.duration > 0.0) {
+  if (problem_.duration > 0.0 && !problem_.hold_duration) {
     // The duration sets h (coarse levels of a coarse-to-fine solve may lie outside the
     // vehicle's h range; the caller checks the target level).
     const double h = problem_.duration / problem_.N;
     lower_[variables_.h()] = h * (1.0 - kDurationPlay);
     upper_[variables_.h()] = h * (1.0 + kDurationPlay);
   }
+}
+
+void TrajectoryNlp::held_values(double values[5]) const {
+  // Strictly inside the bounds, where the barrier is defined.
+  const BoundaryConditions& bc = problem_.boundary;
+  const int index[4] = {variables_.u(0), variables_.u(0) + 1, variables_.alpha(0),
+                        variables_.alpha(0) + 1};
+  const double wanted[4] = {bc.u_initial[0], bc.u_initial[1], bc.alpha_initial[0],
+                            bc.alpha_initial[1]};
+  for (int i = 0; i < 4; ++i) {
+    values[i] = std::clamp(wanted[i], lower_[index[i]] + kInitialControlPlay,
+                           upper_[index[i]] - kInitialControlPlay);
+  }
+  const int h = variables_.h();
+  const double play = 1e-6 * (upper_[h] - lower_[h]);
+  values[4] = std::clamp(problem_.duration / problem_.N, lower_[h] + play, upper_[h] - play);
+}
+
+void TrajectoryNlp::write_held_values(const Trajectory& x, std::span<double> c) const {
+  if (constraints_.held_rows == 0) return;
+  double values[5];
+  held_values(values);
+  int row = constraints_.held();
+  if (problem_.boundary.fix_initial_controls) {
+    c[row++] = x.knots[0].u[0] - values[0];
+    c[row++] = x.knots[0].u[1] - values[1];
+    c[row++] = x.knots[0].alpha[0] - values[2];
+    c[row++] = x.knots[0].alpha[1] - values[3];
+  }
+  if (problem_.hold_duration) c[row] = x.h - values[4];
 }
 
 double TrajectoryNlp::value(const Trajectory& x, int i) const {
@@ -252,6 +298,29 @@ void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradien
       w.w_u * effort + w.w_Omega * rates - w.w_alpha * smoothness / (x.h * x.h) + w.w_T * N;
 }
 
+Status TrajectoryNlp::evaluate_initial_rows(const Trajectory& x, std::span<double> c) const {
+  const BoundaryConditions& bc = problem_.boundary;
+  auto put3 = [&](int row, const Vector3& v) {
+    c[row] = v[0];
+    c[row + 1] = v[1];
+    c[row + 2] = v[2];
+  };
+  const Matrix3 Q0 = bc.R_initial.transpose() * x.knots[0].R;
+  if (!(Cayley::domain_margin(Q0) > kMinimumDomainMargin)) return Status::singular_rotation;
+  put3(0, so3::cay_inverse(Q0));
+  put3(3, x.knots[0].p - bc.p_initial);
+  if (bc.exact_initial_velocity) {
+    write_initial_velocity_values(x, c);
+  } else {
+    put3(6, x.Omega[0] - bc.Omega_initial);
+    put3(9, x.knots[1].p - x.knots[0].p - x.h * bc.velocity_initial);
+  }
+  for (int i = 0; i < 12; ++i) {
+    if (!std::isfinite(c[i])) return Status::non_finite_result;
+  }
+  return Status::ok;
+}
+
 Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double> c,
                                            std::span<double> g) const {
   const ProblemDefinition& P = problem_;
@@ -263,19 +332,10 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
     out[row + 1] = v[1];
     out[row + 2] = v[2];
   };
-  const Matrix3 Q0 = bc.R_initial.transpose() * x.knots[0].R;
-  if (!(Cayley::domain_margin(Q0) > kMinimumDomainMargin)) return Status::singular_rotation;
-  put3(c, 0, so3::cay_inverse(Q0));
-  put3(c, 3, x.knots[0].p - bc.p_initial);
-  if (bc.exact_initial_velocity) {
-    write_initial_velocity_values(x, c);
-  } else {
-    put3(c, 6, x.Omega[0] - bc.Omega_initial);
-    put3(c, 9, x.knots[1].p - x.knots[0].p - h * bc.velocity_initial);
-  }
+  Status status = evaluate_initial_rows(x, c);
+  if (status != Status::ok) return status;
   Vector3 residual;
-  Status status =
-      reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
+  status = reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
   if (status != Status::ok) return status;
   put3(c, constraints_.reconstruction(0), residual);
   StageResiduals stage;
@@ -298,6 +358,7 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
   } else if (bc.terminal_rotation == TerminalRotation::yaw_only) {
     c[F + 9] = yaw_normal(bc.yaw_final).dot(x.knots[N].R * kE1);
   }
+  write_held_values(x, c);
 
   write_inequality_values(x, g);
   for (double value : c) {
@@ -389,6 +450,13 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
     const Vector3 mu = x.knots[N].R.transpose() * yaw_normal(bc.yaw_final);
     w.block(F + 9, v.delta(N), kE1.cross(mu).transpose());
   }
+  int held = constraints_.held();
+  if (bc.fix_initial_controls) {
+    w.diagonal(held, v.u(0), 1.0, 2);
+    w.diagonal(held + 2, v.alpha(0), 1.0, 2);
+    held += 4;
+  }
+  if (P.hold_duration) w.scalar(held, v.h(), 1.0);
 
   write_inequality_jacobian(x, w);
 }

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/planner/reintegrate.hpp"
 
 namespace dmoc::planner {
 
@@ -19,6 +23,22 @@ const char* to_string(PlanSource source) {
   return "unknown";
 }
 
+const char* to_string(WindowMode mode) {
+  return mode == WindowMode::real_time ? "real_time" : "converged";
+}
+
+bool parse_window_mode(const char* text, WindowMode& mode) {
+  if (std::strcmp(text, "real_time") == 0 || std::strcmp(text, "rti") == 0) {
+    mode = WindowMode::real_time;
+    return true;
+  }
+  if (std::strcmp(text, "converged") == 0) {
+    mode = WindowMode::converged;
+    return true;
+  }
+  return false;
+}
+
 namespace {
 
 ProblemDefinition with_structure(ProblemDefinition base, int N, double clearance_margin) {
@@ -27,6 +47,18 @@ ProblemDefinition with_structure(ProblemDefinition base, int N, double clearance
   base.boundary.terminal_rotation = TerminalRotation::yaw_only;
   base.boundary.exact_initial_velocity = true;  // the measured state's velocities
   return base;
+}
+
+// A window: a fixed duration held by an equality row (a fixed-time problem, well posed at
+// any distance to go), the initial controls held at those applied, rates damped.
+ProblemDefinition window_structure(const ProblemDefinition& base,
+                                   const RecedingHorizonOptions& options) {
+  ProblemDefinition window = with_structure(base, options.horizon_N, options.clearance_margin);
+  window.boundary.fix_initial_controls = true;
+  window.duration = options.window;
+  window.hold_duration = true;
+  window.weights.w_Omega = options.rate_weight;
+  return window;
 }
 
 double yaw_of(const Matrix3& R) {
@@ -42,7 +74,9 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
       full_(options.full_N),
       plan_(std::max(options.full_N, options.horizon_N)),
       candidate_(options.horizon_N),
-      previous_(std::max(options.full_N, options.horizon_N)) {
+      previous_(std::max(options.full_N, options.horizon_N)),
+      iterate_(options.horizon_N),
+      next_iterate_(options.horizon_N) {
   SolverOptions full_options;
   full_options.deadline_seconds = options.full_deadline;
   full_solver_ = std::make_unique<CoarseToFineSolver>(
@@ -53,17 +87,18 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
   window_options.mu_warm = options.window_mu;
   window_options.dual_tolerance = options.window_dual_tolerance;
   window_options.complementarity_tolerance = options.window_complementarity_tolerance;
-  window_solver_ = std::make_unique<InteriorPointSolver>(
-      with_structure(base, options.horizon_N, options.clearance_margin), window_options);
+  window_options.elastic_penalty = options.elastic_penalty;
+  window_options.elastic_quadratic = options.elastic_quadratic;
+  window_problem_ = window_structure(base, options);
+  window_solver_ = std::make_unique<InteriorPointSolver>(window_problem_, window_options);
   window_good_.resize(window_solver_->nlp().variable_count(),
                       window_solver_->nlp().equality_count(),
                       window_solver_->nlp().inequality_count());
 }
 
-void RecedingHorizonPlanner::boundary_from_state(const ContinuousState& state,
+void RecedingHorizonPlanner::boundary_from_state(const ContinuousState& state, double dt,
                                                  BoundaryConditions& b) const {
-  // Advance by the latency along the current velocities: the plan starts when it lands.
-  const double dt = options_.latency;
+  // Advance by dt (the latency) along the current velocities: the plan starts when it lands.
   b.R_initial = state.R * so3::exp(dt * state.Omega);
   b.p_initial = state.p + dt * state.v;
   b.Omega_initial = state.Omega;
@@ -105,7 +140,10 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   goal_yaw_ = yaw;
   ProblemDefinition problem = with_structure(base_, options_.full_N, options_.clearance_margin);
   problem.vehicle.external_force = disturbance_;
-  boundary_from_state(state, problem.boundary);
+  // Rates damped as in the windows: undamped, minimum effort lets the body rates swing by
+  // several rad/s, and windows end on those rates.
+  problem.weights.w_Omega = options_.rate_weight;
+  boundary_from_state(state, options_.latency, problem.boundary);
   // The scenario's route guess belongs to the scenario's goal; other goals start from the
   // straight line, timed at a moderate speed.
   if ((p - base_.boundary.p_final).norm() > 1.0) {
@@ -137,9 +175,11 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
     return result;
   }
   has_goal_ = true;
+  prepared_ = false;
   full_start_ = t + options_.latency;
   keep_previous();
   plan_.assign(full_);
+  has_iterate_ = false;
   plan_force_ = problem.vehicle.external_force;
   plan_start_ = full_start_;
   has_plan_ = true;
@@ -149,27 +189,12 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   return result;
 }
 
-ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t,
-                                            bool from_scratch) {
-  ReplanResult result;
-  observe(state, t);
-  if (!has_goal_) {
-    result.reason = "no goal";
-    hover_plan(state, t, result);
-    return result;
-  }
-  const double start = t + options_.latency;
+void RecedingHorizonPlanner::window_terminal(double start, ProblemDefinition& problem) const {
+  // A window ends on the full plan or, once the full plan ends inside it, at rest at the
+  // goal: the vehicle arrives and holds there.
   const double along = start - full_start_;  // time along the full plan
-  const double remaining = full_.duration() - along;
-  ProblemDefinition problem = with_structure(base_, options_.horizon_N, options_.clearance_margin);
-  problem.vehicle.external_force = disturbance_;
-  problem.weights.w_Omega = options_.rate_weight;
-  boundary_from_state(state, problem.boundary);
-  // A window of fixed length (a fixed-time problem, well posed at any distance to go).
-  // It ends on the full plan or, once the full plan ends inside it, at rest at the goal:
-  // the vehicle arrives and holds there.
   const double window = options_.window;
-  if (remaining <= window) {
+  if (full_.duration() - along <= window) {
     problem.boundary.p_final = goal_;
     problem.boundary.yaw_final = goal_yaw_;
     problem.boundary.Omega_final.setZero();
@@ -185,115 +210,248 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     problem.boundary.Omega_final = ending.Omega_initial;
     problem.boundary.velocity_final = ending.velocity_initial;
   }
-  // A free duration would let the window end anywhere on the full plan (a slow,
-  // ill-posed direction for the solver): it keeps its length to a small tolerance.
-  const double h = window / options_.horizon_N;
-  problem.h_min = std::max(base_.h_min, h * (1.0 - options_.duration_tolerance));
-  problem.h_max = std::min(base_.h_max, h * (1.0 + options_.duration_tolerance));
-  if (problem.h_min > problem.h_max) {  // window / N outside the vehicle's h range
-    problem.h_min = base_.h_min;
-    problem.h_max = base_.h_max;
-  }
-  // Continuity: the plan starts with the controls the vehicle applies at its start.
-  {
-    const Knot applied = sample(plan_, start - plan_start_);
-    problem.boundary.fix_initial_controls = true;
-    problem.boundary.u_initial = applied.u;
-    problem.boundary.alpha_initial = applied.alpha;
-  }
-  if (window_solver_->update_problem(problem) != Status::ok) {
-    result.reason = "window problem has the wrong structure";
-    hover_plan(state, t, result);
-    return result;
-  }
-  // Warm start: the current plan resampled over the new window, multipliers carried. From
-  // scratch (or after a hover), the full plan is the reference instead, offset so that it
-  // starts at the measured position, the offset fading out over the window.
-  const bool scratch = from_scratch || origin_ == Origin::hover;
-  const Trajectory& reference = scratch ? full_ : plan_;
+}
+
+const Trajectory& RecedingHorizonPlanner::warm_reference(bool scratch) const {
+  // The real-time iterate is the SQP's own sequence (what contracts); plan_ is its exact
+  // re-integration, flown. They start together at plan_start_.
+  if (scratch) return full_;
+  return has_iterate_ ? iterate_ : plan_;
+}
+
+void RecedingHorizonPlanner::window_guess(double start, bool scratch, const Vector3& p_initial) {
+  // The current plan resampled over the new window. From scratch (or after a hover), the
+  // full plan is the reference instead, offset so that it starts at p_initial, the offset
+  // fading out over the window.
+  const Trajectory& reference = warm_reference(scratch);
   const double reference_start = scratch ? full_start_ : plan_start_;
-  const Origin reference_origin = scratch ? Origin::full : origin_;
   const double shift = std::max(start - reference_start, 0.0);
-  {
-    const int N = options_.horizon_N;
-    candidate_.N = N;
-    candidate_.h = window / N;
-    // Past the end of the reference, the guess continues along the full plan, re-anchored
-    // at that end (a window's end matches the full plan only in p and yaw):
-    // g = g_end * (full(tau_end)^-1 full(tau)), so the last segments keep the full plan's
-    // body velocities.
-    const double end = reference.duration();
-    const Knot reference_end = sample(reference, end);
-    const Knot full_end = sample(full_, reference_start + end - full_start_);
-    const Vector3 offset = problem.boundary.p_initial - sample(reference, shift).p;
-    for (int j = 0; j <= N; ++j) {
-      const double tau = shift + j * candidate_.h;  // time along the reference
-      Knot& knot = candidate_.knots[j];
-      if (tau <= end) {
-        knot = sample(reference, tau);
-      } else {
-        const Knot beyond = sample(full_, reference_start + tau - full_start_);
-        knot = beyond;
-        knot.R = reference_end.R * (full_end.R.transpose() * beyond.R);
-        knot.p = reference_end.p + (beyond.p - full_end.p);
-      }
-      if (scratch) knot.p += (1.0 - static_cast<double>(j) / N) * offset;
+  const int N = options_.horizon_N;
+  candidate_.N = N;
+  candidate_.h = options_.window / N;
+  // Past the end of the reference, the guess continues along the full plan, re-anchored
+  // at that end (a window's end matches the full plan only in p and yaw):
+  // g = g_end * (full(tau_end)^-1 full(tau)), so the last segments keep the full plan's
+  // body velocities.
+  const double end = reference.duration();
+  const Knot reference_end = sample(reference, end);
+  const Knot full_end = sample(full_, reference_start + end - full_start_);
+  const Vector3 offset = p_initial - sample(reference, shift).p;
+  for (int j = 0; j <= N; ++j) {
+    const double tau = shift + j * candidate_.h;  // time along the reference
+    Knot& knot = candidate_.knots[j];
+    if (tau <= end) {
+      knot = sample(reference, tau);
+    } else {
+      const Knot beyond = sample(full_, reference_start + tau - full_start_);
+      knot = beyond;
+      knot.R = reference_end.R * (full_end.R.transpose() * beyond.R);
+      knot.p = reference_end.p + (beyond.p - full_end.p);
     }
-    for (int j = 0; j < N; ++j) {
-      candidate_.Omega[j] =
-          so3::cay_inverse(candidate_.knots[j].R.transpose() * candidate_.knots[j + 1].R) /
-          candidate_.h;
-    }
+    if (scratch) knot.p += (1.0 - static_cast<double>(j) / N) * offset;
   }
-  candidate_.knots[0].R = problem.boundary.R_initial;
-  candidate_.knots[0].p = problem.boundary.p_initial;
-  candidate_.knots[0].u = problem.boundary.u_initial;
-  candidate_.knots[0].alpha = problem.boundary.alpha_initial;
+  for (int j = 0; j < N; ++j) {
+    candidate_.Omega[j] =
+        so3::cay_inverse(candidate_.knots[j].R.transpose() * candidate_.knots[j + 1].R) /
+        candidate_.h;
+  }
+  // The knots past the reference's end are simulated with the discrete equations, its
+  // last controls held, so the appended stages hold (16), (17) instead of putting an
+  // impulse jump at the junction that only the last knot's controls could absorb.
+  const int first_beyond = static_cast<int>(std::floor((end - shift) / candidate_.h)) + 1;
+  StepResult step;
+  for (int j = std::max(first_beyond, 2); j <= N; ++j) {
+    Knot& knot = candidate_.knots[j];
+    knot.u = reference_end.u;
+    knot.alpha = reference_end.alpha;
+    if (forward_step<Cayley>(window_problem_.vehicle, candidate_.knots[j - 2],
+                             candidate_.knots[j - 1], knot.u, knot.alpha, candidate_.Omega[j - 2],
+                             candidate_.h, NewtonOptions{}, step) != Status::ok) {
+      break;  // keep the re-anchored guess
+    }
+    candidate_.Omega[j - 1] = step.Omega;
+    knot.R = step.R_next;
+    knot.p = step.p_next;
+  }
+}
+
+double RecedingHorizonPlanner::build_window(double start, bool scratch,
+                                            const ContinuousState* state, double t,
+                                            Status& status) {
+  ProblemDefinition& problem = window_problem_;
+  problem = window_structure(base_, options_);
+  problem.vehicle.external_force = disturbance_;
+  window_terminal(start, problem);
+  // Continuity: the plan starts with the controls the vehicle applies at its start.
+  const Knot applied = sample(plan_, start - plan_start_);
+  problem.boundary.u_initial = applied.u;
+  problem.boundary.alpha_initial = applied.alpha;
+  if (state) {
+    boundary_from_state(*state, start - t, problem.boundary);
+  } else {
+    // Predicted by the plan being flown (the feedback replaces it with the measurement).
+    BoundaryConditions predicted;
+    start_from(plan_, std::max(start - plan_start_, 0.0), predicted);
+    problem.boundary.R_initial = applied.R;
+    problem.boundary.p_initial = applied.p;
+    problem.boundary.Omega_initial = predicted.Omega_initial;
+    problem.boundary.velocity_initial = predicted.velocity_initial;
+  }
+  status = window_solver_->update_problem(problem);
+  if (status != Status::ok) return 0.0;
+  window_guess(start, scratch, problem.boundary.p_initial);
+  Knot& first = candidate_.knots[0];
+  first.R = problem.boundary.R_initial;
+  first.p = problem.boundary.p_initial;
+  first.u = problem.boundary.u_initial;
+  first.alpha = problem.boundary.alpha_initial;
   // Multipliers of whichever solve produced the reference.
+  const Trajectory& reference = warm_reference(scratch);
+  const double shift = std::max(start - (scratch ? full_start_ : plan_start_), 0.0);
+  const Origin reference_origin = scratch ? Origin::full : origin_;
   if (reference_origin == Origin::window) {
-    resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, window,
+    resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, options_.window,
                          window_solver_->nlp(), window_solver_->multipliers());
   } else {
     resample_multipliers(full_solver_->finest().nlp(), full_solver_->finest().multipliers(),
-                         reference, shift, window, window_solver_->nlp(),
+                         reference, shift, options_.window, window_solver_->nlp(),
                          window_solver_->multipliers());
   }
   // From the full plan (another resolution: close to, not on, the window's solution) the
   // barrier starts higher, as a refined level of coarse-to-fine does.
-  window_solver_->options().mu_warm =
-      reference_origin == Origin::full ? options_.refine_mu : options_.window_mu;
-  result.summary = window_solver_->solve(candidate_, true);
+  return reference_origin == Origin::full ? options_.refine_mu : options_.window_mu;
+}
+
+ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t,
+                                            bool from_scratch) {
+  observe(state, t);
+  if (!has_goal_) {
+    ReplanResult result;
+    result.reason = "no goal";
+    hover_plan(state, t, result);
+    return result;
+  }
+  const bool scratch = from_scratch || origin_ == Origin::hover;
+  // Real-time steps continue a window solution. The first window after a full plan (another
+  // resolution) and recovery from scratch are solved to convergence (bounded by the
+  // deadline): one step from there is not a plan worth flying.
+  if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == Origin::window)
+    return replan_real_time(state, t);
+  prepared_ = false;
+  return replan_converged(state, t, scratch);
+}
+
+ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& state, double t,
+                                                      bool scratch) {
+  ReplanResult result;
+  const double start = t + options_.latency;
+  Status status = Status::ok;
+  const double mu = build_window(start, scratch, &state, t, status);
+  if (status != Status::ok) {
+    result.reason = "window problem has the wrong structure";
+    hover_plan(state, t, result);
+    return result;
+  }
+  result.summary = window_solver_->solve(candidate_, WarmStart{mu});
   // A window stopped by its deadline or cap on a feasible iterate is flown (dynamically
   // exact, not optimal) rather than a shifted plan the vehicle has already left.
-  const bool feasible =
-      result.summary.feasible && (result.summary.status == SolveStatus::deadline ||
-                                  result.summary.status == SolveStatus::iteration_limit);
-  if (result.summary.status == SolveStatus::converged ||
-      result.summary.status == SolveStatus::acceptable || feasible) {
-    if (feasible) result.reason = "feasible, not optimal (deadline or iteration cap)";
-    keep_previous();
-    plan_.assign(candidate_);
-    plan_force_ = problem.vehicle.external_force;
-    plan_start_ = start;
-    origin_ = Origin::window;
-    const Multipliers& m = window_solver_->multipliers();  // same sizes: no allocation
-    window_good_.y = m.y;
-    window_good_.z_lower = m.z_lower;
-    window_good_.z_upper = m.z_upper;
-    window_good_.slack = m.slack;
-    window_good_.v = m.v;
-    result.source = PlanSource::new_plan;
-    result.start_time = plan_start_;
+  if (usable(result.summary, AcceptancePolicy::feasible_when_late)) {
+    if (result.summary.status != SolveStatus::converged &&
+        result.summary.status != SolveStatus::acceptable) {
+      result.reason = "feasible, not optimal (deadline or iteration cap)";
+    }
+    adopt_candidate(start, result);
     return result;
   }
   result.reason = to_string(result.summary.status);
+  fall_back(state, t, result);
+  return result;
+}
+
+SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
+  prepared_ = false;
+  if (options_.window_mode != WindowMode::real_time || !has_goal_ || origin_ != Origin::window) {
+    return SolveSummary{};
+  }
+  const double start = t_next + options_.latency;
+  Status status = Status::ok;
+  const double mu = build_window(start, false, nullptr, t_next, status);
+  if (status != Status::ok) return SolveSummary{};
+  const SolveSummary summary = window_solver_->prepare(candidate_, mu);
+  prepared_ = summary.status == SolveStatus::real_time_step;
+  prepared_start_ = start;
+  return summary;
+}
+
+ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& state, double t) {
+  ReplanResult result;
+  const double wanted = t + options_.latency;
+  result.prepared = prepared_ && prepared_start_ >= t &&
+                    std::abs(prepared_start_ - wanted) <= options_.prepared_time_tolerance;
+  if (!result.prepared) prepare(t);  // late or unprepared: the preparation joins this replan
+  if (!prepared_) {
+    result.reason = "real-time preparation failed";
+    fall_back(state, t, result);
+    return result;
+  }
+  const double start = prepared_start_;
+  prepared_ = false;
+  BoundaryConditions measured;
+  boundary_from_state(state, start - t, measured);
+  result.summary = window_solver_->feedback(measured, candidate_);
+  if (!usable(result.summary, AcceptancePolicy::real_time)) {
+    result.reason = to_string(result.summary.status);
+    fall_back(state, t, result);
+    return result;
+  }
+  next_iterate_.assign(candidate_);
+  // The plan flown is the step's controls re-integrated from the measured state: exact.
+  window_problem_.boundary.R_initial = measured.R_initial;
+  window_problem_.boundary.p_initial = measured.p_initial;
+  window_problem_.boundary.Omega_initial = measured.Omega_initial;
+  window_problem_.boundary.velocity_initial = measured.velocity_initial;
+  // The held initial controls exactly (a QP cut by its iteration cap holds its linear rows
+  // only in part): plans stay continuous in the controls.
+  candidate_.knots[0].u = window_problem_.boundary.u_initial;
+  candidate_.knots[0].alpha = window_problem_.boundary.alpha_initial;
+  SimulationReport report;
+  const Status integrated = reintegrate(window_problem_, candidate_, &report);
+  result.dynamics_residual = report.max_newton_residual;
+  result.terminal_miss =
+      (candidate_.knots[candidate_.N].p - window_problem_.boundary.p_final).norm();
+  if (integrated != Status::ok || !(result.terminal_miss <= options_.terminal_tolerance)) {
+    result.reason = integrated != Status::ok ? "re-integration failed"
+                                             : "re-integrated plan misses the window's end";
+    fall_back(state, t, result);
+    return result;
+  }
+  adopt_candidate(start, result, &next_iterate_);
+  return result;
+}
+
+void RecedingHorizonPlanner::adopt_candidate(double start, ReplanResult& result,
+                                             const Trajectory* iterate) {
+  keep_previous();
+  plan_.assign(candidate_);
+  has_iterate_ = iterate != nullptr;
+  if (iterate) iterate_.assign(*iterate);
+  plan_force_ = window_problem_.vehicle.external_force;
+  plan_start_ = start;
+  origin_ = Origin::window;
+  window_good_.copy_from(window_solver_->multipliers());  // same sizes: no allocation
+  result.source = PlanSource::new_plan;
+  result.start_time = plan_start_;
+}
+
+void RecedingHorizonPlanner::fall_back(const ContinuousState& state, double t,
+                                       ReplanResult& result) {
+  const double start = t + options_.latency;
   if (has_plan_ && start - plan_start_ < plan_.duration()) {
     result.source = PlanSource::previous_shifted;  // keep flying the last plan in time
     result.start_time = plan_start_;
-    return result;
+    return;
   }
   hover_plan(state, t, result);
-  return result;
 }
 
 void RecedingHorizonPlanner::keep_previous() {
@@ -309,9 +467,11 @@ ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& stat
                                                      const char* reason) {
   ReplanResult result;
   result.reason = reason;
+  prepared_ = false;
   const double start = t + options_.latency;
   if (has_previous_ && start - previous_start_ < previous_.duration()) {
     plan_.assign(previous_);
+    has_iterate_ = false;
     plan_force_ = previous_force_;
     plan_start_ = previous_start_;
     origin_ = previous_origin_;
@@ -342,6 +502,8 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
   plan_force_ = disturbance_;
   has_plan_ = true;
   origin_ = Origin::hover;
+  prepared_ = false;
+  has_iterate_ = false;
   result.source = PlanSource::hover;
   result.start_time = plan_start_;
 }

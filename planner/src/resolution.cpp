@@ -83,6 +83,8 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
   }
   for (int i = 0; i < 9 + b.terminal_rows; ++i)
     to.y[b.final() + i] = from.y[a.final() + i];
+  for (int i = 0; i < b.held_rows; ++i)  // held values: the same rows, or none before
+    to.y[b.held() + i] = a.held_rows == b.held_rows ? from.y[a.held() + i] : 0.0;
 
   // Per-knot inequalities, slacks and their multipliers; then the per-segment ones.
   const int per_knot = b.inequalities_per_knot;
@@ -94,6 +96,8 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
       to.y[to_inequality + g] = ratio * from.y[from_inequality + f];
       to.slack[g] = from.slack[f];
       to.v[g] = ratio * from.v[f];
+      to.elastic[g] = from.elastic[f];
+      to.w[g] = from.w[f];
     }
   }
   const int per_segment = b.inequalities_per_segment;
@@ -105,6 +109,8 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
       to.y[to_inequality + g] = ratio * from.y[from_inequality + f];
       to.slack[g] = from.slack[f];
       to.v[g] = ratio * from.v[f];
+      to.elastic[g] = from.elastic[f];
+      to.w[g] = from.w[f];
     }
   }
   // Bound multipliers of u and alpha per knot; h's are reset (its scale changed).

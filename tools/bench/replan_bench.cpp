@@ -1,14 +1,20 @@
-// dmoc-bench-replan: the receding-horizon replan latency over the canyon flight (window
-// N = 40 with terrain clearance, 20 Hz, in process with the simulated vehicle in wind and
-// model mismatch, no wall-clock deadline so every replan is measured to completion).
-// Reports the median, p99 and max of the replan time, the exact check time, iterations,
-// heap allocations per replan, and the CPU share of one core that 20 Hz implies.
+// dmoc-bench-replan: window replans over the canyon flight (window N = 40 with terrain
+// clearance, 20 Hz, in process with the simulated vehicle in wind and model mismatch),
+// flown once with real-time-iteration windows and once with converged windows, every plan
+// checked exactly before it is flown (as dmoc-planner does). No wall-clock deadline, so
+// every replan is measured to completion. Reports medians, p99 and max of the replan
+// (preparation + feedback), each phase, the exact check, iterations, heap allocations,
+// the CPU share at 20 Hz, and the flight's quality: final error, tracking error, the flown
+// path's exact clearance and the cost of the flown controls.
+//   dmoc-bench-replan [SCENARIO.yaml] [--window-solver real_time|converged|both]
+//                     [--seconds s] [--json FILE]
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -25,30 +31,39 @@ using namespace dmoc;
 using namespace dmoc::planner;
 using Clock = std::chrono::steady_clock;
 
+double milliseconds(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - 1)];
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, std::max<std::size_t>(rank, 1) - 1)];
 }
 
 double cpu_seconds() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
-         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-}  // namespace
+struct Flight {
+  WindowMode mode = WindowMode::real_time;
+  std::vector<double> replan_ms, prepare_ms, feedback_ms, check_ms, iterations, factorizations;
+  long allocations_max = 0;
+  int replans = 0, new_plans = 0, fallbacks = 0, rejected = 0, unprepared = 0;
+  double cpu_seconds = 0.0;
+  double final_error = 0.0, tracking_error_max = 0.0, min_clearance = 1e9, control_cost = 0.0;
+  double published_min_clearance = 1e9;  // exact, of every plan flown
+};
 
-int main(int argc, char** argv) {
-  const std::string path = argc > 1 ? argv[1] : "config/scenarios/canyon.yaml";
-  config::Scenario scenario;
-  const config::LoadResult loaded = config::load_scenario(path, scenario);
-  if (!loaded.ok) {
-    std::fprintf(stderr, "dmoc-bench-replan: %s\n", loaded.error.c_str());
-    return 2;
-  }
+Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
+  Flight f;
+  f.mode = mode;
   RecedingHorizonOptions options;  // the daemon's defaults: full N 64, window N 40 over 3 s
+  options.window_mode = mode;
   options.replan_deadline = 1e3;
   options.full_deadline = 1e3;
   RecedingHorizonPlanner planner(scenario.problem, options);
@@ -64,60 +79,197 @@ int main(int argc, char** argv) {
   sim::Simulator simulator(scenario.problem.vehicle, wind, initial, t0);
   plan_t plan;
   messages::reserve(plan);
+  double start_time = 0.0;
   auto publish = [&](const ReplanResult& r) {
+    start_time = r.start_time;
     messages::to_plan(planner.plan(), simulator.utime(), 1,
                       t0 + static_cast<std::int64_t>(std::llround(r.start_time * 1e6)), 0, plan);
     simulator.set_plan(plan);
   };
-  const ReplanResult first =
-      planner.set_goal(scenario.problem.boundary.p_final, scenario.problem.boundary.yaw_final,
-                       simulator.state(), 0.0);
-  publish(first);
-  std::vector<double> replan_ms, check_ms, iterations;
-  long allocations_max = 0, new_plans = 0;
-  double replan_cpu = 0.0;
+  const Vector3 goal = scenario.problem.boundary.p_final;
+  publish(planner.set_goal(goal, scenario.problem.boundary.yaw_final, simulator.state(), 0.0));
   ExactCheckOptions check;
   check.substeps = 2;
-  const int steps = static_cast<int>(20.0 / wind.dt);  // a 20 s flight, arrival and hold
+  const BodyGeometry& body = scenario.problem.vehicle.body;
+  const double d_s = scenario.problem.terrain.safety_distance;
+  const double period = 0.05;
+  const int steps = static_cast<int>(seconds / wind.dt);
   for (int i = 1; i <= steps; ++i) {
-    if (!simulator.step()) return 1;
-    if (i % 50 != 0) continue;
+    if (!simulator.step()) break;
     const double t = 1e-6 * static_cast<double>(simulator.utime() - t0);
+    const ContinuousState& state = simulator.state();
+    f.control_cost += wind.dt * scenario.problem.weights.w_u * simulator.applied().u.squaredNorm();
+    if (i % 10 == 0) {
+      f.tracking_error_max = std::max(f.tracking_error_max,
+                                      (state.p - sample(planner.plan(), t - start_time).p).norm());
+      f.min_clearance =
+          std::min(f.min_clearance, hull_clearance(*scenario.map, body, state.R, state.p, check));
+    }
+    if (i % 50 != 0) continue;
     const long before = diagnostics::allocation_count();
     const double cpu_before = cpu_seconds();
     const auto start = Clock::now();
-    const ReplanResult r = planner.replan(simulator.state(), t);
+    ReplanResult r = planner.replan(state, t);
     const auto solved = Clock::now();
-    replan_cpu += cpu_seconds() - cpu_before;
-    if (replan_ms.size() >= 3)
-      allocations_max = std::max(allocations_max, diagnostics::allocation_count() - before);
-    check_plan(planner.plan(), scenario.problem.vehicle.body, *scenario.map,
-               scenario.problem.terrain.safety_distance, check);
+    long allocations = diagnostics::allocation_count() - before;
+    ExactCheckResult exact = check_plan(planner.plan(), body, *scenario.map, d_s, check);
+    if (!exact.ok && r.source == PlanSource::new_plan) {
+      ++f.rejected;
+      r = planner.reject_new_plan(state, t, "new plan failed the exact clearance check");
+      exact = check_plan(planner.plan(), body, *scenario.map, d_s, check);
+    }
     const auto checked = Clock::now();
-    replan_ms.push_back(std::chrono::duration<double, std::milli>(solved - start).count());
-    check_ms.push_back(std::chrono::duration<double, std::milli>(checked - solved).count());
-    iterations.push_back(r.summary.iterations);
-    if (r.source == PlanSource::new_plan) ++new_plans;
     publish(r);
+    f.published_min_clearance = std::min(f.published_min_clearance, exact.min_clearance);
+    const auto prepare_start = Clock::now();
+    const long before_prepare = diagnostics::allocation_count();
+    planner.prepare(t + period);  // real time: the next step, before its state
+    const auto prepared = Clock::now();
+    allocations += diagnostics::allocation_count() - before_prepare;
+    f.factorizations.push_back(r.summary.factorizations);
+    f.cpu_seconds += cpu_seconds() - cpu_before;
+    if (f.replans >= 3) f.allocations_max = std::max(f.allocations_max, allocations);
+    ++f.replans;
+    if (r.source == PlanSource::new_plan) ++f.new_plans;
+    if (r.source != PlanSource::new_plan) ++f.fallbacks;
+    const double feedback = milliseconds(start, solved);
+    const double preparation = milliseconds(prepare_start, prepared);
+    f.check_ms.push_back(milliseconds(solved, checked));
+    f.iterations.push_back(r.summary.iterations);
+    if (mode == WindowMode::real_time) {
+      if (!r.prepared) ++f.unprepared;
+      f.feedback_ms.push_back(feedback);
+      f.prepare_ms.push_back(preparation);
+      f.replan_ms.push_back(feedback + (f.prepare_ms.size() > 1 ? f.prepare_ms.rbegin()[1] : 0.0));
+    } else {
+      f.replan_ms.push_back(feedback);
+    }
   }
-  const double cycles = static_cast<double>(replan_ms.size());
-  double check_total = 0.0;
-  for (double v : check_ms)
-    check_total += v;
+  f.final_error = (simulator.state().p - goal).norm();
+  return f;
+}
+
+void print_row(const char* name, const std::vector<double>& v, const char* format) {
+  char line[160];
+  std::snprintf(line, sizeof line, "| %%s | %s | %s | %s |\n", format, format, format);
+  std::printf(line, name, percentile(v, 0.5), percentile(v, 0.99), percentile(v, 1.0));
+}
+
+void print(const Flight& f, double seconds) {
+  std::printf("\n%s windows: %d replans, %d new plans, %d fallbacks (%d failed the exact check)",
+              to_string(f.mode), f.replans, f.new_plans, f.fallbacks, f.rejected);
+  if (f.mode == WindowMode::real_time) std::printf(", %d prepared in the replan", f.unprepared);
+  std::printf("\n| | median | p99 | max |\n|---|---|---|---|\n");
+  print_row("replan (ms)", f.replan_ms, "%.3f");
+  if (f.mode == WindowMode::real_time) {
+    print_row("feedback (ms)", f.feedback_ms, "%.3f");
+    print_row("preparation (ms)", f.prepare_ms, "%.3f");
+  }
+  print_row("exact check (ms)", f.check_ms, "%.3f");
+  print_row("iterations", f.iterations, "%.0f");
+  print_row("factorizations", f.factorizations, "%.0f");
+  std::printf("heap allocations per replan and preparation (max after the first 3): %ld\n",
+              f.allocations_max);
+  std::printf("CPU at 20 Hz (replan, check, preparation): %.1f %% of one core\n",
+              100.0 * f.cpu_seconds / std::max(1, f.replans) * 20.0);
   std::printf(
-      "replan over the canyon flight (window N = %d over %.1f s, terrain, 20 Hz), %zu "
-      "replans, %ld new plans\n",
-      options.horizon_N, options.window, replan_ms.size(), new_plans);
-  std::printf("| | median | p99 | max |\n|---|---|---|---|\n");
-  std::printf("| replan (ms) | %.2f | %.2f | %.2f |\n", percentile(replan_ms, 0.5),
-              percentile(replan_ms, 0.99), percentile(replan_ms, 1.0));
-  std::printf("| exact check (ms) | %.2f | %.2f | %.2f |\n", percentile(check_ms, 0.5),
-              percentile(check_ms, 0.99), percentile(check_ms, 1.0));
-  std::printf("| iterations | %.0f | %.0f | %.0f |\n", percentile(iterations, 0.5),
-              percentile(iterations, 0.99), percentile(iterations, 1.0));
-  std::printf("heap allocations per replan (max after the first 3): %ld\n", allocations_max);
-  std::printf("CPU at 20 Hz: replans %.1f %% of one core, with the exact check %.1f %%\n",
-              100.0 * replan_cpu / cycles * 20.0,
-              100.0 * (replan_cpu + 1e-3 * check_total) / cycles * 20.0);
+      "flight (%.0f s): final error %.3f m, tracking error max %.3f m, flown exact clearance "
+      "%.3f m, published plans' exact clearance >= %.3f m, flown control cost %.2f\n",
+      seconds, f.final_error, f.tracking_error_max, f.min_clearance, f.published_min_clearance,
+      f.control_cost);
+}
+
+void write_json(std::FILE* out, const Flight& f) {
+  auto stats = [&](const char* name, const std::vector<double>& v, bool comma = true) {
+    std::fprintf(out, "    \"%s\": {\"p50\": %.4f, \"p99\": %.4f, \"max\": %.4f}%s\n", name,
+                 percentile(v, 0.5), percentile(v, 0.99), percentile(v, 1.0), comma ? "," : "");
+  };
+  std::fprintf(out, "  \"%s\": {\n", to_string(f.mode));
+  stats("replan_ms", f.replan_ms);
+  if (f.mode == WindowMode::real_time) {
+    stats("feedback_ms", f.feedback_ms);
+    stats("prepare_ms", f.prepare_ms);
+  }
+  stats("exact_check_ms", f.check_ms);
+  stats("iterations", f.iterations);
+  stats("factorizations", f.factorizations);
+  std::fprintf(out,
+               "    \"replans\": %d, \"new_plans\": %d, \"fallbacks\": %d, \"rejected\": %d,\n"
+               "    \"allocations_per_cycle\": %ld, \"cpu_percent_at_20hz\": %.2f,\n"
+               "    \"final_error_m\": %.4f, \"tracking_error_max_m\": %.4f,\n"
+               "    \"flown_min_clearance_m\": %.4f, \"published_min_clearance_m\": %.4f,\n"
+               "    \"control_cost\": %.4f\n  }",
+               f.replans, f.new_plans, f.fallbacks, f.rejected, f.allocations_max,
+               100.0 * f.cpu_seconds / std::max(1, f.replans) * 20.0, f.final_error,
+               f.tracking_error_max, f.min_clearance, f.published_min_clearance, f.control_cost);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path = "config/scenarios/canyon.yaml", json, modes = "both";
+  double seconds = 20.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--window-solver" && i + 1 < argc) {
+      modes = argv[++i];
+    } else if (arg == "--json" && i + 1 < argc) {
+      json = argv[++i];
+    } else if (arg == "--seconds" && i + 1 < argc) {
+      seconds = std::atof(argv[++i]);
+    } else if (!arg.empty() && arg[0] != '-') {
+      path = arg;
+    } else {
+      std::fprintf(stderr,
+                   "usage: dmoc-bench-replan [SCENARIO.yaml] [--window-solver "
+                   "real_time|converged|both] [--seconds s] [--json FILE]\n");
+      return 2;
+    }
+  }
+  std::vector<WindowMode> run;
+  WindowMode one{};
+  if (modes == "both") {
+    run = {WindowMode::real_time, WindowMode::converged};
+  } else if (parse_window_mode(modes.c_str(), one)) {
+    run = {one};
+  } else {
+    std::fprintf(stderr, "dmoc-bench-replan: unknown window solver '%s'\n", modes.c_str());
+    return 2;
+  }
+  config::Scenario scenario;
+  const config::LoadResult loaded = config::load_scenario(path, scenario);
+  if (!loaded.ok || !scenario.map) {
+    std::fprintf(stderr, "dmoc-bench-replan: %s\n",
+                 loaded.ok ? "the scenario has no terrain map" : loaded.error.c_str());
+    return 2;
+  }
+  std::printf("window replans over the canyon flight (window N = 40 over 3.0 s, terrain, 20 Hz)\n");
+  std::vector<Flight> flights;
+  for (WindowMode mode : run) {
+    flights.push_back(fly(scenario, mode, seconds));
+    print(flights.back(), seconds);
+  }
+  if (flights.size() == 2) {
+    const Flight &rti = flights[0], &converged = flights[1];
+    std::printf(
+        "\nratios (real time / converged): replan median %.3f, p99 %.3f; control cost %.4f\n",
+        percentile(rti.replan_ms, 0.5) / percentile(converged.replan_ms, 0.5),
+        percentile(rti.replan_ms, 0.99) / percentile(converged.replan_ms, 0.99),
+        rti.control_cost / converged.control_cost);
+  }
+  if (!json.empty()) {
+    std::FILE* out = std::fopen(json.c_str(), "w");
+    if (!out) {
+      std::fprintf(stderr, "dmoc-bench-replan: cannot write %s\n", json.c_str());
+      return 1;
+    }
+    std::fprintf(out, "{\n  \"seconds\": %.1f,\n", seconds);
+    for (std::size_t i = 0; i < flights.size(); ++i) {
+      write_json(out, flights[i]);
+      std::fprintf(out, "%s\n", i + 1 < flights.size() ? "," : "");
+    }
+    std::fprintf(out, "}\n");
+    std::fclose(out);
+  }
   return 0;
 }

@@ -180,7 +180,8 @@ void PlannerService::cycle(std::int64_t t_us) {
     if (stuck) log(1, "%d failed replans: replanning from the full plan", failures_);
     const long before = diagnostics::allocation_count();
     result = planner_->replan(state_, t, far || stuck);
-    status.allocations = diagnostics::allocation_count() - before;
+    status.allocations = diagnostics::allocation_count() - before + prepare_allocations_;
+    status.prepare_us = result.prepared ? prepare_us_ : 0;
   }
   const auto solved = std::chrono::steady_clock::now();
   // The exact check of what will be published; a new plan that fails it is not flown.
@@ -222,11 +223,25 @@ void PlannerService::cycle(std::int64_t t_us) {
   status.check_us = static_cast<std::int64_t>(check_us);
   status.iterations = result.summary.iterations;
   status.cost = result.summary.cost;
-  status.max_violation = result.summary.max_violation;
+  // A real-time plan is its step re-integrated: its violation is the re-integration's.
+  status.max_violation = result.summary.status == SolveStatus::real_time_step
+                             ? result.dynamics_residual
+                             : result.summary.max_violation;
   status.min_clearance = min_clearance;
   publish_status(status, plan_status, result.source == PlanSource::new_plan ? "ok" : result.reason);
   log(3, "plan %lld: %s, %d iterations, %.0f us", static_cast<long long>(plan_id_),
       to_string(result.source), result.summary.iterations, solve_us);
+  prepare_next(t);
+}
+
+void PlannerService::prepare_next(double t) {
+  // Real time: the next cycle's step is linearized and factorized now, before its state.
+  const long before = diagnostics::allocation_count();
+  const auto start = std::chrono::steady_clock::now();
+  planner_->prepare(t + 1.0 / options_.rate);
+  prepare_us_ = static_cast<std::int64_t>(
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+  prepare_allocations_ = diagnostics::allocation_count() - before;
 }
 
 void PlannerService::publish_status(planner_status_t& status, std::int32_t code, const char* text) {

@@ -53,7 +53,8 @@ class PlannerService {
   void on_goal(const void* data, int size);
   void on_map(const void* data, int size);
 
-  /// One planning cycle at time t_us (replan, exact check, publish plan and status).
+  /// One planning cycle at time t_us (replan, exact check, publish plan and status, then
+  /// the real-time preparation of the next cycle's step).
   void cycle(std::int64_t t_us);
   /// Lockstep: runs a cycle when the latest state's time has reached the next cycle time
   /// (the first state starts the schedule). Returns true when it ran one.
@@ -67,6 +68,7 @@ class PlannerService {
  private:
   void log(int level, const char* format, ...) const;
   void publish_status(planner_status_t& status, std::int32_t code, const char* text);
+  void prepare_next(double t);
 
   ServiceOptions options_;
   config::Scenario& scenario_;
@@ -74,8 +76,10 @@ class PlannerService {
   std::unique_ptr<planner::RecedingHorizonPlanner> planner_;
   ContinuousState state_;
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
-  int failures_ = 0;       // consecutive cycles without a new plan
-  int goal_attempts_ = 0;  // failed full plans for the current goal
+  int failures_ = 0;              // consecutive cycles without a new plan
+  std::int64_t prepare_us_ = 0;   // the last preparation (real time)
+  long prepare_allocations_ = 0;  // heap allocations during it
+  int goal_attempts_ = 0;         // failed full plans for the current goal
   bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
   double plan_start_ = 0.0;
   Vector3 goal_ = Vector3::Zero();

@@ -36,6 +36,17 @@ Status forward_step(const HelicopterParameters& parameters, const Knot& previous
                     const Vector3& Omega_previous, double h, const NewtonOptions& options,
                     StepResult& result);
 
+/// The first step from instantaneous velocities at t_0 (section IV's remark on boundary
+/// velocities): the discrete Legendre transform with the half impulses f_0^- of (12),
+///   dtau^-1(h Omega_0)^T I Omega_0 = I Omega(0) + h/4 (T_0 + T_1),
+///   p_1 = p_0 + h v(0) + h^2/(4 m) (R_0 V_0 + R_1 V_1) + h^2/(2 m) f,  f = f_g + external,
+/// solved for Omega_0 by Newton's method, with R_1 = R_0 tau(h Omega_0). first = knot 0
+/// (R, p, u, alpha); (u_next, alpha_next) are the controls at knot 1.
+template <class Map>
+Status initial_step(const HelicopterParameters& parameters, const Knot& first,
+                    const Vector2& u_next, const Vector2& alpha_next, const Vector3& Omega_0,
+                    const Vector3& v_0, double h, const NewtonOptions& options, StepResult& result);
+
 struct SimulationReport {
   int steps = 0;  ///< steps completed before an error, if any
   int max_newton_iterations = 0;

@@ -73,6 +73,10 @@ class TrajectoryNlp {
   /// Replaces boundary conditions, weights, obstacles and bound values for the same N and
   /// the same constraint set (same counts); returns invalid_size otherwise. No allocation.
   Status update(const ProblemDefinition& problem);
+  /// Replaces only the initial state (R_initial, p_initial, Omega_initial,
+  /// velocity_initial), as a measured state does between the two phases of a real-time
+  /// iteration. No allocation.
+  void set_initial_state(const BoundaryConditions& measured);
 
   const VariableLayout& variables() const { return variables_; }
   const ConstraintLayout& constraints() const { return constraints_; }
@@ -89,6 +93,9 @@ class TrajectoryNlp {
   /// Indices of bounded variables, and which side.
   std::span<const int> lower_bounded() const { return lower_bounded_; }
   std::span<const int> upper_bounded() const { return upper_bounded_; }
+  /// Inequality rows (0-based among the inequalities) of terrain clearance, at knots and
+  /// midpoints: the rows a window solve makes elastic.
+  std::span<const int> terrain_rows() const { return terrain_rows_; }
 
   /// Euclidean value of variable i (delta slots read as 0: they are steps from R_k).
   double value(const Trajectory& x, int i) const;
@@ -100,6 +107,9 @@ class TrajectoryNlp {
   void cost_gradient(const Trajectory& x, std::span<double> gradient) const;
   /// c: equality residuals, g: inequality values (feasible when g >= 0).
   Status evaluate_constraints(const Trajectory& x, std::span<double> c, std::span<double> g) const;
+  /// Only the 12 initial rows of c (R_0, p_0 and the initial velocities): what a new
+  /// measured state changes. Allocation-free.
+  Status evaluate_initial_rows(const Trajectory& x, std::span<double> c) const;
   Status evaluate_jacobian(const Trajectory& x, std::span<double> values) const;
   /// sigma * Hessian(f) + sum y_i Hessian(c_i) + sum y_j Hessian(g_j), y = [y_c; y_g].
   Status evaluate_hessian(const Trajectory& x, double sigma, std::span<const double> y,
@@ -126,6 +136,9 @@ class TrajectoryNlp {
   void write_initial_velocity_hessian(const Trajectory& x, std::span<const double> y,
                                       BlockWriter& writer) const;
   void set_bounds();
+  // The held rows (ConstraintLayout::held_rows): u_0, alpha_0, h.
+  void held_values(double values[5]) const;
+  void write_held_values(const Trajectory& x, std::span<double> c) const;
   static int inequalities_per_knot(const ProblemDefinition& problem);
   static int inequalities_per_segment(const ProblemDefinition& problem);
 
@@ -136,6 +149,7 @@ class TrajectoryNlp {
   std::vector<Entry> hessian_pattern_;
   std::vector<double> lower_, upper_;
   std::vector<int> lower_bounded_, upper_bounded_;
+  std::vector<int> terrain_rows_;
 };
 
 }  // namespace dmoc::planner

@@ -19,7 +19,7 @@ enum class TerminalRotation { full, yaw_only, free };
 /// Relative half-width of the h box that holds a fixed duration.
 inline constexpr double kDurationPlay = 1e-4;
 
-/// Half-width of the box that holds fixed initial controls (an interior point needs one).
+/// Distance a held initial control keeps from the vehicle's bounds.
 inline constexpr double kInitialControlPlay = 1e-3;
 
 struct BoundaryConditions {
@@ -32,9 +32,9 @@ struct BoundaryConditions {
   /// through the discrete Legendre transform with the half impulses f_0^- (section IV
   /// remark); what a receding-horizon replan from a measured state needs.
   bool exact_initial_velocity = false;
-  /// true: u_0 and alpha_0 are held (within +-kInitialControlPlay) at u_initial and
-  /// alpha_initial, the controls applied when the plan starts, so that consecutive
-  /// receding-horizon plans are continuous in the controls.
+  /// true: u_0 and alpha_0 are held at u_initial and alpha_initial (equality rows; values
+  /// kept kInitialControlPlay inside the bounds), the controls applied when the plan
+  /// starts, so that consecutive receding-horizon plans are continuous in the controls.
   bool fix_initial_controls = false;
   Vector2 u_initial = Vector2::Zero();
   Vector2 alpha_initial = Vector2::Zero();
@@ -107,6 +107,9 @@ struct ProblemDefinition {
   /// goal's arrival time; it overrides [h_min, h_max], which the caller should check
   /// duration / N against. 0: T is free.
   double duration = 0.0;
+  /// true (with duration > 0): h is held at duration / N by an equality row instead of a
+  /// narrow box, so a Newton step is not cut by a barrier on h (receding-horizon windows).
+  bool hold_duration = false;
   /// Optional bounds; a value <= 0 disables them.
   double Omega_max = 0.0;  ///< |Omega_k| <= Omega_max (rad/s)
   double tilt_max = 0.0;   ///< angle between body z and world z <= tilt_max (rad)
@@ -166,12 +169,14 @@ int terminal_rotation_rows(TerminalRotation terminal);
 
 /// Equality rows in order: initial (R_0, p_0, Omega_0, velocity: 12); per segment k:
 /// reconstruction (3) then, for k >= 1, rotation (3) and translation (3); final (p_N,
-/// Omega_{N-1}, velocity: 9, then 3, 1 or 0 for R_N).
+/// Omega_{N-1}, velocity: 9, then 3, 1 or 0 for R_N); held values (u_0, alpha_0: 4 when
+/// fix_initial_controls; h: 1 when hold_duration).
 /// Inequality rows g >= 0: per knot (spheres, floor, tilt, terrain per body sphere,
 /// ceiling, corridor), then per segment (|Omega|, terrain at the midpoint per body sphere).
 struct ConstraintLayout {
   int N = 0;
   int terminal_rows = 3;
+  int held_rows = 0;
   int inequalities_per_knot = 0;
   int inequalities_per_segment = 0;
   int initial() const { return 0; }
@@ -180,7 +185,8 @@ struct ConstraintLayout {
   int rotation(int k) const { return segment(k) + 3; }
   int translation(int k) const { return segment(k) + 6; }
   int final() const { return 12 + 3 * N + 6 * (N - 1); }
-  int equality_count() const { return final() + 9 + terminal_rows; }
+  int held() const { return final() + 9 + terminal_rows; }
+  int equality_count() const { return held() + held_rows; }
   int inequality_count() const {
     return (N + 1) * inequalities_per_knot + N * inequalities_per_segment;
   }

@@ -1,9 +1,10 @@
 // Receding-horizon replanning (the planner daemon's core, transport-free): a full plan to
-// the goal (coarse-to-fine), then at every cycle a warm-started re-solve over a window that
-// starts at the measured state (advanced by the expected latency) and ends on the full
-// plan, or at rest at the goal once the goal is within the window. Every replan has a
-// deadline and always yields a plan: the new one, the previous one shifted, or a hover
-// plan, with the reason. Solvers and buffers are sized at construction.
+// the goal (coarse-to-fine), then at every cycle a window that starts at the measured state
+// (advanced by the expected latency) and ends on the full plan, or at rest at the goal once
+// the goal is within the window. Windows are solved by a real-time iteration (default: one
+// Newton step per cycle, prepared before the state arrives, then re-integrated exactly) or
+// to convergence. Every replan is bounded and always yields a plan: the new one, the
+// previous one shifted, or a hover plan, with the reason. Buffers are sized at construction.
 #pragma once
 
 #include <memory>
@@ -13,15 +14,23 @@
 
 namespace dmoc::planner {
 
+/// How window replans are solved.
+enum class WindowMode {
+  real_time,  ///< one SQP step per cycle (preparation + feedback), re-integrated exactly
+  converged,  ///< the interior point to convergence (bounded by the deadline and a cap)
+};
+const char* to_string(WindowMode mode);
+/// Parses "real_time"/"rti" or "converged"; false otherwise.
+bool parse_window_mode(const char* text, WindowMode& mode);
+
 struct RecedingHorizonOptions {
+  WindowMode window_mode = WindowMode::real_time;
   int full_N = 64;                ///< knots of the full plan to the goal
   int horizon_N = 40;             ///< knots of a window replan
   double window = 3.0;            ///< window length (s)
   double latency = 0.01;          ///< state-to-actuation delay compensated (s)
   double replan_deadline = 0.04;  ///< per window replan (s)
   double full_deadline = 2.0;     ///< per full plan (s)
-  /// Relative play of a window's duration around window (a fixed-time window).
-  double duration_tolerance = 1e-3;
   /// Offset-free tracking: a constant world force (wind, mass error) is estimated from
   /// successive measured velocities and the commanded forces, low-pass filtered with this
   /// time constant (s; 0 disables), bounded by disturbance_max * m g, and added to the
@@ -42,6 +51,17 @@ struct RecedingHorizonOptions {
   /// Added to d_s in every solve: the distance field lower-bounds the exact distance only
   /// approximately, and plans are checked exactly against d_s before they are flown.
   double clearance_margin = 0.05;
+  /// Exact-penalty (L1 + L2) terrain rows in window solves (SolverOptions::elastic_*): a
+  /// window near the terrain is never infeasible; the exact check decides what is flown.
+  double elastic_penalty = 1e3;
+  double elastic_quadratic = 1.0;
+  /// Real-time iteration: the prepared window is used when its start is within this of
+  /// the state's time + latency (s, and not in the past); otherwise it is prepared again
+  /// inside the replan.
+  double prepared_time_tolerance = 0.025;
+  /// A re-integrated real-time plan must end within this of the window's terminal
+  /// position (m), or it is not flown.
+  double terminal_tolerance = 2.0;
 };
 
 enum class PlanSource { new_plan, previous_shifted, hover, none };
@@ -50,6 +70,11 @@ const char* to_string(PlanSource source);
 struct ReplanResult {
   PlanSource source = PlanSource::none;
   SolveSummary summary;
+  /// Real-time plans after re-integration: the largest Newton residual of (16) and the
+  /// distance of the plan's end from the window's terminal position (m).
+  double dynamics_residual = 0.0;
+  double terminal_miss = 0.0;
+  bool prepared = false;    ///< real time: the feedback used a factor prepared in advance
   double start_time = 0.0;  ///< time (s) of the plan's first knot
   const char* reason = "";  ///< why a fallback was used
 };
@@ -69,6 +94,12 @@ class RecedingHorizonPlanner {
   /// from_scratch: warm-start from the full plan instead of the plan being flown (after
   /// the vehicle left that plan); also done after a hover fallback.
   ReplanResult replan(const ContinuousState& state, double t, bool from_scratch = false);
+  /// Real-time iteration, preparation phase (call right after publishing): linearizes and
+  /// factorizes the window that starts at t_next + latency, t_next being the next replan's
+  /// time. Needs no state. Does nothing in converged mode, without a goal or after a hover.
+  /// Allocation-free. Returns the preparation's summary (status real_time_step when ready).
+  SolveSummary prepare(double t_next);
+  bool prepared() const { return prepared_; }
 
   /// The caller's check (e.g. exact clearance) refused the plan just made at time t: go
   /// back to the plan flown before it, shifted, or hover. Allocation-free.
@@ -88,10 +119,23 @@ class RecedingHorizonPlanner {
   CoarseToFineSolver& full_solver() { return *full_solver_; }
 
  private:
-  void boundary_from_state(const ContinuousState& state, BoundaryConditions& b) const;
+  void boundary_from_state(const ContinuousState& state, double dt, BoundaryConditions& b) const;
   void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
   void observe(const ContinuousState& state, double t);
   void keep_previous();
+  /// The window starting at `start` into window_problem_, its guess into candidate_ and the
+  /// multipliers into the window solver; with a state (measured at t) its initial
+  /// conditions, otherwise those predicted by the plan. Returns the warm barrier.
+  double build_window(double start, bool scratch, const ContinuousState* state, double t,
+                      Status& status);
+  void window_terminal(double start, ProblemDefinition& problem) const;
+  void window_guess(double start, bool scratch, const Vector3& p_initial);
+  ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch);
+  ReplanResult replan_real_time(const ContinuousState& state, double t);
+  /// plan_ = candidate_ (flown from start); iterate: the real-time SQP iterate it came from.
+  void adopt_candidate(double start, ReplanResult& result, const Trajectory* iterate = nullptr);
+  const Trajectory& warm_reference(bool scratch) const;
+  void fall_back(const ContinuousState& state, double t, ReplanResult& result);
 
   ProblemDefinition base_;
   RecedingHorizonOptions options_;
@@ -99,7 +143,12 @@ class RecedingHorizonPlanner {
   std::unique_ptr<InteriorPointSolver> window_solver_;
   enum class Origin { full, window, hover };
   Trajectory full_, plan_, candidate_, previous_;
-  Multipliers window_good_;  // multipliers of the last converged window plan
+  Trajectory iterate_, next_iterate_;  // real-time SQP iterates (plan_ is iterate_ re-integrated)
+  bool has_iterate_ = false;
+  ProblemDefinition window_problem_;
+  Multipliers window_good_;  // multipliers of the last window plan flown
+  bool prepared_ = false;
+  double prepared_start_ = 0.0;
   Origin origin_ = Origin::hover;
   double full_start_ = 0.0, plan_start_ = 0.0, previous_start_ = 0.0;
   Origin previous_origin_ = Origin::hover;

@@ -21,6 +21,7 @@ namespace dmoc::planner {
 enum class SolveStatus {
   converged,
   acceptable,          ///< stopped (stalled, cap or deadline) within the acceptable tolerances
+  real_time_step,      ///< one real-time iteration taken (bounded work, not converged)
   deadline,            ///< wall-clock deadline reached; best iterate returned
   iteration_limit,     ///< max_iterations reached; best iterate returned
   locally_infeasible,  ///< the line search stalled away from feasibility
@@ -29,6 +30,8 @@ enum class SolveStatus {
 };
 const char* to_string(SolveStatus status);
 
+/// Fixed at construction (the solver's workspace and behaviour); per-solve values are the
+/// arguments of solve(), prepare() and feedback().
 struct SolverOptions {
   double primal_tolerance = 1e-8;           ///< max |c|, |g - s|
   double dual_tolerance = 1e-6;             ///< scaled max |grad L|
@@ -36,7 +39,7 @@ struct SolverOptions {
   int max_iterations = 200;
   double deadline_seconds = std::numeric_limits<double>::infinity();
   double mu_initial = 0.1;        ///< barrier parameter, cold start
-  double mu_warm = 1e-9;          ///< barrier parameter, warm start
+  double mu_warm = 1e-9;          ///< barrier parameter, warm start (default of WarmStart)
   double kappa_mu = 0.2;          ///< linear barrier decrease
   double theta_mu = 1.5;          ///< superlinear barrier decrease
   double kappa_epsilon = 10.0;    ///< barrier subproblem tolerance factor
@@ -47,10 +50,24 @@ struct SolverOptions {
   double epsilon_w = 1e-9;        ///< primal regularization, removed by refinement
   int refinement_steps = 3;
   int max_line_search_trials = 30;
+  int max_factorizations = 60;  ///< inertia-correction attempts per iteration
   /// A solve that stalls, or hits its cap or deadline, within these is `acceptable`.
   double acceptable_primal_tolerance = 1e-6;
   double acceptable_dual_tolerance = 1e-4;
   double acceptable_complementarity_tolerance = 1e-5;
+  /// Elastic terrain rows (an exact L1 penalty): g + t - s = 0 with s, t >= 0 and the cost
+  /// elastic_penalty t + elastic_quadratic t^2 / 2, so a subproblem near the terrain is
+  /// never infeasible. Exact (t = 0) while the rows' multipliers stay below the penalty.
+  /// <= 0: terrain rows are plain inequalities.
+  double elastic_penalty = 0.0;
+  double elastic_quadratic = 1.0;
+  /// Real-time iteration: the barrier of a step is kappa_rti times the mean
+  /// complementarity at the linearization point, within [mu_rti_min, the mu given].
+  double kappa_rti = 0.1;
+  double mu_rti_min = 1e-9;
+  /// Interior-point iterations on the QP of a real-time step (the first uses the prepared
+  /// factor; each further one refactorizes and is taken only while a bound cuts the step).
+  int rti_qp_iterations = 10;
 };
 
 struct IterationInfo {
@@ -78,14 +95,34 @@ struct SolveSummary {
   /// primal violation met acceptable_primal_tolerance: feasible, not optimal.
   bool feasible = false;
   double solve_ms = 0.0;
+  double mu = 0.0;           ///< the barrier of the last step
+  int factorizations = 0;    ///< LDL^T factorizations (inertia corrections included)
+  double elastic_max = 0.0;  ///< largest elastic variable t (terrain rows' violation paid)
   Status evaluation_status = Status::ok;  ///< the last core error, if any
 };
 
+/// Which stopping rule lets a caller fly a solve's iterate.
+enum class AcceptancePolicy {
+  optimal,             ///< converged or acceptable only
+  feasible_when_late,  ///< also a feasible iterate of a solve stopped by deadline or cap
+  real_time,           ///< also a real-time step (the caller re-integrates and checks it)
+};
+/// True when the summary's iterate may be flown under the policy.
+bool usable(const SolveSummary& summary, AcceptancePolicy policy);
+
 /// Multipliers of a solution, kept for warm starts: y = [y_c; y_g] with
-/// L = f + y^T [c; g - s] - z_L^T (x - l) - z_U^T (u - x) - v^T s.
+/// L = f + y^T [c; g - s + t] - z_L^T (x - l) - z_U^T (u - x) - v^T s - w^T t, and the
+/// elastic variables t (0 on rows that are not elastic).
 struct Multipliers {
-  std::vector<double> y, z_lower, z_upper, slack, v;
+  std::vector<double> y, z_lower, z_upper, slack, v, elastic, w;
   void resize(int n, int m_equality, int m_inequality);
+  /// Copies values of equal sizes (no allocation).
+  void copy_from(const Multipliers& other);
+};
+
+/// Per-solve warm start: the stored multipliers are used and the barrier starts at mu.
+struct WarmStart {
+  double mu = 1e-9;
 };
 
 class InteriorPointSolver {
@@ -93,14 +130,29 @@ class InteriorPointSolver {
   InteriorPointSolver(const ProblemDefinition& problem, const SolverOptions& options = {});
 
   const TrajectoryNlp& nlp() const { return nlp_; }
-  SolverOptions& options() { return options_; }
+  const SolverOptions& options() const { return options_; }
   /// New boundary conditions, weights or obstacles with the same structure; no allocation.
   Status update_problem(const ProblemDefinition& problem) { return nlp_.update(problem); }
 
-  /// Solves from x (in: initial guess or warm trajectory; out: best iterate). With
-  /// warm_start the stored multipliers (from the last solve, or set by the caller through
-  /// multipliers()) are used and the barrier starts at mu_warm.
-  SolveSummary solve(Trajectory& x, bool warm_start = false);
+  /// Solves to convergence from x (in: initial guess; out: best iterate), cold.
+  SolveSummary solve(Trajectory& x);
+  /// Warm: from the stored multipliers (of the last solve, or set through multipliers())
+  /// with the barrier at warm.mu.
+  SolveSummary solve(Trajectory& x, const WarmStart& warm);
+  /// solve(x) or solve(x, WarmStart{options().mu_warm}).
+  SolveSummary solve(Trajectory& x, bool warm_start);
+
+  /// Real-time iteration (Diehl, Bock, Schloeder 2005), preparation phase: linearizes at x
+  /// (the shifted previous solution, its first knot at the predicted state) with the stored
+  /// multipliers, and factorizes the KKT matrix. Bounded work: one evaluation of the
+  /// derivatives, at most max_factorizations factorizations. mu_max caps the barrier.
+  SolveSummary prepare(const Trajectory& x, double mu_max);
+  /// Feedback phase: the measured initial state (R_initial, p_initial, Omega_initial,
+  /// velocity_initial of `measured`) replaces the predicted one in the initial rows, and
+  /// one Newton step with the prepared factor (fraction to the boundary, no line search)
+  /// gives x and the multipliers. Status real_time_step; the iterate is not re-evaluated
+  /// (its dynamics hold to first order: re-integrate it before flying it).
+  SolveSummary feedback(const BoundaryConditions& measured, Trajectory& x);
 
   Multipliers& multipliers() { return multipliers_; }
   const Multipliers& multipliers() const { return multipliers_; }
@@ -114,30 +166,62 @@ class InteriorPointSolver {
   struct Errors {
     double primal, dual, complementarity, scaled_dual, scaled_complementarity;
   };
-  Status evaluate(const Trajectory& x, bool with_hessian);
-  Errors errors(double mu) const;
-  double barrier_objective(const Trajectory& x, std::span<const double> slack, double mu) const;
-  double infeasibility(std::span<const double> c, std::span<const double> g,
-                       std::span<const double> slack) const;
+  struct StepLengths {
+    double primal = 1.0, dual = 1.0;
+  };
+  struct LineSearch {  // filter bounds of the current barrier subproblem
+    double theta_max = 0.0, theta_min = 0.0;
+  };
+  enum class StepOutcome { accepted, restored, infeasible, failed };
+
+  // The named steps shared by the converged and real-time modes.
+  bool valid_input(const Trajectory& x) const;
   void initialize(Trajectory& x, bool warm_start, double mu);
+  Status linearize(const Trajectory& x);
+  /// Assembles and factorizes with inertia correction; reuse_correction starts from half
+  /// the last correction (real time: the same Hessian needs about the same) instead of 0.
+  bool factor(SolveSummary& summary, bool reuse_correction = false);
+  void qp_advance(const StepLengths& lengths, double mu);
+  void compute_step(double mu);
+  StepLengths step_lengths(double mu) const;
+  void accept(Trajectory& x, const Trajectory& trial, double alpha, double alpha_z, double mu);
+  void advance_iterate(double alpha, double alpha_z, double mu);
+  StepOutcome line_search(Trajectory& x, double mu, const StepLengths& lengths, LineSearch& search,
+                          IterationInfo& info);
+  double next_barrier(double mu, double mu_min);
+  void finish(Trajectory& x, SolveSummary& summary, bool has_feasible);
+
+  SolveSummary solve_from(Trajectory& x, bool warm_start, double mu);
+  Errors errors(double mu) const;
+  double mean_complementarity() const;
+  double barrier_objective(const Trajectory& x, std::span<const double> slack,
+                           std::span<const double> elastic, double mu) const;
+  double infeasibility(std::span<const double> c, std::span<const double> g,
+                       std::span<const double> slack, std::span<const double> elastic) const;
   bool restoration_step(Trajectory& x, double theta, double& alpha);
 
   TrajectoryNlp nlp_;
-  SolverOptions options_;
+  const SolverOptions options_;
   KktSystem kkt_;
   Multipliers multipliers_;
   std::function<void(const IterationInfo&)> callback_;
 
   // Workspace (sized once).
   int n_, m_equality_, m_inequality_;
-  Trajectory trial_, best_, feasible_;
+  std::vector<int> elastic_rows_;  // inequality rows with an elastic variable
+  Trajectory trial_, best_, feasible_, linearization_;
   std::vector<double> gradient_, c_, g_, jacobian_, hessian_;
-  std::vector<double> c_trial_, g_trial_, slack_trial_;
+  std::vector<double> c_trial_, g_trial_, slack_trial_, elastic_trial_;
   std::vector<double> x_values_, lower_gap_, upper_gap_;
   std::vector<double> primal_diagonal_, dual_diagonal_, rhs_, step_;
-  std::vector<double> dx_, dy_, ds_, dz_lower_, dz_upper_, dv_, dual_residual_, zero_hessian_;
+  std::vector<double> dx_, dy_, ds_, dz_lower_, dz_upper_, dv_, dt_, dw_, dual_residual_,
+      zero_hessian_;
+  std::vector<double> qp_d_, qp_c_, qp_g_, qp_lower_gap_, qp_upper_gap_;  // QP of an RTI step
   std::vector<std::pair<double, double>> filter_;
   double last_delta_w_ = 0.0;
+  double rti_mu_ = 0.0;  // barrier of the prepared step
+  SolveSummary prepared_summary_;
+  bool prepared_ = false;
 };
 
 }  // namespace dmoc::planner
