@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::vector<vehicle_state_t> states;
-  std::vector<double> replan_ms, full_ms, check_ms;
+  std::vector<double> replan_ms, full_ms, check_ms, feedback_ms, prepare_ms;
   std::vector<long> allocations;
   std::vector<plan_t> plans_by_order;  // kept only until the goal's first plan is known
   std::int64_t goal_utime = 0, goal_plan_id = 0;
@@ -175,7 +175,14 @@ int main(int argc, char** argv) {
       const double ms = 1e-3 * static_cast<double>(status.solve_us);
       check_ms.push_back(1e-3 * static_cast<double>(status.check_us));
       if (status.allocations >= 0) {
-        replan_ms.push_back(ms);  // a window replan
+        // A window replan; a real-time one's work is its feedback plus the preparation
+        // made after the previous cycle.
+        const double prepare = 1e-3 * static_cast<double>(status.prepare_us);
+        replan_ms.push_back(ms + prepare);
+        if (status.prepare_us > 0) {
+          feedback_ms.push_back(ms);
+          prepare_ms.push_back(prepare);
+        }
         allocations.push_back(status.allocations);
       } else {
         full_ms.push_back(ms);  // a full plan (goal, hold, or from scratch)
@@ -238,6 +245,8 @@ int main(int argc, char** argv) {
       "{\n  \"arrived\": %s,\n  \"arrival_time_s\": %.3f,\n  \"tracking_error_max_m\": %.4f,\n"
       "  \"min_clearance\": %.4f,\n  \"replan_ms\": {\"p50\": %.3f, \"p99\": %.3f, \"max\": "
       "%.3f},\n"
+      "  \"feedback_ms\": {\"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f},\n"
+      "  \"prepare_ms\": {\"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f},\n"
       "  \"allocations_per_replan\": %s,\n  \"full_plan_ms\": {\"p50\": %.3f, \"max\": %.3f},\n"
       "  \"exact_check_ms\": {\"p50\": %.3f, \"p99\": %.3f},\n"
       "  \"replans\": %zu,\n  \"plans\": %d,\n  \"fallback_plans\": %d,\n"
@@ -245,6 +254,8 @@ int main(int argc, char** argv) {
       arrival >= 0.0 ? "true" : "false", arrival, tracking_max, min_clearance,
       percentile(replan_ms, 0.5), percentile(replan_ms, 0.99),
       replan_ms.empty() ? 0.0 : *std::max_element(replan_ms.begin(), replan_ms.end()),
+      percentile(feedback_ms, 0.5), percentile(feedback_ms, 0.99), percentile(feedback_ms, 1.0),
+      percentile(prepare_ms, 0.5), percentile(prepare_ms, 0.99), percentile(prepare_ms, 1.0),
       allocation_text.c_str(), percentile(full_ms, 0.5),
       full_ms.empty() ? 0.0 : *std::max_element(full_ms.begin(), full_ms.end()),
       percentile(check_ms, 0.5), percentile(check_ms, 0.99), replan_ms.size(), plans, fallbacks,

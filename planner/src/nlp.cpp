@@ -193,36 +193,6 @@ void TrajectoryNlp::set_bounds() {
   }
 }
 
-void TrajectoryNlp::held_values(double values[5]) const {
-  // Strictly inside the bounds, where the barrier is defined.
-  const BoundaryConditions& bc = problem_.boundary;
-  const int index[4] = {variables_.u(0), variables_.u(0) + 1, variables_.alpha(0),
-                        variables_.alpha(0) + 1};
-  const double wanted[4] = {bc.u_initial[0], bc.u_initial[1], bc.alpha_initial[0],
-                            bc.alpha_initial[1]};
-  for (int i = 0; i < 4; ++i) {
-    values[i] = std::clamp(wanted[i], lower_[index[i]] + kInitialControlPlay,
-                           upper_[index[i]] - kInitialControlPlay);
-  }
-  const int h = variables_.h();
-  const double play = 1e-6 * (upper_[h] - lower_[h]);
-  values[4] = std::clamp(problem_.duration / problem_.N, lower_[h] + play, upper_[h] - play);
-}
-
-void TrajectoryNlp::write_held_values(const Trajectory& x, std::span<double> c) const {
-  if (constraints_.held_rows == 0) return;
-  double values[5];
-  held_values(values);
-  int row = constraints_.held();
-  if (problem_.boundary.fix_initial_controls) {
-    c[row++] = x.knots[0].u[0] - values[0];
-    c[row++] = x.knots[0].u[1] - values[1];
-    c[row++] = x.knots[0].alpha[0] - values[2];
-    c[row++] = x.knots[0].alpha[1] - values[3];
-  }
-  if (problem_.hold_duration) c[row] = x.h - values[4];
-}
-
 double TrajectoryNlp::value(const Trajectory& x, int i) const {
   if (i == variables_.h()) return x.h;
   const int k = i / VariableLayout::kStride, local = i % VariableLayout::kStride;
@@ -450,13 +420,7 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
     const Vector3 mu = x.knots[N].R.transpose() * yaw_normal(bc.yaw_final);
     w.block(F + 9, v.delta(N), kE1.cross(mu).transpose());
   }
-  int held = constraints_.held();
-  if (bc.fix_initial_controls) {
-    w.diagonal(held, v.u(0), 1.0, 2);
-    w.diagonal(held + 2, v.alpha(0), 1.0, 2);
-    held += 4;
-  }
-  if (P.hold_duration) w.scalar(held, v.h(), 1.0);
+  write_held_jacobian(w);
 
   write_inequality_jacobian(x, w);
 }

@@ -5,6 +5,8 @@
 //   m (p_1 - p_0)/h - h/4 (R_0 V_0 + R_1 V_1) - h/2 f_g       = m v(0)
 // These are the residuals (16) and h (17) at k = 0 with a virtual knot -1 that coincides
 // with g_0, is at rest and carries no force, so the stage derivatives are reused exactly.
+// Also the held rows (linear): u_0, alpha_0 at the applied controls, h at duration / N.
+#include <algorithm>
 #include <array>
 
 #include "dmoc/core/discrete_hessians.hpp"
@@ -102,6 +104,46 @@ void TrajectoryNlp::write_initial_velocity_hessian(const Trajectory& x, std::spa
   w.symmetric(v.p(1), H, t.d_p_h[2] * lt);
   for (int j : {0, 2})
     detail::write_knot_dynamics_hessian(w, v, j / 2, r, t, j);
+}
+
+void TrajectoryNlp::held_values(double values[5]) const {
+  // Strictly inside the bounds, where the barrier is defined.
+  const BoundaryConditions& bc = problem_.boundary;
+  const int index[4] = {variables_.u(0), variables_.u(0) + 1, variables_.alpha(0),
+                        variables_.alpha(0) + 1};
+  const double wanted[4] = {bc.u_initial[0], bc.u_initial[1], bc.alpha_initial[0],
+                            bc.alpha_initial[1]};
+  for (int i = 0; i < 4; ++i) {
+    values[i] = std::clamp(wanted[i], lower_[index[i]] + kInitialControlPlay,
+                           upper_[index[i]] - kInitialControlPlay);
+  }
+  const int h = variables_.h();
+  const double play = 1e-6 * (upper_[h] - lower_[h]);
+  values[4] = std::clamp(problem_.duration / problem_.N, lower_[h] + play, upper_[h] - play);
+}
+
+void TrajectoryNlp::write_held_values(const Trajectory& x, std::span<double> c) const {
+  if (constraints_.held_rows == 0) return;
+  double values[5];
+  held_values(values);
+  int row = constraints_.held();
+  if (problem_.boundary.fix_initial_controls) {
+    c[row++] = x.knots[0].u[0] - values[0];
+    c[row++] = x.knots[0].u[1] - values[1];
+    c[row++] = x.knots[0].alpha[0] - values[2];
+    c[row++] = x.knots[0].alpha[1] - values[3];
+  }
+  if (problem_.hold_duration) c[row] = x.h - values[4];
+}
+
+void TrajectoryNlp::write_held_jacobian(BlockWriter& w) const {
+  int row = constraints_.held();
+  if (problem_.boundary.fix_initial_controls) {
+    w.diagonal(row, variables_.u(0), 1.0, 2);
+    w.diagonal(row + 2, variables_.alpha(0), 1.0, 2);
+    row += 4;
+  }
+  if (problem_.hold_duration) w.scalar(row, variables_.h(), 1.0);
 }
 
 }  // namespace dmoc::planner

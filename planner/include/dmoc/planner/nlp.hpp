@@ -136,9 +136,10 @@ class TrajectoryNlp {
   void write_initial_velocity_hessian(const Trajectory& x, std::span<const double> y,
                                       BlockWriter& writer) const;
   void set_bounds();
-  // The held rows (ConstraintLayout::held_rows): u_0, alpha_0, h.
+  // The held rows (ConstraintLayout::held_rows): u_0, alpha_0, h (nlp_boundary.cpp).
   void held_values(double values[5]) const;
   void write_held_values(const Trajectory& x, std::span<double> c) const;
+  void write_held_jacobian(BlockWriter& writer) const;
   static int inequalities_per_knot(const ProblemDefinition& problem);
   static int inequalities_per_segment(const ProblemDefinition& problem);
 
