@@ -375,9 +375,9 @@ SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
   }
   const double start = t_next + options_.latency;
   Status status = Status::ok;
-  const double mu = build_window(start, false, nullptr, t_next, status);
+  build_window(start, false, nullptr, t_next, status);
   if (status != Status::ok) return SolveSummary{};
-  const SolveSummary summary = window_solver_->prepare(candidate_, mu);
+  const SolveSummary summary = window_solver_->prepare(candidate_, options_.real_time_mu);
   prepared_ = summary.status == SolveStatus::real_time_step;
   prepared_start_ = start;
   return summary;

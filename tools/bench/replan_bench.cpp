@@ -52,6 +52,7 @@ double cpu_seconds() {
 struct Flight {
   WindowMode mode = WindowMode::real_time;
   std::vector<double> replan_ms, prepare_ms, feedback_ms, check_ms, iterations, factorizations;
+  std::vector<double> step_ms;  // real time: replans that were real-time steps (prepared)
   long allocations_max = 0;
   int replans = 0, new_plans = 0, fallbacks = 0, rejected = 0, unprepared = 0;
   double cpu_seconds = 0.0;
@@ -141,6 +142,7 @@ Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
       f.feedback_ms.push_back(feedback);
       f.prepare_ms.push_back(preparation);
       f.replan_ms.push_back(feedback + (f.prepare_ms.size() > 1 ? f.prepare_ms.rbegin()[1] : 0.0));
+      if (r.prepared) f.step_ms.push_back(f.replan_ms.back());
     } else {
       f.replan_ms.push_back(feedback);
     }
@@ -162,6 +164,7 @@ void print(const Flight& f, double seconds) {
   std::printf("\n| | median | p99 | max |\n|---|---|---|---|\n");
   print_row("replan (ms)", f.replan_ms, "%.3f");
   if (f.mode == WindowMode::real_time) {
+    print_row("replan, prepared real-time steps (ms)", f.step_ms, "%.3f");
     print_row("feedback (ms)", f.feedback_ms, "%.3f");
     print_row("preparation (ms)", f.prepare_ms, "%.3f");
   }
@@ -187,6 +190,7 @@ void write_json(std::FILE* out, const Flight& f) {
   std::fprintf(out, "  \"%s\": {\n", to_string(f.mode));
   stats("replan_ms", f.replan_ms);
   if (f.mode == WindowMode::real_time) {
+    stats("step_ms", f.step_ms);
     stats("feedback_ms", f.feedback_ms);
     stats("prepare_ms", f.prepare_ms);
   }

@@ -47,6 +47,8 @@ struct RecedingHorizonOptions {
   /// measured state is off that plan), and from the full plan (a resampled solution).
   double window_mu = 1e-5;
   double refine_mu = 1e-2;
+  /// The largest barrier of a real-time step (it follows the complementarity below this).
+  double real_time_mu = 1e-5;
   double window_complementarity_tolerance = 1e-6;
   /// Added to d_s in every solve: the distance field lower-bounds the exact distance only
   /// approximately, and plans are checked exactly against d_s before they are flown.
