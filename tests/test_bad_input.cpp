@@ -66,9 +66,13 @@ class BadInput : public ::testing::Test {
     send_state(state_bytes(utime, state_));
     service_->cycle(utime);
   }
-  // The last warning contains text.
-  bool warned(const std::string& text) const {
-    return !warnings_.empty() && warnings_.back().find(text) != std::string::npos;
+  // A warning since the last call contains text (each expectation needs a fresh one).
+  bool warned(const std::string& text) {
+    bool found = false;
+    for (std::size_t i = checked_; i < warnings_.size(); ++i)
+      found = found || warnings_[i].find(text) != std::string::npos;
+    checked_ = warnings_.size();
+    return found;
   }
   goal_t goal(double x, double y, double z) const {
     goal_t g{};
@@ -90,6 +94,7 @@ class BadInput : public ::testing::Test {
   std::vector<plan_t> plans_;
   std::vector<planner_status_t> statuses_;
   std::vector<std::string> warnings_;
+  std::size_t checked_ = 0;  // warnings already looked at by warned()
   ContinuousState state_;
 };
 
@@ -153,6 +158,30 @@ TEST_F(BadInput, BadStatesAreRejectedAndTheLastGoodOneKept) {
   EXPECT_EQ(statuses_.back().allocations, 0);  // the first window replan allocates nothing
   EXPECT_EQ(messages::check(plans_.back()), "");
   EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+}
+
+TEST_F(BadInput, AStateFromTheFutureIsForgottenNotLatched) {
+  fly_to(1000000);
+  // One state an hour ahead: rejected; the real states after it still go through.
+  send_state(state_bytes(1000000 + 3600000000LL, state_));
+  EXPECT_TRUE(warned("ahead of the last one"));
+  EXPECT_EQ(service_->state_utime(), 1000000);
+  send_state(state_bytes(1010000, state_));
+  EXPECT_FALSE(warned("rejected state"));
+  EXPECT_EQ(service_->state_utime(), 1010000);
+  send_state(state_bytes(1020000, state_));
+  EXPECT_EQ(service_->state_utime(), 1020000);
+  // A vehicle clock that really restarted (three consistent states, earlier) is followed.
+  send_state(state_bytes(5000, state_));
+  EXPECT_TRUE(warned("stale or out of order"));
+  send_state(state_bytes(15000, state_));
+  EXPECT_TRUE(warned("stale or out of order"));
+  EXPECT_EQ(service_->state_utime(), 1020000);
+  send_state(state_bytes(25000, state_));
+  EXPECT_TRUE(warned("following it"));
+  EXPECT_EQ(service_->state_utime(), 25000);
+  send_state(state_bytes(35000, state_));
+  EXPECT_EQ(service_->state_utime(), 35000);
 }
 
 TEST_F(BadInput, GoalsInsideTheTerrainOutsideTheMapOrNotFiniteAreRejected) {

@@ -25,12 +25,20 @@ TEST(Canyon, SolvedAtSmallResolutionAndExactlyClear) {
   solver.nlp().initial_guess(x);
   const planner::SolveSummary first = solver.solve(x);
   ASSERT_EQ(first.status, planner::SolveStatus::converged);
+  const double d_s = P.terrain.safety_distance;
+  const planner::ExactCheckResult before =
+      planner::check_plan(x, P.vehicle.body, *scenario.map, d_s);
   const planner::RepairResult result =
       planner::enforce_exact_clearance(solver, x, first, *scenario.map);
   EXPECT_EQ(result.summary.status, planner::SolveStatus::converged);
   EXPECT_TRUE(result.check.ok);
   EXPECT_GE(result.check.min_clearance, P.terrain.safety_distance - 0.01);
-  EXPECT_LE(result.repairs, 3);
+  // The field-based solve falls short of d_s exactly (the field and the sampled rows only
+  // approximate the hull), one repair closes it, and its margin is that shortfall plus the
+  // 1 cm tolerance.
+  EXPECT_LT(before.min_clearance, d_s - 0.01);
+  EXPECT_EQ(result.repairs, 1);
+  EXPECT_NEAR(result.margin, d_s - before.min_clearance + 0.01, 2e-3);
   // It flies from one end of the canyon to the other under the ceiling.
   EXPECT_NEAR(x.knots[P.N].p.x(), 120.0, 1e-8);
   for (int k = 0; k <= P.N; ++k)

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -229,6 +230,31 @@ TEST(RecedingHorizon, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanChecked
   EXPECT_EQ(median(f.iterations), 1);
   EXPECT_GE(f.prepared, f.new_plans * 9 / 10);
   EXPECT_EQ(f.replan_allocations, 0);
+}
+
+TEST(RecedingHorizon, AHugeVelocityIsForgottenNotLatchedInTheDisturbanceEstimate) {
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+  ContinuousState state;
+  ASSERT_EQ(planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0).source, PlanSource::new_plan);
+  ASSERT_EQ(planner.replan(state, 0.05).source, PlanSource::new_plan);
+  const Vector3 before = planner.disturbance();
+  ContinuousState hostile = state;
+  hostile.v = Vector3(std::numeric_limits<double>::max(), 0.0, 0.0);  // finite, absurd
+  planner.replan(hostile, 0.10);
+  // The estimate did not move: the state was forgotten, not filtered in or kept.
+  EXPECT_EQ(planner.disturbance(), before);
+  // The next states are estimated against the last plausible one; everything stays finite.
+  for (int i = 3; i < 8; ++i) {
+    planner.replan(state, 0.05 * i);
+    EXPECT_TRUE(planner.disturbance().allFinite());
+    const HelicopterParameters& vehicle = dmoc::testing::scenario_a(16).vehicle;
+    EXPECT_LE(planner.disturbance().norm(),
+              options.disturbance_max * vehicle.m * vehicle.g + 1e-12);
+    EXPECT_TRUE(planner.plan_external_force().allFinite());
+    for (int k = 0; k <= planner.plan().N; ++k)
+      EXPECT_TRUE(all_finite(planner.plan().knots[k]));
+  }
 }
 
 TEST(RecedingHorizon, HoversWithoutAGoal) {

@@ -217,4 +217,40 @@ TEST(ExactCheck, PlanThroughAWallIsFlagged) {
   EXPECT_NEAR(short_of.min_clearance_time, 1.0, 1e-12);
 }
 
+TEST(ExactCheck, PosesFarOffTheMapAreFlaggedNotCrashed) {
+  // The OcTree's keys span +-32768 voxels (+-16.4 km at 0.5 m): a pose beyond them once
+  // crashed the check (the bbx iterator's keys wrapped).
+  octomap::OcTree tree(0.5);
+  tree.updateNode(octomap::point3d(0.25, 0.25, 0.25), true);
+  BodyGeometry body;
+  for (int i = 0; i < 8; ++i)
+    body.hull_vertices[i] = 0.2 * Vector3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+  body.hull_vertex_count = 8;
+  const planner::ExactCheckOptions options;
+  for (const Vector3& p : {Vector3(2e4, 0, 0), Vector3(0, -2e4, 3), Vector3(1e300, 0, 0),
+                           Vector3(0, 0, -1e300), Vector3(16383.0, 0, 0)}) {
+    bool outside = false;
+    const double clearance =
+        planner::hull_clearance(tree, body, Matrix3::Identity(), p, options, nullptr, &outside);
+    EXPECT_TRUE(outside) << p.transpose();
+    EXPECT_EQ(clearance, options.search_radius) << p.transpose();  // nothing known there
+  }
+  bool outside = false;
+  const double near = planner::hull_clearance(tree, body, Matrix3::Identity(),
+                                              Vector3(1.5, 0.25, 0.25), options, nullptr, &outside);
+  EXPECT_FALSE(outside);
+  EXPECT_NEAR(near, 1.5 - 0.2 - 0.5, 2e-3);
+  // A plan that leaves the key range is not ok, whatever its clearance.
+  planner::Trajectory x(4);
+  x.N = 4;
+  x.h = 0.5;
+  for (int k = 0; k <= 4; ++k)
+    x.knots[k].p = Vector3(2.0 + 1e4 * k, 0.0, 0.0);
+  for (int k = 0; k < 4; ++k)
+    x.Omega[k].setZero();
+  const planner::ExactCheckResult far = planner::check_plan(x, body, tree, 0.3);
+  EXPECT_TRUE(far.outside_map);
+  EXPECT_FALSE(far.ok);
+}
+
 }  // namespace

@@ -64,7 +64,8 @@ void box_center(const void* object, ccd_vec3_t* out) {
 }  // namespace
 
 double hull_clearance(const octomap::OcTree& tree, const BodyGeometry& body, const Matrix3& R,
-                      const Vector3& p, const ExactCheckOptions& options, int* voxel_tests) {
+                      const Vector3& p, const ExactCheckOptions& options, int* voxel_tests,
+                      bool* outside_map) {
   Vector3 world[kMaxHullVertices];
   double bound = 0.0;
   for (int i = 0; i < body.hull_vertex_count; ++i) {
@@ -84,8 +85,16 @@ double hull_clearance(const octomap::OcTree& tree, const BodyGeometry& body, con
 
   double best = options.search_radius;
   const double reach = bound + options.search_radius;
-  const octomap::point3d low(p.x() - reach, p.y() - reach, p.z() - reach);
-  const octomap::point3d high(p.x() + reach, p.y() + reach, p.z() + reach);
+  // The tree's keys cover +-32768 voxels around its origin; a box beyond them would wrap
+  // its keys. Clamp the search box to that range; a pose outside it is outside the map.
+  const double limit = (32768.0 - 2.0) * tree.getResolution();
+  if (!(p.cwiseAbs().maxCoeff() <= limit - reach) || !R.allFinite()) {
+    if (outside_map) *outside_map = true;
+    if (!(p.cwiseAbs().maxCoeff() < limit + reach) || !R.allFinite()) return best;
+  }
+  auto clamp = [limit](double v) { return std::clamp(v, -limit, limit); };
+  const octomap::point3d low(clamp(p.x() - reach), clamp(p.y() - reach), clamp(p.z() - reach));
+  const octomap::point3d high(clamp(p.x() + reach), clamp(p.y() + reach), clamp(p.z() + reach));
   for (auto it = tree.begin_leafs_bbx(low, high), end = tree.end_leafs_bbx(); it != end; ++it) {
     if (!tree.isNodeOccupied(*it)) continue;
     const octomap::point3d c = it.getCoordinate();
@@ -136,8 +145,8 @@ ExactCheckResult check_plan(const Trajectory& x, const BodyGeometry& body,
     const Knot pose = sample(x, t);
     pose_options.search_radius =
         std::min(options.search_radius, std::max(safety_distance, result.min_clearance));
-    const double clearance =
-        hull_clearance(tree, body, pose.R, pose.p, pose_options, &result.voxel_tests);
+    const double clearance = hull_clearance(tree, body, pose.R, pose.p, pose_options,
+                                            &result.voxel_tests, &result.outside_map);
     if (clearance < result.min_clearance) {
       result.min_clearance = clearance;
       result.min_clearance_time = t;
@@ -147,7 +156,7 @@ ExactCheckResult check_plan(const Trajectory& x, const BodyGeometry& body,
     }
   }
   result.samples = samples;
-  result.ok = result.first_violation_time < 0.0;
+  result.ok = result.first_violation_time < 0.0 && !result.outside_map;
   return result;
 }
 

@@ -116,13 +116,18 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
   };
   const double dt = t - last_time_;
   const double tau = options_.disturbance_time_constant;
-  if (tau > 0.0 && has_last_ && dt > 0.0 && dt < 0.5 && state.v.allFinite()) {
+  const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
+  if (!state.v.allFinite() || !state.R.allFinite()) return;  // forgotten, not stored
+  if (tau > 0.0 && has_last_ && dt > 0.0 && dt < 0.5) {
     const Vector3 mean_force =
         0.5 * (commanded_force(last_R_, last_time_) + commanded_force(state.R, t));
     const Vector3 raw =
         vehicle.m * (state.v - last_velocity_) / dt - mean_force - gravity_force(vehicle);
+    // A measurement implying more than 10 g of unexplained force is an outlier: it is
+    // forgotten (neither filtered nor kept as the previous one), so the estimate stays
+    // finite and bounded whatever a state says.
+    if (!(raw.norm() <= 10.0 * vehicle.m * vehicle.g)) return;
     disturbance_ += (dt / (tau + dt)) * (raw - disturbance_);
-    const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
     if (disturbance_.norm() > limit) disturbance_ *= limit / disturbance_.norm();
   }
   last_velocity_ = state.v;

@@ -44,14 +44,42 @@ void PlannerService::on_state(const void* data, int size) {
     log(1, "rejected state: %s", reason.c_str());
     return;
   }
-  if (has_state_ && message.utime <= state_utime_) {
-    log(1, "rejected state: stale or out of order (utime %lld <= %lld)",
-        static_cast<long long>(message.utime), static_cast<long long>(state_utime_));
-    return;
-  }
+  if (has_state_ && !plausible_time(message.utime)) return;
   state_ = messages::to_state(message);
   state_utime_ = message.utime;
   has_state_ = true;
+}
+
+bool PlannerService::plausible_time(std::int64_t utime) {
+  // Time moves forward by less than max_state_jump. A state that breaks this is rejected
+  // and forgotten: one state from the future cannot make later ones stale. Only a run of
+  // clock_reset_states states that agree with each other (a restarted vehicle clock) is
+  // followed.
+  const auto jump_limit = static_cast<std::int64_t>(options_.max_state_jump * 1e6);
+  const std::int64_t ahead = utime - state_utime_;
+  if (ahead > 0 && ahead <= jump_limit) {
+    clock_streak_ = 0;
+    return true;
+  }
+  const bool continues =
+      clock_streak_ > 0 && utime > clock_candidate_ && utime - clock_candidate_ <= jump_limit;
+  clock_streak_ = continues ? clock_streak_ + 1 : 1;
+  clock_candidate_ = utime;
+  if (clock_streak_ >= options_.clock_reset_states) {
+    log(1, "vehicle clock moved by %.3f s over %d consistent states: following it",
+        1e-6 * static_cast<double>(ahead), clock_streak_);
+    clock_streak_ = 0;
+    next_cycle_ = 0;  // lockstep: the schedule restarts on the new clock
+    return true;
+  }
+  if (ahead <= 0) {
+    log(1, "rejected state: stale or out of order (utime %lld <= %lld)",
+        static_cast<long long>(utime), static_cast<long long>(state_utime_));
+  } else {
+    log(1, "rejected state: %.3f s ahead of the last one (more than %.3f s)",
+        1e-6 * static_cast<double>(ahead), options_.max_state_jump);
+  }
+  return false;
 }
 
 void PlannerService::on_goal(const void* data, int size) {

@@ -25,6 +25,11 @@ struct ServiceOptions {
   int failures_before_scratch = 3;
   /// Full plans tried for a goal (one per cycle) before it is refused.
   int goal_attempts = 3;
+  /// A state more than this ahead of the last accepted one (s), or not after it, is
+  /// rejected, unless clock_reset_states such states in a row agree with each other (the
+  /// vehicle's clock was reset or jumped).
+  double max_state_jump = 1.0;
+  int clock_reset_states = 3;
 };
 
 /// The options dmoc-planner --lockstep runs with: no wall-clock deadlines (iteration caps
@@ -69,6 +74,7 @@ class PlannerService {
   void log(int level, const char* format, ...) const;
   void publish_status(planner_status_t& status, std::int32_t code, const char* text);
   void prepare_next(double t);
+  bool plausible_time(std::int64_t utime);
 
   ServiceOptions options_;
   config::Scenario& scenario_;
@@ -76,10 +82,12 @@ class PlannerService {
   std::unique_ptr<planner::RecedingHorizonPlanner> planner_;
   ContinuousState state_;
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
-  int failures_ = 0;              // consecutive cycles without a new plan
-  std::int64_t prepare_us_ = 0;   // the last preparation (real time)
-  long prepare_allocations_ = 0;  // heap allocations during it
-  int goal_attempts_ = 0;         // failed full plans for the current goal
+  int failures_ = 0;                  // consecutive cycles without a new plan
+  std::int64_t prepare_us_ = 0;       // the last preparation (real time)
+  std::int64_t clock_candidate_ = 0;  // the last state that broke time order
+  int clock_streak_ = 0;              // such states in a row that agree
+  long prepare_allocations_ = 0;      // heap allocations during it
+  int goal_attempts_ = 0;             // failed full plans for the current goal
   bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
   double plan_start_ = 0.0;
   Vector3 goal_ = Vector3::Zero();

@@ -29,13 +29,16 @@ struct ExactCheckResult {
   double first_violation_time = -1.0;  ///< first sample with clearance < d_s; -1 if none
   int samples = 0;
   int voxel_tests = 0;
+  bool outside_map = false;  ///< some sample lies beyond the map's key range: not ok
 };
 
 /// Minimum distance between the hull placed at (R, p) and occupied voxels (capped at
-/// search_radius).
+/// search_radius). Safe for any pose: one beyond the tree's key range (about +-16 km at
+/// 0.5 m voxels), or not finite, sets *outside_map and is searched only where the tree
+/// reaches (not at all when it is that far or not finite).
 double hull_clearance(const octomap::OcTree& tree, const BodyGeometry& body, const Matrix3& R,
                       const Vector3& p, const ExactCheckOptions& options,
-                      int* voxel_tests = nullptr);
+                      int* voxel_tests = nullptr, bool* outside_map = nullptr);
 
 ExactCheckResult check_plan(const Trajectory& x, const BodyGeometry& body,
                             const octomap::OcTree& tree, double safety_distance,
