@@ -222,6 +222,30 @@ TEST_F(BadInput, MapUpdatesThatLieOrAreNotOctoMapsAreRejected) {
   bytes[25] = 0x40;  // the size field (bytes 24..27) now claims far more than was sent
   service_->on_map(bytes.data(), static_cast<int>(bytes.size()));
   EXPECT_TRUE(warned("size field"));
+  // A valid header over 256 KB of inner nodes once exhausted the stack in octomap's
+  // recursive reader; deep, truncated, padded and miscounted trees are all refused.
+  auto send_blob = [&](const std::string& header, const std::vector<std::uint8_t>& tree) {
+    update.data.assign(header.begin(), header.end());
+    update.data.insert(update.data.end(), tree.begin(), tree.end());
+    update.size = static_cast<int>(update.data.size());
+    const auto message = encode(update);
+    service_->on_map(message.data(), static_cast<int>(message.size()));
+  };
+  const std::string header = "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.5\ndata\n";
+  send_blob(header, std::vector<std::uint8_t>(256 * 1024, 0xFF));
+  EXPECT_TRUE(warned("deeper than the 16 levels"));
+  send_blob(header, {0x55});  // half a node
+  EXPECT_TRUE(warned("truncated"));
+  send_blob(header, {0x55, 0x55, 0x00});  // a root with 8 occupied leaves, one byte more
+  EXPECT_TRUE(warned("bytes after its tree"));
+  send_blob("# Octomap OcTree binary file\nid OcTree\nsize 5\nres 0.5\ndata\n", {0x55, 0x55});
+  EXPECT_TRUE(warned("9 nodes, its header says 5"));
+  send_blob("# Octomap OcTree binary file\nid ColorOcTree\nsize 9\nres 0.5\ndata\n", {0x55, 0x55});
+  EXPECT_TRUE(warned("unsupported type"));
+  EXPECT_EQ(messages::check_octomap_binary(update.data).empty(), false);
+  update.data.assign(header.begin(), header.end());
+  update.data.insert(update.data.end(), {0x55, 0x55});
+  EXPECT_EQ(messages::check_octomap_binary(update.data), "");  // well formed: 9 nodes
   // The planner is unaffected.
   fly_to(1050000);
   EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);

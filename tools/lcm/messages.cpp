@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 namespace dmoc::messages {
@@ -133,6 +135,100 @@ bool decode(const void* data, int size, map_update_t& m, Check& reason) {
     return false;
   }
   return decode_checked(data, size, m, reason);
+}
+
+namespace {
+
+// The binary tree after the header: each node is 2 bytes of 2-bit child codes (octomap's
+// readBinaryNode: bits (2i, 2i+1) = (1, 0) free leaf, (0, 1) occupied leaf, (1, 1) inner),
+// inner children following depth first. Leaves sit at depth 16 at most.
+Check check_octree_nodes(const std::uint8_t* data, std::size_t size, std::uint64_t& nodes) {
+  constexpr int kTreeDepth = 16;
+  struct Frame {
+    unsigned inner = 0;  // bitmask of inner children still to read
+    int next = 0;
+  };
+  Frame stack[kTreeDepth];
+  std::size_t position = 0;
+  auto read_node = [&](int depth, Check& reason) {
+    if (position + 2 > size) {
+      reason = "binary OcTree truncated inside its tree";
+      return false;
+    }
+    const unsigned bytes[2] = {data[position], data[position + 1]};
+    position += 2;
+    unsigned inner = 0;
+    for (int i = 0; i < 8; ++i) {
+      const unsigned code = (bytes[i / 4] >> (2 * (i % 4))) & 3u;
+      if (code != 0) ++nodes;
+      if (code == 3) inner |= 1u << i;
+    }
+    if (inner != 0 && depth + 1 >= kTreeDepth) {
+      reason = "binary OcTree deeper than the 16 levels of a tree";
+      return false;
+    }
+    stack[depth] = Frame{inner, 0};
+    return true;
+  };
+  Check reason;
+  nodes = 1;
+  if (!read_node(0, reason)) return reason;
+  int depth = 0;
+  while (depth >= 0) {
+    Frame& frame = stack[depth];
+    while (frame.next < 8 && !(frame.inner & (1u << frame.next)))
+      ++frame.next;
+    if (frame.next == 8) {
+      --depth;
+      continue;
+    }
+    ++frame.next;
+    if (!read_node(++depth, reason)) return reason;
+  }
+  if (position != size) return "binary OcTree has bytes after its tree";
+  return {};
+}
+
+}  // namespace
+
+Check check_octomap_binary(const std::vector<std::uint8_t>& bytes) {
+  // Header lines, as octomap's readBinary and readHeader read them.
+  const std::string first = "# Octomap OcTree binary file";
+  const std::size_t header_limit = std::min<std::size_t>(bytes.size(), 4096);
+  const std::string head(bytes.begin(), bytes.begin() + static_cast<long>(header_limit));
+  if (head.compare(0, first.size(), first) != 0) return "not a binary OctoMap (header line)";
+  std::size_t line_start = head.find('\n');
+  std::string id;
+  long long size = -1;
+  double resolution = 0.0;
+  while (line_start != std::string::npos && line_start + 1 < head.size()) {
+    const std::size_t line_end = head.find('\n', line_start + 1);
+    if (line_end == std::string::npos) break;
+    const std::string line = head.substr(line_start + 1, line_end - line_start - 1);
+    line_start = line_end;
+    if (line.empty() || line[0] == '#') continue;
+    char key[16] = {}, value[64] = {};
+    if (std::sscanf(line.c_str(), "%15s %63s", key, value) < 1) continue;
+    const std::string name = key;
+    if (name == "id") id = value;
+    if (name == "size") size = std::strtoll(value, nullptr, 10);
+    if (name == "res") resolution = std::strtod(value, nullptr);
+    if (name != "data") continue;
+    if (id != "OcTree") return "binary OctoMap of an unsupported type '" + id + "'";
+    if (size < 0) return "binary OctoMap header without a size";
+    if (!(resolution > 0.0 && resolution < 1e3)) return "binary OctoMap resolution out of range";
+    if (size == 0) return line_end + 1 == bytes.size() ? Check{} : "bytes after an empty tree";
+    std::uint64_t nodes = 0;
+    const Check nodes_reason =
+        check_octree_nodes(bytes.data() + line_end + 1, bytes.size() - line_end - 1, nodes);
+    if (!nodes_reason.empty()) return nodes_reason;
+    if (nodes != static_cast<std::uint64_t>(size)) {
+      return "binary OctoMap has " + std::to_string(nodes) + " nodes, its header says " +
+             std::to_string(size);
+    }
+    return {};
+  }
+  return "binary OctoMap header without a data line";
 }
 
 Matrix3 rotation(const double q[4]) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/goal_t.hpp"
@@ -32,6 +33,12 @@ bool decode(const void* data, int size, vehicle_state_t& message, Check& reason)
 bool decode(const void* data, int size, goal_t& message, Check& reason);
 bool decode(const void* data, int size, plan_t& message, Check& reason);
 bool decode(const void* data, int size, map_update_t& message, Check& reason);
+
+/// Whether bytes are a well-formed binary OcTree (octomap's .bt format: the header line,
+/// "id OcTree", "size", "res", "data", then the tree), walked without recursion before
+/// octomap reads it recursively: every node within the 16 levels of the tree, the node
+/// count equal to the header's size, every byte used. Empty when it is, else the reason.
+Check check_octomap_binary(const std::vector<std::uint8_t>& bytes);
 
 /// Capacity for MAX_KNOTS knots, so that decoding and to_plan never allocate afterwards.
 void reserve(plan_t& message);

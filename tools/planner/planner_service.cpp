@@ -127,6 +127,12 @@ void PlannerService::on_map(const void* data, int size) {
         static_cast<long long>(message.map_id));
     return;
   }
+  // Walked without recursion first: octomap's reader recurses once per level it is told
+  // of, so a blob of inner nodes exhausts the stack.
+  if (const messages::Check shape = messages::check_octomap_binary(message.data); !shape.empty()) {
+    log(1, "rejected map %lld: %s", static_cast<long long>(message.map_id), shape.c_str());
+    return;
+  }
   std::istringstream blob(std::string(message.data.begin(), message.data.end()));
   auto tree = std::make_shared<octomap::OcTree>(0.1);
   if (!tree->readBinary(blob) || tree->size() == 0) {
