@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -158,6 +159,42 @@ TEST_F(BadInput, BadStatesAreRejectedAndTheLastGoodOneKept) {
   EXPECT_EQ(statuses_.back().allocations, 0);  // the first window replan allocates nothing
   EXPECT_EQ(messages::check(plans_.back()), "");
   EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+}
+
+TEST_F(BadInput, StatesOutsideThePhysicalEnvelopeAreRejectedAndForgotten) {
+  fly_to(1000000);
+  const double huge = std::numeric_limits<double>::max();
+  struct Case {
+    Vector3 p, v, Omega;
+    const char* reason;
+  };
+  const Vector3 p0 = state_.p;
+  const Case cases[] = {
+      {Vector3(2e4, 0, 3), Vector3::Zero(), Vector3::Zero(), "outside the map box"},
+      {Vector3(1e300, 0, 3), Vector3::Zero(), Vector3::Zero(), "outside the map box"},
+      {Vector3(0, 0, -1e300), Vector3::Zero(), Vector3::Zero(), "outside the map box"},
+      {p0, Vector3(huge, 0, 0), Vector3::Zero(), "speed"},
+      {p0, Vector3(0, 0, 200.0), Vector3::Zero(), "speed"},
+      {p0, Vector3::Zero(), Vector3(0, 1e6, 0), "body rate"},
+  };
+  std::int64_t utime = 1010000;
+  for (const Case& c : cases) {
+    ContinuousState bad = state_;
+    bad.p = c.p;
+    bad.v = c.v;
+    bad.Omega = c.Omega;
+    send_state(state_bytes(utime, bad));
+    EXPECT_TRUE(warned(c.reason)) << c.reason;
+    EXPECT_EQ(service_->state_utime(), 1000000);  // nothing of it kept
+  }
+  // The next good state is taken, and the plans stay valid and finite.
+  send_state(state_bytes(utime, state_));
+  EXPECT_EQ(service_->state_utime(), utime);
+  service_->cycle(1050000);
+  EXPECT_EQ(messages::check(plans_.back()), "");
+  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+  for (double f : plans_.back().external_force)
+    EXPECT_TRUE(std::isfinite(f));
 }
 
 TEST_F(BadInput, AStateFromTheFutureIsForgottenNotLatched) {

@@ -44,10 +44,42 @@ void PlannerService::on_state(const void* data, int size) {
     log(1, "rejected state: %s", reason.c_str());
     return;
   }
+  const ContinuousState state = messages::to_state(message);
+  if (const std::string outside = outside_envelope(state); !outside.empty()) {
+    log(1, "rejected state: %s", outside.c_str());
+    return;
+  }
   if (has_state_ && !plausible_time(message.utime)) return;
-  state_ = messages::to_state(message);
+  state_ = state;
   state_utime_ = message.utime;
   has_state_ = true;
+}
+
+std::string PlannerService::outside_envelope(const ContinuousState& state) const {
+  const ServiceOptions::Envelope& e = options_.envelope;
+  char text[160];
+  Vector3 low = Vector3::Constant(-e.position_limit), high = Vector3::Constant(e.position_limit);
+  if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
+    const GridGeometry& g = field->grid();
+    low = g.origin - Vector3::Constant(e.position_margin);
+    high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1) +
+           Vector3::Constant(e.position_margin);
+  }
+  if ((state.p.array() < low.array()).any() || (state.p.array() > high.array()).any()) {
+    std::snprintf(text, sizeof text, "position (%.3g, %.3g, %.3g) outside the map box + %.0f m",
+                  state.p.x(), state.p.y(), state.p.z(), e.position_margin);
+    return text;
+  }
+  if (!(state.v.norm() <= e.max_speed)) {
+    std::snprintf(text, sizeof text, "speed %.3g m/s above %.0f m/s", state.v.norm(), e.max_speed);
+    return text;
+  }
+  if (!(state.Omega.cwiseAbs().maxCoeff() <= e.max_rate)) {
+    std::snprintf(text, sizeof text, "body rate %.3g rad/s above %.0f rad/s",
+                  state.Omega.cwiseAbs().maxCoeff(), e.max_rate);
+    return text;
+  }
+  return {};
 }
 
 bool PlannerService::plausible_time(std::int64_t utime) {

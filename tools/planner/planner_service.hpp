@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <string>
 
 #include "dmoc/planner/receding_horizon.hpp"
 #include "messages.hpp"
@@ -30,6 +31,15 @@ struct ServiceOptions {
   /// vehicle's clock was reset or jumped).
   double max_state_jump = 1.0;
   int clock_reset_states = 3;
+  /// The physical envelope of a vehicle state: outside it a state is rejected (and
+  /// forgotten). Position: within the terrain's distance field box plus the margin (m),
+  /// or within +-position_limit where there is no terrain.
+  struct Envelope {
+    double position_margin = 50.0;
+    double position_limit = 1e4;
+    double max_speed = 60.0;  ///< m/s
+    double max_rate = 20.0;   ///< rad/s, each body axis
+  } envelope;
 };
 
 /// The options dmoc-planner --lockstep runs with: no wall-clock deadlines (iteration caps
@@ -75,6 +85,8 @@ class PlannerService {
   void publish_status(planner_status_t& status, std::int32_t code, const char* text);
   void prepare_next(double t);
   bool plausible_time(std::int64_t utime);
+  /// Empty when the state is inside the envelope, else the reason.
+  std::string outside_envelope(const ContinuousState& state) const;
 
   ServiceOptions options_;
   config::Scenario& scenario_;
