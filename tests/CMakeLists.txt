@@ -59,6 +59,11 @@ add_test(NAME process_flight_over_udpm
                  ${DMOC_PROCESS_MIN_PLAN_HZ} "${DMOC_PROCESS_PLANNER_ARGS}")
 set_tests_properties(process_flight_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                          TIMEOUT 180)
+add_test(NAME hostile_datagrams_over_udpm
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/hostile_datagrams_test.sh $<TARGET_FILE_DIR:dmoc-planner>
+                 ${DMOC_PROCESS_MIN_PLAN_HZ} "${DMOC_PROCESS_PLANNER_ARGS}")
+set_tests_properties(hostile_datagrams_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                                                            TIMEOUT 180)
 add_test(NAME python_client_over_udpm
          COMMAND ${PROJECT_SOURCE_DIR}/tests/python_client_test.sh $<TARGET_FILE_DIR:dmoc-planner>
                  "${DMOC_PROCESS_PLANNER_ARGS}")

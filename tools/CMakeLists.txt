@@ -29,7 +29,7 @@ add_executable(dmoc-terrain terrain_tool.cpp)
 target_link_libraries(dmoc-terrain PRIVATE dmoc_terrain dmoc_warnings)
 
 # LCM side: message checks and conversions, the simulated vehicle.
-add_library(dmoc_lcm STATIC lcm/messages.cpp)
+add_library(dmoc_lcm STATIC lcm/messages.cpp lcm/safe_bus.cpp)
 target_include_directories(dmoc_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lcm)
 target_link_libraries(dmoc_lcm PUBLIC dmoc_planner dmoc_lcmtypes PRIVATE dmoc_warnings)
 

@@ -17,6 +17,7 @@
 #include "dmoc/goal_t.hpp"
 #include "dmoc/sim_step_t.hpp"
 #include "messages.hpp"
+#include "safe_bus.hpp"
 
 namespace {
 
@@ -35,10 +36,10 @@ struct Options {
 
 class Mission {
  public:
-  Mission(const Options& options, lcm::LCM& bus) : options_(options), bus_(bus) {
-    bus.subscribe(options.state_channel, &Mission::on_state, this);
-    bus.subscribe(options.plan_channel, &Mission::on_plan, this);
-    bus.subscribe(options.status_channel, &Mission::on_status, this);
+  Mission(const Options& options, dmoc::messages::SafeBus& bus) : options_(options), bus_(bus) {
+    bus.subscribe(options.state_channel, forward(&Mission::on_state));
+    bus.subscribe(options.plan_channel, forward(&Mission::on_plan));
+    bus.subscribe(options.status_channel, forward(&Mission::on_status));
   }
 
   int run() {
@@ -84,7 +85,7 @@ class Mission {
       if (options_.lockstep) {
         if (!step()) return 1;
       } else {
-        bus_.handleTimeout(20);
+        bus_.handle_timeout(20, 1);
       }
     }
   }
@@ -99,7 +100,7 @@ class Mission {
     const double until = wall() + seconds;
     while (!done()) {
       if (wall() > until) return false;
-      bus_.handleTimeout(10);
+      bus_.handle_timeout(10, 1);
     }
     return true;
   }
@@ -168,7 +169,16 @@ class Mission {
   }
 
   const Options& options_;
-  lcm::LCM& bus_;
+  dmoc::messages::SafeBus& bus_;
+  // The handlers below take liblcm's receive buffer; the safe bus gives bytes.
+  dmoc::messages::SafeBus::Handler forward(void (Mission::*handler)(const lcm::ReceiveBuffer*,
+                                                                    const std::string&)) {
+    return [this, handler](const std::uint8_t* data, int size) {
+      lcm::ReceiveBuffer buffer{const_cast<std::uint8_t*>(data), static_cast<std::uint32_t>(size),
+                                0};
+      (this->*handler)(&buffer, std::string());
+    };
+  }
   std::int64_t state_utime_ = 0, plan_utime_ = 0, next_cycle_ = 0, last_status_plan_ = 0,
                status_goal_ = 0;
   Vector3 p_ = Vector3::Zero(), v_ = Vector3::Zero();
@@ -212,7 +222,7 @@ int main(int argc, char** argv) {
                  "  [--tolerance m] [--goal-after s] [--rate Hz] [--id n] x y z [yaw]\n");
     return 2;
   }
-  lcm::LCM bus(options.url);
+  dmoc::messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm
   if (!bus.good()) {
     std::fprintf(stderr, "dmoc-mission: cannot open LCM at '%s'\n", options.url.c_str());
     return 1;

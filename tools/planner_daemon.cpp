@@ -6,7 +6,6 @@
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <cerrno>
 #include <chrono>
@@ -21,6 +20,7 @@
 #include <thread>
 
 #include "planner_service.hpp"
+#include "safe_bus.hpp"
 
 namespace {
 
@@ -175,9 +175,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   apply_realtime(options);
-  ::lcm::LCM bus(options.url);
+  // Received on dmoc's own checked path for udpm:// (liblcm's trusts fragment offsets).
+  messages::SafeBus bus(options.url);
   if (!bus.good()) {
-    std::fprintf(stderr, "dmoc-planner: cannot open LCM at '%s'\n", options.url.c_str());
+    std::fprintf(stderr, "dmoc-planner: cannot open LCM at '%s' %s\n", options.url.c_str(),
+                 bus.error().c_str());
     return 1;
   }
   std::signal(SIGINT, on_signal);
@@ -189,23 +191,12 @@ int main(int argc, char** argv) {
   };
   output.log = [](int level, const char* text) { log(level, "%s", text); };
   service::PlannerService daemon(options.service, scenario, output);
-  class Dispatch {
-   public:
-    explicit Dispatch(service::PlannerService& s) : service(s) {}
-    void state(const ::lcm::ReceiveBuffer* b, const std::string&) {
-      service.on_state(b->data, static_cast<int>(b->data_size));
-    }
-    void goal(const ::lcm::ReceiveBuffer* b, const std::string&) {
-      service.on_goal(b->data, static_cast<int>(b->data_size));
-    }
-    void map(const ::lcm::ReceiveBuffer* b, const std::string&) {
-      service.on_map(b->data, static_cast<int>(b->data_size));
-    }
-    service::PlannerService& service;
-  } dispatch(daemon);
-  bus.subscribe(options.state_channel, &Dispatch::state, &dispatch);
-  bus.subscribe(options.goal_channel, &Dispatch::goal, &dispatch);
-  bus.subscribe(options.map_channel, &Dispatch::map, &dispatch);
+  bus.subscribe(options.state_channel,
+                [&](const std::uint8_t* data, int size) { daemon.on_state(data, size); });
+  bus.subscribe(options.goal_channel,
+                [&](const std::uint8_t* data, int size) { daemon.on_goal(data, size); });
+  bus.subscribe(options.map_channel,
+                [&](const std::uint8_t* data, int size) { daemon.on_map(data, size); });
   const auto& horizon = options.service.horizon;
   log(2, "ready: %s, %.0f Hz, full N = %d, window N = %d over %.1f s, %s windows%s",
       scenario.name.c_str(), options.service.rate, horizon.full_N, horizon.horizon_N,
@@ -218,7 +209,7 @@ int main(int argc, char** argv) {
     if (options.lockstep) {
       // Replan when the vehicle's clock passes the next cycle time (one message at a time,
       // as playback tests replay them).
-      if (bus.handleTimeout(100) > 0) daemon.cycle_on_state_time();
+      if (bus.handle_timeout(100, 1) > 0) daemon.cycle_on_state_time();
       continue;
     }
     const std::int64_t now = now_us();
@@ -226,7 +217,7 @@ int main(int argc, char** argv) {
     if (now >= next) {
       // Take every waiting message first (the freshest state, goals, maps): a cycle that
       // overran must not starve the inputs.
-      while (bus.handleTimeout(0) > 0) {
+      while (bus.handle_timeout(0) > 0) {
       }
       daemon.cycle(now_us());
       next += period_us;
@@ -234,13 +225,15 @@ int main(int argc, char** argv) {
       if (next < after) next = after + period_us;  // overran: skip, do not burst
       continue;
     }
-    bus.handleTimeout(static_cast<int>(std::max<std::int64_t>(1, (next - now) / 1000)));
+    bus.handle_timeout(static_cast<int>(std::max<std::int64_t>(1, (next - now) / 1000)));
   }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                      1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   const double wall = 1e-6 * static_cast<double>(now_us() - started_us);
-  log(2, "stopped; cpu %.1f %% of one core over %.1f s", 100.0 * cpu / wall, wall);
+  log(2, "stopped; cpu %.1f %% of one core over %.1f s; %ld datagrams refused%s%s",
+      100.0 * cpu / wall, wall, bus.refused(), bus.refused() > 0 ? ", last: " : "",
+      bus.last_refusal());
   return 0;
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "dmoc/sim_step_t.hpp"
+#include "safe_bus.hpp"
 #include "scenario_config.hpp"
 #include "simulator.hpp"
 #include "yaml_reader.hpp"
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-sim: %s\n", error.c_str());
     return 2;
   }
-  ::lcm::LCM bus(options.url);
+  dmoc::messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm
   if (!bus.good()) {
     std::fprintf(stderr, "dmoc-sim: cannot open LCM at '%s'\n", options.url.c_str());
     return 1;
@@ -180,8 +181,16 @@ int main(int argc, char** argv) {
     plan_t plan_message;
     long pending = 0;
   } handler(simulator);
-  bus.subscribe(options.plan_channel, &Handler::plan, &handler);
-  if (options.lockstep) bus.subscribe(options.step_channel, &Handler::step, &handler);
+  auto forward =
+      [&handler](void (Handler::*method)(const ::lcm::ReceiveBuffer*, const std::string&)) {
+        return [&handler, method](const std::uint8_t* data, int size) {
+          ::lcm::ReceiveBuffer buffer{const_cast<std::uint8_t*>(data),
+                                      static_cast<std::uint32_t>(size), 0};
+          (handler.*method)(&buffer, std::string());
+        };
+      };
+  bus.subscribe(options.plan_channel, forward(&Handler::plan));
+  if (options.lockstep) bus.subscribe(options.step_channel, forward(&Handler::step));
 
   const int publish_every =
       std::max(1, static_cast<int>(std::lround(sim_options.publish_period / sim_options.dt)));
@@ -192,7 +201,7 @@ int main(int argc, char** argv) {
     if (options.duration > 0.0 && steps * sim_options.dt >= options.duration) break;
     if (options.lockstep) {
       if (handler.pending == 0) {
-        bus.handleTimeout(100);
+        bus.handle_timeout(100, 1);
         continue;
       }
       while (handler.pending > 0 && !stop) {
@@ -207,7 +216,7 @@ int main(int argc, char** argv) {
       publish_state();
       continue;
     }
-    while (bus.handleTimeout(0) > 0) {
+    while (bus.handle_timeout(0, 1) > 0) {
     }
     if (!simulator.step()) {
       std::fprintf(stderr, "dmoc-sim: integration failed; stopping\n");
