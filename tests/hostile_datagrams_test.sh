@@ -10,26 +10,9 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin=$1 min_plan_hz=${2:-15} planner_args=${3:-}
 cd "$top"
-if [[ -z "${DMOC_IN_NAMESPACE:-}" ]]; then
-  if [[ $(id -u) -eq 0 ]]; then namespace=(unshare -n); else namespace=(unshare -rn); fi
-  if ! "${namespace[@]}" true 2>/dev/null; then
-    echo "hostile datagrams test: network namespaces are not available here; skipped" >&2
-    exit 77
-  fi
-  exec env DMOC_IN_NAMESPACE=1 "${namespace[@]}" "$0" "$@"
-fi
-ip link set lo up
-ip link set lo multicast on
-ip route add 239.0.0.0/8 dev lo
-url="udpm://239.255.76.67:7667?ttl=0"
-out=$(mktemp -d /tmp/dmoc-hostile-test.XXXXXX)
-pids=()
-cleanup() {
-  for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$out"
-}
-trap cleanup EXIT
+# shellcheck source=tests/namespace.sh
+source "$top/tests/namespace.sh"
+dmoc_enter_namespace "$@"
 # shellcheck disable=SC2086
 "$bin/dmoc-planner" --lcm-url "$url" $planner_args >"$out/planner.log" 2>&1 &
 planner=$!

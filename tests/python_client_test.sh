@@ -6,27 +6,13 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin=$1 planner_args=${2:-}
 python="$top/build/python-venv/bin/python"
-if [[ -z "${DMOC_IN_NAMESPACE:-}" ]]; then
-  if [[ ! -x "$python" ]] || ! "$python" -c "import lcm" 2>/dev/null; then
-    echo "python client test: no PyPI lcm (tools/setup installs it); skipped" >&2
-    exit 77
-  fi
-  if [[ $(id -u) -eq 0 ]]; then namespace=(unshare -n); else namespace=(unshare -rn); fi
-  "${namespace[@]}" true 2>/dev/null || { echo "no network namespaces; skipped" >&2; exit 77; }
-  DMOC_IN_NAMESPACE=1 exec "${namespace[@]}" "$0" "$@"
+if [[ -z "${DMOC_IN_NAMESPACE:-}" ]] && { [[ ! -x "$python" ]] || ! "$python" -c "import lcm" 2>/dev/null; }; then
+  echo "python client test: no PyPI lcm (tools/setup installs it); skipped" >&2
+  exit 77
 fi
-ip link set lo up
-ip link set lo multicast on
-ip route add 239.0.0.0/8 dev lo
-url="udpm://239.255.76.67:7667?ttl=0"
-out=$(mktemp -d /tmp/dmoc-python-client.XXXXXX)
-pids=()
-cleanup() {
-  for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$out"
-}
-trap cleanup EXIT
+# shellcheck source=tests/namespace.sh
+source "$top/tests/namespace.sh"
+dmoc_enter_namespace "$@"
 cd "$top"
 # shellcheck disable=SC2086
 "$bin/dmoc-planner" --lcm-url "$url" --config config/scenarios/canyon.yaml $planner_args \

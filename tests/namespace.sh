@@ -1,0 +1,25 @@
+# Sourced by the process tests. dmoc_enter_namespace "$@" re-runs the calling script in a
+# private network namespace (exit 77 where there is none), then brings up loopback with a
+# multicast route and sets url (udpm, ttl=0), out (a scratch folder) and pids (stopped
+# with SIGINT, and out removed, on exit).
+dmoc_enter_namespace() {
+  if [[ -z "${DMOC_IN_NAMESPACE:-}" ]]; then
+    local namespace
+    if [[ $(id -u) -eq 0 ]]; then namespace=(unshare -n); else namespace=(unshare -rn); fi
+    "${namespace[@]}" true 2>/dev/null || { echo "$0: no network namespaces; skipped" >&2; exit 77; }
+    DMOC_IN_NAMESPACE=1 exec "${namespace[@]}" "$0" "$@"
+  fi
+  ip link set lo up
+  ip link set lo multicast on
+  ip route add 239.0.0.0/8 dev lo
+  url="udpm://239.255.76.67:7667?ttl=0"
+  out=$(mktemp -d /tmp/dmoc-test.XXXXXX)
+  pids=()
+  trap dmoc_cleanup EXIT
+}
+
+dmoc_cleanup() {
+  for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$out"
+}
