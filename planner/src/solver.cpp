@@ -114,8 +114,8 @@ bool InteriorPointSolver::valid_input(const Trajectory& x) const {
   return true;
 }
 
-Status InteriorPointSolver::linearize(const Trajectory& x) {
-  Status status = nlp_.evaluate_constraints(x, c_, g_);
+Status InteriorPointSolver::linearize(const Trajectory& x, bool constraints_evaluated) {
+  Status status = constraints_evaluated ? Status::ok : nlp_.evaluate_constraints(x, c_, g_);
   if (status != Status::ok) return status;
   nlp_.cost_gradient(x, gradient_);
   status = nlp_.evaluate_jacobian(x, jacobian_);

@@ -20,8 +20,8 @@ SolveSummary InteriorPointSolver::prepare(const Trajectory& x, double mu_max) {
   prepared_ = false;
   if (!valid_input(x)) return summary;  // invalid_input
   linearization_.assign(x);
-  initialize(linearization_, true, mu_max);
-  const Status evaluated = linearize(linearization_);
+  const bool constraints_evaluated = initialize(linearization_, true, mu_max);
+  const Status evaluated = linearize(linearization_, constraints_evaluated);
   if (evaluated != Status::ok) {
     summary.status = SolveStatus::numerical_failure;
     summary.evaluation_status = evaluated;

@@ -13,7 +13,7 @@ namespace dmoc::planner {
 
 using namespace detail;  // NOLINT: constants and helpers of this translation unit
 
-void InteriorPointSolver::initialize(Trajectory& x, bool warm_start, double mu) {
+bool InteriorPointSolver::initialize(Trajectory& x, bool warm_start, double mu) {
   // Push bounded variables strictly inside their bounds.
   const double push = warm_start ? options_.warm_bound_push : options_.bound_push;
   const auto lower = nlp_.lower_bounds(), upper = nlp_.upper_bounds();
@@ -79,6 +79,7 @@ void InteriorPointSolver::initialize(Trajectory& x, bool warm_start, double mu) 
     else if (!(w.z_upper[i] > 0.0))
       w.z_upper[i] = mu / gap;
   }
+  return evaluated;
 }
 
 double InteriorPointSolver::next_barrier(double mu, double mu_min) {

@@ -176,8 +176,9 @@ class InteriorPointSolver {
 
   // The named steps shared by the converged and real-time modes.
   bool valid_input(const Trajectory& x) const;
-  void initialize(Trajectory& x, bool warm_start, double mu);
-  Status linearize(const Trajectory& x);
+  /// Returns whether it evaluated c and g at x (then linearize may skip them).
+  bool initialize(Trajectory& x, bool warm_start, double mu);
+  Status linearize(const Trajectory& x, bool constraints_evaluated = false);
   /// Assembles and factorizes with inertia correction; reuse_correction starts from half
   /// the last correction (real time: the same Hessian needs about the same) instead of 0.
   bool factor(SolveSummary& summary, bool reuse_correction = false);
