@@ -42,11 +42,12 @@ if(DMOC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Exported package: find_package(dmoc) gives dmoc::dmoc_core.
+# Exported package: find_package(dmoc) gives dmoc::dmoc_core and dmoc::dmoc_planner (the
+# planner without LCM, to embed in another process).
 include(CMakePackageConfigHelpers)
 include(GNUInstallDirs)
-install(TARGETS dmoc_core dmoc_warnings EXPORT dmocTargets)
-install(DIRECTORY core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS dmoc_core dmoc_planner dmoc_warnings EXPORT dmocTargets)
+install(DIRECTORY core/include/ planner/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT dmocTargets NAMESPACE dmoc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmoc)
 configure_package_config_file(tools/cmake/dmocConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dmocConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmoc)

@@ -69,3 +69,11 @@ add_test(NAME python_client_over_udpm
                  "${DMOC_PROCESS_PLANNER_ARGS}")
 set_tests_properties(python_client_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                         TIMEOUT 120)
+
+# find_package(dmoc) from an install, in an out-of-tree project (Release: the sanitized
+# Debug libraries would need the sanitizer runtime in the consumer too).
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME out_of_tree_consumer
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(out_of_tree_consumer PROPERTIES TIMEOUT 300)
+endif()
