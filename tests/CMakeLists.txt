@@ -70,6 +70,14 @@ add_test(NAME python_client_over_udpm
 set_tests_properties(python_client_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                         TIMEOUT 120)
 
+# The soak, short (2 simulated minutes; `tools/dmoc soak` runs the hour): no invalid plan,
+# every goal reached. Release only (the sanitized build solves ~20x slower).
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug" AND DMOC_BUILD_BENCHMARKS)
+  add_test(NAME soak_two_minutes COMMAND dmoc-soak config/scenarios/canyon.yaml --minutes 2
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(soak_two_minutes PROPERTIES TIMEOUT 300)
+endif()
+
 # find_package(dmoc) from an install, in an out-of-tree project (Release: the sanitized
 # Debug libraries would need the sanitizer runtime in the consumer too).
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")

@@ -25,24 +25,6 @@ struct Channel {
   std::int64_t first = 0, last = 0;
 };
 
-double plan_residual(const HelicopterParameters& vehicle, const plan_t& plan,
-                     planner::Trajectory& x) {
-  if (!messages::to_trajectory(plan, x)) return INFINITY;
-  HelicopterParameters model = vehicle;
-  model.external_force =
-      Vector3(plan.external_force[0], plan.external_force[1], plan.external_force[2]);
-  double worst = 0.0;
-  StageResiduals r;
-  for (int k = 1; k < x.N; ++k) {
-    if (evaluate_stage<Cayley>(model, x.knots[k - 1], x.knots[k], x.knots[k + 1], x.Omega[k - 1],
-                               x.Omega[k], x.h, r) != Status::ok)
-      return INFINITY;
-    worst = std::max({worst, r.reconstruction.cwiseAbs().maxCoeff(),
-                      r.rotation.cwiseAbs().maxCoeff(), r.translation.cwiseAbs().maxCoeff()});
-  }
-  return worst;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -111,7 +93,7 @@ int main(int argc, char** argv) {
            (reason = messages::check(m)).empty();
       if (ok && m.status == plan_t::STATUS_OK && !vehicle_path.empty()) {
         ++new_plans;
-        worst_residual = std::max(worst_residual, plan_residual(vehicle, m, x));
+        worst_residual = std::max(worst_residual, messages::plan_dynamics_residual(vehicle, m, x));
       }
     } else if (name == "DMOC_PLANNER_STATUS") {
       planner_status_t m;

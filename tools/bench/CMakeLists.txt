@@ -11,3 +11,6 @@ target_link_libraries(dmoc-bench-terrain PRIVATE dmoc_planner dmoc_config dmoc_t
 add_executable(dmoc-bench-replan replan_bench.cpp)
 target_link_libraries(dmoc-bench-replan PRIVATE dmoc_sim dmoc_config dmoc_allocation_counter
                                                 dmoc_warnings)
+
+add_executable(dmoc-soak soak.cpp)
+target_link_libraries(dmoc-soak PRIVATE dmoc_planner_service dmoc_sim dmoc_warnings)

@@ -231,6 +231,24 @@ Check check_octomap_binary(const std::vector<std::uint8_t>& bytes) {
   return "binary OctoMap header without a data line";
 }
 
+double plan_dynamics_residual(const HelicopterParameters& vehicle, const plan_t& plan,
+                              planner::Trajectory& x) {
+  if (!to_trajectory(plan, x)) return INFINITY;
+  HelicopterParameters model = vehicle;
+  model.external_force =
+      Vector3(plan.external_force[0], plan.external_force[1], plan.external_force[2]);
+  double worst = 0.0;
+  StageResiduals r;
+  for (int k = 1; k < x.N; ++k) {
+    if (evaluate_stage<Cayley>(model, x.knots[k - 1], x.knots[k], x.knots[k + 1], x.Omega[k - 1],
+                               x.Omega[k], x.h, r) != Status::ok)
+      return INFINITY;
+    worst = std::max({worst, r.reconstruction.cwiseAbs().maxCoeff(),
+                      r.rotation.cwiseAbs().maxCoeff(), r.translation.cwiseAbs().maxCoeff()});
+  }
+  return worst;
+}
+
 Matrix3 rotation(const double q[4]) {
   return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
 }

@@ -61,6 +61,12 @@ bool to_plan(const planner::Trajectory& x, std::int64_t utime, std::int64_t plan
 /// times). False when the capacity is short or the knots are not evenly spaced.
 bool to_trajectory(const plan_t& plan, planner::Trajectory& x);
 
+/// Max |residual| of (10), (16) and h (17) over a plan's interior knots, with the model's
+/// external force set to the plan's disturbance estimate (x: a trajectory of capacity
+/// >= n - 1 to decode into). +inf when the plan cannot be decoded or evaluated.
+double plan_dynamics_residual(const HelicopterParameters& vehicle, const plan_t& plan,
+                              planner::Trajectory& x);
+
 /// The controls of a plan at time t (s after start_utime), linearly interpolated between
 /// knots and held beyond the ends.
 ControlInput controls_at(const plan_t& plan, double t);
