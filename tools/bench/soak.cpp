@@ -5,7 +5,8 @@
 // dynamics to 1e-6). Reports replans, fallbacks, invalid plans, arrivals, and the
 // process's resident memory at start, after warm-up, at its maximum and at the end.
 //   dmoc-soak [SCENARIO.yaml] [--minutes m (simulated, default 60)] [--json FILE]
-// Exit status 0 only with no invalid plan and every goal reached.
+// Each goal's outcome is printed to stderr. Exit status 0 only with no invalid plan and
+// every goal reached.
 #include <unistd.h>
 
 #include <algorithm>
@@ -50,16 +51,22 @@ struct Report {
 int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml", json;
   double minutes = 60.0;
+  service::ServiceOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--minutes" && i + 1 < argc) {
       minutes = std::atof(argv[++i]);
+    } else if (arg == "--window-solver" && i + 1 < argc) {
+      if (!planner::parse_window_mode(argv[++i], options.horizon.window_mode)) return 2;
     } else if (arg == "--json" && i + 1 < argc) {
       json = argv[++i];
     } else if (!arg.empty() && arg[0] != '-') {
       path = arg;
     } else {
-      std::fprintf(stderr, "usage: dmoc-soak [SCENARIO.yaml] [--minutes m] [--json FILE]\n");
+      std::fprintf(
+          stderr,
+          "usage: dmoc-soak [SCENARIO.yaml] [--minutes m] [--window-solver real_time|converged] "
+          "[--json FILE]\n");
       return 2;
     }
   }
@@ -105,8 +112,7 @@ int main(int argc, char** argv) {
     else
       ++found->second;
   };
-  service::PlannerService planner(service::lockstep_options(service::ServiceOptions{}), scenario,
-                                  output);
+  service::PlannerService planner(service::lockstep_options(options), scenario, output);
   const Vector3 ends[2] = {scenario.problem.boundary.p_final, scenario.problem.boundary.p_initial};
   goal_t goal{};
   std::int64_t settled_since = 0, goal_sent = 0;
@@ -131,6 +137,11 @@ int main(int argc, char** argv) {
     if ((settled_since != 0 && state.utime - settled_since >= 2000000) || timed_out ||
         (!flying && i > 1000)) {
       if (flying && !timed_out) ++report.arrived;
+      if (flying)
+        std::fprintf(stderr, "goal %d %s after %.1f s at (%.1f, %.1f, %.1f), %ld replans\n",
+                     report.goals, timed_out ? "timed out" : "reached",
+                     1e-6 * static_cast<double>(state.utime - goal_sent), s.p.x(), s.p.y(), s.p.z(),
+                     report.replans);
       goal.utime = state.utime;
       goal.goal_id = ++report.goals;
       for (int j = 0; j < 3; ++j)
