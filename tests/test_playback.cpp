@@ -85,20 +85,6 @@ double plan_difference(const plan_t& a, const plan_t& b) {
   return worst;
 }
 
-// Max |residual| of (10), (16), h (17) over the interior knots of a plan.
-double dynamics_residual(const HelicopterParameters& vehicle, const planner::Trajectory& x) {
-  double worst = 0.0;
-  StageResiduals r;
-  for (int k = 1; k < x.N; ++k) {
-    if (evaluate_stage<Cayley>(vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1], x.Omega[k - 1],
-                               x.Omega[k], x.h, r) != Status::ok)
-      return INFINITY;
-    worst = std::max({worst, r.reconstruction.cwiseAbs().maxCoeff(),
-                      r.rotation.cwiseAbs().maxCoeff(), r.translation.cwiseAbs().maxCoeff()});
-  }
-  return worst;
-}
-
 class Playback : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -154,10 +140,8 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
     ASSERT_TRUE(messages::to_trajectory(plan, x));
     if (plan.status != plan_t::STATUS_OK) continue;
     ++new_plans;
-    HelicopterParameters model = P.vehicle;  // with the plan's disturbance estimate
-    model.external_force =
-        Vector3(plan.external_force[0], plan.external_force[1], plan.external_force[2]);
-    worst_residual = std::max(worst_residual, dynamics_residual(model, x));
+    // With the plan's disturbance estimate in the model.
+    worst_residual = std::max(worst_residual, messages::plan_dynamics_residual(P.vehicle, plan, x));
     const planner::ExactCheckResult exact =
         planner::check_plan(x, P.vehicle.body, *scenario_->map, P.terrain.safety_distance, check);
     EXPECT_TRUE(exact.ok) << "plan " << plan.plan_id << ": clearance " << exact.min_clearance;

@@ -206,12 +206,7 @@ TEST(RecedingHorizon, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanChecked
   setup.seconds = 26.0;
   setup.map = scenario.map.get();
   setup.safety_distance = scenario.problem.terrain.safety_distance;
-  sim::SimulatorOptions windy;  // as config/sim/default.yaml
-  windy.wind.steady = Vector3(0.5, 0.0, 0.0);
-  windy.wind.gust_amplitude = 0.3;
-  windy.wind.drag = 0.2;
-  windy.mass_scale = 1.03;
-  windy.inertia_scale = 1.05;
+  const sim::SimulatorOptions windy = sim::default_weather();
   const Flight f = fly(windy, setup);
   RecordProperty("final_error_m", std::to_string(f.final_error));
   RecordProperty("max_tracking_error_m", std::to_string(f.max_tracking_error));

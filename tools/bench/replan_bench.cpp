@@ -68,12 +68,7 @@ Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
   options.replan_deadline = 1e3;
   options.full_deadline = 1e3;
   RecedingHorizonPlanner planner(scenario.problem, options);
-  sim::SimulatorOptions wind;  // config/sim/default.yaml
-  wind.wind.steady = Vector3(0.5, 0.0, 0.0);
-  wind.wind.gust_amplitude = 0.3;
-  wind.wind.drag = 0.2;
-  wind.mass_scale = 1.03;
-  wind.inertia_scale = 1.05;
+  const sim::SimulatorOptions wind = sim::default_weather();
   ContinuousState initial;
   initial.p = scenario.problem.boundary.p_initial;
   const std::int64_t t0 = 1000000;

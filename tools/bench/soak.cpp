@@ -79,12 +79,7 @@ int main(int argc, char** argv) {
   Report report;
   report.rss_start = resident_mb();
   const HelicopterParameters& vehicle = scenario.problem.vehicle;
-  sim::SimulatorOptions wind;  // as config/sim/default.yaml
-  wind.wind.steady = Vector3(0.5, 0.0, 0.0);
-  wind.wind.gust_amplitude = 0.3;
-  wind.wind.drag = 0.2;
-  wind.mass_scale = 1.03;
-  wind.inertia_scale = 1.05;
+  const sim::SimulatorOptions wind = sim::default_weather();
   ContinuousState initial;
   initial.p = scenario.problem.boundary.p_initial;
   const std::int64_t t0 = 1000000;

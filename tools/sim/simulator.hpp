@@ -29,6 +29,18 @@ struct SimulatorOptions {
   WindModel wind;
 };
 
+/// The weather and model error of config/sim/default.yaml (steady 0.5 m/s wind in x,
+/// 0.3 m/s gusts, drag 0.2, mass +3 %, inertia +5 %), for in-process flights.
+inline SimulatorOptions default_weather() {
+  SimulatorOptions options;
+  options.wind.steady = Vector3(0.5, 0.0, 0.0);
+  options.wind.gust_amplitude = 0.3;
+  options.wind.drag = 0.2;
+  options.mass_scale = 1.03;
+  options.inertia_scale = 1.05;
+  return options;
+}
+
 class Simulator {
  public:
   Simulator(const HelicopterParameters& vehicle, const SimulatorOptions& options,
