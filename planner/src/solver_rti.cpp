@@ -1,8 +1,9 @@
 // The real-time iteration (Diehl, Bock, Schloeder 2005) on the interior-point machinery:
 // the preparation phase linearizes at the shifted previous solution and factorizes the
 // KKT matrix; the feedback phase puts the measured initial state into the initial rows
-// (the initial value embedding: only the right-hand side changes) and takes one Newton
-// step with that factor, cut by the fraction to the boundary.
+// (the initial value embedding: only the right-hand side changes) and solves the step's
+// QP (Hessian and Jacobian fixed) by interior-point iterations, the first on the prepared
+// factor; one SQP step is then taken in full.
 #include <algorithm>
 #include <cmath>
 
