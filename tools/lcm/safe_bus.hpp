@@ -66,7 +66,6 @@ class SafeBus {
 
   bool good() const { return good_; }
   const std::string& error() const { return error_; }
-  ::lcm::LCM& lcm() { return lcm_; }  ///< for publishing
   template <class Message>
   int publish(const std::string& channel, const Message* message) {
     return lcm_.publish(channel, message);

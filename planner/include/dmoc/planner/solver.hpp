@@ -148,10 +148,11 @@ class InteriorPointSolver {
   /// derivatives, at most max_factorizations factorizations. mu_max caps the barrier.
   SolveSummary prepare(const Trajectory& x, double mu_max);
   /// Feedback phase: the measured initial state (R_initial, p_initial, Omega_initial,
-  /// velocity_initial of `measured`) replaces the predicted one in the initial rows, and
-  /// one Newton step with the prepared factor (fraction to the boundary, no line search)
-  /// gives x and the multipliers. Status real_time_step; the iterate is not re-evaluated
-  /// (its dynamics hold to first order: re-integrate it before flying it).
+  /// velocity_initial of `measured`) replaces the predicted one in the initial rows; the
+  /// step's QP is solved by at most rti_qp_iterations interior-point iterations (the first
+  /// on the prepared factor, further ones refactorized only while a bound cuts the step)
+  /// and the full step gives x and the multipliers. Status real_time_step; the iterate is
+  /// not re-evaluated (its dynamics hold to first order: re-integrate it before flying it).
   SolveSummary feedback(const BoundaryConditions& measured, Trajectory& x);
 
   Multipliers& multipliers() { return multipliers_; }
