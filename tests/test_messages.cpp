@@ -159,7 +159,8 @@ TEST(Messages, MemqTransportCarriesAPlan) {
 
 TEST(Simulator, HoversWithoutAPlanAndFliesASmoothPlanToSecondOrder) {
   HelicopterParameters vehicle;
-  sim::SimulatorOptions options;  // no wind, no mismatch
+  sim::SimulatorOptions options;  // no wind, no mismatch; the plan's controls as they are
+  options.control = sim::VehicleControl::open_loop;
   ContinuousState initial;
   sim::Simulator hover(vehicle, options, initial, 1000000);
   for (int i = 0; i < 2000; ++i)
@@ -205,6 +206,7 @@ TEST(Simulator, HoversWithoutAPlanAndFliesASmoothPlanToSecondOrder) {
 TEST(Simulator, WindAndMismatchPerturbTheFlight) {
   HelicopterParameters vehicle;
   sim::SimulatorOptions options;
+  options.control = sim::VehicleControl::open_loop;  // the wind and mass as they act
   options.wind.steady = Vector3(2.0, 0.0, 0.0);
   options.wind.drag = 0.5;
   options.mass_scale = 1.1;

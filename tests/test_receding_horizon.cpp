@@ -154,8 +154,15 @@ int median(std::vector<int> v) {
 
 class WindowModes : public ::testing::TestWithParam<WindowMode> {};
 
+// The planner's own closed loop: the vehicle flies the plans' controls open loop, so only
+// the planner's feedback (replanning from the measured state) brings it to the goal.
+sim::SimulatorOptions open_loop(sim::SimulatorOptions options) {
+  options.control = sim::VehicleControl::open_loop;
+  return options;
+}
+
 TEST_P(WindowModes, ArrivesInClosedLoopWithWarmReplansThatAllocateNothing) {
-  sim::SimulatorOptions calm;
+  const sim::SimulatorOptions calm = open_loop(sim::SimulatorOptions{});
   const Flight f = fly(calm, scenario_a_setup(6.0, GetParam()));
   RecordProperty("final_error_m", std::to_string(f.final_error));
   RecordProperty("max_tracking_error_m", std::to_string(f.max_tracking_error));
@@ -174,7 +181,7 @@ TEST_P(WindowModes, ArrivesInClosedLoopWithWarmReplansThatAllocateNothing) {
 }
 
 TEST_P(WindowModes, RejectsWindAndModelMismatch) {
-  sim::SimulatorOptions gusty;
+  sim::SimulatorOptions gusty = open_loop(sim::SimulatorOptions{});
   gusty.wind.steady = Vector3(1.0, -0.5, 0.0);
   gusty.wind.gust_amplitude = 0.5;
   gusty.wind.drag = 0.3;
@@ -193,7 +200,9 @@ INSTANTIATE_TEST_SUITE_P(RecedingHorizon, WindowModes,
                          ::testing::Values(WindowMode::real_time, WindowMode::converged),
                          [](const auto& mode) { return std::string(to_string(mode.param)); });
 
-TEST(RecedingHorizon, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanCheckedExactly) {
+class VehicleControls : public ::testing::TestWithParam<sim::VehicleControl> {};
+
+TEST_P(VehicleControls, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanCheckedExactly) {
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(
       std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml", scenario);
@@ -206,7 +215,8 @@ TEST(RecedingHorizon, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanChecked
   setup.seconds = 26.0;
   setup.map = scenario.map.get();
   setup.safety_distance = scenario.problem.terrain.safety_distance;
-  const sim::SimulatorOptions windy = sim::default_weather();
+  sim::SimulatorOptions windy = sim::default_weather();
+  windy.control = GetParam();
   const Flight f = fly(windy, setup);
   RecordProperty("final_error_m", std::to_string(f.final_error));
   RecordProperty("max_tracking_error_m", std::to_string(f.max_tracking_error));
@@ -226,6 +236,14 @@ TEST(RecedingHorizon, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanChecked
   EXPECT_GE(f.prepared, f.new_plans * 9 / 10);
   EXPECT_EQ(f.replan_allocations, 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(RecedingHorizon, VehicleControls,
+                         ::testing::Values(sim::VehicleControl::open_loop,
+                                           sim::VehicleControl::tracking),
+                         [](const auto& control) {
+                           return control.param == sim::VehicleControl::open_loop ? "open_loop"
+                                                                                  : "tracking";
+                         });
 
 TEST(RecedingHorizon, AHugeVelocityIsForgottenNotLatchedInTheDisturbanceEstimate) {
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;

@@ -33,7 +33,7 @@ add_library(dmoc_lcm STATIC lcm/messages.cpp lcm/safe_bus.cpp)
 target_include_directories(dmoc_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lcm)
 target_link_libraries(dmoc_lcm PUBLIC dmoc_planner dmoc_lcmtypes PRIVATE dmoc_warnings)
 
-add_library(dmoc_sim STATIC sim/simulator.cpp)
+add_library(dmoc_sim STATIC sim/simulator.cpp sim/tracking_controller.cpp)
 target_include_directories(dmoc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim)
 target_link_libraries(dmoc_sim PUBLIC dmoc_lcm PRIVATE dmoc_warnings)
 

@@ -214,6 +214,12 @@ int main(int argc, char** argv) {
       break;
     }
   }
+  // Time the vehicle spent holding position for want of a fresh plan, after the goal.
+  double holding = 0.0;
+  for (std::size_t i = 0; i + 1 < states.size(); ++i) {
+    if (states[i].utime >= t0 && states[i].mode == vehicle_state_t::MODE_HOLDING)
+      holding += 1e-6 * static_cast<double>(states[i + 1].utime - states[i].utime);
+  }
   // Exact clearance along the flown path (every 10th state: 10 Hz).
   double min_clearance = -1.0;
   if (scenario.map) {
@@ -250,7 +256,7 @@ int main(int argc, char** argv) {
       "  \"allocations_per_replan\": %s,\n  \"full_plan_ms\": {\"p50\": %.3f, \"max\": %.3f},\n"
       "  \"exact_check_ms\": {\"p50\": %.3f, \"p99\": %.3f},\n"
       "  \"replans\": %zu,\n  \"plans\": %d,\n  \"fallback_plans\": %d,\n"
-      "  \"undecodable_messages\": %d,\n  \"states\": %zu\n}\n",
+      "  \"undecodable_messages\": %d,\n  \"states\": %zu,\n  \"holding_s\": %.3f\n}\n",
       arrival >= 0.0 ? "true" : "false", arrival, tracking_max, min_clearance,
       percentile(replan_ms, 0.5), percentile(replan_ms, 0.99),
       replan_ms.empty() ? 0.0 : *std::max_element(replan_ms.begin(), replan_ms.end()),
@@ -259,12 +265,12 @@ int main(int argc, char** argv) {
       allocation_text.c_str(), percentile(full_ms, 0.5),
       full_ms.empty() ? 0.0 : *std::max_element(full_ms.begin(), full_ms.end()),
       percentile(check_ms, 0.5), percentile(check_ms, 0.99), replan_ms.size(), plans, fallbacks,
-      bad, states.size());
+      bad, states.size(), holding);
   std::fclose(out);
   std::printf(
       "arrived %s (t = %.2f s), tracking error max %.2f m, min clearance %.2f m, replan ms p50 "
-      "%.2f p99 %.2f\n",
+      "%.2f p99 %.2f, holding %.2f s\n",
       arrival >= 0.0 ? "yes" : "no", arrival, tracking_max, min_clearance,
-      percentile(replan_ms, 0.5), percentile(replan_ms, 0.99));
+      percentile(replan_ms, 0.5), percentile(replan_ms, 0.99), holding);
   return 0;
 }

@@ -1,6 +1,7 @@
-// dmoc-sim: the simulated vehicle process. Subscribes to plans, integrates the continuous
-// helicopter at 1 kHz, publishes state at 100 Hz; real time, or lockstep (advances only on
-// sim_step_t messages).
+// dmoc-sim: the simulated vehicle process. Subscribes to plans, tracks them with its
+// onboard controller (or flies their controls open loop), holds position when plans stop,
+// integrates the continuous helicopter at 1 kHz and publishes state at 100 Hz; real time,
+// or lockstep (advances only on sim_step_t messages).
 #include <yaml-cpp/yaml.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -33,6 +34,7 @@ struct Options {
               step_channel = "DMOC_SIM_STEP";
   bool lockstep = false;
   double duration = 0.0;  // 0: until stopped
+  std::string control;    // overrides the config's simulator.control when set
 };
 
 bool load(const std::string& path, HelicopterParameters& vehicle, sim::SimulatorOptions& options,
@@ -48,7 +50,8 @@ bool load(const std::string& path, HelicopterParameters& vehicle, sim::Simulator
     const YAML::Node s = root["simulator"];
     if (!s) fail(root, "simulator", "missing required key");
     check_keys(s, "simulator",
-               {"vehicle", "dt", "publish_hz", "stale_after", "initial", "wind", "mismatch"});
+               {"vehicle", "dt", "publish_hz", "control", "hold_after", "gains", "initial", "wind",
+                "mismatch"});
     std::filesystem::path vehicle_path = required(s, "simulator", "vehicle").as<std::string>();
     if (vehicle_path.is_relative())
       vehicle_path = std::filesystem::path(path).parent_path() / vehicle_path;
@@ -56,7 +59,36 @@ bool load(const std::string& path, HelicopterParameters& vehicle, sim::Simulator
     if (!loaded.ok) fail(s["vehicle"], "simulator.vehicle", loaded.error);
     options.dt = number_or(s, "simulator", "dt", options.dt);
     options.publish_period = 1.0 / number_or(s, "simulator", "publish_hz", 100.0);
-    options.stale_after = number_or(s, "simulator", "stale_after", options.stale_after);
+    options.hold_after = number_or(s, "simulator", "hold_after", options.hold_after);
+    if (!(options.hold_after >= 0.0)) fail(s["hold_after"], "simulator.hold_after", "must be >= 0");
+    if (const YAML::Node c = s["control"]) {
+      if (!sim::parse_vehicle_control(c.as<std::string>(), options.control)) {
+        fail(c, "simulator.control", "must be tracking or open_loop");
+      }
+    }
+    if (const YAML::Node g = s["gains"]) {
+      check_keys(g, "simulator.gains",
+                 {"position", "velocity", "position_integral", "integral_limit",
+                  "max_speed_correction", "max_acceleration", "attitude", "rate"});
+      sim::TrackingGains& gains = options.gains;
+      gains.position = number_or(g, "simulator.gains", "position", gains.position);
+      gains.velocity = number_or(g, "simulator.gains", "velocity", gains.velocity);
+      gains.position_integral =
+          number_or(g, "simulator.gains", "position_integral", gains.position_integral);
+      gains.integral_limit =
+          number_or(g, "simulator.gains", "integral_limit", gains.integral_limit);
+      gains.max_speed_correction =
+          number_or(g, "simulator.gains", "max_speed_correction", gains.max_speed_correction);
+      gains.max_acceleration =
+          number_or(g, "simulator.gains", "max_acceleration", gains.max_acceleration);
+      gains.attitude = number_or(g, "simulator.gains", "attitude", gains.attitude);
+      gains.rate = number_or(g, "simulator.gains", "rate", gains.rate);
+      if (!(gains.position >= 0 && gains.velocity >= 0 && gains.position_integral >= 0 &&
+            gains.integral_limit >= 0 && gains.max_speed_correction >= 0 &&
+            gains.max_acceleration >= 0 && gains.attitude >= 0 && gains.rate >= 0)) {
+        fail(g, "simulator.gains", "gains must be >= 0");
+      }
+    }
     if (!(options.dt > 0.0 && options.publish_period >= options.dt)) {
       fail(s, "simulator", "need dt > 0 and publish_hz <= 1/dt");
     }
@@ -116,9 +148,12 @@ int main(int argc, char** argv) {
       options.lockstep = true;
     else if (arg == "--duration" && has_value)
       options.duration = std::atof(argv[++i]);
+    else if (arg == "--control" && has_value)
+      options.control = argv[++i];
     else {
       std::fprintf(stderr,
                    "usage: dmoc-sim [--config FILE] [--lcm-url URL] [--lockstep] [--duration s]\n"
+                   "                [--control tracking|open_loop]\n"
                    "                [--state-channel C] [--plan-channel C] [--step-channel C]\n");
       return 2;
     }
@@ -129,6 +164,12 @@ int main(int argc, char** argv) {
   std::string error;
   if (!load(options.config, vehicle, sim_options, initial, error)) {
     std::fprintf(stderr, "dmoc-sim: %s\n", error.c_str());
+    return 2;
+  }
+  if (!options.control.empty() &&
+      !sim::parse_vehicle_control(options.control, sim_options.control)) {
+    std::fprintf(stderr, "dmoc-sim: --control must be tracking or open_loop, not '%s'\n",
+                 options.control.c_str());
     return 2;
   }
   dmoc::messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm
@@ -146,12 +187,24 @@ int main(int argc, char** argv) {
     simulator.state_message(state_message);
     bus.publish(options.state_channel, &state_message);
   };
-  bool was_hovering = true;
+  std::int8_t reported_mode = simulator.mode();
   auto report_hover = [&] {
-    if (simulator.hovering() != was_hovering) {
-      was_hovering = simulator.hovering();
-      std::fprintf(stderr, "dmoc-sim: %s\n",
-                   was_hovering ? "no fresh plan: holding hover thrust" : "flying the plan");
+    if (simulator.mode() == reported_mode) return;
+    reported_mode = simulator.mode();
+    const Vector3& hold = simulator.hold_position();
+    switch (reported_mode) {
+      case vehicle_state_t::MODE_TRACKING:
+        std::fprintf(stderr, "dmoc-sim: tracking the plan\n");
+        break;
+      case vehicle_state_t::MODE_HOLDING:
+        std::fprintf(stderr, "dmoc-sim: no fresh plan: holding (%.2f, %.2f, %.2f)\n", hold.x(),
+                     hold.y(), hold.z());
+        break;
+      case vehicle_state_t::MODE_OPEN_LOOP:
+        std::fprintf(stderr, "dmoc-sim: flying the plan open loop\n");
+        break;
+      default:
+        std::fprintf(stderr, "dmoc-sim: no fresh plan: holding hover thrust (open loop)\n");
     }
   };
   class Handler {

@@ -58,6 +58,9 @@ Check check(const vehicle_state_t& m) {
       !std::isfinite(m.u_psi) || !std::isfinite(m.alpha_p) || !std::isfinite(m.alpha_r)) {
     return "vehicle state: a field is NaN or inf";
   }
+  if (m.mode < vehicle_state_t::MODE_TRACKING || m.mode > vehicle_state_t::MODE_OPEN_LOOP_HOVER) {
+    return "vehicle state: unknown mode " + std::to_string(m.mode);
+  }
   return {};
 }
 
@@ -273,8 +276,9 @@ ContinuousState to_state(const vehicle_state_t& m) {
 }
 
 void from_state(const ContinuousState& s, const ControlInput& applied, std::int64_t utime,
-                vehicle_state_t& m) {
+                vehicle_state_t& m, std::int8_t mode) {
   m.utime = utime;
+  m.mode = mode;
   quaternion(s.R, m.q);
   for (int i = 0; i < 3; ++i) {
     m.p[i] = s.p[i];

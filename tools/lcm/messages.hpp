@@ -50,7 +50,7 @@ void quaternion(const Matrix3& R, double q[4]);
 /// State message <-> continuous state (R, p, world velocity, body Omega).
 ContinuousState to_state(const vehicle_state_t& message);
 void from_state(const ContinuousState& state, const ControlInput& applied, std::int64_t utime,
-                vehicle_state_t& message);
+                vehicle_state_t& message, std::int8_t mode = vehicle_state_t::MODE_TRACKING);
 
 /// A trajectory as a plan starting at start_utime (knots beyond MAX_KNOTS are dropped:
 /// false). Omega of the last knot repeats Omega_{N-1}.

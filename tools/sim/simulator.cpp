@@ -7,11 +7,17 @@ namespace dmoc::sim {
 
 Simulator::Simulator(const HelicopterParameters& vehicle, const SimulatorOptions& options,
                      const ContinuousState& initial, std::int64_t start_utime)
-    : true_vehicle_(vehicle),
+    : nominal_vehicle_(vehicle),
+      true_vehicle_(vehicle),
       options_(options),
       state_(initial),
       utime_(start_utime),
-      start_utime_(start_utime) {
+      start_utime_(start_utime),
+      mode_(options.control == VehicleControl::tracking ? vehicle_state_t::MODE_HOLDING
+                                                        : vehicle_state_t::MODE_OPEN_LOOP_HOVER),
+      controller_(vehicle, options.gains),
+      hold_position_(initial.p),
+      hold_yaw_(heading(initial.R)) {
   messages::reserve(plan_);  // set_plan copies into this capacity
   true_vehicle_.m *= options.mass_scale;
   true_vehicle_.inertia *= options.inertia_scale;
@@ -19,7 +25,18 @@ Simulator::Simulator(const HelicopterParameters& vehicle, const SimulatorOptions
   std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
   for (double& p : gust_phase_)
     p = phase(random);
-  applied_ = controls(utime_);
+  applied_ = open_loop_controls(utime_);
+}
+
+bool parse_vehicle_control(const std::string& text, VehicleControl& control) {
+  if (text == "tracking") {
+    control = VehicleControl::tracking;
+  } else if (text == "open_loop") {
+    control = VehicleControl::open_loop;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 void Simulator::set_plan(const plan_t& plan) {
@@ -36,26 +53,61 @@ Vector3 Simulator::wind(double t) const {
   return w.steady + gust;
 }
 
-ControlInput Simulator::controls(std::int64_t utime) const {
-  ControlInput c;
+bool Simulator::fresh(std::int64_t utime) const {
   const double t = 1e-6 * static_cast<double>(utime - plan_.start_utime);
-  const bool fresh = has_plan_ && t <= plan_.knots[plan_.n - 1].t + options_.stale_after;
-  if (fresh) {
-    c = messages::controls_at(plan_, t);
+  return has_plan_ && t <= plan_.knots[plan_.n - 1].t + options_.hold_after;
+}
+
+Vector3 Simulator::air_force(std::int64_t utime) const {
+  const double seconds = 1e-6 * static_cast<double>(utime - start_utime_);
+  return options_.wind.drag * (wind(seconds) - state_.v);
+}
+
+ControlInput Simulator::open_loop_controls(std::int64_t utime) const {
+  ControlInput c;
+  if (fresh(utime)) {
+    c = messages::controls_at(plan_, 1e-6 * static_cast<double>(utime - plan_.start_utime));
   } else {
     // The planner's idea of hover: the thrust that holds its nominal mass.
-    c.u = Vector2(true_vehicle_.m / options_.mass_scale * true_vehicle_.g, 0.0);
+    c.u = Vector2(nominal_vehicle_.m * nominal_vehicle_.g, 0.0);
   }
-  const double seconds = 1e-6 * static_cast<double>(utime - start_utime_);
-  c.external_force = options_.wind.drag * (wind(seconds) - state_.v);
+  c.external_force = air_force(utime);
   return c;
+}
+
+ControlInput Simulator::tracking_controls() {
+  TrackingReference reference;
+  const bool tracking = fresh(utime_);
+  if (tracking) {
+    const double t = 1e-6 * static_cast<double>(utime_ - plan_.start_utime);
+    reference = plan_reference(nominal_vehicle_, plan_, t);
+    hold_position_ = reference.p;  // the last commanded position and heading
+    hold_yaw_ = heading(reference.R);
+  } else {
+    const Vector3 estimate = has_plan_ ? Vector3(plan_.external_force[0], plan_.external_force[1],
+                                                 plan_.external_force[2])
+                                       : Vector3::Zero();
+    reference = hold_reference(nominal_vehicle_, hold_position_, hold_yaw_, estimate);
+  }
+  mode_ = tracking ? vehicle_state_t::MODE_TRACKING : vehicle_state_t::MODE_HOLDING;
+  return controller_.update(reference, state_, options_.dt);
 }
 
 bool Simulator::step() {
   const std::int64_t dt_us = static_cast<std::int64_t>(std::llround(options_.dt * 1e6));
-  const ControlInput start = controls(utime_);
-  const ControlInput middle = controls(utime_ + dt_us / 2);
-  const ControlInput end = controls(utime_ + dt_us);
+  ControlInput start, middle, end;
+  if (options_.control == VehicleControl::open_loop) {
+    mode_ = fresh(utime_) ? vehicle_state_t::MODE_OPEN_LOOP : vehicle_state_t::MODE_OPEN_LOOP_HOVER;
+    start = open_loop_controls(utime_);
+    middle = open_loop_controls(utime_ + dt_us / 2);
+    end = open_loop_controls(utime_ + dt_us);
+  } else {
+    // A flight controller's output is held over its control period.
+    start = middle = end = tracking_controls();
+    start.external_force = air_force(utime_);
+    middle.external_force = air_force(utime_ + dt_us / 2);
+    end.external_force = air_force(utime_ + dt_us);
+  }
   ContinuousState next;
   if (rk4_step(true_vehicle_, state_, start, middle, end, options_.dt, true, next) != Status::ok) {
     return false;
@@ -63,13 +115,11 @@ bool Simulator::step() {
   state_ = next;
   utime_ += dt_us;
   applied_ = end;
-  const double t = 1e-6 * static_cast<double>(utime_ - plan_.start_utime);
-  hovering_ = !(has_plan_ && t <= plan_.knots[plan_.n - 1].t + options_.stale_after);
   return true;
 }
 
 void Simulator::state_message(vehicle_state_t& message) const {
-  messages::from_state(state_, applied_, utime_, message);
+  messages::from_state(state_, applied_, utime_, message, mode_);
 }
 
 }  // namespace dmoc::sim

@@ -1,14 +1,18 @@
 // The simulated vehicle of dmoc-sim: the continuous equations (3)-(5) integrated by RK4
-// at a fixed step (not the planner's discretization), the current plan's controls applied
-// by linear interpolation, hover thrust without a fresh plan, wind and model mismatch.
-// Transport-free, so tests drive it directly.
+// at a fixed step (not the planner's discretization), wind and model mismatch, and an
+// onboard controller that tracks the current plan's states (its controls as feedforward)
+// and holds position and heading when plans stop, as a real flight controller does
+// (PX4's offboard failsafe). Open loop (the plan's controls as they are, hover thrust
+// without a fresh plan) is an option. Transport-free, so tests drive it directly.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "messages.hpp"
+#include "tracking_controller.hpp"
 
 namespace dmoc::sim {
 
@@ -20,10 +24,22 @@ struct WindModel {
   unsigned seed = 1;
 };
 
+enum class VehicleControl {
+  tracking,   ///< the onboard tracking controller with a position-hold failsafe (default)
+  open_loop,  ///< the plan's controls as they are; hover thrust without a fresh plan
+};
+
+/// "tracking" or "open_loop"; false for anything else.
+bool parse_vehicle_control(const std::string& text, VehicleControl& control);
+
 struct SimulatorOptions {
-  double dt = 1e-3;  ///< integration step (s)
+  double dt = 1e-3;  ///< integration (and control) step (s)
   double publish_period = 0.01;
-  double stale_after = 1.0;    ///< s past the plan's last knot (or with no plan): hover
+  VehicleControl control = VehicleControl::tracking;
+  TrackingGains gains;
+  /// s past the plan's last knot (or with no plan) after which the vehicle holds the last
+  /// commanded position and heading (open loop: hover thrust).
+  double hold_after = 0.2;
   double mass_scale = 1.0;     ///< true mass / planner's mass
   double inertia_scale = 1.0;  ///< true inertia / planner's inertia
   WindModel wind;
@@ -53,21 +69,33 @@ class Simulator {
   std::int64_t utime() const { return utime_; }
   const ContinuousState& state() const { return state_; }
   const ControlInput& applied() const { return applied_; }
-  /// True while controls come from hover rather than a plan.
-  bool hovering() const { return hovering_; }
+  /// What the vehicle is doing: vehicle_state_t::MODE_*.
+  std::int8_t mode() const { return mode_; }
+  /// True while no fresh plan drives the vehicle (holding, or open-loop hover thrust).
+  bool hovering() const {
+    return mode_ == vehicle_state_t::MODE_HOLDING || mode_ == vehicle_state_t::MODE_OPEN_LOOP_HOVER;
+  }
+  /// The position and heading held in hold mode (the last commanded ones).
+  const Vector3& hold_position() const { return hold_position_; }
   void state_message(vehicle_state_t& message) const;
   /// Wind velocity at simulation time t (s since start).
   Vector3 wind(double t) const;
 
  private:
-  ControlInput controls(std::int64_t utime) const;
-  HelicopterParameters true_vehicle_;
+  bool fresh(std::int64_t utime) const;
+  ControlInput open_loop_controls(std::int64_t utime) const;
+  ControlInput tracking_controls();
+  Vector3 air_force(std::int64_t utime) const;
+  HelicopterParameters nominal_vehicle_, true_vehicle_;
   SimulatorOptions options_;
   ContinuousState state_;
   std::int64_t utime_, start_utime_;
   plan_t plan_{};
   bool has_plan_ = false;
-  bool hovering_ = true;
+  std::int8_t mode_;
+  TrackingController controller_;
+  Vector3 hold_position_;
+  double hold_yaw_ = 0.0;
   ControlInput applied_;
   std::array<double, 3> gust_phase_{};
 };
