@@ -109,6 +109,18 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
     if (e.channel == "DMOC_PLAN") recorded.push_back(decode_or_fail<plan_t>(e));
   ASSERT_GE(recorded.size(), 200u);
 
+  // The recording holds every state the planner saw (lockstep: one per 10 ms); one the
+  // logger dropped would make the replay see another flight.
+  std::int64_t previous_state = 0;
+  for (const OwnedEvent& e : *events_) {
+    if (e.channel != "DMOC_STATE") continue;
+    const vehicle_state_t state = decode_or_fail<vehicle_state_t>(e);
+    if (previous_state != 0) {
+      ASSERT_EQ(state.utime - previous_state, 10000) << "a state is missing: re-record the log";
+    }
+    previous_state = state.utime;
+  }
+
   service::ServiceOutput output;
   output.plan = [&](const plan_t& plan) { recomputed.push_back(plan); };
   service::PlannerService planner(service::lockstep_options(service::ServiceOptions{}), *scenario_,
@@ -124,7 +136,10 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
       planner.on_map(e.data.data(), size);
     }
   }
-  ASSERT_EQ(recomputed.size(), recorded.size());
+  // Every recorded plan is recomputed; the planner may have published one more as the
+  // flight was stopped, after the logger had stopped recording.
+  ASSERT_GE(recomputed.size(), recorded.size());
+  ASSERT_LE(recomputed.size(), recorded.size() + 1);
 
   const planner::ProblemDefinition& P = scenario_->problem;
   planner::Trajectory x(plan_t::MAX_KNOTS);

@@ -125,6 +125,7 @@ int main(int argc, char** argv) {
   std::vector<long> allocations;
   std::vector<plan_t> plans_by_order;  // kept only until the goal's first plan is known
   std::int64_t goal_utime = 0, goal_plan_id = 0;
+  std::int64_t last_goal_id = 0, last_goal_utime = 0;  // the last goal flown (a sequence)
   plan_t goal_plan{};
   plan_t plan{};
   bool has_plan = false;
@@ -187,6 +188,10 @@ int main(int argc, char** argv) {
       } else {
         full_ms.push_back(ms);  // a full plan (goal, hold, or from scratch)
       }
+      if (status.goal_id != 0 && status.goal_id != last_goal_id) {
+        last_goal_id = status.goal_id;
+        last_goal_utime = status.utime;
+      }
       if (status.goal_id != 0 && goal_plan_id == 0) {
         goal_utime = status.utime;
         goal_plan_id = status.plan_id;
@@ -202,9 +207,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   // Arrival (as dmoc-mission): within 0.5 m of the goal and slower than 0.3 m/s, timed
-  // from the goal's first plan.
+  // from the (last) goal's first plan.
   double arrival = -1.0;
-  const std::int64_t t0 = goal_utime != 0 ? goal_utime : states.front().utime;
+  const std::int64_t t0 = last_goal_utime != 0 ? last_goal_utime : states.front().utime;
   for (const vehicle_state_t& s : states) {
     if (s.utime < t0) continue;
     const Vector3 p(s.p[0], s.p[1], s.p[2]);
@@ -214,10 +219,11 @@ int main(int argc, char** argv) {
       break;
     }
   }
-  // Time the vehicle spent holding position for want of a fresh plan, after the goal.
+  // Time the vehicle spent holding position for want of a fresh plan, after the first goal.
   double holding = 0.0;
+  const std::int64_t first_goal = goal_utime != 0 ? goal_utime : states.front().utime;
   for (std::size_t i = 0; i + 1 < states.size(); ++i) {
-    if (states[i].utime >= t0 && states[i].mode == vehicle_state_t::MODE_HOLDING)
+    if (states[i].utime >= first_goal && states[i].mode == vehicle_state_t::MODE_HOLDING)
       holding += 1e-6 * static_cast<double>(states[i + 1].utime - states[i].utime);
   }
   // Exact clearance along the flown path (every 10th state: 10 Hz).

@@ -1,7 +1,9 @@
 // dmoc-log-check: reads an LCM log, decodes and checks every dmoc message in it, and
 // reports each channel's count and rate. With --expect CHANNEL:MIN_HZ it fails (exit 1)
 // when a channel is slower than that or any message is invalid; plans must also satisfy
-// the discrete dynamics (10), (16), h (17) with their recorded disturbance.
+// the discrete dynamics (10), (16), h (17) with their recorded disturbance. With
+// --lockstep-period us, vehicle states must follow each other by exactly that step (a
+// lockstep recording that lost none).
 #include <lcm/lcm-cpp.hpp>
 
 #include <algorithm>
@@ -30,6 +32,8 @@ struct Channel {
 int main(int argc, char** argv) {
   std::string log_path, vehicle_path;
   std::vector<std::pair<std::string, double>> expected;
+  std::int64_t lockstep_period = 0, last_state = 0;
+  long state_gaps = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--expect" && i + 1 < argc) {
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
         return 2;
       }
       expected.emplace_back(spec.substr(0, colon), std::atof(spec.c_str() + colon + 1));
+    } else if (arg == "--lockstep-period" && i + 1 < argc) {
+      lockstep_period = std::atoll(argv[++i]);
     } else if (arg == "--vehicle" && i + 1 < argc) {
       vehicle_path = argv[++i];
     } else if (log_path.empty()) {
@@ -50,9 +56,9 @@ int main(int argc, char** argv) {
     }
   }
   if (log_path.empty()) {
-    std::fprintf(
-        stderr,
-        "usage: dmoc-log-check LOG [--vehicle VEHICLE.yaml] [--expect CHANNEL:MIN_HZ]...\n");
+    std::fprintf(stderr,
+                 "usage: dmoc-log-check LOG [--vehicle VEHICLE.yaml] [--expect CHANNEL:MIN_HZ]...\n"
+                 "                      [--lockstep-period us]\n");
     return 2;
   }
   HelicopterParameters vehicle;
@@ -83,6 +89,15 @@ int main(int argc, char** argv) {
       vehicle_state_t m;
       ok = messages::decode(event->data, event->datalen, m, reason) &&
            (reason = messages::check(m)).empty();
+      if (ok && lockstep_period > 0) {
+        if (last_state != 0 && m.utime - last_state != lockstep_period) {
+          ++state_gaps;
+          std::fprintf(stderr, "dmoc-log-check: states %lld -> %lld: %lld us apart\n",
+                       static_cast<long long>(last_state), static_cast<long long>(m.utime),
+                       static_cast<long long>(m.utime - last_state));
+        }
+        last_state = m.utime;
+      }
     } else if (name == "DMOC_GOAL") {
       goal_t m;
       ok = messages::decode(event->data, event->datalen, m, reason) &&
@@ -124,6 +139,7 @@ int main(int argc, char** argv) {
       pass = false;
     }
   }
+  pass = pass && state_gaps == 0;
   if (!vehicle_path.empty()) {
     std::printf("new plans: %ld, worst dynamics residual %.3g\n", new_plans, worst_residual);
     pass = pass && worst_residual <= 1e-6;

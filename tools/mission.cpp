@@ -1,18 +1,25 @@
-// dmoc-mission: flies one goal against a running dmoc-planner and dmoc-sim. Waits for the
+// dmoc-mission: flies goals against a running dmoc-planner and dmoc-sim. Waits for the
 // planner to hold position, sends the goal, and watches the vehicle until it has arrived
 // (within --tolerance of the goal, slower than 0.3 m/s) and settled for --settle s, or
-// until --timeout passes without arrival.
+// until --timeout passes without arrival; then the next goal (--then), if any. While it
+// settles the vehicle must stay within --hold-tolerance of the goal. --duplicate-after s
+// sends each goal a second time, s after the first (as a client resending until
+// acknowledged does).
 // With --lockstep it also drives the simulator's clock: it advances the sim in 10 ms
 // steps and, at every planner cycle, waits for that cycle's plan, so that a run is
-// reproducible. Exit status 0 arrived, 3 timed out, 1 transport error, 2 usage.
+// reproducible. Exit status 0 arrived (and held), 3 timed out, 4 left the goal while
+// settling, 1 transport error, 2 usage.
 #include <lcm/lcm-cpp.hpp>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "dmoc/goal_t.hpp"
 #include "dmoc/sim_step_t.hpp"
@@ -29,9 +36,10 @@ struct Options {
                    step_channel = "DMOC_SIM_STEP";
   bool lockstep = false;
   double timeout = 60.0, settle = 2.0, tolerance = 0.5, goal_after = 1.0, rate = 20.0;
+  double hold_tolerance = std::numeric_limits<double>::infinity(), duplicate_after = -1.0;
   int step_ms = 10;
   long id = 1;
-  double goal[4] = {0, 0, 0, 0};
+  std::vector<std::array<double, 4>> goals;  ///< x, y, z, yaw; flown in order
 };
 
 class Mission {
@@ -51,47 +59,69 @@ class Mission {
       return 1;
     }
     const std::int64_t t0 = state_utime_;
-    // 2. Fly until arrival + settle, or timeout (simulated time).
-    std::int64_t goal_sent = 0, arrived = 0;
-    double last_send_wall = -1.0;
-    while (true) {
-      const double since_start = 1e-6 * static_cast<double>(state_utime_ - t0);
-      if (goal_sent == 0 && since_start >= options_.goal_after) {
-        send_goal();
-        goal_sent = state_utime_;
-        last_send_wall = wall();
-      }
-      if (goal_sent != 0 && status_goal_ != options_.id && !options_.lockstep &&
-          wall() - last_send_wall > 0.5) {
-        send_goal();  // not acknowledged yet (real time only: lockstep has no losses)
-        last_send_wall = wall();
-      }
-      if (goal_sent != 0) {
-        const double flying = 1e-6 * static_cast<double>(state_utime_ - goal_sent);
-        const bool close = (p_ - goal()).norm() < options_.tolerance && v_.norm() < 0.3;
-        if (close && arrived == 0) {
-          arrived = state_utime_;
-          std::printf("arrived %.2f s after the goal\n", flying);
-          std::fflush(stdout);
-        }
-        if (arrived != 0 && 1e-6 * static_cast<double>(state_utime_ - arrived) >= options_.settle)
-          return 0;
-        if (arrived == 0 && flying > options_.timeout) {
-          std::printf("not arrived after %.0f s: %.2f m from the goal\n", flying,
-                      (p_ - goal()).norm());
-          return 3;
-        }
-      }
-      if (options_.lockstep) {
-        if (!step()) return 1;
-      } else {
-        bus_.handle_timeout(20, 1);
-      }
+    while (1e-6 * static_cast<double>(state_utime_ - t0) < options_.goal_after) {
+      if (!advance()) return 1;
     }
+    for (std::size_t i = 0; i < options_.goals.size(); ++i) {
+      goal_ = options_.goals[i];
+      goal_id_ = options_.id + static_cast<long>(i);
+      if (const int status = fly(); status != 0) return status;
+    }
+    return 0;
   }
 
  private:
-  Vector3 goal() const { return Vector3(options_.goal[0], options_.goal[1], options_.goal[2]); }
+  bool advance() {
+    if (options_.lockstep) return step();
+    bus_.handle_timeout(20, 1);
+    return true;
+  }
+  // One goal: send it, wait for arrival, then settle within the hold tolerance.
+  int fly() {
+    send_goal();
+    const std::int64_t goal_sent = state_utime_;
+    std::int64_t arrived = 0;
+    double last_send_wall = wall(), worst_hold = 0.0;
+    bool duplicated = options_.duplicate_after < 0.0;
+    while (true) {
+      const double flying = 1e-6 * static_cast<double>(state_utime_ - goal_sent);
+      if (!duplicated && flying >= options_.duplicate_after) {
+        send_goal();
+        duplicated = true;
+      }
+      if (status_goal_ != goal_id_ && !options_.lockstep && wall() - last_send_wall > 0.5) {
+        send_goal();  // not acknowledged yet (real time only: lockstep has no losses)
+        last_send_wall = wall();
+      }
+      const double distance = (p_ - goal()).norm();
+      if (arrived == 0 && distance < options_.tolerance && v_.norm() < 0.3) {
+        arrived = state_utime_;
+        std::printf("arrived %.2f s after the goal\n", flying);
+        std::fflush(stdout);
+      }
+      if (arrived != 0) {
+        worst_hold = std::max(worst_hold, distance);
+        if (worst_hold > options_.hold_tolerance) {
+          std::printf("left the goal while settling: %.2f m from it %.1f s after arrival\n",
+                      distance, 1e-6 * static_cast<double>(state_utime_ - arrived));
+          return 4;
+        }
+        if (1e-6 * static_cast<double>(state_utime_ - arrived) >= options_.settle) {
+          std::printf("held within %.3f m of the goal for %.1f s (%.3f m at the end)\n", worst_hold,
+                      options_.settle, distance);
+          std::fflush(stdout);
+          return 0;
+        }
+      }
+      if (arrived == 0 && flying > options_.timeout) {
+        std::printf("not arrived after %.0f s: %.2f m from the goal\n", flying, distance);
+        return 3;
+      }
+      if (!advance()) return 1;
+    }
+  }
+
+  Vector3 goal() const { return Vector3(goal_[0], goal_[1], goal_[2]); }
   static double wall() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
@@ -137,13 +167,13 @@ class Mission {
   void send_goal() {
     goal_t message{};
     message.utime = state_utime_;
-    message.goal_id = options_.id;
+    message.goal_id = goal_id_;
     for (int i = 0; i < 3; ++i)
-      message.p[i] = options_.goal[i];
-    message.yaw = options_.goal[3];
+      message.p[i] = goal_[i];
+    message.yaw = goal_[3];
     bus_.publish(options_.goal_channel, &message);
-    std::printf("sent goal %ld: (%g, %g, %g), yaw %g\n", options_.id, options_.goal[0],
-                options_.goal[1], options_.goal[2], options_.goal[3]);
+    std::printf("sent goal %ld: (%g, %g, %g), yaw %g\n", goal_id_, goal_[0], goal_[1], goal_[2],
+                goal_[3]);
     std::fflush(stdout);
   }
   void on_state(const lcm::ReceiveBuffer* b, const std::string&) {
@@ -182,13 +212,28 @@ class Mission {
   std::int64_t state_utime_ = 0, plan_utime_ = 0, next_cycle_ = 0, last_status_plan_ = 0,
                status_goal_ = 0;
   Vector3 p_ = Vector3::Zero(), v_ = Vector3::Zero();
+  std::array<double, 4> goal_{};
+  long goal_id_ = 0;
 };
+
+// "x y z [yaw]" (spaces or commas) into a goal.
+bool parse_goal(const std::string& text, std::array<double, 4>& goal) {
+  std::string spaced = text;
+  for (char& c : spaced)
+    if (c == ',') c = ' ';
+  goal = {0, 0, 0, 0};
+  char extra = 0;
+  const int count = std::sscanf(spaced.c_str(), "%lf %lf %lf %lf %c", &goal[0], &goal[1], &goal[2],
+                                &goal[3], &extra);
+  return (count == 3 || count == 4) && std::isfinite(goal[0] + goal[1] + goal[2] + goal[3]);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   Options options;
-  int count = 0;
+  std::vector<std::string> positional;
+  bool ok = true;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -202,24 +247,39 @@ int main(int argc, char** argv) {
       options.settle = std::atof(argv[++i]);
     else if (arg == "--tolerance" && has_value)
       options.tolerance = std::atof(argv[++i]);
+    else if (arg == "--hold-tolerance" && has_value)
+      options.hold_tolerance = std::atof(argv[++i]);
+    else if (arg == "--duplicate-after" && has_value)
+      options.duplicate_after = std::atof(argv[++i]);
     else if (arg == "--goal-after" && has_value)
       options.goal_after = std::atof(argv[++i]);
     else if (arg == "--rate" && has_value)
       options.rate = std::atof(argv[++i]);
     else if (arg == "--id" && has_value)
       options.id = std::atol(argv[++i]);
-    else if (count < 4) {
-      char* end = nullptr;
-      options.goal[count++] = std::strtod(argv[i], &end);
-      if (*end != '\0') count = 99;
-    } else {
-      count = 99;
-    }
+    else if (arg == "--then" && has_value) {
+      std::array<double, 4> goal;
+      ok = ok && parse_goal(argv[++i], goal);
+      options.goals.push_back(goal);
+    } else if (!arg.empty() && arg[0] != '-')
+      positional.push_back(arg);
+    else
+      ok = false;
   }
-  if (count < 3 || count > 4 || !(options.rate > 0.0) || !(options.timeout > 0.0)) {
+  std::string first;
+  for (const std::string& word : positional)
+    first += word + " ";
+  std::array<double, 4> goal;
+  if (!positional.empty() && parse_goal(first, goal)) {
+    options.goals.insert(options.goals.begin(), goal);
+  } else {
+    ok = false;
+  }
+  if (!ok || !(options.rate > 0.0) || !(options.timeout > 0.0)) {
     std::fprintf(stderr,
                  "usage: dmoc-mission [--lcm-url URL] [--lockstep] [--timeout s] [--settle s]\n"
-                 "  [--tolerance m] [--goal-after s] [--rate Hz] [--id n] x y z [yaw]\n");
+                 "  [--tolerance m] [--hold-tolerance m] [--duplicate-after s] [--goal-after s]\n"
+                 "  [--rate Hz] [--id n] x y z [yaw] [--then \"x y z [yaw]\"]...\n");
     return 2;
   }
   dmoc::messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm

@@ -105,24 +105,43 @@ void RecedingHorizonPlanner::boundary_from_state(const ContinuousState& state, d
   b.velocity_initial = state.v;
 }
 
+void RecedingHorizonPlanner::set_applied_controls(const Vector2& u, const Vector2& alpha) {
+  applied_u_ = u;
+  applied_alpha_ = alpha;
+  has_applied_ = u.allFinite() && alpha.allFinite();
+}
+
 void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
-  // m (v - v_last) / dt = mean commanded force + f_g + disturbance (translation only),
-  // the commanded force taken from the plan flown since the last measurement.
+  // m (v - v_last) / dt = mean applied force + f_g + disturbance (translation only), the
+  // applied force being what the vehicle reports, or else the plan's at that time.
   const HelicopterParameters& vehicle = base_.vehicle;
-  auto commanded_force = [&](const Matrix3& R, double time) -> Vector3 {
-    if (!has_plan_) return R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
-    const Knot commanded = sample(plan_, time - plan_start_);
-    return R * (F_V(commanded.alpha) * commanded.u);
-  };
+  const bool reported = has_applied_;
+  has_applied_ = false;                                      // belongs to this state only
+  if (!state.v.allFinite() || !state.R.allFinite()) return;  // forgotten, not stored
+  Vector3 force;
+  if (reported) {
+    force = state.R * (F_V(applied_alpha_) * applied_u_);
+  } else if (has_plan_) {
+    const Knot commanded = sample(plan_, t - plan_start_);
+    force = state.R * (F_V(commanded.alpha) * commanded.u);
+  } else {
+    force = state.R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
+  }
   const double dt = t - last_time_;
   const double tau = options_.disturbance_time_constant;
   const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
-  if (!state.v.allFinite() || !state.R.allFinite()) return;  // forgotten, not stored
+  // Integral action at the goal, from the second measurement on.
+  const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
+                        (state.p - goal_).norm() < options_.goal_integral_radius;
+  if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
+    goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);
+    const double norm = goal_correction_.norm();
+    if (norm > options_.goal_integral_limit)
+      goal_correction_ *= options_.goal_integral_limit / norm;
+  }
   if (tau > 0.0 && has_last_ && dt > 0.0 && dt < 0.5) {
-    const Vector3 mean_force =
-        0.5 * (commanded_force(last_R_, last_time_) + commanded_force(state.R, t));
-    const Vector3 raw =
-        vehicle.m * (state.v - last_velocity_) / dt - mean_force - gravity_force(vehicle);
+    const Vector3 raw = vehicle.m * (state.v - last_velocity_) / dt - 0.5 * (last_force_ + force) -
+                        gravity_force(vehicle);
     // A measurement implying more than 10 g of unexplained force is an outlier: it is
     // forgotten (neither filtered nor kept as the previous one), so the estimate stays
     // finite and bounded whatever a state says.
@@ -131,7 +150,7 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
     if (disturbance_.norm() > limit) disturbance_ *= limit / disturbance_.norm();
   }
   last_velocity_ = state.v;
-  last_R_ = state.R;
+  last_force_ = force;
   last_time_ = t;
   has_last_ = true;
 }
@@ -143,6 +162,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   observe(state, t);
   goal_ = p;
   goal_yaw_ = yaw;
+  goal_correction_.setZero();
   ProblemDefinition problem = with_structure(base_, options_.full_N, options_.clearance_margin);
   problem.vehicle.external_force = disturbance_;
   // Rates damped as in the windows: undamped, minimum effort lets the body rates swing by
@@ -200,7 +220,7 @@ void RecedingHorizonPlanner::window_terminal(double start, ProblemDefinition& pr
   const double along = start - full_start_;  // time along the full plan
   const double window = options_.window;
   if (full_.duration() - along <= window) {
-    problem.boundary.p_final = goal_;
+    problem.boundary.p_final = goal_ + goal_correction_;
     problem.boundary.yaw_final = goal_yaw_;
     problem.boundary.Omega_final.setZero();
     problem.boundary.velocity_final.setZero();

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -86,6 +87,8 @@ int main(int argc, char** argv) {
   sim::Simulator simulator(vehicle, wind, initial, t0);
   planner::Trajectory decoded(plan_t::MAX_KNOTS);
   service::ServiceOutput output;
+  plan_t last_plan;
+  messages::reserve(last_plan);
   output.plan = [&](const plan_t& plan) {
     ++report.plans;
     if (plan.status != plan_t::STATUS_OK) ++report.fallbacks;
@@ -95,9 +98,27 @@ int main(int argc, char** argv) {
     report.worst_residual = std::max(report.worst_residual, residual);
     if (!messages::check(plan).empty() || !(residual <= 1e-6)) ++report.invalid;
     simulator.set_plan(plan);
+    last_plan = plan;
   };
-  std::vector<std::pair<std::string, long>> reasons;  // why plans fell back
+  std::vector<std::pair<std::string, long>> reasons;        // why plans fell back
+  const bool trace = std::getenv("DMOC_TRACE") != nullptr;  // per-cycle lines, for diagnosis
   output.status = [&](const planner_status_t& status) {
+    if (trace) {
+      const ContinuousState& s = simulator.state();
+      const plan_knot_t& first = last_plan.knots[0];
+      const plan_knot_t& end = last_plan.knots[last_plan.n - 1];
+      std::fprintf(stderr,
+                   "%9.2f goal %lld mode %d p (%6.2f %5.2f %5.2f) |v| %.2f it %3d %d plan "
+                   "(%6.2f %5.2f %5.2f) -> (%6.2f %5.2f %5.2f) in %.2f s, d (%.3f %.3f %.3f) "
+                   "tracking error %.3f m, %s\n",
+                   1e-6 * static_cast<double>(status.utime - 1000000),
+                   static_cast<long long>(status.goal_id), simulator.mode(), s.p.x(), s.p.y(),
+                   s.p.z(), s.v.norm(), status.iterations, status.status, first.p[0], first.p[1],
+                   first.p[2], end.p[0], end.p[1], end.p[2], end.t, last_plan.external_force[0],
+                   last_plan.external_force[1], last_plan.external_force[2],
+                   (s.p - simulator.reference().p).norm(),
+                   reinterpret_cast<const char*>(status.text));
+    }
     if (status.status == plan_t::STATUS_OK) return;
     const std::string text(reinterpret_cast<const char*>(status.text));
     auto found = std::find_if(reasons.begin(), reasons.end(),

@@ -45,17 +45,20 @@ void PlannerService::on_state(const void* data, int size) {
     return;
   }
   const ContinuousState state = messages::to_state(message);
-  if (const std::string outside = outside_envelope(state); !outside.empty()) {
+  if (const std::string outside = outside_envelope(state, message); !outside.empty()) {
     log(1, "rejected state: %s", outside.c_str());
     return;
   }
   if (has_state_ && !plausible_time(message.utime)) return;
   state_ = state;
+  applied_u_ = Vector2(message.u_c, message.u_psi);
+  applied_alpha_ = Vector2(message.alpha_p, message.alpha_r);
   state_utime_ = message.utime;
   has_state_ = true;
 }
 
-std::string PlannerService::outside_envelope(const ContinuousState& state) const {
+std::string PlannerService::outside_envelope(const ContinuousState& state,
+                                             const vehicle_state_t& message) const {
   const ServiceOptions::Envelope& e = options_.envelope;
   char text[160];
   Vector3 low = Vector3::Constant(-e.position_limit), high = Vector3::Constant(e.position_limit);
@@ -78,6 +81,24 @@ std::string PlannerService::outside_envelope(const ContinuousState& state) const
     std::snprintf(text, sizeof text, "body rate %.3g rad/s above %.0f rad/s",
                   state.Omega.cwiseAbs().maxCoeff(), e.max_rate);
     return text;
+  }
+  // The applied controls, within the vehicle's bounds widened by the margin.
+  const ControlBounds& b = scenario_.problem.vehicle.bounds;
+  const double m = e.control_margin;
+  struct Range {
+    const char* name;
+    double value, low, high;
+  } ranges[] = {{"u_c", message.u_c, b.u_c_min, b.u_c_max},
+                {"u_psi", message.u_psi, -b.u_psi_max, b.u_psi_max},
+                {"alpha_p", message.alpha_p, -b.alpha_p_max, b.alpha_p_max},
+                {"alpha_r", message.alpha_r, -b.alpha_r_max, b.alpha_r_max}};
+  for (const Range& r : ranges) {
+    const double slack = m * (r.high - r.low);
+    if (!(r.value >= r.low - slack && r.value <= r.high + slack)) {
+      std::snprintf(text, sizeof text, "applied %s = %.3g outside [%.3g, %.3g]", r.name, r.value,
+                    r.low, r.high);
+      return text;
+    }
   }
   return {};
 }
@@ -136,10 +157,17 @@ void PlannerService::on_goal(const void* data, int size) {
       return;
     }
   }
+  const double arrival = message.has_arrival_time ? message.arrival_time : 0.0;
+  if ((has_goal_ || goal_pending_) && message.goal_id == goal_id_ && p == goal_ &&
+      message.yaw == goal_yaw_ && arrival == goal_arrival_) {
+    // A client resending until acknowledged: the goal being flown, not a new one.
+    log(3, "goal %lld again: already flying it", static_cast<long long>(message.goal_id));
+    return;
+  }
   goal_ = p;
   goal_yaw_ = message.yaw;
   goal_id_ = message.goal_id;
-  goal_arrival_ = message.has_arrival_time ? message.arrival_time : 0.0;
+  goal_arrival_ = arrival;
   goal_utime_ = message.utime;
   goal_pending_ = true;
   goal_attempts_ = 0;
@@ -228,6 +256,7 @@ void PlannerService::cycle(std::int64_t t_us) {
       log(1, "goal %lld: its arrival time has passed; flying it at the optimal duration",
           static_cast<long long>(goal_id_));
     }
+    planner_->set_applied_controls(applied_u_, applied_alpha_);
     result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
     goal_pending_ = false;
     has_goal_ = result.source == PlanSource::new_plan;
@@ -245,6 +274,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     if (far) log(1, "state is far from the plan: replanning from the full plan");
     if (stuck) log(1, "%d failed replans: replanning from the full plan", failures_);
     const long before = diagnostics::allocation_count();
+    planner_->set_applied_controls(applied_u_, applied_alpha_);
     result = planner_->replan(state_, t, far || stuck);
     status.allocations = diagnostics::allocation_count() - before + prepare_allocations_;
     status.prepare_us = result.prepared ? prepare_us_ : 0;

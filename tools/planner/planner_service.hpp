@@ -39,6 +39,8 @@ struct ServiceOptions {
     double position_limit = 1e4;
     double max_speed = 60.0;  ///< m/s
     double max_rate = 20.0;   ///< rad/s, each body axis
+    /// Reported controls may exceed the vehicle's bounds by this fraction of each range.
+    double control_margin = 0.1;
   } envelope;
 };
 
@@ -86,13 +88,14 @@ class PlannerService {
   void prepare_next(double t);
   bool plausible_time(std::int64_t utime);
   /// Empty when the state is inside the envelope, else the reason.
-  std::string outside_envelope(const ContinuousState& state) const;
+  std::string outside_envelope(const ContinuousState& state, const vehicle_state_t& message) const;
 
   ServiceOptions options_;
   config::Scenario& scenario_;
   ServiceOutput output_;
   std::unique_ptr<planner::RecedingHorizonPlanner> planner_;
   ContinuousState state_;
+  Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();  ///< with state_
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
   int failures_ = 0;                  // consecutive cycles without a new plan
   std::int64_t prepare_us_ = 0;       // the last preparation (real time)

@@ -42,6 +42,7 @@ bool parse_vehicle_control(const std::string& text, VehicleControl& control) {
 void Simulator::set_plan(const plan_t& plan) {
   plan_ = plan;
   has_plan_ = true;
+  flying_plan_ = false;
 }
 
 Vector3 Simulator::wind(double t) const {
@@ -77,19 +78,29 @@ ControlInput Simulator::open_loop_controls(std::int64_t utime) const {
 
 ControlInput Simulator::tracking_controls() {
   TrackingReference reference;
-  const bool tracking = fresh(utime_);
-  if (tracking) {
-    const double t = 1e-6 * static_cast<double>(utime_ - plan_.start_utime);
+  const double t = 1e-6 * static_cast<double>(utime_ - plan_.start_utime);
+  if (has_plan_ && t <= plan_.knots[plan_.n - 1].t) {
     reference = plan_reference(nominal_vehicle_, plan_, t);
     hold_position_ = reference.p;  // the last commanded position and heading
     hold_yaw_ = heading(reference.R);
+    flying_plan_ = true;
   } else {
+    if (flying_plan_) {  // the plan just ended: its last knot is the last commanded
+      const plan_knot_t& last = plan_.knots[plan_.n - 1];
+      hold_position_ = Vector3(last.p[0], last.p[1], last.p[2]);
+      hold_yaw_ = heading(messages::rotation(last.q));
+      flying_plan_ = false;
+    }
+    // Past the plan's end (its last knot's controls belong to the boundary condition, not
+    // to a hover), or without a plan: hold, with the planner's disturbance estimate.
     const Vector3 estimate = has_plan_ ? Vector3(plan_.external_force[0], plan_.external_force[1],
                                                  plan_.external_force[2])
                                        : Vector3::Zero();
     reference = hold_reference(nominal_vehicle_, hold_position_, hold_yaw_, estimate);
   }
-  mode_ = tracking ? vehicle_state_t::MODE_TRACKING : vehicle_state_t::MODE_HOLDING;
+  // The mode says holding once no plan has been fresh for hold_after.
+  mode_ = fresh(utime_) ? vehicle_state_t::MODE_TRACKING : vehicle_state_t::MODE_HOLDING;
+  reference_ = reference;
   return controller_.update(reference, state_, options_.dt);
 }
 

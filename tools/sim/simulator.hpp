@@ -37,8 +37,9 @@ struct SimulatorOptions {
   double publish_period = 0.01;
   VehicleControl control = VehicleControl::tracking;
   TrackingGains gains;
-  /// s past the plan's last knot (or with no plan) after which the vehicle holds the last
-  /// commanded position and heading (open loop: hover thrust).
+  /// Tracking: past the plan's last knot the vehicle holds the last commanded position and
+  /// heading; hold_after (s) later with no fresh plan it reports MODE_HOLDING. Open loop:
+  /// hover thrust from hold_after past the last knot.
   double hold_after = 0.2;
   double mass_scale = 1.0;     ///< true mass / planner's mass
   double inertia_scale = 1.0;  ///< true inertia / planner's inertia
@@ -75,6 +76,8 @@ class Simulator {
   bool hovering() const {
     return mode_ == vehicle_state_t::MODE_HOLDING || mode_ == vehicle_state_t::MODE_OPEN_LOOP_HOVER;
   }
+  /// The state the tracking controller aimed at in the last step.
+  const TrackingReference& reference() const { return reference_; }
   /// The position and heading held in hold mode (the last commanded ones).
   const Vector3& hold_position() const { return hold_position_; }
   void state_message(vehicle_state_t& message) const;
@@ -92,8 +95,10 @@ class Simulator {
   std::int64_t utime_, start_utime_;
   plan_t plan_{};
   bool has_plan_ = false;
+  bool flying_plan_ = false;  ///< the current plan has been tracked (not stale on arrival)
   std::int8_t mode_;
   TrackingController controller_;
+  TrackingReference reference_;
   Vector3 hold_position_;
   double hold_yaw_ = 0.0;
   ControlInput applied_;

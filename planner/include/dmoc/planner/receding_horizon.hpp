@@ -37,6 +37,14 @@ struct RecedingHorizonOptions {
   /// model of every solve (HelicopterParameters::external_force).
   double disturbance_time_constant = 0.5;
   double disturbance_max = 0.3;
+  /// Integral action on the goal: once the full plan has ended and the vehicle is within
+  /// goal_integral_radius (m) of the goal, the windows' terminal position is moved by
+  /// goal_integral_gain (1/s) times the integrated error (limited to goal_integral_limit
+  /// m), so that what the disturbance estimate misses leaves no steady offset at the goal
+  /// (a 3 s window alone holds ~0.4 m off in the default weather). 0 disables.
+  double goal_integral_gain = 0.3;
+  double goal_integral_radius = 2.0;
+  double goal_integral_limit = 1.0;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
   /// Window termination (scaled, as SolverOptions): the dynamics stay at the solver's
@@ -107,9 +115,18 @@ class RecedingHorizonPlanner {
   /// back to the plan flown before it, shifted, or hover. Allocation-free.
   ReplanResult reject_new_plan(const ContinuousState& state, double t, const char* reason);
 
+  /// The controls the vehicle reports applying with the next state (its flight
+  /// controller's output: the plan's controls plus its feedback). The disturbance estimate
+  /// of that state then uses them; without them it uses the plan's controls, which counts
+  /// any feedback of the vehicle's own as disturbance (and a vehicle integrator and this
+  /// estimate would then wind against each other). Used by the next set_goal or replan.
+  void set_applied_controls(const Vector2& u, const Vector2& alpha);
+
   bool has_goal() const { return has_goal_; }
   /// The current disturbance estimate (N, world frame).
   const Vector3& disturbance() const { return disturbance_; }
+  /// The integral correction of the windows' terminal position at the goal (m).
+  const Vector3& goal_correction() const { return goal_correction_; }
   /// The plan to fly, starting at result.start_time.
   const Trajectory& plan() const { return plan_; }
   /// The external force (HelicopterParameters::external_force) plan() was solved with.
@@ -158,11 +175,15 @@ class RecedingHorizonPlanner {
   bool has_goal_ = false, has_plan_ = false;
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0;
-  // Disturbance estimation: the previous measurement.
+  // Disturbance estimation: the previous measurement, and the applied controls reported
+  // with the next one.
   Vector3 disturbance_ = Vector3::Zero();
+  Vector3 goal_correction_ = Vector3::Zero();
+  Vector3 last_force_ = Vector3::Zero();
+  Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();
+  bool has_applied_ = false;
   Vector3 plan_force_ = Vector3::Zero(), previous_force_ = Vector3::Zero();
   Vector3 last_velocity_ = Vector3::Zero();
-  Matrix3 last_R_ = Matrix3::Identity();
   double last_time_ = 0.0;
   bool has_last_ = false;
 };
