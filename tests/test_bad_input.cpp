@@ -156,6 +156,7 @@ TEST_F(BadInput, BadStatesAreRejectedAndTheLastGoodOneKept) {
   EXPECT_EQ(service_->state_utime(), 1010000);
   service_->cycle(1050000);
   ASSERT_EQ(plans_.size(), 2u);
+  EXPECT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_WINDOW});
   EXPECT_EQ(statuses_.back().allocations, 0);  // the first window replan allocates nothing
   EXPECT_EQ(messages::check(plans_.back()), "");
   EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
@@ -387,7 +388,8 @@ TEST(MapUpdate, ANewMapIsLoadedAndTheFullPlanRedoneAroundItsObstacle) {
   EXPECT_NE(logs.back().find("map 7 loaded"), std::string::npos) << logs.back();
   send_state(1100000);
   service.cycle(1100000);
-  EXPECT_EQ(statuses.back().allocations, -1);  // a full plan, not a window replan
+  EXPECT_EQ(statuses.back().kind, std::int8_t{planner_status_t::KIND_FULL});
+  EXPECT_EQ(statuses.back().allocations, -1);  // not counted: a full plan, not a window
   ASSERT_EQ(plans.back().status, plan_t::STATUS_OK)
       << reinterpret_cast<const char*>(statuses.back().text);
   planner::Trajectory x(plan_t::MAX_KNOTS);

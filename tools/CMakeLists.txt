@@ -1,9 +1,14 @@
 
 
-# Counts heap allocations by interposing operator new and malloc (tests, the daemon).
+# Counts heap allocations by interposing operator new and malloc (tests, benchmarks); the
+# daemon links the non-counting implementation unless DMOC_COUNT_ALLOCATIONS is on.
+option(DMOC_COUNT_ALLOCATIONS "Link the allocation counter (interposes malloc) into dmoc-planner" OFF)
+add_library(dmoc_allocation_api INTERFACE)
+target_include_directories(dmoc_allocation_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics)
 add_library(dmoc_allocation_counter OBJECT diagnostics/allocation_counter.cpp)
-target_include_directories(dmoc_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics)
-target_link_libraries(dmoc_allocation_counter PRIVATE dmoc_warnings)
+target_link_libraries(dmoc_allocation_counter PUBLIC dmoc_allocation_api PRIVATE dmoc_warnings)
+add_library(dmoc_allocation_counter_off OBJECT diagnostics/allocation_counter_off.cpp)
+target_link_libraries(dmoc_allocation_counter_off PUBLIC dmoc_allocation_api PRIVATE dmoc_warnings)
 
 add_library(dmoc_config STATIC config/vehicle_config.cpp config/scenario_config.cpp)
 target_include_directories(dmoc_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/config)
@@ -43,10 +48,15 @@ target_link_libraries(dmoc-sim PRIVATE dmoc_sim dmoc_config yaml-cpp dmoc_warnin
 # The daemon's transport-free core (dmoc-planner, playback tests).
 add_library(dmoc_planner_service STATIC planner/planner_service.cpp)
 target_include_directories(dmoc_planner_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/planner)
-target_link_libraries(dmoc_planner_service PUBLIC dmoc_lcm dmoc_config dmoc_allocation_counter
+target_link_libraries(dmoc_planner_service PUBLIC dmoc_lcm dmoc_config dmoc_allocation_api
                                            PRIVATE dmoc_warnings)
 
 add_executable(dmoc-planner planner_daemon.cpp)
+if(DMOC_COUNT_ALLOCATIONS)
+  target_link_libraries(dmoc-planner PRIVATE dmoc_allocation_counter)
+else()
+  target_link_libraries(dmoc-planner PRIVATE dmoc_allocation_counter_off)
+endif()
 target_link_libraries(dmoc-planner PRIVATE dmoc_planner_service dmoc_warnings)
 
 # dmoc-send-goal: publishes one goal_t (the demo and tests use it; tools/goal_client.py is

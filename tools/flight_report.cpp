@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
       if (status.plan_id <= 0) continue;
       const double ms = 1e-3 * static_cast<double>(status.solve_us);
       check_ms.push_back(1e-3 * static_cast<double>(status.check_us));
-      if (status.allocations >= 0) {
+      if (status.kind == planner_status_t::KIND_WINDOW) {
         // A window replan; a real-time one's work is its feedback plus the preparation
         // made after the previous cycle.
         const double prepare = 1e-3 * static_cast<double>(status.prepare_us);
@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
           feedback_ms.push_back(ms);
           prepare_ms.push_back(prepare);
         }
-        allocations.push_back(status.allocations);
+        if (status.allocations >= 0) allocations.push_back(status.allocations);  // if counted
       } else {
         full_ms.push_back(ms);  // a full plan (goal, hold, or from scratch)
       }
@@ -239,7 +239,8 @@ int main(int argc, char** argv) {
                                                        Vector3(s.p[0], s.p[1], s.p[2]), check));
     }
   }
-  // Allocations per window replan: the largest count seen (0 means every replan was free).
+  // Allocations per window replan: the largest count seen (0 means every replan was free;
+  // null when the daemon was built without DMOC_COUNT_ALLOCATIONS).
   std::string allocation_text = "null";
   if (!allocations.empty())
     allocation_text = std::to_string(*std::max_element(allocations.begin(), allocations.end()));

@@ -13,4 +13,5 @@ target_link_libraries(dmoc-bench-replan PRIVATE dmoc_sim dmoc_config dmoc_alloca
                                                 dmoc_warnings)
 
 add_executable(dmoc-soak soak.cpp)
-target_link_libraries(dmoc-soak PRIVATE dmoc_planner_service dmoc_sim dmoc_warnings)
+target_link_libraries(dmoc-soak PRIVATE dmoc_planner_service dmoc_sim dmoc_allocation_counter_off
+                                        dmoc_warnings)

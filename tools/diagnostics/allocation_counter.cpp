@@ -13,6 +13,9 @@ namespace dmoc::diagnostics {
 long allocation_count() {
   return allocations;
 }
+bool counting() {
+  return true;
+}
 #if defined(__SANITIZE_ADDRESS__)
 bool counts_malloc() {
   return false;

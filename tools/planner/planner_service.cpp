@@ -230,7 +230,16 @@ void PlannerService::cycle(std::int64_t t_us) {
     publish_status(status, 0, "waiting for a vehicle state");
     return;
   }
-  const double t = 1e-6 * static_cast<double>(t_us);
+  const double age = 1e-6 * static_cast<double>(t_us - state_utime_);
+  if (!(std::abs(age) <= options_.max_state_age)) {
+    char text[80];
+    std::snprintf(text, sizeof text, "no fresh vehicle state (the last is %.3g s %s)",
+                  std::abs(age), age > 0.0 ? "old" : "ahead of this clock");
+    publish_status(status, 0, text);
+    return;
+  }
+  // Timed from the measurement: the plan starts at its time plus the latency.
+  const double t = 1e-6 * static_cast<double>(state_utime_);
   const auto start = std::chrono::steady_clock::now();
   const bool far =
       has_goal_ && has_plan_ &&
@@ -257,6 +266,7 @@ void PlannerService::cycle(std::int64_t t_us) {
           static_cast<long long>(goal_id_));
     }
     planner_->set_applied_controls(applied_u_, applied_alpha_);
+    status.kind = planner_status_t::KIND_FULL;
     result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
     goal_pending_ = false;
     has_goal_ = result.source == PlanSource::new_plan;
@@ -276,7 +286,9 @@ void PlannerService::cycle(std::int64_t t_us) {
     const long before = diagnostics::allocation_count();
     planner_->set_applied_controls(applied_u_, applied_alpha_);
     result = planner_->replan(state_, t, far || stuck);
-    status.allocations = diagnostics::allocation_count() - before + prepare_allocations_;
+    status.kind = planner_status_t::KIND_WINDOW;
+    if (diagnostics::counting())
+      status.allocations = diagnostics::allocation_count() - before + prepare_allocations_;
     status.prepare_us = result.prepared ? prepare_us_ : 0;
   }
   const auto solved = std::chrono::steady_clock::now();

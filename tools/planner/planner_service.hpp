@@ -31,6 +31,11 @@ struct ServiceOptions {
   /// vehicle's clock was reset or jumped).
   double max_state_jump = 1.0;
   int clock_reset_states = 3;
+  /// Plans are timed from the state they start from (its utime, not the cycle's time): a
+  /// tracking vehicle compares the plan's positions with its own at the same instant. A
+  /// cycle whose latest state is older than this (s), or newer than the cycle by more,
+  /// publishes no plan (the vehicle holds on its own when plans stop).
+  double max_state_age = 0.25;
   /// The physical envelope of a vehicle state: outside it a state is rejected (and
   /// forgotten). Position: within the terrain's distance field box plus the margin (m),
   /// or within +-position_limit where there is no terrain.
