@@ -66,6 +66,14 @@ add_test(NAME hostile_datagrams_over_udpm
                  ${DMOC_PROCESS_MIN_PLAN_HZ} "${DMOC_PROCESS_PLANNER_ARGS}")
 set_tests_properties(hostile_datagrams_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                             TIMEOUT 180)
+# Planner killed mid-flight and restarted, then the simulator: real time, the full-size
+# problem (Release only: the sanitized build is too slow to fly the canyon in real time).
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME restarts_over_udpm
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/restart_test.sh $<TARGET_FILE_DIR:dmoc-planner>)
+  set_tests_properties(restarts_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                                                     TIMEOUT 240)
+endif()
 add_test(NAME python_client_over_udpm
          COMMAND ${PROJECT_SOURCE_DIR}/tests/python_client_test.sh $<TARGET_FILE_DIR:dmoc-planner>
                  "${DMOC_PROCESS_PLANNER_ARGS}")

@@ -407,3 +407,71 @@ TEST(MapUpdate, ANewMapIsLoadedAndTheFullPlanRedoneAroundItsObstacle) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(BadInput, AppliedControlsOutsideTheBoundsAreRejected) {
+  fly_to(1000000);
+  vehicle_state_t message;
+  ControlInput applied;
+  applied.u = Vector2(vehicle_.m * vehicle_.g, 0.0);
+  applied.alpha = Vector2(0.0, 3.0);  // alpha_r far past its 0.5 rad bound
+  messages::from_state(state_, applied, 1010000, message);
+  send_state(encode(message));
+  EXPECT_TRUE(warned("applied alpha_r"));
+  applied.alpha.setZero();
+  applied.u.x() = 1e6;
+  messages::from_state(state_, applied, 1010000, message);
+  send_state(encode(message));
+  EXPECT_TRUE(warned("applied u_c"));
+  // Within the bounds (plus the margin) they are taken.
+  applied.u.x() = vehicle_.bounds.u_c_max;
+  messages::from_state(state_, applied, 1010000, message);
+  send_state(encode(message));
+  EXPECT_FALSE(warned("rejected state"));
+  message.mode = 9;  // no such mode
+  message.utime = 1020000;
+  send_state(encode(message));
+  EXPECT_TRUE(warned("unknown mode"));
+}
+
+TEST_F(BadInput, AGoalSentAgainIsTheSameGoalNotANewPlan) {
+  fly_to(1000000);
+  send_goal(goal(60.0, 0.0, 3.0));
+  fly_to(1050000);  // the goal's full plan
+  ASSERT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_FULL});
+  ASSERT_EQ(statuses_.back().goal_id, 9);
+  fly_to(1100000);
+  EXPECT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_WINDOW});
+  // The same goal again (a client resending until acknowledged): windows go on.
+  send_goal(goal(60.0, 0.0, 3.0));
+  fly_to(1150000);
+  EXPECT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_WINDOW});
+  // The same id with another position is a changed goal: a new full plan.
+  send_goal(goal(61.0, 0.0, 3.0));
+  fly_to(1200000);
+  EXPECT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_FULL});
+}
+
+TEST_F(BadInput, AGoalAboveTheCeilingIsRefused) {
+  fly_to(1000000);
+  const std::int64_t held = service_->goal_id();
+  send_goal(goal(60.0, 0.0, 19.0));  // the canyon's ceiling is 18 m; the map goes to 22 m
+  EXPECT_TRUE(warned("above the scenario's ceiling or outside its corridor"));
+  EXPECT_EQ(service_->goal_id(), held);
+}
+
+TEST_F(BadInput, AStaleStateMakesNoPlan) {
+  fly_to(1000000);
+  const std::size_t plans = plans_.size();
+  // Real time: the cycle's clock has run 0.3 s past the last state.
+  service_->cycle(1300000);
+  EXPECT_EQ(plans_.size(), plans);
+  EXPECT_NE(std::string(reinterpret_cast<const char*>(statuses_.back().text)).find("no fresh"),
+            std::string::npos);
+  // A fresh state: plans again.
+  fly_to(1310000);
+  EXPECT_EQ(plans_.size(), plans + 1);
+}
+
+}  // namespace

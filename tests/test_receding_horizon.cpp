@@ -308,3 +308,24 @@ TEST(RecedingHorizon, GoalArrivalTimeFixesTheFullPlansDuration) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RecedingHorizon, AVehicleThatDriftedAboveTheCeilingStillGetsPlans) {
+  planner::ProblemDefinition base = dmoc::testing::scenario_a(16);
+  base.ceiling = 5.0;
+  base.corridor = {true, -1.0, 11.0, -1.0, 6.0};
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  RecedingHorizonPlanner planner(base, options);
+  ContinuousState state;
+  state.p = Vector3(0.0, -2.0, 6.0);  // 1 m above the ceiling, 1 m outside the corridor
+  const ReplanResult first = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
+  EXPECT_EQ(first.source, PlanSource::new_plan) << first.reason;
+  const ReplanResult window = planner.replan(state, 0.05);
+  EXPECT_EQ(window.source, PlanSource::new_plan) << window.reason;
+  // The plan starts where the vehicle is and comes back under the ceiling.
+  EXPECT_NEAR((planner.plan().knots[0].p - state.p).norm(), 0.0, 0.1);
+  EXPECT_LT(planner.full_plan().knots[planner.full_plan().N].p.z(), 5.0);
+}
+
+}  // namespace

@@ -2,6 +2,9 @@
 // infeasible or oversized problems are rejected with a clear message.
 #include <gtest/gtest.h>
 
+#include <octomap/OcTree.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -122,6 +125,55 @@ TEST(ScenarioConfig, SolverRejectsATrajectoryLargerThanItsWorkspace) {
   planner::Trajectory x(32);
   planner::TrajectoryNlp(dmoc::testing::scenario_a(32)).initial_guess(x);
   EXPECT_EQ(solver.solve(x).status, planner::SolveStatus::invalid_input);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ScenarioConfig, ABuiltTerrainIsCachedAndReadBackUnchanged) {
+  const std::string cache = ::testing::TempDir() + "/dmoc-map-cache-test";
+  std::filesystem::remove_all(cache);
+  config::LoadOptions options;
+  options.map_cache = cache;
+  config::Scenario built, cached, fresh;
+  const std::string canyon = kScenarios + "canyon.yaml";
+  ASSERT_TRUE(config::load_scenario(canyon, built, options).ok);
+  EXPECT_FALSE(built.map_from_cache);
+  ASSERT_TRUE(config::load_scenario(canyon, cached, options).ok);
+  EXPECT_TRUE(cached.map_from_cache);
+  ASSERT_TRUE(config::load_scenario(canyon, fresh).ok);  // no cache: built again
+  EXPECT_FALSE(fresh.map_from_cache);
+  // The same tree, leaf by leaf, and so the same distance field, bit for bit.
+  EXPECT_EQ(cached.map->size(), fresh.map->size());
+  EXPECT_EQ(cached.map->getNumLeafNodes(), fresh.map->getNumLeafNodes());
+  long occupied_cached = 0, occupied_fresh = 0;
+  for (auto it = cached.map->begin_leafs(); it != cached.map->end_leafs(); ++it)
+    occupied_cached += cached.map->isNodeOccupied(*it) ? 1 : 0;
+  for (auto it = fresh.map->begin_leafs(); it != fresh.map->end_leafs(); ++it)
+    occupied_fresh += fresh.map->isNodeOccupied(*it) ? 1 : 0;
+  EXPECT_GT(occupied_fresh, 1000);
+  EXPECT_EQ(occupied_cached, occupied_fresh);
+  const planner::GridGeometry& g = fresh.field->grid();
+  ASSERT_EQ(cached.field->grid().nx, g.nx);
+  const Vector3 extent = g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
+  for (int i = 0; i < 1000; ++i) {  // points spread through the box
+    const Vector3 fraction(std::fmod(0.618 * i, 1.0), std::fmod(0.414 * i, 1.0),
+                           std::fmod(0.732 * i, 1.0));
+    const Vector3 p = g.origin + fraction.cwiseProduct(extent);
+    ASSERT_EQ(cached.field->distance(p), fresh.field->distance(p)) << i;
+  }
+  // A damaged cache file is not trusted: the map is built again and the file replaced.
+  for (const auto& entry : std::filesystem::directory_iterator(cache))
+    std::ofstream(entry.path(), std::ios::trunc) << "not an octree";
+  config::Scenario rebuilt;
+  ASSERT_TRUE(config::load_scenario(canyon, rebuilt, options).ok);
+  EXPECT_FALSE(rebuilt.map_from_cache);
+  EXPECT_EQ(rebuilt.map->getNumLeafNodes(), fresh.map->getNumLeafNodes());
+  config::Scenario again;
+  ASSERT_TRUE(config::load_scenario(canyon, again, options).ok);
+  EXPECT_TRUE(again.map_from_cache);
+  std::filesystem::remove_all(cache);
 }
 
 }  // namespace

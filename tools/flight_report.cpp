@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
   plan_t plan{};
   bool has_plan = false;
   double tracking_max = 0.0;
+  // The longest interval between plans as logged (the logger's clock): a planner restart.
+  std::int64_t last_plan_logged = 0, gap_from = 0, gap_to = 0;
   int plans = 0, fallbacks = 0, bad = 0;
   while (const lcm::LogEvent* event = log.readNextEvent()) {
     const std::string channel = event->channel;
@@ -154,6 +156,11 @@ int main(int argc, char** argv) {
       }
       plan = incoming;
       has_plan = true;
+      if (last_plan_logged != 0 && event->timestamp - last_plan_logged > gap_to - gap_from) {
+        gap_from = last_plan_logged;
+        gap_to = event->timestamp;
+      }
+      last_plan_logged = event->timestamp;
       if (goal_plan_id == 0) plans_by_order.push_back(incoming);
       ++plans;
       if (plan.status != plan_t::STATUS_OK) ++fallbacks;
@@ -263,7 +270,8 @@ int main(int argc, char** argv) {
       "  \"allocations_per_replan\": %s,\n  \"full_plan_ms\": {\"p50\": %.3f, \"max\": %.3f},\n"
       "  \"exact_check_ms\": {\"p50\": %.3f, \"p99\": %.3f},\n"
       "  \"replans\": %zu,\n  \"plans\": %d,\n  \"fallback_plans\": %d,\n"
-      "  \"undecodable_messages\": %d,\n  \"states\": %zu,\n  \"holding_s\": %.3f\n}\n",
+      "  \"undecodable_messages\": %d,\n  \"states\": %zu,\n  \"holding_s\": %.3f,\n"
+      "  \"longest_plan_gap\": {\"seconds\": %.3f, \"from_utime\": %lld, \"to_utime\": %lld}\n}\n",
       arrival >= 0.0 ? "true" : "false", arrival, tracking_max, min_clearance,
       percentile(replan_ms, 0.5), percentile(replan_ms, 0.99),
       replan_ms.empty() ? 0.0 : *std::max_element(replan_ms.begin(), replan_ms.end()),
@@ -272,7 +280,8 @@ int main(int argc, char** argv) {
       allocation_text.c_str(), percentile(full_ms, 0.5),
       full_ms.empty() ? 0.0 : *std::max_element(full_ms.begin(), full_ms.end()),
       percentile(check_ms, 0.5), percentile(check_ms, 0.99), replan_ms.size(), plans, fallbacks,
-      bad, states.size(), holding);
+      bad, states.size(), holding, 1e-6 * static_cast<double>(gap_to - gap_from),
+      static_cast<long long>(gap_from), static_cast<long long>(gap_to));
   std::fclose(out);
   std::printf(
       "arrived %s (t = %.2f s), tracking error max %.2f m, min clearance %.2f m, replan ms p50 "

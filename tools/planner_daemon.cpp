@@ -53,6 +53,7 @@ std::int64_t now_us() {
 struct Options {
   service::ServiceOptions service;
   std::string config = "config/scenarios/canyon.yaml";
+  config::LoadOptions load;  // --map-cache
   std::string url;
   std::string state_channel = "DMOC_STATE", goal_channel = "DMOC_GOAL", plan_channel = "DMOC_PLAN",
               status_channel = "DMOC_PLANNER_STATUS", map_channel = "DMOC_MAP";
@@ -92,7 +93,8 @@ void apply_realtime(const Options& options) {
 void usage() {
   std::fprintf(stderr,
                "usage: dmoc-planner [--config SCENARIO.yaml] [--lcm-url URL] [--rate Hz]\n"
-               "  [--lockstep] [--no-hold] [--full-N n] [--horizon-N n] [--window s]\n"
+               "  [--lockstep] [--map-cache DIR] [--no-hold] [--full-N n] [--horizon-N n]\n"
+               "  [--window s]\n"
                "  [--latency s] [--deadline s] [--full-deadline s]\n"
                "  [--window-solver real_time|converged] [--mlockall] [--priority p] [--cpu c]\n"
                "  [--log-level error|warn|info|debug]\n"
@@ -115,6 +117,8 @@ int main(int argc, char** argv) {
       options.service.rate = std::atof(argv[++i]);
     else if (arg == "--lockstep")
       options.lockstep = true;
+    else if (arg == "--map-cache" && has_value)
+      options.load.map_cache = argv[++i];
     else if (arg == "--no-hold")
       options.service.hold = false;
     else if (arg == "--full-N" && has_value)
@@ -169,7 +173,8 @@ int main(int argc, char** argv) {
   }
   if (options.lockstep) options.service = service::lockstep_options(options.service);
   config::Scenario scenario;
-  const config::LoadResult loaded = config::load_scenario(options.config, scenario);
+  const auto load_start = std::chrono::steady_clock::now();
+  const config::LoadResult loaded = config::load_scenario(options.config, scenario, options.load);
   if (!loaded.ok) {
     std::fprintf(stderr, "dmoc-planner: %s\n", loaded.error.c_str());
     return 2;
@@ -201,6 +206,12 @@ int main(int argc, char** argv) {
   log(2, "ready: %s, %.0f Hz, full N = %d, window N = %d over %.1f s, %s windows%s",
       scenario.name.c_str(), options.service.rate, horizon.full_N, horizon.horizon_N,
       horizon.window, to_string(horizon.window_mode), options.lockstep ? ", lockstep" : "");
+  if (scenario.map) {
+    log(2, "map %s in %.2f s, distance field in %.2f s; started in %.2f s",
+        scenario.map_from_cache ? "read from the cache" : "built", scenario.map_build_seconds,
+        scenario.field_build_seconds,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
+  }
 
   const std::int64_t started_us = now_us();
   const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / options.service.rate));

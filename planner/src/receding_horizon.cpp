@@ -61,6 +61,24 @@ ProblemDefinition window_structure(const ProblemDefinition& base,
   return window;
 }
 
+// The initial knot is fixed by the measurement: a vehicle that drifted above the ceiling
+// or out of the corridor (those rows hold at every knot) would make every problem
+// infeasible. They are widened to contain it, with a margin, for this solve; the terrain,
+// checked exactly before anything is flown, is what keeps the vehicle safe.
+void admit_initial_position(ProblemDefinition& problem) {
+  const Vector3& p = problem.boundary.p_initial;
+  constexpr double margin = 0.5;
+  if (!p.allFinite()) return;
+  if (std::isfinite(problem.ceiling)) problem.ceiling = std::max(problem.ceiling, p.z() + margin);
+  auto& c = problem.corridor;
+  if (c.enabled) {
+    c.x_min = std::min(c.x_min, p.x() - margin);
+    c.x_max = std::max(c.x_max, p.x() + margin);
+    c.y_min = std::min(c.y_min, p.y() - margin);
+    c.y_max = std::max(c.y_max, p.y() + margin);
+  }
+}
+
 double yaw_of(const Matrix3& R) {
   return std::atan2(R(1, 0), R(0, 0));
 }
@@ -179,6 +197,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   problem.boundary.yaw_final = yaw;
   problem.boundary.Omega_final.setZero();
   problem.boundary.velocity_final.setZero();
+  admit_initial_position(problem);
   problem.duration = arrival;
   if (arrival > 0.0 &&
       !(arrival / options_.full_N >= base_.h_min && arrival / options_.full_N <= base_.h_max)) {
@@ -322,6 +341,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
     problem.boundary.Omega_initial = predicted.Omega_initial;
     problem.boundary.velocity_initial = predicted.velocity_initial;
   }
+  admit_initial_position(problem);
   status = window_solver_->update_problem(problem);
   if (status != Status::ok) return 0.0;
   window_guess(start, scratch, problem.boundary.p_initial);

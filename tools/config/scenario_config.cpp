@@ -1,6 +1,10 @@
 #include "scenario_config.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -178,7 +182,49 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-void read_terrain(const YAML::Node& node, const std::string& directory, Scenario& out) {
+// FNV-1a, 64 bits: a stable key for the map cache.
+std::uint64_t fnv1a(const std::string& bytes, std::uint64_t hash = 1469598103934665603ull) {
+  for (const unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+// The cache file of a built terrain: its key covers the terrain block as parsed and the
+// DEM's bytes, and a format version.
+std::string cache_path(const std::string& directory, const YAML::Node& node,
+                       const std::string& dem_bytes) {
+  std::uint64_t key = fnv1a("dmoc map cache v1\n");
+  key = fnv1a(YAML::Dump(node), key);
+  key = fnv1a(dem_bytes, key);
+  char name[40];
+  std::snprintf(name, sizeof name, "terrain-%016llx.ot", static_cast<unsigned long long>(key));
+  return (std::filesystem::path(directory) / name).string();
+}
+
+// Reads a cached map; nullptr when absent or unreadable (it is then rebuilt).
+std::unique_ptr<octomap::OcTree> read_cached(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) return nullptr;
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path));
+  auto* octree = dynamic_cast<octomap::OcTree*>(any.get());
+  if (!octree || octree->size() == 0) return nullptr;
+  any.release();
+  return std::unique_ptr<octomap::OcTree>(octree);
+}
+
+// Written to a temporary name and renamed: a reader never sees half a file. Best effort.
+void write_cached(const std::string& path, const octomap::OcTree& tree) {
+  std::error_code error;
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path(), error);
+  const std::string temporary = path + ".tmp" + std::to_string(::getpid());
+  if (tree.write(temporary)) std::filesystem::rename(temporary, path, error);
+  std::filesystem::remove(temporary, error);
+}
+
+void read_terrain(const YAML::Node& node, const std::string& directory,
+                  const LoadOptions& load_options, Scenario& out) {
   const std::string key = "scenario.terrain";
   check_keys(node, key,
              {"canyon", "asc", "map", "resolution", "z_range", "field_box", "safety_distance",
@@ -201,7 +247,20 @@ void read_terrain(const YAML::Node& node, const std::string& directory, Scenario
   };
   const auto start = Clock::now();
   std::unique_ptr<octomap::OcTree> tree;
-  if (const YAML::Node c = node["canyon"]) {
+  std::string cached;  // the cache file, for a built terrain with a cache directory
+  if (!load_options.map_cache.empty() && !node["map"]) {
+    std::string dem;
+    if (const YAML::Node asc = node["asc"]) {
+      if (!yaml::read_text_file(resolve(asc.as<std::string>()), dem))
+        fail(asc, key + ".asc", "cannot open " + resolve(asc.as<std::string>()));
+    }
+    cached = cache_path(load_options.map_cache, node, dem);
+    tree = read_cached(cached);
+    out.map_from_cache = tree != nullptr;
+  }
+  if (tree) {
+    // Read from the cache.
+  } else if (const YAML::Node c = node["canyon"]) {
     const std::string k = key + ".canyon";
     check_keys(c, k,
                {"length", "width", "depth", "bends", "amplitude", "wall_slope", "roughness", "seed",
@@ -232,6 +291,7 @@ void read_terrain(const YAML::Node& node, const std::string& directory, Scenario
     tree = terrain::load_octree(resolve(node["map"].as<std::string>()), error);
     if (!tree) fail(node["map"], key + ".map", error);
   }
+  if (!cached.empty() && !out.map_from_cache) write_cached(cached, *tree);
   out.map_build_seconds = seconds_since(start);
   double x0, y0, z0, x1, y1, z1;
   tree->getMetricMin(x0, y0, z0);
@@ -263,7 +323,8 @@ void read_terrain(const YAML::Node& node, const std::string& directory, Scenario
 }  // namespace
 
 LoadResult parse_scenario(const std::string& yaml_text, const std::string& source,
-                          const std::string& directory, Scenario& scenario) {
+                          const std::string& directory, Scenario& scenario,
+                          const LoadOptions& options) {
   LoadResult result;
   try {
     const YAML::Node root = YAML::Load(yaml_text);
@@ -320,7 +381,8 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
       if (!(x[0] < x[1] && y[0] < y[1])) fail(corridor, "scenario.corridor", "need min < max");
       P.corridor = {true, x[0], x[1], y[0], y[1]};
     }
-    if (const YAML::Node terrain_node = s["terrain"]) read_terrain(terrain_node, directory, out);
+    if (const YAML::Node terrain_node = s["terrain"])
+      read_terrain(terrain_node, directory, options, out);
     const std::string problem = check_problem(P);
     if (!problem.empty()) fail(s, "scenario", problem);
     scenario = out;
@@ -333,10 +395,11 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
   return result;
 }
 
-LoadResult load_scenario(const std::string& path, Scenario& scenario) {
+LoadResult load_scenario(const std::string& path, Scenario& scenario, const LoadOptions& options) {
   std::string text;
   if (!yaml::read_text_file(path, text)) return {false, path + ": cannot open file"};
-  return parse_scenario(text, path, std::filesystem::path(path).parent_path().string(), scenario);
+  return parse_scenario(text, path, std::filesystem::path(path).parent_path().string(), scenario,
+                        options);
 }
 
 }  // namespace dmoc::config

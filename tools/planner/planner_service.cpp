@@ -156,6 +156,14 @@ void PlannerService::on_goal(const void* data, int size) {
           static_cast<long long>(message.goal_id));
       return;
     }
+    const planner::ProblemDefinition& P = scenario_.problem;
+    const auto& c = P.corridor;
+    if (p.z() > P.ceiling || (c.enabled && !(p.x() >= c.x_min && p.x() <= c.x_max &&
+                                             p.y() >= c.y_min && p.y() <= c.y_max))) {
+      log(1, "rejected goal %lld: above the scenario's ceiling or outside its corridor",
+          static_cast<long long>(message.goal_id));
+      return;
+    }
   }
   const double arrival = message.has_arrival_time ? message.arrival_time : 0.0;
   if ((has_goal_ || goal_pending_) && message.goal_id == goal_id_ && p == goal_ &&
