@@ -51,6 +51,12 @@ target_include_directories(dmoc_planner_service PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(dmoc_planner_service PUBLIC dmoc_lcm dmoc_config dmoc_allocation_api
                                            PRIVATE dmoc_warnings)
 
+# The in-repo fuzzer's targets (tests/test_fuzz.cpp runs a deterministic corpus;
+# dmoc-fuzz, a bench, runs long).
+add_library(dmoc_fuzz STATIC fuzz/fuzz_targets.cpp)
+target_include_directories(dmoc_fuzz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+target_link_libraries(dmoc_fuzz PUBLIC dmoc_planner_service dmoc_sim PRIVATE dmoc_warnings)
+
 add_executable(dmoc-planner planner_daemon.cpp)
 if(DMOC_COUNT_ALLOCATIONS)
   target_link_libraries(dmoc-planner PRIVATE dmoc_allocation_counter)

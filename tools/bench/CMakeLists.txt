@@ -15,3 +15,6 @@ target_link_libraries(dmoc-bench-replan PRIVATE dmoc_sim dmoc_config dmoc_alloca
 add_executable(dmoc-soak soak.cpp)
 target_link_libraries(dmoc-soak PRIVATE dmoc_planner_service dmoc_sim dmoc_allocation_counter_off
                                         dmoc_warnings)
+
+add_executable(dmoc-fuzz fuzz.cpp)
+target_link_libraries(dmoc-fuzz PRIVATE dmoc_fuzz dmoc_allocation_counter_off dmoc_warnings)

@@ -1,0 +1,125 @@
+// dmoc-fuzz: the in-repo fuzzer run long (tests/test_fuzz.cpp runs a short deterministic
+// corpus). Each target for --seconds of CPU: decoders and message checks, dmoc's UDP
+// framing and reassembly, and the planner service under hostile and mutated messages.
+// Reports executions per second and findings (invariant violations); a crash kills the
+// process, and the seed and target it printed first replay it.
+//   dmoc-fuzz [--seconds s (per target, default 10)] [--seed n] [--json FILE]
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "fuzz_targets.hpp"
+#include "scenario_config.hpp"
+
+namespace {
+
+using namespace dmoc;
+using Clock = std::chrono::steady_clock;
+
+struct Run {
+  const char* name;
+  fuzz::Findings findings;
+  double seconds = 0.0;
+};
+
+template <class Step>
+void run_for(double seconds, Run& run, Step&& step) {
+  const auto start = Clock::now();
+  do {
+    for (int i = 0; i < 100; ++i)
+      step(run.findings);
+    run.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  } while (run.seconds < seconds);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 10.0;
+  std::uint64_t seed = 1;
+  std::string json, scenario_path = "config/scenarios/canyon.yaml";
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--seconds" && i + 1 < argc) {
+      seconds = std::atof(argv[++i]);
+    } else if (arg == "--seed" && i + 1 < argc) {
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (arg == "--json" && i + 1 < argc) {
+      json = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: dmoc-fuzz [--seconds s] [--seed n] [--json FILE]\n");
+      return 2;
+    }
+  }
+  config::Scenario scenario;
+  const config::LoadResult loaded = config::load_scenario(scenario_path, scenario);
+  if (!loaded.ok) {
+    std::fprintf(stderr, "dmoc-fuzz: %s\n", loaded.error.c_str());
+    return 2;
+  }
+  std::fprintf(stderr, "dmoc-fuzz: seed %llu, %.0f s per target\n",
+               static_cast<unsigned long long>(seed), seconds);
+  // OctoMap's reader prints a line for every blob it reads: quiet while fuzzing (the
+  // seed above replays a crash), stderr back for the report.
+  std::fflush(stderr);
+  const int saved_stderr = dup(2);
+  const int null = open("/dev/null", O_WRONLY);
+  if (null >= 0) dup2(null, 2);
+  Run runs[3] = {{"decoders", {}, 0.0}, {"datagrams", {}, 0.0}, {"service", {}, 0.0}};
+  {
+    fuzz::Mutator mutator(seed);
+    const std::vector<fuzz::Seed> seeds = fuzz::message_seeds(1000000);
+    std::size_t i = 0;
+    run_for(seconds, runs[0], [&](fuzz::Findings& f) {
+      fuzz::fuzz_decoders(mutator.mutate(seeds[i++ % seeds.size()].bytes), f);
+    });
+  }
+  {
+    fuzz::Mutator mutator(seed + 1);
+    messages::Reassembler reassembler(1u << 20);
+    const std::vector<fuzz::Bytes> seeds = fuzz::datagram_seeds(10);
+    std::size_t i = 0;
+    run_for(seconds, runs[1], [&](fuzz::Findings& f) {
+      fuzz::fuzz_datagram(mutator.mutate(seeds[i++ % seeds.size()]), reassembler, f);
+    });
+  }
+  fuzz::ServiceHarness harness(scenario, seed + 2);
+  run_for(seconds, runs[2], [&](fuzz::Findings& f) { harness.step(f); });
+  const bool recovered = harness.recovers(10);
+  if (saved_stderr >= 0) dup2(saved_stderr, 2);
+  if (null >= 0) close(null);
+  long violations = 0;
+  std::printf("%-10s %12s %12s %12s %12s %10s\n", "target", "executions", "per second", "accepted",
+              "rejected", "findings");
+  for (const Run& r : runs) {
+    std::printf("%-10s %12ld %12.0f %12ld %12ld %10ld%s%s\n", r.name, r.findings.executions,
+                r.findings.executions / r.seconds, r.findings.accepted, r.findings.rejected,
+                r.findings.violations, r.findings.violations ? "  first: " : "",
+                r.findings.first.c_str());
+    violations += r.findings.violations;
+  }
+  std::printf("service: %ld plans published (%ld new), %s after the storm (last status: %s)\n",
+              harness.plans(), harness.new_plans(), recovered ? "planning again" : "NOT planning",
+              harness.last_status().c_str());
+  if (!json.empty()) {
+    if (std::FILE* out = std::fopen(json.c_str(), "w")) {
+      std::fprintf(out, "{\"seed\": %llu, \"targets\": [", static_cast<unsigned long long>(seed));
+      for (int i = 0; i < 3; ++i) {
+        const Run& r = runs[i];
+        std::fprintf(out,
+                     "%s{\"name\": \"%s\", \"executions\": %ld, \"per_second\": %.0f, "
+                     "\"findings\": %ld}",
+                     i ? ", " : "", r.name, r.findings.executions,
+                     r.findings.executions / r.seconds, r.findings.violations);
+      }
+      std::fprintf(out, "], \"service_plans\": %ld, \"recovered\": %s}\n", harness.plans(),
+                   recovered ? "true" : "false");
+      std::fclose(out);
+    }
+  }
+  return violations == 0 && recovered ? 0 : 1;
+}
