@@ -461,6 +461,25 @@ TEST_F(BadInput, AGoalAboveTheCeilingIsRefused) {
   EXPECT_EQ(service_->goal_id(), held);
 }
 
+TEST_F(BadInput, AnArrivalTimeFromAGoalFarFromTheVehiclesClockIsRefused) {
+  fly_to(1000000);
+  goal_t timed = goal(10.0, 6.0, 3.0);
+  timed.utime = 1000000 + 3600000000ll;  // an hour ahead of the vehicle
+  timed.has_arrival_time = true;
+  timed.arrival_time = 10.0;
+  send_goal(timed);
+  fly_to(1050000);
+  EXPECT_TRUE(warned("utime is"));
+  EXPECT_EQ(service_->goal_id(), 0);  // holding, not flying it
+  EXPECT_EQ(statuses_.back().goal_id, 0);
+  // The same goal stamped with the vehicle's clock is flown.
+  timed.utime = 1050000;
+  timed.goal_id = 10;
+  send_goal(timed);
+  fly_to(1100000);
+  EXPECT_EQ(service_->goal_id(), 10);
+}
+
 TEST_F(BadInput, AStaleStateMakesNoPlan) {
   fly_to(1000000);
   const std::size_t plans = plans_.size();

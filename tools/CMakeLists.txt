@@ -21,8 +21,10 @@ if(DMOC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+find_package(nlohmann_json 3 REQUIRED)
 add_executable(dmoc-solve solve.cpp)
-target_link_libraries(dmoc-solve PRIVATE dmoc_planner dmoc_config dmoc_warnings)
+target_link_libraries(dmoc-solve PRIVATE dmoc_planner dmoc_config nlohmann_json::nlohmann_json
+                                         dmoc_warnings)
 
 find_package(octomap REQUIRED)
 add_library(dmoc_terrain STATIC terrain/terrain.cpp)

@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <Eigen/Geometry>
 
@@ -100,13 +103,6 @@ void print_row(const IterationInfo& i) {
               i.step, i.line_search_trials, i.elapsed_ms);
 }
 
-void write_vector(std::FILE* out, const double* v, int n) {
-  std::fputc('[', out);
-  for (int i = 0; i < n; ++i)
-    std::fprintf(out, "%s%.17g", i ? ", " : "", v[i]);
-  std::fputc(']', out);
-}
-
 struct Clearance {
   bool checked = false;
   ExactCheckResult result;
@@ -114,17 +110,16 @@ struct Clearance {
 
 // Surface heights on a coarse grid over the distance field's box, from the zero crossing
 // of the field along z, for plots.
-void write_heightmap(std::FILE* out, const SignedDistanceField& field) {
+nlohmann::json heightmap(const SignedDistanceField& field) {
   const GridGeometry& g = field.grid();
   const double step = std::max(1.0, 4.0 * g.resolution);
   const Vector3 low = g.origin,
                 high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
   const int nx = static_cast<int>((high.x() - low.x()) / step) + 1;
   const int ny = static_cast<int>((high.y() - low.y()) / step) + 1;
-  std::fprintf(out, "  \"terrain\": {\"x0\": %.6g, \"y0\": %.6g, \"step\": %.6g, \"z\": [\n",
-               low.x(), low.y(), step);
+  nlohmann::json rows = nlohmann::json::array();
   for (int j = 0; j < ny; ++j) {
-    std::fprintf(out, "    [");
+    std::vector<double> row;
     for (int i = 0; i < nx; ++i) {
       const double x = low.x() + i * step, y = low.y() + j * step;
       double z = low.z();
@@ -134,53 +129,57 @@ void write_heightmap(std::FILE* out, const SignedDistanceField& field) {
           break;
         }
       }
-      std::fprintf(out, "%s%.3f", i ? ", " : "", z);
+      row.push_back(std::round(z * 1e3) / 1e3);
     }
-    std::fprintf(out, "]%s\n", j + 1 < ny ? "," : "");
+    rows.push_back(row);
   }
-  std::fprintf(out, "  ]},\n");
+  return {{"x0", low.x()}, {"y0", low.y()}, {"step", step}, {"z", rows}};
 }
 
+std::vector<double> values(const double* v, int n) {
+  return std::vector<double>(v, v + n);
+}
+
+// The solve as JSON (nlohmann::json: names and paths are escaped; NaN or inf is null).
 bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
                 const std::string& scenario, Backend backend, const Clearance& clearance,
                 const char* status, const SignedDistanceField* field) {
-  std::FILE* out = std::fopen(path.c_str(), "w");
-  if (!out) return false;
-  std::fprintf(out, "{\n  \"scenario\": \"%s\",\n  \"solver\": \"%s\",\n", scenario.c_str(),
-               to_string(backend));
-  std::fprintf(out, "  \"status\": \"%s\",\n  \"cost\": %.17g,\n  \"T\": %.17g,\n", status, s.cost,
-               x.duration());
+  nlohmann::json out = {{"scenario", scenario},
+                        {"solver", to_string(backend)},
+                        {"status", status},
+                        {"cost", s.cost},
+                        {"T", x.duration()}};
   if (clearance.checked) {
-    std::fprintf(out, "  \"min_clearance\": %.6g,\n  \"clearance_ok\": %s,\n",
-                 clearance.result.min_clearance, clearance.result.ok ? "true" : "false");
-    std::fprintf(out, "  \"min_clearance_time\": %.6g,\n  \"first_violation_time\": %.6g,\n",
-                 clearance.result.min_clearance_time, clearance.result.first_violation_time);
+    out["min_clearance"] = clearance.result.min_clearance;
+    out["clearance_ok"] = clearance.result.ok;
+    out["min_clearance_time"] = clearance.result.min_clearance_time;
+    out["first_violation_time"] = clearance.result.first_violation_time;
   }
-  std::fprintf(out, "  \"N\": %d,\n  \"h\": %.17g,\n  \"iterations\": %d,\n  \"solve_ms\": %.6g,\n",
-               x.N, x.h, s.iterations, s.solve_ms);
-  std::fprintf(out, "  \"max_violation\": %.6g,\n  \"kkt_primal\": %.6g,\n  \"kkt_dual\": %.6g,\n",
-               s.max_violation, s.primal, s.dual);
-  if (field) write_heightmap(out, *field);
-  std::fprintf(out, "  \"trajectory\": [\n");
+  out["N"] = x.N;
+  out["h"] = x.h;
+  out["iterations"] = s.iterations;
+  out["solve_ms"] = s.solve_ms;
+  out["max_violation"] = s.max_violation;
+  out["kkt_primal"] = s.primal;
+  out["kkt_dual"] = s.dual;
+  if (field) out["terrain"] = heightmap(*field);
+  nlohmann::json trajectory = nlohmann::json::array();
   for (int k = 0; k <= x.N; ++k) {
     const Knot& knot = x.knots[k];
     const Eigen::Quaterniond q(knot.R);
     const double quaternion[4] = {q.w(), q.x(), q.y(), q.z()};
     const Vector3 Omega = x.Omega[std::min(k, x.N - 1)];
-    std::fprintf(out, "    {\"t\": %.17g, \"q\": ", k * x.h);
-    write_vector(out, quaternion, 4);
-    std::fprintf(out, ", \"p\": ");
-    write_vector(out, knot.p.data(), 3);
-    std::fprintf(out, ", \"Omega\": ");
-    write_vector(out, Omega.data(), 3);
-    std::fprintf(out, ", \"u\": ");
-    write_vector(out, knot.u.data(), 2);
-    std::fprintf(out, ", \"alpha\": ");
-    write_vector(out, knot.alpha.data(), 2);
-    std::fprintf(out, "}%s\n", k < x.N ? "," : "");
+    trajectory.push_back({{"t", k * x.h},
+                          {"q", values(quaternion, 4)},
+                          {"p", values(knot.p.data(), 3)},
+                          {"Omega", values(Omega.data(), 3)},
+                          {"u", values(knot.u.data(), 2)},
+                          {"alpha", values(knot.alpha.data(), 2)}});
   }
-  std::fprintf(out, "  ]\n}\n");
-  return std::fclose(out) == 0;
+  out["trajectory"] = trajectory;
+  std::ofstream file(path);
+  file << out.dump(2) << '\n';
+  return static_cast<bool>(file);
 }
 
 }  // namespace

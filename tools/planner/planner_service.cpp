@@ -265,6 +265,19 @@ void PlannerService::cycle(std::int64_t t_us) {
   // worth warm-starting from; the window is then solved from the full plan.
   const bool stuck = has_goal_ && failures_ >= options_.failures_before_scratch;
   ReplanResult result;
+  if (goal_pending_ && goal_arrival_ > 0.0 &&
+      !(std::abs(1e-6 * static_cast<double>(t_us - goal_utime_)) <= options_.max_goal_offset)) {
+    // An arrival time counts from the goal's utime: one far from this clock is meaningless.
+    log(1, "goal %lld refused: its utime is %.3g s from the vehicle's clock (more than %.0f s)",
+        static_cast<long long>(goal_id_), 1e-6 * static_cast<double>(goal_utime_ - t_us),
+        options_.max_goal_offset);
+    goal_pending_ = options_.hold;  // hold where the vehicle is instead
+    has_goal_ = false;
+    goal_id_ = 0;
+    goal_ = state_.p;
+    goal_yaw_ = std::atan2(state_.R(1, 0), state_.R(0, 0));
+    goal_arrival_ = 0.0;
+  }
   if (goal_pending_) {
     // A goal's arrival time counts from its utime; a hold has none.
     const double arrival =

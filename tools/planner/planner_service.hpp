@@ -36,6 +36,9 @@ struct ServiceOptions {
   /// cycle whose latest state is older than this (s), or newer than the cycle by more,
   /// publishes no plan (the vehicle holds on its own when plans stop).
   double max_state_age = 0.25;
+  /// A goal with an arrival time whose utime is further than this (s) from the cycle's
+  /// clock is refused (its arrival time would count from a meaningless instant).
+  double max_goal_offset = 60.0;
   /// The physical envelope of a vehicle state: outside it a state is rejected (and
   /// forgotten). Position: within the terrain's distance field box plus the margin (m),
   /// or within +-position_limit where there is no terrain.

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# dmoc-solve --json writes valid JSON whatever the scenario's name holds (quotes,
+# backslashes, newlines, non-ASCII): scenario A renamed so, solved, the file parsed.
+# usage: tests/solve_json_test.sh BIN_DIR
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bin=$1
+out=$(mktemp -d /tmp/dmoc-solve-json.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+sed -e 's|^  name: .*|  name: "a \\"quoted\\" \\\\ name\\nwith a newline, ü"|' \
+    -e "s|vehicle: ../vehicle/helicopter.yaml|vehicle: $top/config/vehicle/helicopter.yaml|" \
+    "$top/config/scenarios/a_reach.yaml" >"$out/scenario.yaml"
+grep -q 'quoted' "$out/scenario.yaml"
+"$bin/dmoc-solve" "$out/scenario.yaml" --quiet --json "$out/solve.json" >/dev/null
+python3 - "$out/solve.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["scenario"] == 'a "quoted" \\ name\nwith a newline, ü', d["scenario"]
+assert d["status"] == "converged", d["status"]
+assert len(d["trajectory"]) == d["N"] + 1
+print("valid JSON:", repr(d["scenario"]))
+PY
