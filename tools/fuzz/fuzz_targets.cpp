@@ -387,6 +387,7 @@ void ServiceHarness::step(Findings& findings) {
   };
   const std::uint64_t choice = mutator_.random()() % 10;
   if (choice < 5) {  // the vehicle flies on; its state is the good message
+    ++findings.accepted;
     fly();
     if (++good_states_ % 5 == 0) service_->cycle(utime_);
     return;
@@ -397,6 +398,7 @@ void ServiceHarness::step(Findings& findings) {
   const Seed* seed = nullptr;
   while (!seed || seed->name == "good map")
     seed = &seeds_[mutator_.random()() % seeds_.size()];
+  ++findings.rejected;  // counted as hostile (some mutations stay well-formed)
   feed(seed->channel, choice < 8 ? seed->bytes : mutator_.mutate(seed->bytes));
 }
 

@@ -46,8 +46,8 @@ std::vector<Seed> message_seeds(std::int64_t utime);
 
 struct Findings {
   long executions = 0;
-  long accepted = 0;  ///< inputs a decoder and its checks accepted
-  long rejected = 0;
+  long accepted = 0;    ///< inputs a decoder and its checks accepted (service: good states)
+  long rejected = 0;    ///< the others (service: hostile or mutated messages sent)
   long violations = 0;  ///< invariant failures (each also described in `first`)
   std::string first;
 };
