@@ -480,6 +480,30 @@ TEST_F(BadInput, AnArrivalTimeFromAGoalFarFromTheVehiclesClockIsRefused) {
   EXPECT_EQ(service_->goal_id(), 10);
 }
 
+TEST_F(BadInput, RefusedGoalsDoNotRatchetTheHoldAway) {
+  fly_to(1000000);  // holds its first position
+  const plan_knot_t first_hold = plans_.back().knots[plans_.back().n - 1];
+  std::int64_t utime = 1000000;
+  for (int i = 0; i < 4; ++i) {
+    // A goal no h range can meet, while the vehicle has sagged 0.2 m more each time.
+    goal_t impossible = goal(10.0, 6.0, 3.0);
+    impossible.goal_id = 20 + i;
+    impossible.utime = utime;
+    impossible.has_arrival_time = true;
+    impossible.arrival_time = 1e4;  // longer than N h_max
+    send_goal(impossible);
+    state_.p.z() -= 0.2;
+    for (int attempt = 0; attempt < 4; ++attempt)
+      fly_to(utime += 50000);  // three attempts, then the hold again
+    EXPECT_TRUE(warned("refused after 3 attempts"));
+    const plan_t& hold = plans_.back();
+    ASSERT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_FULL});
+    const plan_knot_t& end = hold.knots[hold.n - 1];
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(end.p[a], first_hold.p[a], 1e-6) << "refusal " << i << ", axis " << a;
+  }
+}
+
 TEST_F(BadInput, AStaleStateMakesNoPlan) {
   fly_to(1000000);
   const std::size_t plans = plans_.size();

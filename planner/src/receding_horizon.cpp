@@ -531,14 +531,19 @@ ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& stat
 
 void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
                                         ReplanResult& result) {
-  // Hold the current position and attitude at hover thrust.
+  // Hold the current position and attitude at hover thrust; after a hover, within 1 m of
+  // it, that hover's point (a run of fallbacks must not ratchet the vehicle away).
+  const bool keep =
+      origin_ == Origin::hover && has_plan_ && (state.p - plan_.knots[0].p).norm() < 1.0;
+  const Vector3 p = keep ? plan_.knots[0].p : state.p;
+  const Matrix3 R = keep ? plan_.knots[0].R : state.R;
   const int N = options_.horizon_N;
   plan_.N = N;
   plan_.h = options_.window / N;
   for (int k = 0; k <= N; ++k) {
     Knot& knot = plan_.knots[k];
-    knot.R = state.R;
-    knot.p = state.p;
+    knot.R = R;
+    knot.p = p;
     knot.u = Vector2(base_.vehicle.m * base_.vehicle.g, 0.0);
     knot.alpha.setZero();
     if (k < N) plan_.Omega[k].setZero();

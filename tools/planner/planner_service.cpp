@@ -253,9 +253,14 @@ void PlannerService::cycle(std::int64_t t_us) {
       has_goal_ && has_plan_ &&
       (state_.p - sample(planner_->plan(), t - plan_start_).p).norm() > options_.far_from_plan;
   if (!has_goal_ && !goal_pending_ && options_.hold) {
-    // Station keeping: hold the first measured position and heading until a goal comes.
-    goal_ = state_.p;
-    goal_yaw_ = std::atan2(state_.R(1, 0), state_.R(0, 0));
+    // Station keeping until a goal comes: where the vehicle is, or, within 2 m of the
+    // last point held, that point again (refused goals must not ratchet it away).
+    const bool near_last = has_hold_ && (state_.p - hold_).norm() < 2.0;
+    goal_ = near_last ? hold_ : state_.p;
+    goal_yaw_ = near_last ? hold_yaw_ : std::atan2(state_.R(1, 0), state_.R(0, 0));
+    hold_ = goal_;
+    hold_yaw_ = goal_yaw_;
+    has_hold_ = true;
     goal_id_ = 0;
     goal_arrival_ = 0.0;
     goal_pending_ = true;

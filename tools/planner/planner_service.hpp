@@ -103,6 +103,9 @@ class PlannerService {
   ServiceOutput output_;
   std::unique_ptr<planner::RecedingHorizonPlanner> planner_;
   ContinuousState state_;
+  Vector3 hold_ = Vector3::Zero();  ///< the last point held (station keeping)
+  double hold_yaw_ = 0.0;
+  bool has_hold_ = false;
   Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();  ///< with state_
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
   int failures_ = 0;                  // consecutive cycles without a new plan
