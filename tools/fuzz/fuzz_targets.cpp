@@ -87,14 +87,19 @@ plan_t good_plan(std::int64_t utime) {
   return plan;
 }
 
-Bytes octomap_blob() {
-  octomap::OcTree tree(0.5);
-  for (int i = 0; i < 20; ++i)
-    tree.updateNode(octomap::point3d(0.5f * i, 0.0f, 0.0f), true);
-  std::ostringstream out;
-  tree.writeBinary(out);
-  const std::string text = out.str();
-  return Bytes(text.begin(), text.end());
+// A small valid binary OcTree, built once (the service harness asks for fresh seeds every
+// 50 steps).
+const Bytes& octomap_blob() {
+  static const Bytes blob = [] {
+    octomap::OcTree tree(0.5);
+    for (int i = 0; i < 20; ++i)
+      tree.updateNode(octomap::point3d(0.5f * i, 0.0f, 0.0f), true);
+    std::ostringstream out;
+    tree.writeBinary(out);
+    const std::string text = out.str();
+    return Bytes(text.begin(), text.end());
+  }();
+  return blob;
 }
 
 map_update_t map_message(std::int64_t utime, Bytes data) {
