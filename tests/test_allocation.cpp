@@ -3,9 +3,9 @@
 
 #include <array>
 
-#include "allocation_counter.hpp"
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/diagnostics/allocation_counter.hpp"
 
 namespace {
 

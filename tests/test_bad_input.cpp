@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "dmoc/planner/exact_check.hpp"
-#include "planner_service.hpp"
+#include "dmoc/service/planner_service.hpp"
 
 namespace {
 

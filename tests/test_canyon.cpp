@@ -4,9 +4,9 @@
 
 #include <octomap/OcTree.h>
 
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/config/yaml_reader.hpp"
 #include "dmoc/planner/exact_check.hpp"
-#include "scenario_config.hpp"
-#include "yaml_reader.hpp"
 
 namespace {
 

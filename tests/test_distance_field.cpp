@@ -6,7 +6,7 @@
 
 #include <random>
 
-#include "allocation_counter.hpp"
+#include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/planner/clearance.hpp"
 #include "dmoc/planner/distance_field.hpp"
 

@@ -4,8 +4,8 @@
 // bounds; every target also checks its own invariants. `dmoc-fuzz` runs the same for long.
 #include <gtest/gtest.h>
 
-#include "fuzz_targets.hpp"
-#include "scenario_config.hpp"
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/fuzz/fuzz_targets.hpp"
 
 namespace {
 

@@ -8,12 +8,13 @@
 #include <cstring>
 #include <vector>
 
-#include "allocation_counter.hpp"
 #include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/diagnostics/allocation_counter.hpp"
+#include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/solver.hpp"
-#include "messages.hpp"
+#include "dmoc/process/process.hpp"
+#include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
-#include "simulator.hpp"
 
 namespace {
 
@@ -145,12 +146,12 @@ TEST(Messages, MemqTransportCarriesAPlan) {
         ++received;
     }
   } receiver;
-  lcm.subscribe("DMOC_PLAN", &Receiver::handle, &receiver);
+  lcm.subscribe(process::channel::plan, &Receiver::handle, &receiver);
   const planner::Trajectory x = solved_a(8);
   plan_t plan;
   messages::to_plan(x, 1, 3, 1, 0, plan);
-  lcm.publish("DMOC_PLAN", &plan);
-  lcm.publish("DMOC_PLAN", "junk", 4);  // undecodable bytes on the same channel
+  lcm.publish(process::channel::plan, &plan);
+  lcm.publish(process::channel::plan, "junk", 4);  // undecodable bytes on the same channel
   lcm.handleTimeout(100);
   lcm.handleTimeout(100);
   EXPECT_EQ(receiver.received, 1);

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "allocation_counter.hpp"
 #include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/solver.hpp"
 #include "planner_scenarios.hpp"

@@ -15,7 +15,8 @@
 
 #include "dmoc/core/discrete_dynamics.hpp"
 #include "dmoc/planner/exact_check.hpp"
-#include "planner_service.hpp"
+#include "dmoc/process/process.hpp"
+#include "dmoc/service/planner_service.hpp"
 
 namespace {
 
@@ -106,14 +107,14 @@ config::Scenario* Playback::scenario_ = nullptr;
 TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
   std::vector<plan_t> recorded, recomputed;
   for (const OwnedEvent& e : *events_)
-    if (e.channel == "DMOC_PLAN") recorded.push_back(decode_or_fail<plan_t>(e));
+    if (e.channel == process::channel::plan) recorded.push_back(decode_or_fail<plan_t>(e));
   ASSERT_GE(recorded.size(), 200u);
 
   // The recording holds every state the planner saw (lockstep: one per 10 ms); one the
   // logger dropped would make the replay see another flight.
   std::int64_t previous_state = 0;
   for (const OwnedEvent& e : *events_) {
-    if (e.channel != "DMOC_STATE") continue;
+    if (e.channel != process::channel::state) continue;
     const vehicle_state_t state = decode_or_fail<vehicle_state_t>(e);
     if (previous_state != 0) {
       ASSERT_EQ(state.utime - previous_state, 10000) << "a state is missing: re-record the log";
@@ -127,12 +128,12 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
                                   output);
   for (const OwnedEvent& e : *events_) {
     const int size = static_cast<int>(e.data.size());
-    if (e.channel == "DMOC_STATE") {
+    if (e.channel == process::channel::state) {
       planner.on_state(e.data.data(), size);
       planner.cycle_on_state_time();
-    } else if (e.channel == "DMOC_GOAL") {
+    } else if (e.channel == process::channel::goal) {
       planner.on_goal(e.data.data(), size);
-    } else if (e.channel == "DMOC_MAP") {
+    } else if (e.channel == process::channel::map) {
       planner.on_map(e.data.data(), size);
     }
   }
@@ -196,8 +197,8 @@ TEST_F(Playback, FlownPathIsClearAndArrives) {
   std::vector<vehicle_state_t> states;
   std::vector<goal_t> goals;
   for (const OwnedEvent& e : *events_) {
-    if (e.channel == "DMOC_STATE") states.push_back(decode_or_fail<vehicle_state_t>(e));
-    if (e.channel == "DMOC_GOAL") goals.push_back(decode_or_fail<goal_t>(e));
+    if (e.channel == process::channel::state) states.push_back(decode_or_fail<vehicle_state_t>(e));
+    if (e.channel == process::channel::goal) goals.push_back(decode_or_fail<goal_t>(e));
   }
   ASSERT_EQ(goals.size(), 1u);
   ASSERT_GE(states.size(), 1000u);

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "allocation_counter.hpp"
+#include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/reintegrate.hpp"
 #include "dmoc/planner/solver.hpp"

@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "allocation_counter.hpp"
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/diagnostics/allocation_counter.hpp"
+#include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/receding_horizon.hpp"
-#include "messages.hpp"
+#include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
-#include "scenario_config.hpp"
-#include "simulator.hpp"
 
 namespace {
 

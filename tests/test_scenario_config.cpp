@@ -8,9 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/solver.hpp"
 #include "planner_scenarios.hpp"
-#include "scenario_config.hpp"
 
 namespace {
 

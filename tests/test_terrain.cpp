@@ -7,7 +7,7 @@
 #include <random>
 
 #include "dmoc/planner/exact_check.hpp"
-#include "terrain.hpp"
+#include "dmoc/terrain/terrain.hpp"
 
 namespace {
 

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <random>
 
+#include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/solver.hpp"
-#include "messages.hpp"
+#include "dmoc/sim/simulator.hpp"
+#include "dmoc/sim/tracking_controller.hpp"
 #include "planner_scenarios.hpp"
-#include "simulator.hpp"
-#include "tracking_controller.hpp"
 
 namespace {
 

@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
 #include <string>
 
-#include "vehicle_config.hpp"
+#include "dmoc/config/sim_config.hpp"
+#include "dmoc/config/vehicle_config.hpp"
 
 namespace {
 
@@ -118,3 +120,52 @@ TEST(VehicleConfig, MissingFileIsAnError) {
 }
 
 }  // namespace
+
+// The simulator's reader (tools/config/sim_config): the shipped file, and a typo named by
+// key and line.
+TEST(SimulatorConfig, ShippedFileLoadsEveryBlock) {
+  dmoc::HelicopterParameters vehicle;
+  dmoc::sim::SimulatorOptions options;
+  dmoc::ContinuousState initial;
+  const auto loaded = dmoc::config::load_simulator(
+      std::string(DMOC_SOURCE_DIR) + "/config/sim/default.yaml", vehicle, options, initial);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  EXPECT_DOUBLE_EQ(vehicle.m, 1.0);  // config/vehicle/helicopter.yaml, relative to the file
+  EXPECT_DOUBLE_EQ(options.dt, 0.001);
+  EXPECT_DOUBLE_EQ(options.publish_period, 0.01);
+  EXPECT_EQ(options.control, dmoc::sim::VehicleControl::tracking);
+  EXPECT_DOUBLE_EQ(options.hold_after, 0.2);
+  EXPECT_DOUBLE_EQ(options.gains.attitude, 100.0);
+  EXPECT_DOUBLE_EQ(initial.p.z(), 3.0);
+  EXPECT_DOUBLE_EQ(options.wind.steady.x(), 0.5);
+  EXPECT_DOUBLE_EQ(options.wind.drag, 0.2);
+  EXPECT_DOUBLE_EQ(options.mass_scale, 1.03);
+  EXPECT_DOUBLE_EQ(options.inertia_scale, 1.05);
+}
+
+TEST(SimulatorConfig, UnknownKeyAndBadControlAreNamed) {
+  const std::string directory = ::testing::TempDir();
+  auto load = [&](const std::string& simulator_block) {
+    const std::string path = directory + "/sim_config_test.yaml";
+    std::ofstream(path) << "simulator:\n  vehicle: " << DMOC_SOURCE_DIR
+                        << "/config/vehicle/helicopter.yaml\n"
+                        << simulator_block;
+    dmoc::HelicopterParameters vehicle;
+    dmoc::sim::SimulatorOptions options;
+    dmoc::ContinuousState initial;
+    return dmoc::config::load_simulator(path, vehicle, options, initial);
+  };
+  EXPECT_TRUE(load("  dt: 0.002\n").ok);
+  const auto typo = load("  dt: 0.001\n  hold_afterr: 0.2\n");
+  EXPECT_FALSE(typo.ok);
+  EXPECT_NE(typo.error.find(":4: simulator.hold_afterr: unknown key"), std::string::npos)
+      << typo.error;
+  const auto control = load("  control: manual\n");
+  EXPECT_FALSE(control.ok);
+  EXPECT_NE(control.error.find("simulator.control: must be tracking or open_loop"),
+            std::string::npos)
+      << control.error;
+  const auto rate = load("  dt: 0.01\n  publish_hz: 1000\n");
+  EXPECT_FALSE(rate.ok);
+  EXPECT_NE(rate.error.find("publish_hz <= 1/dt"), std::string::npos) << rate.error;
+}

@@ -2,19 +2,13 @@ find_package(benchmark REQUIRED)
 add_executable(dmoc-bench-core core_bench.cpp)
 target_link_libraries(dmoc-bench-core PRIVATE dmoc_core benchmark::benchmark dmoc_warnings)
 
-add_executable(dmoc-bench planner_bench.cpp)
-target_link_libraries(dmoc-bench PRIVATE dmoc_planner dmoc_config dmoc_warnings)
+function(dmoc_bench name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} dmoc_process dmoc_warnings)
+endfunction()
 
-add_executable(dmoc-bench-terrain terrain_bench.cpp)
-target_link_libraries(dmoc-bench-terrain PRIVATE dmoc_planner dmoc_config dmoc_terrain dmoc_warnings)
-
-add_executable(dmoc-bench-replan replan_bench.cpp)
-target_link_libraries(dmoc-bench-replan PRIVATE dmoc_sim dmoc_config dmoc_allocation_counter
-                                                dmoc_warnings)
-
-add_executable(dmoc-soak soak.cpp)
-target_link_libraries(dmoc-soak PRIVATE dmoc_planner_service dmoc_sim dmoc_allocation_counter_off
-                                        dmoc_warnings)
-
-add_executable(dmoc-fuzz fuzz.cpp)
-target_link_libraries(dmoc-fuzz PRIVATE dmoc_fuzz dmoc_allocation_counter_off dmoc_warnings)
+dmoc_bench(dmoc-bench planner_bench.cpp dmoc_planner dmoc_config)
+dmoc_bench(dmoc-bench-terrain terrain_bench.cpp dmoc_planner dmoc_config dmoc_terrain)
+dmoc_bench(dmoc-bench-replan replan_bench.cpp dmoc_sim dmoc_config dmoc_allocation_counter)
+dmoc_bench(dmoc-soak soak.cpp dmoc_service dmoc_sim dmoc_allocation_counter_off)
+dmoc_bench(dmoc-fuzz fuzz.cpp dmoc_fuzz dmoc_allocation_counter_off)

@@ -12,8 +12,10 @@
 #include <cstdlib>
 #include <string>
 
-#include "fuzz_targets.hpp"
-#include "scenario_config.hpp"
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/fuzz/fuzz_targets.hpp"
+#include "dmoc/process/json.hpp"
+#include "dmoc/process/process.hpp"
 
 namespace {
 
@@ -42,19 +44,16 @@ int main(int argc, char** argv) {
   double seconds = 10.0;
   std::uint64_t seed = 1;
   std::string json, scenario_path = "config/scenarios/canyon.yaml";
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--seconds" && i + 1 < argc) {
-      seconds = std::atof(argv[++i]);
-    } else if (arg == "--seed" && i + 1 < argc) {
-      seed = std::strtoull(argv[++i], nullptr, 10);
-    } else if (arg == "--json" && i + 1 < argc) {
-      json = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: dmoc-fuzz [--seconds s] [--seed n] [--json FILE]\n");
-      return 2;
-    }
-  }
+  CLI::App app(
+      "The fuzzer: decoders and message checks, dmoc's UDP framing, and the planner "
+      "service flying the simulated vehicle through hostile messages.",
+      "dmoc-fuzz");
+  app.add_option("--seconds", seconds, "per target")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--seed", seed, "mutation seed")->capture_default_str();
+  app.add_option("--json", json, "write the summary here");
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(scenario_path, scenario);
   if (!loaded.ok) {
@@ -105,21 +104,21 @@ int main(int argc, char** argv) {
   std::printf("service: %ld plans published (%ld new), %s after the storm (last status: %s)\n",
               harness.plans(), harness.new_plans(), recovered ? "planning again" : "NOT planning",
               harness.last_status().c_str());
-  if (!json.empty()) {
-    if (std::FILE* out = std::fopen(json.c_str(), "w")) {
-      std::fprintf(out, "{\"seed\": %llu, \"targets\": [", static_cast<unsigned long long>(seed));
-      for (int i = 0; i < 3; ++i) {
-        const Run& r = runs[i];
-        std::fprintf(out,
-                     "%s{\"name\": \"%s\", \"executions\": %ld, \"per_second\": %.0f, "
-                     "\"findings\": %ld}",
-                     i ? ", " : "", r.name, r.findings.executions,
-                     r.findings.executions / r.seconds, r.findings.violations);
-      }
-      std::fprintf(out, "], \"service_plans\": %ld, \"recovered\": %s}\n", harness.plans(),
-                   recovered ? "true" : "false");
-      std::fclose(out);
-    }
+  nlohmann::json targets = nlohmann::json::array();
+  for (const Run& r : runs) {
+    targets.push_back({{"name", r.name},
+                       {"executions", r.findings.executions},
+                       {"per_second", r.findings.executions / r.seconds},
+                       {"findings", r.findings.violations},
+                       {"first_finding", r.findings.first}});
+  }
+  const nlohmann::json summary = {{"seed", seed},
+                                  {"targets", targets},
+                                  {"service_plans", harness.plans()},
+                                  {"recovered", recovered}};
+  if (!json.empty() && !process::write_json_file(json, summary)) {
+    std::fprintf(stderr, "dmoc-fuzz: cannot write %s\n", json.c_str());
+    return 1;
   }
   return violations == 0 && recovered ? 0 : 1;
 }

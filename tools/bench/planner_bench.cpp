@@ -9,9 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
 #include "dmoc/planner/reference_solvers.hpp"
-#include "scenario_config.hpp"
+#include "dmoc/process/json.hpp"
+#include "dmoc/process/process.hpp"
 
 namespace {
 
@@ -141,19 +143,15 @@ int main(int argc, char** argv) {
   std::string json = "out/bench/planner.json";
   std::string scenarios = "config/scenarios";
   int repeats = 5;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--json" && i + 1 < argc)
-      json = argv[++i];
-    else if (arg == "--scenarios" && i + 1 < argc)
-      scenarios = argv[++i];
-    else if (arg == "--repeats" && i + 1 < argc)
-      repeats = std::max(1, std::atoi(argv[++i]));
-    else {
-      std::fprintf(stderr, "usage: dmoc-bench [--json FILE] [--scenarios DIR] [--repeats R]\n");
-      return 2;
-    }
-  }
+  CLI::App app("Scenario x N x backend x mode: median solve times, iterations, costs.",
+               "dmoc-bench");
+  app.add_option("--json", json, "write the results here")->capture_default_str();
+  app.add_option("--scenarios", scenarios, "folder of a_reach.yaml and b_spheres.yaml")
+      ->capture_default_str();
+  app.add_option("--repeats", repeats, "solves per cell (the median is reported)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
   std::vector<Cell> cells;
   for (const char* file : {"a_reach.yaml", "b_spheres.yaml"}) {
     config::Scenario scenario;
@@ -201,32 +199,30 @@ int main(int argc, char** argv) {
   }
 
   std::filesystem::create_directories(std::filesystem::path(json).parent_path());
-  std::FILE* out = std::fopen(json.c_str(), "w");
-  if (!out) {
+  nlohmann::json results = {{"repeats", repeats},
+                            {"cells", nlohmann::json::array()},
+                            {"sqp_scaling", nlohmann::json::array()}};
+  for (const Cell& c : cells) {
+    results["cells"].push_back({{"scenario", c.scenario},
+                                {"N", c.N},
+                                {"backend", c.backend},
+                                {"mode", c.mode},
+                                {"median_ms", c.median_ms},
+                                {"iterations", c.iterations},
+                                {"cost", c.cost},
+                                {"max_violation", c.violation},
+                                {"status", c.status}});
+  }
+  for (const Scaling& s : scaling) {
+    results["sqp_scaling"].push_back({{"N", s.N},
+                                      {"iterations", s.iterations},
+                                      {"median_ms", s.ms},
+                                      {"ms_per_iteration", s.ms / std::max(1, s.iterations)}});
+  }
+  if (!process::write_json_file(json, results)) {
     std::fprintf(stderr, "dmoc-bench: cannot write %s\n", json.c_str());
     return 1;
   }
-  std::fprintf(out, "{\n  \"repeats\": %d,\n  \"cells\": [\n", repeats);
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    const Cell& c = cells[i];
-    std::fprintf(out,
-                 "    {\"scenario\": \"%s\", \"N\": %d, \"backend\": \"%s\", \"mode\": \"%s\", "
-                 "\"median_ms\": %.6g, \"iterations\": %d, \"cost\": %.12g, \"max_violation\": "
-                 "%.3g, \"status\": \"%s\"}%s\n",
-                 c.scenario.c_str(), c.N, c.backend.c_str(), c.mode.c_str(), c.median_ms,
-                 c.iterations, c.cost, c.violation, c.status.c_str(),
-                 i + 1 < cells.size() ? "," : "");
-  }
-  std::fprintf(out, "  ],\n  \"sqp_scaling\": [\n");
-  for (std::size_t i = 0; i < scaling.size(); ++i) {
-    std::fprintf(
-        out,
-        "    {\"N\": %d, \"iterations\": %d, \"median_ms\": %.6g, \"ms_per_iteration\": %.6g}%s\n",
-        scaling[i].N, scaling[i].iterations, scaling[i].ms,
-        scaling[i].ms / std::max(1, scaling[i].iterations), i + 1 < scaling.size() ? "," : "");
-  }
-  std::fprintf(out, "  ]\n}\n");
-  std::fclose(out);
   std::printf("\nwrote %s\n", json.c_str());
   return 0;
 }

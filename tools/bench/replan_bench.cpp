@@ -18,12 +18,14 @@
 #include <string>
 #include <vector>
 
-#include "allocation_counter.hpp"
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/diagnostics/allocation_counter.hpp"
+#include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/receding_horizon.hpp"
-#include "messages.hpp"
-#include "scenario_config.hpp"
-#include "simulator.hpp"
+#include "dmoc/process/json.hpp"
+#include "dmoc/process/process.hpp"
+#include "dmoc/sim/simulator.hpp"
 
 namespace {
 
@@ -177,30 +179,33 @@ void print(const Flight& f, double seconds) {
       f.control_cost);
 }
 
-void write_json(std::FILE* out, const Flight& f) {
-  auto stats = [&](const char* name, const std::vector<double>& v, bool comma = true) {
-    std::fprintf(out, "    \"%s\": {\"p50\": %.4f, \"p99\": %.4f, \"max\": %.4f}%s\n", name,
-                 percentile(v, 0.5), percentile(v, 0.99), percentile(v, 1.0), comma ? "," : "");
+nlohmann::json flight_json(const Flight& f) {
+  auto stats = [](const std::vector<double>& v) {
+    return nlohmann::json{
+        {"p50", percentile(v, 0.5)}, {"p99", percentile(v, 0.99)}, {"max", percentile(v, 1.0)}};
   };
-  std::fprintf(out, "  \"%s\": {\n", to_string(f.mode));
-  stats("replan_ms", f.replan_ms);
+  nlohmann::json out = {
+      {"replan_ms", stats(f.replan_ms)},
+      {"exact_check_ms", stats(f.check_ms)},
+      {"iterations", stats(f.iterations)},
+      {"factorizations", stats(f.factorizations)},
+      {"replans", f.replans},
+      {"new_plans", f.new_plans},
+      {"fallbacks", f.fallbacks},
+      {"rejected", f.rejected},
+      {"allocations_per_cycle", f.allocations_max},
+      {"cpu_percent_at_20hz", 100.0 * f.cpu_seconds / std::max(1, f.replans) * 20.0},
+      {"final_error_m", f.final_error},
+      {"tracking_error_max_m", f.tracking_error_max},
+      {"flown_min_clearance_m", f.min_clearance},
+      {"published_min_clearance_m", f.published_min_clearance},
+      {"control_cost", f.control_cost}};
   if (f.mode == WindowMode::real_time) {
-    stats("step_ms", f.step_ms);
-    stats("feedback_ms", f.feedback_ms);
-    stats("prepare_ms", f.prepare_ms);
+    out["step_ms"] = stats(f.step_ms);
+    out["feedback_ms"] = stats(f.feedback_ms);
+    out["prepare_ms"] = stats(f.prepare_ms);
   }
-  stats("exact_check_ms", f.check_ms);
-  stats("iterations", f.iterations);
-  stats("factorizations", f.factorizations);
-  std::fprintf(out,
-               "    \"replans\": %d, \"new_plans\": %d, \"fallbacks\": %d, \"rejected\": %d,\n"
-               "    \"allocations_per_cycle\": %ld, \"cpu_percent_at_20hz\": %.2f,\n"
-               "    \"final_error_m\": %.4f, \"tracking_error_max_m\": %.4f,\n"
-               "    \"flown_min_clearance_m\": %.4f, \"published_min_clearance_m\": %.4f,\n"
-               "    \"control_cost\": %.4f\n  }",
-               f.replans, f.new_plans, f.fallbacks, f.rejected, f.allocations_max,
-               100.0 * f.cpu_seconds / std::max(1, f.replans) * 20.0, f.final_error,
-               f.tracking_error_max, f.min_clearance, f.published_min_clearance, f.control_cost);
+  return out;
 }
 
 }  // namespace
@@ -208,23 +213,17 @@ void write_json(std::FILE* out, const Flight& f) {
 int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml", json, modes = "both";
   double seconds = 20.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--window-solver" && i + 1 < argc) {
-      modes = argv[++i];
-    } else if (arg == "--json" && i + 1 < argc) {
-      json = argv[++i];
-    } else if (arg == "--seconds" && i + 1 < argc) {
-      seconds = std::atof(argv[++i]);
-    } else if (!arg.empty() && arg[0] != '-') {
-      path = arg;
-    } else {
-      std::fprintf(stderr,
-                   "usage: dmoc-bench-replan [SCENARIO.yaml] [--window-solver "
-                   "real_time|converged|both] [--seconds s] [--json FILE]\n");
-      return 2;
-    }
-  }
+  CLI::App app("Window replans over the canyon flight, real-time iteration against converged.",
+               "dmoc-bench-replan");
+  app.add_option("scenario", path, "scenario YAML")->capture_default_str();
+  app.add_option("--window-solver", modes, "real_time, converged or both")
+      ->check(CLI::IsMember({"real_time", "converged", "both"}))
+      ->capture_default_str();
+  app.add_option("--seconds", seconds, "simulated flight")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--json", json, "write the results here");
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
   std::vector<WindowMode> run;
   WindowMode one{};
   if (modes == "both") {
@@ -256,19 +255,12 @@ int main(int argc, char** argv) {
         percentile(rti.replan_ms, 0.99) / percentile(converged.replan_ms, 0.99),
         rti.control_cost / converged.control_cost);
   }
-  if (!json.empty()) {
-    std::FILE* out = std::fopen(json.c_str(), "w");
-    if (!out) {
-      std::fprintf(stderr, "dmoc-bench-replan: cannot write %s\n", json.c_str());
-      return 1;
-    }
-    std::fprintf(out, "{\n  \"seconds\": %.1f,\n", seconds);
-    for (std::size_t i = 0; i < flights.size(); ++i) {
-      write_json(out, flights[i]);
-      std::fprintf(out, "%s\n", i + 1 < flights.size() ? "," : "");
-    }
-    std::fprintf(out, "}\n");
-    std::fclose(out);
+  nlohmann::json results = {{"seconds", seconds}};
+  for (const Flight& f : flights)
+    results[to_string(f.mode)] = flight_json(f);
+  if (!json.empty() && !process::write_json_file(json, results)) {
+    std::fprintf(stderr, "dmoc-bench-replan: cannot write %s\n", json.c_str());
+    return 1;
   }
   return 0;
 }

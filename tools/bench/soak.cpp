@@ -17,9 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "messages.hpp"
-#include "planner_service.hpp"
-#include "simulator.hpp"
+#include "dmoc/messages/messages.hpp"
+#include "dmoc/process/json.hpp"
+#include "dmoc/process/process.hpp"
+#include "dmoc/service/planner_service.hpp"
+#include "dmoc/sim/simulator.hpp"
 
 namespace {
 
@@ -53,24 +55,23 @@ int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml", json;
   double minutes = 60.0;
   service::ServiceOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--minutes" && i + 1 < argc) {
-      minutes = std::atof(argv[++i]);
-    } else if (arg == "--window-solver" && i + 1 < argc) {
-      if (!planner::parse_window_mode(argv[++i], options.horizon.window_mode)) return 2;
-    } else if (arg == "--json" && i + 1 < argc) {
-      json = argv[++i];
-    } else if (!arg.empty() && arg[0] != '-') {
-      path = arg;
-    } else {
-      std::fprintf(
-          stderr,
-          "usage: dmoc-soak [SCENARIO.yaml] [--minutes m] [--window-solver real_time|converged] "
-          "[--json FILE]\n");
-      return 2;
-    }
-  }
+  CLI::App app(
+      "A lockstep soak: goals cycled through the canyon for an hour of simulated "
+      "flight; RSS, replans, fallbacks, invalid plans, arrivals.",
+      "dmoc-soak");
+  app.add_option("scenario", path, "scenario YAML")->capture_default_str();
+  app.add_option("--minutes", minutes, "simulated minutes")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option_function<std::string>(
+         "--window-solver",
+         [&](const std::string& text) {
+           planner::parse_window_mode(text.c_str(), options.horizon.window_mode);
+         },
+         "real_time (default) or converged")
+      ->check(CLI::IsMember({"real_time", "converged"}));
+  app.add_option("--json", json, "write the report here");
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(path, scenario);
   if (!loaded.ok) {
@@ -193,19 +194,23 @@ int main(int argc, char** argv) {
       (report.rss_end - report.rss_warm) / std::max(1e-9, (report.simulated_s - 300.0) / 3600.0));
   for (const auto& [text, count] : reasons)
     std::printf("  fallback: %ld x %s\n", count, text.c_str());
-  if (!json.empty()) {
-    if (std::FILE* out = std::fopen(json.c_str(), "w")) {
-      std::fprintf(out,
-                   "{\"simulated_s\": %.1f, \"wall_s\": %.1f, \"replans\": %ld, \"plans\": %ld, "
-                   "\"fallbacks\": %ld, \"invalid\": %ld, \"worst_dynamics_residual\": %.3g, "
-                   "\"goals\": %d, \"arrived\": %d, \"rss_mb\": {\"start\": %.2f, \"warm\": "
-                   "%.2f, \"max\": %.2f, \"end\": %.2f}}\n",
-                   report.simulated_s, report.wall_s, report.replans, report.plans,
-                   report.fallbacks, report.invalid, report.worst_residual, report.goals,
-                   report.arrived, report.rss_start, report.rss_warm, report.rss_max,
-                   report.rss_end);
-      std::fclose(out);
-    }
+  const nlohmann::json summary = {{"simulated_s", report.simulated_s},
+                                  {"wall_s", report.wall_s},
+                                  {"replans", report.replans},
+                                  {"plans", report.plans},
+                                  {"fallbacks", report.fallbacks},
+                                  {"invalid", report.invalid},
+                                  {"worst_dynamics_residual", report.worst_residual},
+                                  {"goals", report.goals},
+                                  {"arrived", report.arrived},
+                                  {"rss_mb",
+                                   {{"start", report.rss_start},
+                                    {"warm", report.rss_warm},
+                                    {"max", report.rss_max},
+                                    {"end", report.rss_end}}}};
+  if (!json.empty() && !process::write_json_file(json, summary)) {
+    std::fprintf(stderr, "dmoc-soak: cannot write %s\n", json.c_str());
+    return 1;
   }
   return report.invalid == 0 && report.arrived >= reached_needed ? 0 : 1;
 }

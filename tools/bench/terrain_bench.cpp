@@ -11,11 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/clearance.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
 #include "dmoc/planner/exact_check.hpp"
-#include "scenario_config.hpp"
-#include "terrain.hpp"
+#include "dmoc/process/process.hpp"
+#include "dmoc/terrain/terrain.hpp"
 
 namespace {
 
@@ -34,8 +35,15 @@ double ms_since(Clock::time_point start) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string path = argc > 1 ? argv[1] : "config/scenarios/canyon.yaml";
-  const int repeats = 5;
+  std::string path = "config/scenarios/canyon.yaml";
+  int repeats = 5;
+  CLI::App app("Map build, distance field, clearance queries and the exact check: medians.",
+               "dmoc-bench-terrain");
+  app.add_option("scenario", path, "scenario YAML with a terrain map")->capture_default_str();
+  app.add_option("--repeats", repeats, "builds per figure")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
   config::Scenario scenario;
   std::vector<double> map_ms, field_ms;
   for (int r = 0; r < repeats; ++r) {

@@ -1,0 +1,282 @@
+// dmoc-mission: flies goals against a running dmoc-planner and dmoc-sim. Waits for the
+// planner to hold position, sends the goal, and watches the vehicle until it has arrived
+// (within --tolerance of the goal, slower than 0.3 m/s) and settled for --settle s, or
+// until --timeout passes without arrival; then the next goal (--then), if any. While it
+// settles the vehicle must stay within --hold-tolerance of the goal. --duplicate-after s
+// sends each goal a second time, s after the first (as a client resending until
+// acknowledged does).
+// With --lockstep it also drives the simulator's clock: it advances the sim in 10 ms
+// steps and, at every planner cycle, waits for that cycle's plan, so that a run is
+// reproducible. Exit status 0 arrived (and held), 3 timed out, 4 left the goal while
+// settling, 1 transport error, 2 usage.
+#include <lcm/lcm-cpp.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dmoc/goal_t.hpp"
+#include "dmoc/messages/messages.hpp"
+#include "dmoc/messages/safe_bus.hpp"
+#include "dmoc/process/process.hpp"
+#include "dmoc/sim_step_t.hpp"
+
+namespace {
+
+using namespace dmoc;
+
+struct Options {
+  std::string url;
+  process::Channels channels;
+  bool lockstep = false;
+  double timeout = 60.0, settle = 2.0, tolerance = 0.5, goal_after = 1.0, rate = 20.0;
+  double hold_tolerance = std::numeric_limits<double>::infinity(), duplicate_after = -1.0;
+  int step_ms = 10;
+  long id = 1;
+  std::vector<std::array<double, 4>> goals;  ///< x, y, z, yaw; flown in order
+};
+
+class Mission {
+ public:
+  Mission(const Options& options, dmoc::messages::SafeBus& bus) : options_(options), bus_(bus) {
+    bus.subscribe(options.channels.state, forward(&Mission::on_state));
+    bus.subscribe(options.channels.plan, forward(&Mission::on_plan));
+    bus.subscribe(options.channels.status, forward(&Mission::on_status));
+  }
+
+  int run() {
+    // 1. The planner is up and planning (real time: it plans at its own rate).
+    if (options_.lockstep) {
+      if (!step()) return 1;
+    } else if (!wait([&] { return last_status_plan_ > 0; }, 60.0)) {
+      std::fprintf(stderr, "dmoc-mission: no planner status within 60 s\n");
+      return 1;
+    }
+    const std::int64_t t0 = state_utime_;
+    while (1e-6 * static_cast<double>(state_utime_ - t0) < options_.goal_after) {
+      if (!advance()) return 1;
+    }
+    for (std::size_t i = 0; i < options_.goals.size(); ++i) {
+      goal_ = options_.goals[i];
+      goal_id_ = options_.id + static_cast<long>(i);
+      if (const int status = fly(); status != 0) return status;
+    }
+    return 0;
+  }
+
+ private:
+  bool advance() {
+    if (options_.lockstep) return step();
+    bus_.handle_timeout(20, 1);
+    return true;
+  }
+  // One goal: send it, wait for arrival, then settle within the hold tolerance.
+  int fly() {
+    send_goal();
+    const std::int64_t goal_sent = state_utime_;
+    std::int64_t arrived = 0;
+    double last_send_wall = wall(), worst_hold = 0.0;
+    bool duplicated = options_.duplicate_after < 0.0;
+    while (true) {
+      const double flying = 1e-6 * static_cast<double>(state_utime_ - goal_sent);
+      if (!duplicated && flying >= options_.duplicate_after) {
+        send_goal();
+        duplicated = true;
+      }
+      if (status_goal_ != goal_id_ && !options_.lockstep && wall() - last_send_wall > 0.5) {
+        send_goal();  // not acknowledged yet (real time only: lockstep has no losses)
+        last_send_wall = wall();
+      }
+      const double distance = (p_ - goal()).norm();
+      if (arrived == 0 && distance < options_.tolerance && v_.norm() < 0.3) {
+        arrived = state_utime_;
+        std::printf("arrived %.2f s after the goal\n", flying);
+        std::fflush(stdout);
+      }
+      if (arrived != 0) {
+        worst_hold = std::max(worst_hold, distance);
+        if (worst_hold > options_.hold_tolerance) {
+          std::printf("left the goal while settling: %.2f m from it %.1f s after arrival\n",
+                      distance, 1e-6 * static_cast<double>(state_utime_ - arrived));
+          return 4;
+        }
+        if (1e-6 * static_cast<double>(state_utime_ - arrived) >= options_.settle) {
+          std::printf("held within %.3f m of the goal for %.1f s (%.3f m at the end)\n", worst_hold,
+                      options_.settle, distance);
+          std::fflush(stdout);
+          return 0;
+        }
+      }
+      if (arrived == 0 && flying > options_.timeout) {
+        std::printf("not arrived after %.0f s: %.2f m from the goal\n", flying, distance);
+        return 3;
+      }
+      if (!advance()) return 1;
+    }
+  }
+
+  Vector3 goal() const { return Vector3(goal_[0], goal_[1], goal_[2]); }
+  static double wall() { return process::monotonic_seconds(); }
+  bool wait(const std::function<bool()>& done, double seconds) {
+    const double until = wall() + seconds;
+    while (!done()) {
+      if (wall() > until) return false;
+      bus_.handle_timeout(10, 1);
+    }
+    return true;
+  }
+  // Lockstep: advance the sim, take its state and, at a planner cycle, that cycle's plan.
+  bool step() {
+    const std::int64_t before = state_utime_;
+    sim_step_t message{};
+    message.utime = before;
+    message.steps = options_.step_ms;
+    bus_.publish(options_.channels.sim_step, &message);
+    if (!wait([&] { return state_utime_ > before; }, 10.0)) {
+      std::fprintf(stderr, "dmoc-mission: the simulator did not step\n");
+      return false;
+    }
+    const auto period = static_cast<std::int64_t>(std::llround(1e6 / options_.rate));
+    if (next_cycle_ == 0) {
+      // The first state the planner saw started its schedule: learn it from its first plan.
+      if (!wait([&] { return plan_utime_ > 0; }, 120.0)) {
+        std::fprintf(stderr, "dmoc-mission: no plan from the planner\n");
+        return false;
+      }
+      next_cycle_ = plan_utime_ + period;
+    }
+    if (state_utime_ < next_cycle_) return true;
+    const std::int64_t cycle = next_cycle_;
+    if (!wait([&] { return plan_utime_ >= cycle; }, 120.0)) {
+      std::fprintf(stderr, "dmoc-mission: no plan for the cycle at %lld\n",
+                   static_cast<long long>(cycle));
+      return false;
+    }
+    next_cycle_ = plan_utime_ + period;
+    return true;
+  }
+  void send_goal() {
+    goal_t message{};
+    message.utime = state_utime_;
+    message.goal_id = goal_id_;
+    for (int i = 0; i < 3; ++i)
+      message.p[i] = goal_[i];
+    message.yaw = goal_[3];
+    bus_.publish(options_.channels.goal, &message);
+    std::printf("sent goal %ld: (%g, %g, %g), yaw %g\n", goal_id_, goal_[0], goal_[1], goal_[2],
+                goal_[3]);
+    std::fflush(stdout);
+  }
+  void on_state(const lcm::ReceiveBuffer* b, const std::string&) {
+    vehicle_state_t message;
+    messages::Check reason;
+    if (!messages::decode(b->data, static_cast<int>(b->data_size), message, reason)) return;
+    if (message.utime <= state_utime_) return;
+    state_utime_ = message.utime;
+    p_ = Vector3(message.p[0], message.p[1], message.p[2]);
+    v_ = Vector3(message.velocity[0], message.velocity[1], message.velocity[2]);
+  }
+  void on_plan(const lcm::ReceiveBuffer* b, const std::string&) {
+    plan_t message;
+    messages::Check reason;
+    if (messages::decode(b->data, static_cast<int>(b->data_size), message, reason))
+      plan_utime_ = message.utime;
+  }
+  void on_status(const lcm::ReceiveBuffer* b, const std::string&) {
+    planner_status_t message;
+    if (message.decode(b->data, 0, static_cast<int>(b->data_size)) < 0) return;
+    last_status_plan_ = message.plan_id;
+    status_goal_ = message.goal_id;
+  }
+
+  const Options& options_;
+  dmoc::messages::SafeBus& bus_;
+  // The handlers below take liblcm's receive buffer; the safe bus gives bytes.
+  dmoc::messages::SafeBus::Handler forward(void (Mission::*handler)(const lcm::ReceiveBuffer*,
+                                                                    const std::string&)) {
+    return [this, handler](const std::uint8_t* data, int size) {
+      lcm::ReceiveBuffer buffer{const_cast<std::uint8_t*>(data), static_cast<std::uint32_t>(size),
+                                0};
+      (this->*handler)(&buffer, std::string());
+    };
+  }
+  std::int64_t state_utime_ = 0, plan_utime_ = 0, next_cycle_ = 0, last_status_plan_ = 0,
+               status_goal_ = 0;
+  Vector3 p_ = Vector3::Zero(), v_ = Vector3::Zero();
+  std::array<double, 4> goal_{};
+  long goal_id_ = 0;
+};
+
+// "x y z [yaw]" (spaces or commas) into a goal.
+bool parse_goal(const std::string& text, std::array<double, 4>& goal) {
+  std::string spaced = text;
+  for (char& c : spaced)
+    if (c == ',') c = ' ';
+  goal = {0, 0, 0, 0};
+  char extra = 0;
+  const int count = std::sscanf(spaced.c_str(), "%lf %lf %lf %lf %c", &goal[0], &goal[1], &goal[2],
+                                &goal[3], &extra);
+  return (count == 3 || count == 4) && std::isfinite(goal[0] + goal[1] + goal[2] + goal[3]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  std::vector<std::string> first, then;
+  CLI::App app(
+      "Flies goals against a running dmoc-planner and dmoc-sim, and watches the vehicle "
+      "arrive and hold. Exit 0 arrived (and held), 3 timed out, 4 left the goal while "
+      "settling, 1 transport error, 2 usage.",
+      "dmoc-mission");
+  process::add_bus_option(app, options.url);
+  app.add_flag("--lockstep", options.lockstep, "drive the simulator's clock in 10 ms steps");
+  app.add_option("--timeout", options.timeout, "s per goal without arrival")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--settle", options.settle, "s to hold at the goal")->capture_default_str();
+  app.add_option("--tolerance", options.tolerance, "arrival radius (m)")->capture_default_str();
+  app.add_option("--hold-tolerance", options.hold_tolerance, "radius kept while settling (m)");
+  app.add_option("--duplicate-after", options.duplicate_after,
+                 "send each goal again this many s later");
+  app.add_option("--goal-after", options.goal_after, "s of hold before the first goal")
+      ->capture_default_str();
+  app.add_option("--rate", options.rate, "the planner's rate (Hz, lockstep)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--id", options.id, "the first goal's id")->capture_default_str();
+  app.add_option("goal", first, "x y z [yaw]")->required()->expected(3, 4);
+  app.add_option("--then", then, "a further goal, \"x y z [yaw]\" (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  process::add_channel_options(app, options.channels,
+                               process::uses_state | process::uses_goal | process::uses_plan |
+                                   process::uses_status | process::uses_sim_step);
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  std::string words;
+  for (const std::string& word : first)
+    words += word + " ";
+  bool ok = true;
+  std::array<double, 4> goal;
+  ok = parse_goal(words, goal);
+  options.goals.push_back(goal);
+  for (const std::string& text : then) {
+    ok = ok && parse_goal(text, goal);
+    options.goals.push_back(goal);
+  }
+  if (!ok) {
+    std::fprintf(stderr, "dmoc-mission: a goal is x y z [yaw], each a finite number\n");
+    return 2;
+  }
+  dmoc::messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm
+  if (!bus.good()) {
+    std::fprintf(stderr, "dmoc-mission: cannot open LCM at '%s'\n", options.url.c_str());
+    return 1;
+  }
+  Mission mission(options, bus);
+  return mission.run();
+}

@@ -1,0 +1,195 @@
+// dmoc-planner: the long-running planner daemon. Loads a scenario file (vehicle, weights,
+// bounds, terrain), subscribes to vehicle state, goals and map updates, replans at a fixed
+// rate warm-started from its last plan, publishes plans and a status every cycle, and
+// survives bad messages.
+#include <octomap/OcTree.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "dmoc/messages/safe_bus.hpp"
+#include "dmoc/process/process.hpp"
+#include "dmoc/service/planner_service.hpp"
+
+namespace {
+
+using namespace dmoc;
+using namespace dmoc::planner;
+
+process::Log logger("dmoc-planner");
+
+struct Options {
+  service::ServiceOptions service;
+  std::string config = "config/scenarios/canyon.yaml";
+  config::LoadOptions load;  // --map-cache
+  std::string url;
+  process::Channels channels;
+  bool lockstep = false;  // replan on state time, not wall time (deterministic runs)
+  // Real-time process options (each falls back with a warning where not permitted).
+  bool lock_memory = false;  // mlockall: no page faults on the hot path
+  int priority = 0;          // > 0: SCHED_FIFO at this priority
+  int cpu = -1;              // >= 0: pinned to this CPU
+};
+
+// mlockall, SCHED_FIFO and CPU affinity, before LCM starts its threads (they inherit
+// them). Where the kernel refuses (no CAP_SYS_NICE, RLIMIT_MEMLOCK, a CPU not in the
+// cgroup), the daemon warns and runs without.
+void apply_realtime(const Options& options) {
+  if (options.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+    logger(1, "mlockall failed (%s); memory stays pageable", std::strerror(errno));
+  if (options.priority > 0) {
+    sched_param parameter{};
+    parameter.sched_priority = options.priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &parameter) != 0)
+      logger(1, "SCHED_FIFO %d refused (%s); normal scheduling", options.priority,
+             std::strerror(errno));
+  }
+  if (options.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(options.cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0)
+      logger(1, "affinity to CPU %d refused (%s); not pinned", options.cpu, std::strerror(errno));
+  }
+  if (options.lock_memory || options.priority > 0 || options.cpu >= 0) {
+    logger(2, "real time: memory %s, policy %s, cpu %d",
+           options.lock_memory ? "locked" : "pageable",
+           sched_getscheduler(0) == SCHED_FIFO ? "SCHED_FIFO" : "normal", sched_getcpu());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  CLI::App app(
+      "The planner daemon: replans at a fixed rate from the vehicle's state, "
+      "publishes plans and a status every cycle.",
+      "dmoc-planner");
+  auto& horizon = options.service.horizon;
+  app.add_option("--config", options.config, "scenario YAML")->capture_default_str();
+  process::add_bus_option(app, options.url);
+  app.add_option("--rate", options.service.rate, "replans per second (Hz)")->capture_default_str();
+  app.add_flag("--lockstep", options.lockstep, "replan on the vehicle's clock, not wall time");
+  app.add_option("--map-cache", options.load.map_cache, "directory for built OcTrees");
+  app.add_flag(
+      "--no-hold", [&](std::int64_t) { options.service.hold = false; },
+      "publish no hold plan at the goal");
+  app.add_option("--full-N", horizon.full_N, "knots of a full plan")->capture_default_str();
+  app.add_option("--horizon-N", horizon.horizon_N, "knots of a window")->capture_default_str();
+  app.add_option("--window", horizon.window, "window length (s)")->capture_default_str();
+  app.add_option("--latency", horizon.latency, "solve latency allowed for (s)")
+      ->capture_default_str();
+  app.add_option("--deadline", horizon.replan_deadline, "window solve deadline (s)")
+      ->capture_default_str();
+  app.add_option("--full-deadline", horizon.full_deadline, "full plan deadline (s)")
+      ->capture_default_str();
+  app.add_option_function<std::string>(
+         "--window-solver",
+         [&](const std::string& text) {
+           planner::parse_window_mode(text.c_str(), horizon.window_mode);
+         },
+         "real_time (default) or converged")
+      ->check(CLI::IsMember({"real_time", "converged"}));
+  app.add_flag("--mlockall", options.lock_memory, "lock memory (no page faults)");
+  app.add_option("--priority", options.priority, "SCHED_FIFO priority (0: normal)");
+  app.add_option("--cpu", options.cpu, "pin to this CPU");
+  process::add_log_option(app, logger);
+  process::add_channel_options(app, options.channels,
+                               process::uses_state | process::uses_goal | process::uses_plan |
+                                   process::uses_status | process::uses_map);
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  if (!(options.service.rate > 0.0 && options.service.rate <= 1000.0) ||
+      options.service.horizon.full_N < 4 || options.service.horizon.horizon_N < 4 ||
+      options.service.horizon.full_N > plan_t::MAX_KNOTS - 1 ||
+      options.service.horizon.horizon_N > plan_t::MAX_KNOTS - 1 ||
+      !(options.service.horizon.window > 0.0)) {
+    std::fprintf(stderr, "dmoc-planner: need 0 < rate <= 1000, 4 <= N < %d, window > 0\n",
+                 plan_t::MAX_KNOTS);
+    return 2;
+  }
+  if (options.lockstep) options.service = service::lockstep_options(options.service);
+  config::Scenario scenario;
+  const auto load_start = std::chrono::steady_clock::now();
+  const config::LoadResult loaded = config::load_scenario(options.config, scenario, options.load);
+  if (!loaded.ok) {
+    std::fprintf(stderr, "dmoc-planner: %s\n", loaded.error.c_str());
+    return 2;
+  }
+  apply_realtime(options);
+  // Received on dmoc's own checked path for udpm:// (liblcm's trusts fragment offsets).
+  messages::SafeBus bus(options.url);
+  if (!bus.good()) {
+    std::fprintf(stderr, "dmoc-planner: cannot open LCM at '%s' %s\n", options.url.c_str(),
+                 bus.error().c_str());
+    return 1;
+  }
+  process::install_stop_handler();
+  service::ServiceOutput output;
+  output.plan = [&](const plan_t& plan) { bus.publish(options.channels.plan, &plan); };
+  output.status = [&](const planner_status_t& status) {
+    bus.publish(options.channels.status, &status);
+  };
+  output.log = [](int level, const char* text) { logger(level, "%s", text); };
+  service::PlannerService daemon(options.service, scenario, output);
+  bus.subscribe(options.channels.state,
+                [&](const std::uint8_t* data, int size) { daemon.on_state(data, size); });
+  bus.subscribe(options.channels.goal,
+                [&](const std::uint8_t* data, int size) { daemon.on_goal(data, size); });
+  bus.subscribe(options.channels.map,
+                [&](const std::uint8_t* data, int size) { daemon.on_map(data, size); });
+  logger(2, "ready: %s, %.0f Hz, full N = %d, window N = %d over %.1f s, %s windows%s",
+         scenario.name.c_str(), options.service.rate, horizon.full_N, horizon.horizon_N,
+         horizon.window, to_string(horizon.window_mode), options.lockstep ? ", lockstep" : "");
+  if (scenario.map) {
+    logger(2, "map %s in %.2f s, distance field in %.2f s; started in %.2f s",
+           scenario.map_from_cache ? "read from the cache" : "built", scenario.map_build_seconds,
+           scenario.field_build_seconds,
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
+  }
+
+  const std::int64_t started_us = process::wall_utime();
+  const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / options.service.rate));
+  std::int64_t next = 0;
+  while (!process::stop_requested()) {
+    if (options.lockstep) {
+      // Replan when the vehicle's clock passes the next cycle time (one message at a time,
+      // as playback tests replay them).
+      if (bus.handle_timeout(100, 1) > 0) daemon.cycle_on_state_time();
+      continue;
+    }
+    const std::int64_t now = process::wall_utime();
+    if (next == 0) next = now;
+    if (now >= next) {
+      // Take every waiting message first (the freshest state, goals, maps): a cycle that
+      // overran must not starve the inputs.
+      while (bus.handle_timeout(0) > 0) {
+      }
+      daemon.cycle(process::wall_utime());
+      next += period_us;
+      const std::int64_t after = process::wall_utime();
+      if (next < after) next = after + period_us;  // overran: skip, do not burst
+      continue;
+    }
+    bus.handle_timeout(static_cast<int>(std::max<std::int64_t>(1, (next - now) / 1000)));
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  const double wall = 1e-6 * static_cast<double>(process::wall_utime() - started_us);
+  logger(2, "stopped; cpu %.1f %% of one core over %.1f s; %ld datagrams refused%s%s",
+         100.0 * cpu / wall, wall, bus.refused(), bus.refused() > 0 ? ", last: " : "",
+         bus.last_refusal());
+  return 0;
+}

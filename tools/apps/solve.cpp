@@ -1,0 +1,256 @@
+// dmoc-solve: one-shot offline solve of a scenario file. Prints an iteration table and a
+// summary; optionally writes the result as JSON.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Geometry>
+
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/distance_field.hpp"
+#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/reference_solvers.hpp"
+#include "dmoc/process/process.hpp"
+
+namespace {
+
+using namespace dmoc;
+using namespace dmoc::planner;
+
+struct Options {
+  std::string scenario;
+  int N = 0;
+  Backend backend = Backend::sqp;
+  bool coarse_to_fine = false;
+  int coarsest_N = 16;
+  std::string json;
+  bool quiet = false;
+};
+
+/// The command line; -1 to go on, else the exit code.
+int parse(int argc, char** argv, Options& options) {
+  CLI::App app(
+      "One-shot offline solve of a scenario: an iteration table, a summary, and "
+      "optionally the result as JSON.",
+      "dmoc-solve");
+  app.add_option("scenario", options.scenario, "scenario YAML")->required();
+  app.add_option("--N", options.N, "knots (default: the scenario's)")
+      ->check(CLI::Range(2, config::kMaxScenarioN));
+  app.add_option("--solver", options.backend, "sqp (default), ipopt or nlopt")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, Backend>{
+              {"sqp", Backend::sqp}, {"ipopt", Backend::ipopt}, {"nlopt", Backend::nlopt}},
+          CLI::ignore_case));
+  app.add_flag("--coarse-to-fine", options.coarse_to_fine, "solve 16 -> 32 -> ... -> N (sqp)");
+  app.add_option("--coarsest", options.coarsest_N, "the coarsest level's knots")
+      ->check(CLI::Range(4, config::kMaxScenarioN))
+      ->capture_default_str();
+  app.add_option("--json", options.json, "write the result here");
+  app.add_flag("--quiet", options.quiet, "no iteration table");
+  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  if (options.coarse_to_fine && options.backend != Backend::sqp) {
+    std::fprintf(stderr, "dmoc-solve: --coarse-to-fine works with --solver sqp only\n");
+    return 2;
+  }
+  return -1;
+}
+
+void print_row(const IterationInfo& i) {
+  std::printf("%4d  %15.8e  %8.2e  %8.2e  %8.2e  %5.1f  %5s  %8.2e  %2d  %9.2f\n", i.iteration,
+              i.cost, i.primal, i.dual, i.complementarity, std::log10(std::max(i.mu, 1e-300)),
+              i.delta_w > 0.0
+                  ? (std::to_string(static_cast<int>(std::lround(std::log10(i.delta_w))))).c_str()
+                  : "-",
+              i.step, i.line_search_trials, i.elapsed_ms);
+}
+
+struct Clearance {
+  bool checked = false;
+  ExactCheckResult result;
+};
+
+// Surface heights on a coarse grid over the distance field's box, from the zero crossing
+// of the field along z, for plots.
+nlohmann::json heightmap(const SignedDistanceField& field) {
+  const GridGeometry& g = field.grid();
+  const double step = std::max(1.0, 4.0 * g.resolution);
+  const Vector3 low = g.origin,
+                high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
+  const int nx = static_cast<int>((high.x() - low.x()) / step) + 1;
+  const int ny = static_cast<int>((high.y() - low.y()) / step) + 1;
+  nlohmann::json rows = nlohmann::json::array();
+  for (int j = 0; j < ny; ++j) {
+    std::vector<double> row;
+    for (int i = 0; i < nx; ++i) {
+      const double x = low.x() + i * step, y = low.y() + j * step;
+      double z = low.z();
+      for (double zz = high.z(); zz >= low.z(); zz -= 0.5 * g.resolution) {
+        if (field.distance(Vector3(x, y, zz)) <= 0.0) {
+          z = zz;
+          break;
+        }
+      }
+      row.push_back(std::round(z * 1e3) / 1e3);
+    }
+    rows.push_back(row);
+  }
+  return {{"x0", low.x()}, {"y0", low.y()}, {"step", step}, {"z", rows}};
+}
+
+std::vector<double> values(const double* v, int n) {
+  return std::vector<double>(v, v + n);
+}
+
+// The solve as JSON (nlohmann::json: names and paths are escaped; NaN or inf is null).
+bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
+                const std::string& scenario, Backend backend, const Clearance& clearance,
+                const char* status, const SignedDistanceField* field) {
+  nlohmann::json out = {{"scenario", scenario},
+                        {"solver", to_string(backend)},
+                        {"status", status},
+                        {"cost", s.cost},
+                        {"T", x.duration()}};
+  if (clearance.checked) {
+    out["min_clearance"] = clearance.result.min_clearance;
+    out["clearance_ok"] = clearance.result.ok;
+    out["min_clearance_time"] = clearance.result.min_clearance_time;
+    out["first_violation_time"] = clearance.result.first_violation_time;
+  }
+  out["N"] = x.N;
+  out["h"] = x.h;
+  out["iterations"] = s.iterations;
+  out["solve_ms"] = s.solve_ms;
+  out["max_violation"] = s.max_violation;
+  out["kkt_primal"] = s.primal;
+  out["kkt_dual"] = s.dual;
+  if (field) out["terrain"] = heightmap(*field);
+  nlohmann::json trajectory = nlohmann::json::array();
+  for (int k = 0; k <= x.N; ++k) {
+    const Knot& knot = x.knots[k];
+    const Eigen::Quaterniond q(knot.R);
+    const double quaternion[4] = {q.w(), q.x(), q.y(), q.z()};
+    const Vector3 Omega = x.Omega[std::min(k, x.N - 1)];
+    trajectory.push_back({{"t", k * x.h},
+                          {"q", values(quaternion, 4)},
+                          {"p", values(knot.p.data(), 3)},
+                          {"Omega", values(Omega.data(), 3)},
+                          {"u", values(knot.u.data(), 2)},
+                          {"alpha", values(knot.alpha.data(), 2)}});
+  }
+  out["trajectory"] = trajectory;
+  std::ofstream file(path);
+  file << out.dump(2) << '\n';
+  return static_cast<bool>(file);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  if (const int code = parse(argc, argv, options); code >= 0) return code;
+  config::Scenario scenario;
+  const config::LoadResult loaded = config::load_scenario(options.scenario, scenario);
+  if (!loaded.ok) {
+    std::fprintf(stderr, "dmoc-solve: %s\n", loaded.error.c_str());
+    return 2;
+  }
+  ProblemDefinition& problem = scenario.problem;
+  if (options.N > 0) problem.N = options.N;
+  if (options.backend == Backend::nlopt && problem.N > 64) {
+    std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
+    return 2;
+  }
+
+  std::printf("dmoc-solve: %s, N = %d, solver %s%s\n", scenario.name.c_str(), problem.N,
+              to_string(options.backend), options.coarse_to_fine ? ", coarse-to-fine" : "");
+  if (!options.quiet) {
+    std::printf(
+        "iter        objective    inf_pr    inf_du     compl  lg(mu) lg(rg)  alpha_pr  ls    "
+        "time_ms\n");
+  }
+  const std::function<void(const IterationInfo&)> callback =
+      options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
+  SolverOptions solver_options;
+  Trajectory x(problem.N);
+  SolveSummary summary;
+  Clearance clearance;
+  // With a map, every plan is checked exactly; a violation larger than 1 cm is repaired
+  // by raising the optimizer's margin and re-solving warm (SQP only).
+  auto check = [&](InteriorPointSolver* solver) {
+    if (!scenario.map) return;
+    clearance.checked = true;
+    if (solver) {
+      const RepairResult repaired = enforce_exact_clearance(*solver, x, summary, *scenario.map);
+      summary = repaired.summary;
+      clearance.result = repaired.check;
+      if (repaired.repairs > 0) {
+        std::printf("exact check    %d repair(s): optimizer margin +%.3f m\n", repaired.repairs,
+                    repaired.margin);
+      }
+    } else {
+      clearance.result =
+          check_plan(x, problem.vehicle.body, *scenario.map, problem.terrain.safety_distance);
+    }
+  };
+  if (options.coarse_to_fine) {
+    CoarseToFineSolver solver(problem, solver_options, options.coarsest_N);
+    solver.set_iteration_callback(callback);
+    const CoarseToFineSummary& result = solver.solve(x);
+    summary = result.final;
+    std::printf("levels:");
+    for (int l = 0; l < result.levels; ++l) {
+      std::printf(" N=%d (%d it)", result.level_N[l], result.level_iterations[l]);
+    }
+    std::printf("\n");
+    check(&solver.finest());
+  } else if (options.backend == Backend::sqp) {
+    InteriorPointSolver solver(problem, solver_options);
+    if (callback) solver.set_iteration_callback(callback);
+    solver.nlp().initial_guess(x);
+    summary = solver.solve(x);
+    check(&solver);
+  } else {
+    TrajectoryNlp(problem).initial_guess(x);
+    summary = solve_with(options.backend, problem, x, solver_options, callback);
+    check(nullptr);
+  }
+  const char* status = to_string(summary.status);
+  if (clearance.checked && !clearance.result.ok && summary.status == SolveStatus::converged) {
+    status = "clearance_violation";  // never reported as converged-and-safe
+  }
+  std::printf("\nstatus         %s\n", status);
+  std::printf("cost           %.10g\n", summary.cost);
+  std::printf("T              %.6f s (h = %.6f s)\n", x.duration(), x.h);
+  std::printf("iterations     %d\n", summary.iterations);
+  std::printf("solve time     %.3f ms\n", summary.solve_ms);
+  std::printf("max violation  %.3e\n", summary.max_violation);
+  std::printf("kkt primal     %.3e\nkkt dual       %.3e\n", summary.primal, summary.dual);
+  if (clearance.checked) {
+    std::printf(
+        "exact check    min clearance %.3f m at t = %.2f s (d_s = %.2f m), %s, %d samples\n",
+        clearance.result.min_clearance, clearance.result.min_clearance_time,
+        problem.terrain.safety_distance, clearance.result.ok ? "clear" : "VIOLATION",
+        clearance.result.samples);
+    std::printf(
+        "map            built in %.2f s; distance field %d x %d x %d, %.1f MB, built in %.2f s\n",
+        scenario.map_build_seconds, scenario.field->grid().nx, scenario.field->grid().ny,
+        scenario.field->grid().nz, scenario.field->memory_bytes() / 1e6,
+        scenario.field_build_seconds);
+  }
+  if (!options.json.empty()) {
+    if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, status,
+                    scenario.field.get())) {
+      std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
+      return 1;
+    }
+    std::printf("wrote %s\n", options.json.c_str());
+  }
+  const bool safe = !clearance.checked || clearance.result.ok;
+  return summary.status == SolveStatus::converged && safe ? 0 : 1;
+}

@@ -1,0 +1,55 @@
+// YAML loading of scenarios (config/scenarios/*.yaml) into planner problem definitions.
+// Errors name the file, the line and the key; geometric nonsense (a goal inside an
+// obstacle, N out of range) is rejected here with the reason.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "dmoc/config/vehicle_config.hpp"
+#include "dmoc/planner/distance_field.hpp"
+#include "dmoc/planner/problem.hpp"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace dmoc::config {
+
+inline constexpr int kMaxScenarioN = 2000;
+
+struct Scenario {
+  std::string name;
+  planner::ProblemDefinition problem;
+  /// With a `terrain` block: the map and its distance field (problem.terrain.field points
+  /// into `field`, so keep the Scenario alive while solving).
+  std::shared_ptr<octomap::OcTree> map;
+  std::shared_ptr<planner::SignedDistanceField> field;
+  double map_build_seconds = 0.0;
+  double field_build_seconds = 0.0;
+  bool map_from_cache = false;  ///< the map was read from LoadOptions::map_cache
+};
+
+struct LoadOptions {
+  /// A directory for built terrain maps: a `canyon` or `asc` terrain is built once and
+  /// read back afterwards (the full OcTree, so nothing is lost), keyed by a hash of the
+  /// terrain block and the DEM file's bytes. Empty: always built. A daemon restarted
+  /// mid-flight plans again sooner with it (the canyon: ~0.9 s to build, ~0.1 s to read).
+  std::string map_cache;
+};
+
+/// directory: where relative paths (the vehicle file) are resolved.
+LoadResult parse_scenario(const std::string& yaml_text, const std::string& source,
+                          const std::string& directory, Scenario& scenario,
+                          const LoadOptions& options = {});
+LoadResult load_scenario(const std::string& path, Scenario& scenario,
+                         const LoadOptions& options = {});
+
+/// Checks a problem for inputs the planner cannot accept: N, h bounds, and start or
+/// goal inside an obstacle or below the floor. Empty string when fine.
+std::string check_problem(const planner::ProblemDefinition& problem);
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll).
+Matrix3 rotation_from_rpy(const Vector3& rpy);
+
+}  // namespace dmoc::config

@@ -1,0 +1,401 @@
+#include "dmoc/config/scenario_config.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include <octomap/OcTree.h>
+
+#include <chrono>
+
+#include "dmoc/config/yaml_reader.hpp"
+#include "dmoc/terrain/terrain.hpp"
+
+namespace dmoc::config {
+
+using namespace dmoc::config::yaml;
+using planner::ProblemDefinition;
+using planner::TerminalRotation;
+
+Matrix3 rotation_from_rpy(const Vector3& rpy) {
+  return (Eigen::AngleAxisd(rpy[2], Vector3::UnitZ()) *
+          Eigen::AngleAxisd(rpy[1], Vector3::UnitY()) * Eigen::AngleAxisd(rpy[0], Vector3::UnitX()))
+      .toRotationMatrix();
+}
+
+std::string check_problem(const ProblemDefinition& P) {
+  std::ostringstream out;
+  if (P.N < 2 || P.N > kMaxScenarioN) {
+    out << "N = " << P.N << " is outside [2, " << kMaxScenarioN << "]";
+    return out.str();
+  }
+  if (!(P.h_min > 0.0) || !(P.h_min <= P.h_max) || !std::isfinite(P.h_max)) {
+    return "h bounds must satisfy 0 < h_min <= h_max < inf";
+  }
+  if (!planner::is_valid(P)) return "a value is not finite (NaN or inf) or out of range";
+  const planner::BoundaryConditions& b = P.boundary;
+  for (const auto& [name, p] :
+       {std::pair<const char*, Vector3>{"start", b.p_initial}, {"goal", b.p_final}}) {
+    if (!p.allFinite()) return std::string(name) + " position is not finite";
+    for (int j = 0; j < P.sphere_count; ++j) {
+      const double distance = (p - P.spheres[j].center).norm();
+      if (distance < P.spheres[j].radius) {
+        out << name << " position is inside obstacle sphere " << j << " (distance " << distance
+            << " < minimum " << P.spheres[j].radius << "): the problem is infeasible";
+        return out.str();
+      }
+    }
+    if (P.floor.enabled && p.z() < P.floor.height(p.x(), p.y())) {
+      return std::string(name) + " position is below the floor: the problem is infeasible";
+    }
+    if (P.terrain.enabled() && P.terrain.field->distance(p) < 0.0) {
+      return std::string(name) + " position is inside the terrain: the problem is infeasible";
+    }
+    if (p.z() > P.ceiling) return std::string(name) + " position is above the ceiling";
+    const auto& c = P.corridor;
+    if (c.enabled && (p.x() < c.x_min || p.x() > c.x_max || p.y() < c.y_min || p.y() > c.y_max)) {
+      return std::string(name) + " position is outside the corridor";
+    }
+  }
+  return {};
+}
+
+namespace {
+
+void read_end(const YAML::Node& node, const std::string& key, bool goal, ProblemDefinition& P) {
+  check_keys(node, key,
+             goal ? std::set<std::string>{"p", "orientation", "rpy", "yaw", "Omega", "velocity"}
+                  : std::set<std::string>{"p", "rpy", "Omega", "velocity"});
+  const Vector3 p = vector<3>(required(node, key, "p"), key + ".p");
+  const Vector3 rpy = node["rpy"] ? vector<3>(node["rpy"], key + ".rpy") : Vector3::Zero();
+  const Vector3 Omega = node["Omega"] ? vector<3>(node["Omega"], key + ".Omega") : Vector3::Zero();
+  const Vector3 velocity =
+      node["velocity"] ? vector<3>(node["velocity"], key + ".velocity") : Vector3::Zero();
+  planner::BoundaryConditions& b = P.boundary;
+  if (!goal) {
+    b.p_initial = p;
+    b.R_initial = rotation_from_rpy(rpy);
+    b.Omega_initial = Omega;
+    b.velocity_initial = velocity;
+    return;
+  }
+  b.p_final = p;
+  b.R_final = rotation_from_rpy(rpy);
+  b.Omega_final = Omega;
+  b.velocity_final = velocity;
+  const std::string orientation =
+      node["orientation"] ? node["orientation"].as<std::string>() : "full";
+  if (orientation == "full") {
+    b.terminal_rotation = TerminalRotation::full;
+  } else if (orientation == "yaw") {
+    b.terminal_rotation = TerminalRotation::yaw_only;
+    b.yaw_final = node["yaw"] ? number(node["yaw"], key + ".yaw") : rpy[2];
+  } else if (orientation == "free") {
+    b.terminal_rotation = TerminalRotation::free;
+  } else {
+    fail(node["orientation"], key + ".orientation",
+         "expected full, yaw or free, got '" + orientation + "'");
+  }
+}
+
+void read_obstacles(const YAML::Node& node, ProblemDefinition& P) {
+  const std::string key = "scenario.obstacles";
+  check_keys(node, key, {"spheres", "route_spheres", "floor"});
+  P.sphere_count = 0;
+  auto add = [&](const YAML::Node& at, const Vector3& center, double min_distance) {
+    if (P.sphere_count == planner::kMaxSphereObstacles) {
+      fail(at, key, "at most " + std::to_string(planner::kMaxSphereObstacles) + " spheres");
+    }
+    P.spheres[P.sphere_count++] = {center, min_distance};
+  };
+  if (const YAML::Node spheres = node["spheres"]) {
+    if (!spheres.IsSequence()) fail(spheres, key + ".spheres", "expected a list");
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      const std::string k = key + ".spheres[" + std::to_string(i) + "]";
+      check_keys(spheres[i], k, {"center", "radius", "min_distance"});
+      const Vector3 center = vector<3>(required(spheres[i], k, "center"), k + ".center");
+      const double radius = number(required(spheres[i], k, "radius"), k + ".radius");
+      const double min_distance = number_or(spheres[i], k, "min_distance", radius);
+      if (!(radius > 0.0) || !(min_distance >= radius)) {
+        fail(spheres[i], k, "need radius > 0 and min_distance >= radius");
+      }
+      add(spheres[i], center, min_distance);
+    }
+  }
+  if (const YAML::Node route = node["route_spheres"]) {
+    const std::string k = key + ".route_spheres";
+    check_keys(route, k, {"radius", "min_distance", "placements"});
+    const double radius = number(required(route, k, "radius"), k + ".radius");
+    const double min_distance = number_or(route, k, "min_distance", radius);
+    if (!(radius > 0.0) || !(min_distance >= radius)) {
+      fail(route, k, "need radius > 0 and min_distance >= radius");
+    }
+    const Vector3 d = P.boundary.p_final - P.boundary.p_initial;
+    const double horizontal = std::hypot(d.x(), d.y());
+    if (!(horizontal > 0.0)) fail(route, k, "start and goal are vertically aligned: no normal");
+    const Vector3 n(-d.y() / horizontal, d.x() / horizontal, 0.0);
+    const YAML::Node placements = required(route, k, "placements");
+    if (!placements.IsSequence()) fail(placements, k + ".placements", "expected a list of [s, o]");
+    for (std::size_t i = 0; i < placements.size(); ++i) {
+      const Vector2 so = vector<2>(placements[i], k + ".placements[" + std::to_string(i) + "]");
+      add(placements[i], P.boundary.p_initial + so[0] * d + so[1] * n, min_distance);
+    }
+  }
+  if (const YAML::Node floor = node["floor"]) {
+    const std::string k = key + ".floor";
+    check_keys(floor, k, {"amplitude", "frequency_x", "frequency_y", "offset"});
+    P.floor.enabled = true;
+    P.floor.amplitude = number_or(floor, k, "amplitude", 0.0);
+    P.floor.frequency_x = number_or(floor, k, "frequency_x", 0.0);
+    P.floor.frequency_y = number_or(floor, k, "frequency_y", 0.0);
+    P.floor.offset = number_or(floor, k, "offset", 0.0);
+  }
+}
+
+void read_guess(const YAML::Node& node, ProblemDefinition& P) {
+  const std::string key = "scenario.initial_guess";
+  check_keys(node, key, {"duration", "waypoints"});
+  P.guess.duration = number_or(node, key, "duration", P.guess.duration);
+  if (!(P.guess.duration > 0.0)) fail(node, key + ".duration", "must be positive");
+  P.guess.waypoint_count = 0;
+  if (const YAML::Node points = node["waypoints"]) {
+    if (!points.IsSequence()) fail(points, key + ".waypoints", "expected a list of [x, y, z]");
+    if (points.size() > static_cast<std::size_t>(planner::kMaxGuessWaypoints)) {
+      fail(points, key + ".waypoints", "at most " + std::to_string(planner::kMaxGuessWaypoints));
+    }
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      P.guess.waypoints[i] = vector<3>(points[i], key + ".waypoints[" + std::to_string(i) + "]");
+    }
+    P.guess.waypoint_count = static_cast<int>(points.size());
+  }
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// FNV-1a, 64 bits: a stable key for the map cache.
+std::uint64_t fnv1a(const std::string& bytes, std::uint64_t hash = 1469598103934665603ull) {
+  for (const unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+// The cache file of a built terrain: its key covers the terrain block as parsed and the
+// DEM's bytes, and a format version.
+std::string cache_path(const std::string& directory, const YAML::Node& node,
+                       const std::string& dem_bytes) {
+  std::uint64_t key = fnv1a("dmoc map cache v1\n");
+  key = fnv1a(YAML::Dump(node), key);
+  key = fnv1a(dem_bytes, key);
+  char name[40];
+  std::snprintf(name, sizeof name, "terrain-%016llx.ot", static_cast<unsigned long long>(key));
+  return (std::filesystem::path(directory) / name).string();
+}
+
+// Reads a cached map; nullptr when absent or unreadable (it is then rebuilt).
+std::unique_ptr<octomap::OcTree> read_cached(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) return nullptr;
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path));
+  auto* octree = dynamic_cast<octomap::OcTree*>(any.get());
+  if (!octree || octree->size() == 0) return nullptr;
+  any.release();
+  return std::unique_ptr<octomap::OcTree>(octree);
+}
+
+// Written to a temporary name and renamed: a reader never sees half a file. Best effort.
+void write_cached(const std::string& path, const octomap::OcTree& tree) {
+  std::error_code error;
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path(), error);
+  const std::string temporary = path + ".tmp" + std::to_string(::getpid());
+  if (tree.write(temporary)) std::filesystem::rename(temporary, path, error);
+  std::filesystem::remove(temporary, error);
+}
+
+void read_terrain(const YAML::Node& node, const std::string& directory,
+                  const LoadOptions& load_options, Scenario& out) {
+  const std::string key = "scenario.terrain";
+  check_keys(node, key,
+             {"canyon", "asc", "map", "resolution", "z_range", "field_box", "safety_distance",
+              "midpoints"});
+  const int sources = (node["canyon"] ? 1 : 0) + (node["asc"] ? 1 : 0) + (node["map"] ? 1 : 0);
+  if (sources != 1) fail(node, key, "give exactly one of canyon, asc, map");
+  terrain::OctreeOptions options;
+  options.resolution = number_or(node, key, "resolution", options.resolution);
+  if (const YAML::Node z = node["z_range"]) {
+    const Vector2 range = vector<2>(z, key + ".z_range");
+    options.z_min = range[0];
+    options.z_max = range[1];
+  }
+  if (!(options.resolution > 0.0) || !(options.z_min < options.z_max)) {
+    fail(node, key, "need resolution > 0 and z_range [min, max] with min < max");
+  }
+  auto resolve = [&](const std::string& path) {
+    std::filesystem::path p = path;
+    return (p.is_relative() ? std::filesystem::path(directory) / p : p).string();
+  };
+  const auto start = Clock::now();
+  std::unique_ptr<octomap::OcTree> tree;
+  std::string cached;  // the cache file, for a built terrain with a cache directory
+  if (!load_options.map_cache.empty() && !node["map"]) {
+    std::string dem;
+    if (const YAML::Node asc = node["asc"]) {
+      if (!yaml::read_text_file(resolve(asc.as<std::string>()), dem))
+        fail(asc, key + ".asc", "cannot open " + resolve(asc.as<std::string>()));
+    }
+    cached = cache_path(load_options.map_cache, node, dem);
+    tree = read_cached(cached);
+    out.map_from_cache = tree != nullptr;
+  }
+  if (tree) {
+    // Read from the cache.
+  } else if (const YAML::Node c = node["canyon"]) {
+    const std::string k = key + ".canyon";
+    check_keys(c, k,
+               {"length", "width", "depth", "bends", "amplitude", "wall_slope", "roughness", "seed",
+                "margin"});
+    terrain::CanyonParameters canyon;
+    canyon.length = number_or(c, k, "length", canyon.length);
+    canyon.width = number_or(c, k, "width", canyon.width);
+    canyon.depth = number_or(c, k, "depth", canyon.depth);
+    canyon.bends = static_cast<int>(number_or(c, k, "bends", canyon.bends));
+    canyon.bend_amplitude = number_or(c, k, "amplitude", canyon.bend_amplitude);
+    canyon.wall_slope = number_or(c, k, "wall_slope", canyon.wall_slope);
+    canyon.roughness = number_or(c, k, "roughness", canyon.roughness);
+    canyon.seed = static_cast<unsigned>(number_or(c, k, "seed", canyon.seed));
+    canyon.margin = number_or(c, k, "margin", canyon.margin);
+    canyon.cellsize = options.resolution;
+    if (!(canyon.length > 0 && canyon.width > 0 && canyon.depth > 0 && canyon.bends >= 0)) {
+      fail(c, k, "need length, width, depth > 0 and bends >= 0");
+    }
+    tree = terrain::build_octree(terrain::make_canyon(canyon), options);
+  } else if (const YAML::Node asc = node["asc"]) {
+    terrain::HeightGrid grid;
+    const terrain::ParseResult parsed =
+        terrain::load_esri_ascii(resolve(asc.as<std::string>()), grid);
+    if (!parsed.ok) fail(asc, key + ".asc", parsed.error);
+    tree = terrain::build_octree(grid, options);
+  } else {
+    std::string error;
+    tree = terrain::load_octree(resolve(node["map"].as<std::string>()), error);
+    if (!tree) fail(node["map"], key + ".map", error);
+  }
+  if (!cached.empty() && !out.map_from_cache) write_cached(cached, *tree);
+  out.map_build_seconds = seconds_since(start);
+  double x0, y0, z0, x1, y1, z1;
+  tree->getMetricMin(x0, y0, z0);
+  tree->getMetricMax(x1, y1, z1);
+  Vector3 low(x0, y0, std::max(z0, options.z_min)), high(x1, y1, std::min(z1, options.z_max));
+  if (const YAML::Node box = node["field_box"]) {
+    if (!box.IsSequence() || box.size() != 6)
+      fail(box, key + ".field_box", "expected [xmin, ymin, zmin, xmax, ymax, zmax]");
+    for (int a = 0; a < 3; ++a) {
+      low[a] = number(box[a], key + ".field_box");
+      high[a] = number(box[a + 3], key + ".field_box");
+    }
+    if (!(low.array() < high.array()).all()) fail(box, key + ".field_box", "need min < max");
+  }
+  const auto field_start = Clock::now();
+  out.field = std::make_shared<planner::SignedDistanceField>(
+      planner::SignedDistanceField::from_octree(*tree, low, high, options.resolution));
+  out.field_build_seconds = seconds_since(field_start);
+  out.map = std::move(tree);
+  ProblemDefinition& P = out.problem;
+  P.terrain.field = out.field.get();
+  P.terrain.safety_distance = number_or(node, key, "safety_distance", P.terrain.safety_distance);
+  if (!(P.terrain.safety_distance >= 0.0)) fail(node, key + ".safety_distance", "must be >= 0");
+  if (const YAML::Node midpoints = node["midpoints"]) P.terrain.at_midpoints = midpoints.as<bool>();
+  if (P.vehicle.body.sphere_count == 0)
+    fail(node, key, "the vehicle has no body spheres for clearance");
+}
+
+}  // namespace
+
+LoadResult parse_scenario(const std::string& yaml_text, const std::string& source,
+                          const std::string& directory, Scenario& scenario,
+                          const LoadOptions& options) {
+  LoadResult result;
+  result.error = yaml::located_errors(source, [&] {
+    const YAML::Node root = YAML::Load(yaml_text);
+    if (!root.IsMap() || !root["scenario"]) fail(root, "scenario", "missing required key");
+    const YAML::Node s = root["scenario"];
+    check_keys(s, "scenario",
+               {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles",
+                "terrain", "ceiling", "corridor", "initial_guess"});
+    Scenario out;
+    out.name = s["name"] ? s["name"].as<std::string>() : source;
+    ProblemDefinition& P = out.problem;
+    const YAML::Node vehicle = required(s, "scenario", "vehicle");
+    if (vehicle.IsScalar()) {
+      std::filesystem::path path = vehicle.as<std::string>();
+      if (path.is_relative()) path = std::filesystem::path(directory) / path;
+      const LoadResult loaded = load_vehicle(path.string(), P.vehicle);
+      if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
+    } else {
+      YAML::Node wrapper;
+      wrapper["vehicle"] = vehicle;
+      const LoadResult loaded = parse_vehicle(YAML::Dump(wrapper), source, P.vehicle);
+      if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
+    }
+    const double N = number(required(s, "scenario", "N"), "scenario.N");
+    if (N != std::floor(N)) fail(s["N"], "scenario.N", "expected an integer");
+    P.N = static_cast<int>(N);
+    if (const YAML::Node h = s["h"]) {
+      const Vector2 bounds = vector<2>(h, "scenario.h");
+      P.h_min = bounds[0];
+      P.h_max = bounds[1];
+    }
+    if (const YAML::Node w = s["weights"]) {
+      check_keys(w, "scenario.weights", {"w_u", "w_alpha", "w_T"});
+      P.weights.w_u = number_or(w, "scenario.weights", "w_u", P.weights.w_u);
+      P.weights.w_alpha = number_or(w, "scenario.weights", "w_alpha", P.weights.w_alpha);
+      P.weights.w_T = number_or(w, "scenario.weights", "w_T", P.weights.w_T);
+    }
+    read_end(required(s, "scenario", "start"), "scenario.start", false, P);
+    read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);
+    if (const YAML::Node b = s["bounds"]) {
+      check_keys(b, "scenario.bounds", {"Omega_max", "tilt_max"});
+      P.Omega_max = number_or(b, "scenario.bounds", "Omega_max", 0.0);
+      P.tilt_max = number_or(b, "scenario.bounds", "tilt_max", 0.0);
+    }
+    if (const YAML::Node obstacles = s["obstacles"]) read_obstacles(obstacles, P);
+    if (const YAML::Node guess = s["initial_guess"]) read_guess(guess, P);
+    if (const YAML::Node ceiling = s["ceiling"]) P.ceiling = number(ceiling, "scenario.ceiling");
+    if (const YAML::Node corridor = s["corridor"]) {
+      check_keys(corridor, "scenario.corridor", {"x", "y"});
+      const Vector2 x =
+          vector<2>(required(corridor, "scenario.corridor", "x"), "scenario.corridor.x");
+      const Vector2 y =
+          vector<2>(required(corridor, "scenario.corridor", "y"), "scenario.corridor.y");
+      if (!(x[0] < x[1] && y[0] < y[1])) fail(corridor, "scenario.corridor", "need min < max");
+      P.corridor = {true, x[0], x[1], y[0], y[1]};
+    }
+    if (const YAML::Node terrain_node = s["terrain"])
+      read_terrain(terrain_node, directory, options, out);
+    const std::string problem = check_problem(P);
+    if (!problem.empty()) fail(s, "scenario", problem);
+    scenario = out;
+  });
+  result.ok = result.error.empty();
+  return result;
+}
+
+LoadResult load_scenario(const std::string& path, Scenario& scenario, const LoadOptions& options) {
+  std::string text;
+  if (!yaml::read_text_file(path, text)) return {false, path + ": cannot open file"};
+  return parse_scenario(text, path, std::filesystem::path(path).parent_path().string(), scenario,
+                        options);
+}
+
+}  // namespace dmoc::config

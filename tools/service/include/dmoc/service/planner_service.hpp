@@ -1,0 +1,126 @@
+// The planner daemon without its transport: decoded-and-checked message handling, the
+// cycle that replans, checks and publishes, and the lockstep schedule. dmoc-planner wraps
+// it in LCM; playback tests drive it from recorded logs and compare what it publishes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/messages/messages.hpp"
+#include "dmoc/planner/receding_horizon.hpp"
+
+namespace dmoc::service {
+
+struct ServiceOptions {
+  planner::RecedingHorizonOptions horizon;
+  double rate = 20.0;          ///< replans per second
+  double far_from_plan = 2.0;  ///< m: a state this far from the plan replans from scratch
+  bool hold = true;            ///< before the first goal, hold the first measured position
+  int check_substeps = 2;      ///< exact-check samples per plan segment
+  /// Window replans that may fail in a row (flying the previous plan) before the window
+  /// is solved from the full plan instead (as after a hover fallback).
+  int failures_before_scratch = 3;
+  /// Full plans tried for a goal (one per cycle) before it is refused.
+  int goal_attempts = 3;
+  /// A state more than this ahead of the last accepted one (s), or not after it, is
+  /// rejected, unless clock_reset_states such states in a row agree with each other (the
+  /// vehicle's clock was reset or jumped).
+  double max_state_jump = 1.0;
+  int clock_reset_states = 3;
+  /// Plans are timed from the state they start from (its utime, not the cycle's time): a
+  /// tracking vehicle compares the plan's positions with its own at the same instant. A
+  /// cycle whose latest state is older than this (s), or newer than the cycle by more,
+  /// publishes no plan (the vehicle holds on its own when plans stop).
+  double max_state_age = 0.25;
+  /// A goal with an arrival time whose utime is further than this (s) from the cycle's
+  /// clock is refused (its arrival time would count from a meaningless instant).
+  double max_goal_offset = 60.0;
+  /// The physical envelope of a vehicle state: outside it a state is rejected (and
+  /// forgotten). Position: within the terrain's distance field box plus the margin (m),
+  /// or within +-position_limit where there is no terrain.
+  struct Envelope {
+    double position_margin = 50.0;
+    double position_limit = 1e4;
+    double max_speed = 60.0;  ///< m/s
+    double max_rate = 20.0;   ///< rad/s, each body axis
+    /// Reported controls may exceed the vehicle's bounds by this fraction of each range.
+    double control_margin = 0.1;
+  } envelope;
+};
+
+/// The options dmoc-planner --lockstep runs with: no wall-clock deadlines (iteration caps
+/// bound every solve), so that a run is reproducible and playback can recompute it.
+inline ServiceOptions lockstep_options(ServiceOptions options) {
+  options.horizon.replan_deadline = std::numeric_limits<double>::infinity();
+  options.horizon.full_deadline = std::numeric_limits<double>::infinity();
+  return options;
+}
+
+/// Where plans, statuses and log lines go (LCM and stderr in the daemon).
+struct ServiceOutput {
+  std::function<void(const plan_t&)> plan;
+  std::function<void(const planner_status_t&)> status;
+  std::function<void(int level, const char* text)> log;  ///< 0 error, 1 warn, 2 info, 3 debug
+};
+
+class PlannerService {
+ public:
+  /// scenario must outlive the service (its field and map are used by reference).
+  PlannerService(const ServiceOptions& options, config::Scenario& scenario, ServiceOutput output);
+
+  // Raw message bytes as received; anything undecodable or invalid is rejected with a log
+  // line and changes nothing.
+  void on_state(const void* data, int size);
+  void on_goal(const void* data, int size);
+  void on_map(const void* data, int size);
+
+  /// One planning cycle at time t_us (replan, exact check, publish plan and status, then
+  /// the real-time preparation of the next cycle's step).
+  void cycle(std::int64_t t_us);
+  /// Lockstep: runs a cycle when the latest state's time has reached the next cycle time
+  /// (the first state starts the schedule). Returns true when it ran one.
+  bool cycle_on_state_time();
+
+  bool has_state() const { return has_state_; }
+  std::int64_t state_utime() const { return state_utime_; }
+  std::int64_t goal_id() const { return goal_id_; }
+  const planner::RecedingHorizonPlanner& planner() const { return *planner_; }
+
+ private:
+  void log(int level, const char* format, ...) const;
+  void publish_status(planner_status_t& status, std::int32_t code, const char* text);
+  void prepare_next(double t);
+  bool plausible_time(std::int64_t utime);
+  /// Empty when the state is inside the envelope, else the reason.
+  std::string outside_envelope(const ContinuousState& state, const vehicle_state_t& message) const;
+
+  ServiceOptions options_;
+  config::Scenario& scenario_;
+  ServiceOutput output_;
+  std::unique_ptr<planner::RecedingHorizonPlanner> planner_;
+  ContinuousState state_;
+  Vector3 hold_ = Vector3::Zero();  ///< the last point held (station keeping)
+  double hold_yaw_ = 0.0;
+  bool has_hold_ = false;
+  Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();  ///< with state_
+  std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
+  int failures_ = 0;                  // consecutive cycles without a new plan
+  std::int64_t prepare_us_ = 0;       // the last preparation (real time)
+  std::int64_t clock_candidate_ = 0;  // the last state that broke time order
+  int clock_streak_ = 0;              // such states in a row that agree
+  long prepare_allocations_ = 0;      // heap allocations during it
+  int goal_attempts_ = 0;             // failed full plans for the current goal
+  bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
+  double plan_start_ = 0.0;
+  Vector3 goal_ = Vector3::Zero();
+  double goal_yaw_ = 0.0, goal_arrival_ = 0.0;  // arrival: s after goal_utime_, 0 none
+  std::int64_t goal_utime_ = 0;
+  plan_t plan_{};
+  planner_status_t status_{};
+};
+
+}  // namespace dmoc::service

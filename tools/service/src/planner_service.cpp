@@ -1,0 +1,388 @@
+#include "dmoc/service/planner_service.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <string>
+
+#include "dmoc/diagnostics/allocation_counter.hpp"
+#include "dmoc/planner/exact_check.hpp"
+
+namespace dmoc::service {
+
+using namespace dmoc::planner;
+
+PlannerService::PlannerService(const ServiceOptions& options, config::Scenario& scenario,
+                               ServiceOutput output)
+    : options_(options),
+      scenario_(scenario),
+      output_(std::move(output)),
+      planner_(std::make_unique<RecedingHorizonPlanner>(scenario.problem, options.horizon)) {
+  messages::reserve(plan_);
+}
+
+void PlannerService::log(int level, const char* format, ...) const {
+  if (!output_.log) return;
+  char text[256];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  output_.log(level, text);
+}
+
+void PlannerService::on_state(const void* data, int size) {
+  vehicle_state_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason) ||
+      !(reason = messages::check(message)).empty()) {
+    log(1, "rejected state: %s", reason.c_str());
+    return;
+  }
+  const ContinuousState state = messages::to_state(message);
+  if (const std::string outside = outside_envelope(state, message); !outside.empty()) {
+    log(1, "rejected state: %s", outside.c_str());
+    return;
+  }
+  if (has_state_ && !plausible_time(message.utime)) return;
+  state_ = state;
+  applied_u_ = Vector2(message.u_c, message.u_psi);
+  applied_alpha_ = Vector2(message.alpha_p, message.alpha_r);
+  state_utime_ = message.utime;
+  has_state_ = true;
+}
+
+std::string PlannerService::outside_envelope(const ContinuousState& state,
+                                             const vehicle_state_t& message) const {
+  const ServiceOptions::Envelope& e = options_.envelope;
+  char text[160];
+  Vector3 low = Vector3::Constant(-e.position_limit), high = Vector3::Constant(e.position_limit);
+  if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
+    const GridGeometry& g = field->grid();
+    low = g.origin - Vector3::Constant(e.position_margin);
+    high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1) +
+           Vector3::Constant(e.position_margin);
+  }
+  if ((state.p.array() < low.array()).any() || (state.p.array() > high.array()).any()) {
+    std::snprintf(text, sizeof text, "position (%.3g, %.3g, %.3g) outside the map box + %.0f m",
+                  state.p.x(), state.p.y(), state.p.z(), e.position_margin);
+    return text;
+  }
+  if (!(state.v.norm() <= e.max_speed)) {
+    std::snprintf(text, sizeof text, "speed %.3g m/s above %.0f m/s", state.v.norm(), e.max_speed);
+    return text;
+  }
+  if (!(state.Omega.cwiseAbs().maxCoeff() <= e.max_rate)) {
+    std::snprintf(text, sizeof text, "body rate %.3g rad/s above %.0f rad/s",
+                  state.Omega.cwiseAbs().maxCoeff(), e.max_rate);
+    return text;
+  }
+  // The applied controls, within the vehicle's bounds widened by the margin.
+  const ControlBounds& b = scenario_.problem.vehicle.bounds;
+  const double m = e.control_margin;
+  struct Range {
+    const char* name;
+    double value, low, high;
+  } ranges[] = {{"u_c", message.u_c, b.u_c_min, b.u_c_max},
+                {"u_psi", message.u_psi, -b.u_psi_max, b.u_psi_max},
+                {"alpha_p", message.alpha_p, -b.alpha_p_max, b.alpha_p_max},
+                {"alpha_r", message.alpha_r, -b.alpha_r_max, b.alpha_r_max}};
+  for (const Range& r : ranges) {
+    const double slack = m * (r.high - r.low);
+    if (!(r.value >= r.low - slack && r.value <= r.high + slack)) {
+      std::snprintf(text, sizeof text, "applied %s = %.3g outside [%.3g, %.3g]", r.name, r.value,
+                    r.low, r.high);
+      return text;
+    }
+  }
+  return {};
+}
+
+bool PlannerService::plausible_time(std::int64_t utime) {
+  // Time moves forward by less than max_state_jump. A state that breaks this is rejected
+  // and forgotten: one state from the future cannot make later ones stale. Only a run of
+  // clock_reset_states states that agree with each other (a restarted vehicle clock) is
+  // followed.
+  const auto jump_limit = static_cast<std::int64_t>(options_.max_state_jump * 1e6);
+  const std::int64_t ahead = utime - state_utime_;
+  if (ahead > 0 && ahead <= jump_limit) {
+    clock_streak_ = 0;
+    return true;
+  }
+  const bool continues =
+      clock_streak_ > 0 && utime > clock_candidate_ && utime - clock_candidate_ <= jump_limit;
+  clock_streak_ = continues ? clock_streak_ + 1 : 1;
+  clock_candidate_ = utime;
+  if (clock_streak_ >= options_.clock_reset_states) {
+    log(1, "vehicle clock moved by %.3f s over %d consistent states: following it",
+        1e-6 * static_cast<double>(ahead), clock_streak_);
+    clock_streak_ = 0;
+    next_cycle_ = 0;  // lockstep: the schedule restarts on the new clock
+    return true;
+  }
+  if (ahead <= 0) {
+    log(1, "rejected state: stale or out of order (utime %lld <= %lld)",
+        static_cast<long long>(utime), static_cast<long long>(state_utime_));
+  } else {
+    log(1, "rejected state: %.3f s ahead of the last one (more than %.3f s)",
+        1e-6 * static_cast<double>(ahead), options_.max_state_jump);
+  }
+  return false;
+}
+
+void PlannerService::on_goal(const void* data, int size) {
+  goal_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason) ||
+      !(reason = messages::check(message)).empty()) {
+    log(1, "rejected goal: %s", reason.c_str());
+    return;
+  }
+  const Vector3 p(message.p[0], message.p[1], message.p[2]);
+  if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
+    const GridGeometry& g = field->grid();
+    const Vector3 high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
+    if ((p.array() < g.origin.array()).any() || (p.array() > high.array()).any()) {
+      log(1, "rejected goal %lld: outside the map", static_cast<long long>(message.goal_id));
+      return;
+    }
+    if (field->distance(p) < scenario_.problem.terrain.safety_distance) {
+      log(1, "rejected goal %lld: inside the terrain or closer than d_s",
+          static_cast<long long>(message.goal_id));
+      return;
+    }
+    const planner::ProblemDefinition& P = scenario_.problem;
+    const auto& c = P.corridor;
+    if (p.z() > P.ceiling || (c.enabled && !(p.x() >= c.x_min && p.x() <= c.x_max &&
+                                             p.y() >= c.y_min && p.y() <= c.y_max))) {
+      log(1, "rejected goal %lld: above the scenario's ceiling or outside its corridor",
+          static_cast<long long>(message.goal_id));
+      return;
+    }
+  }
+  const double arrival = message.has_arrival_time ? message.arrival_time : 0.0;
+  if ((has_goal_ || goal_pending_) && message.goal_id == goal_id_ && p == goal_ &&
+      message.yaw == goal_yaw_ && arrival == goal_arrival_) {
+    // A client resending until acknowledged: the goal being flown, not a new one.
+    log(3, "goal %lld again: already flying it", static_cast<long long>(message.goal_id));
+    return;
+  }
+  goal_ = p;
+  goal_yaw_ = message.yaw;
+  goal_id_ = message.goal_id;
+  goal_arrival_ = arrival;
+  goal_utime_ = message.utime;
+  goal_pending_ = true;
+  goal_attempts_ = 0;
+  log(2, "goal %lld: (%.1f, %.1f, %.1f)", static_cast<long long>(message.goal_id), p.x(), p.y(),
+      p.z());
+}
+
+void PlannerService::on_map(const void* data, int size) {
+  map_update_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason)) {
+    log(1, "rejected map: %s", reason.c_str());
+    return;
+  }
+  if (!scenario_.field) {
+    log(1, "rejected map %lld: the scenario has no terrain",
+        static_cast<long long>(message.map_id));
+    return;
+  }
+  // Walked without recursion first: octomap's reader recurses once per level it is told
+  // of, so a blob of inner nodes exhausts the stack.
+  if (const messages::Check shape = messages::check_octomap_binary(message.data); !shape.empty()) {
+    log(1, "rejected map %lld: %s", static_cast<long long>(message.map_id), shape.c_str());
+    return;
+  }
+  std::istringstream blob(std::string(message.data.begin(), message.data.end()));
+  auto tree = std::make_shared<octomap::OcTree>(0.1);
+  if (!tree->readBinary(blob) || tree->size() == 0) {
+    log(1, "rejected map %lld: not a binary OctoMap", static_cast<long long>(message.map_id));
+    return;
+  }
+  const GridGeometry& g = scenario_.field->grid();
+  const Vector3 low = g.origin - Vector3::Constant(0.5 * g.resolution);
+  const Vector3 high = low + g.resolution * Vector3(g.nx, g.ny, g.nz);
+  *scenario_.field = SignedDistanceField::from_octree(*tree, low, high, g.resolution);
+  scenario_.map = tree;
+  planner_ = std::make_unique<RecedingHorizonPlanner>(scenario_.problem, options_.horizon);
+  goal_pending_ = has_goal_;  // the full plan is redone on the new map
+  has_goal_ = false;
+  log(2, "map %lld loaded; replanning", static_cast<long long>(message.map_id));
+}
+
+bool PlannerService::cycle_on_state_time() {
+  if (!has_state_) return false;
+  const auto period = static_cast<std::int64_t>(std::llround(1e6 / options_.rate));
+  if (next_cycle_ == 0) next_cycle_ = state_utime_;
+  if (state_utime_ < next_cycle_) return false;
+  cycle(state_utime_);
+  while (next_cycle_ <= state_utime_)
+    next_cycle_ += period;
+  return true;
+}
+
+void PlannerService::cycle(std::int64_t t_us) {
+  planner_status_t& status = status_;
+  status = planner_status_t{};
+  status.utime = t_us;
+  status.allocations = -1;
+  if (!has_state_) {
+    publish_status(status, 0, "waiting for a vehicle state");
+    return;
+  }
+  const double age = 1e-6 * static_cast<double>(t_us - state_utime_);
+  if (!(std::abs(age) <= options_.max_state_age)) {
+    char text[80];
+    std::snprintf(text, sizeof text, "no fresh vehicle state (the last is %.3g s %s)",
+                  std::abs(age), age > 0.0 ? "old" : "ahead of this clock");
+    publish_status(status, 0, text);
+    return;
+  }
+  // Timed from the measurement: the plan starts at its time plus the latency.
+  const double t = 1e-6 * static_cast<double>(state_utime_);
+  const auto start = std::chrono::steady_clock::now();
+  const bool far =
+      has_goal_ && has_plan_ &&
+      (state_.p - sample(planner_->plan(), t - plan_start_).p).norm() > options_.far_from_plan;
+  if (!has_goal_ && !goal_pending_ && options_.hold) {
+    // Station keeping until a goal comes: where the vehicle is, or, within 2 m of the
+    // last point held, that point again (refused goals must not ratchet it away).
+    const bool near_last = has_hold_ && (state_.p - hold_).norm() < 2.0;
+    goal_ = near_last ? hold_ : state_.p;
+    goal_yaw_ = near_last ? hold_yaw_ : std::atan2(state_.R(1, 0), state_.R(0, 0));
+    hold_ = goal_;
+    hold_yaw_ = goal_yaw_;
+    has_hold_ = true;
+    goal_id_ = 0;
+    goal_arrival_ = 0.0;
+    goal_pending_ = true;
+    log(2, "holding position (%.1f, %.1f, %.1f)", goal_.x(), goal_.y(), goal_.z());
+  }
+  // Recovery: a state far from the plan, or a run of failed window replans, leaves no plan
+  // worth warm-starting from; the window is then solved from the full plan.
+  const bool stuck = has_goal_ && failures_ >= options_.failures_before_scratch;
+  ReplanResult result;
+  if (goal_pending_ && goal_arrival_ > 0.0 &&
+      !(std::abs(1e-6 * static_cast<double>(t_us - goal_utime_)) <= options_.max_goal_offset)) {
+    // An arrival time counts from the goal's utime: one far from this clock is meaningless.
+    log(1, "goal %lld refused: its utime is %.3g s from the vehicle's clock (more than %.0f s)",
+        static_cast<long long>(goal_id_), 1e-6 * static_cast<double>(goal_utime_ - t_us),
+        options_.max_goal_offset);
+    goal_pending_ = options_.hold;  // hold where the vehicle is instead
+    has_goal_ = false;
+    goal_id_ = 0;
+    goal_ = state_.p;
+    goal_yaw_ = std::atan2(state_.R(1, 0), state_.R(0, 0));
+    goal_arrival_ = 0.0;
+  }
+  if (goal_pending_) {
+    // A goal's arrival time counts from its utime; a hold has none.
+    const double arrival =
+        goal_arrival_ > 0.0 ? goal_arrival_ - 1e-6 * static_cast<double>(t_us - goal_utime_) : 0.0;
+    if (goal_arrival_ > 0.0 && arrival <= 0.0) {
+      log(1, "goal %lld: its arrival time has passed; flying it at the optimal duration",
+          static_cast<long long>(goal_id_));
+    }
+    planner_->set_applied_controls(applied_u_, applied_alpha_);
+    status.kind = planner_status_t::KIND_FULL;
+    result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
+    goal_pending_ = false;
+    has_goal_ = result.source == PlanSource::new_plan;
+    if (has_goal_) {
+      goal_attempts_ = 0;
+    } else if (++goal_attempts_ < options_.goal_attempts) {
+      goal_pending_ = true;  // e.g. a full plan cut by its deadline: try again next cycle
+      log(1, "goal %lld: %s; trying again", static_cast<long long>(goal_id_), result.reason);
+    } else {
+      log(1, "goal %lld refused after %d attempts: %s", static_cast<long long>(goal_id_),
+          goal_attempts_, result.reason);
+      goal_attempts_ = 0;
+    }
+  } else {
+    if (far) log(1, "state is far from the plan: replanning from the full plan");
+    if (stuck) log(1, "%d failed replans: replanning from the full plan", failures_);
+    const long before = diagnostics::allocation_count();
+    planner_->set_applied_controls(applied_u_, applied_alpha_);
+    result = planner_->replan(state_, t, far || stuck);
+    status.kind = planner_status_t::KIND_WINDOW;
+    if (diagnostics::counting())
+      status.allocations = diagnostics::allocation_count() - before + prepare_allocations_;
+    status.prepare_us = result.prepared ? prepare_us_ : 0;
+  }
+  const auto solved = std::chrono::steady_clock::now();
+  // The exact check of what will be published; a new plan that fails it is not flown.
+  double min_clearance = -1.0;
+  if (scenario_.map) {
+    ExactCheckOptions check;
+    check.substeps = options_.check_substeps;
+    const BodyGeometry& body = scenario_.problem.vehicle.body;
+    const double d_s = scenario_.problem.terrain.safety_distance;
+    ExactCheckResult exact = check_plan(planner_->plan(), body, *scenario_.map, d_s, check);
+    if (!exact.ok && result.source == PlanSource::new_plan) {
+      log(1, "plan fails the exact check (clearance %.3f m): falling back", exact.min_clearance);
+      const SolveSummary summary = result.summary;
+      result = planner_->reject_new_plan(state_, t, "new plan failed the exact clearance check");
+      result.summary = summary;
+      exact = check_plan(planner_->plan(), body, *scenario_.map, d_s, check);
+    }
+    min_clearance = exact.min_clearance;
+  }
+  const auto checked = std::chrono::steady_clock::now();
+  const double solve_us = std::chrono::duration<double, std::micro>(solved - start).count();
+  const double check_us = std::chrono::duration<double, std::micro>(checked - solved).count();
+  failures_ = result.source == PlanSource::new_plan ? 0 : failures_ + 1;
+  std::int32_t plan_status = plan_t::STATUS_OK;
+  if (result.source == PlanSource::previous_shifted) plan_status = plan_t::STATUS_PREVIOUS_SHIFTED;
+  if (result.source == PlanSource::hover) plan_status = plan_t::STATUS_HOVER;
+  plan_start_ = result.start_time;
+  has_plan_ = true;
+  ++plan_id_;
+  messages::to_plan(planner_->plan(), t_us, plan_id_,
+                    static_cast<std::int64_t>(std::llround(result.start_time * 1e6)), plan_status,
+                    plan_);
+  for (int i = 0; i < 3; ++i)
+    plan_.external_force[i] = planner_->plan_external_force()[i];
+  if (output_.plan) output_.plan(plan_);
+  status.plan_id = plan_id_;
+  status.goal_id = goal_id_;
+  status.solve_us = static_cast<std::int64_t>(solve_us);
+  status.check_us = static_cast<std::int64_t>(check_us);
+  status.iterations = result.summary.iterations;
+  status.cost = result.summary.cost;
+  // A real-time plan is its step re-integrated: its violation is the re-integration's.
+  status.max_violation = result.summary.status == SolveStatus::real_time_step
+                             ? result.dynamics_residual
+                             : result.summary.max_violation;
+  status.min_clearance = min_clearance;
+  publish_status(status, plan_status, result.source == PlanSource::new_plan ? "ok" : result.reason);
+  log(3, "plan %lld: %s, %d iterations, %.0f us", static_cast<long long>(plan_id_),
+      to_string(result.source), result.summary.iterations, solve_us);
+  prepare_next(t);
+}
+
+void PlannerService::prepare_next(double t) {
+  // Real time: the next cycle's step is linearized and factorized now, before its state.
+  const long before = diagnostics::allocation_count();
+  const auto start = std::chrono::steady_clock::now();
+  planner_->prepare(t + 1.0 / options_.rate);
+  prepare_us_ = static_cast<std::int64_t>(
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+  prepare_allocations_ = diagnostics::allocation_count() - before;
+}
+
+void PlannerService::publish_status(planner_status_t& status, std::int32_t code, const char* text) {
+  status.status = code;
+  std::memset(status.text, 0, sizeof status.text);
+  std::strncpy(reinterpret_cast<char*>(status.text), text, sizeof status.text - 1);
+  if (output_.status) output_.status(status);
+}
+
+}  // namespace dmoc::service

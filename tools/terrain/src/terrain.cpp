@@ -1,0 +1,297 @@
+#include "dmoc/terrain/terrain.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace dmoc::terrain {
+
+double HeightGrid::height(double x, double y) const {
+  const double u = std::clamp((x - x_center0) / cellsize, 0.0, columns - 1.0);
+  const double v = std::clamp((y - y_center0) / cellsize, 0.0, rows - 1.0);
+  const int i = std::min(static_cast<int>(u), std::max(columns - 2, 0));
+  const int j = std::min(static_cast<int>(v), std::max(rows - 2, 0));
+  const double s = u - i, t = v - j;
+  const int i1 = std::min(i + 1, columns - 1), j1 = std::min(j + 1, rows - 1);
+  return (1 - s) * (1 - t) * at(i, j) + s * (1 - t) * at(i1, j) + (1 - s) * t * at(i, j1) +
+         s * t * at(i1, j1);
+}
+
+namespace {
+
+std::string lower(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
+}
+
+bool parse_number(const std::string& token, double& value) {
+  char* end = nullptr;
+  value = std::strtod(token.c_str(), &end);
+  return end != token.c_str() && *end == '\0' && std::isfinite(value);
+}
+
+}  // namespace
+
+ParseResult parse_esri_ascii(const std::string& text, const std::string& source, HeightGrid& grid) {
+  ParseResult result;
+  auto fail = [&](int line, const std::string& why) {
+    result.error = source + ":" + std::to_string(line) + ": " + why;
+    return result;
+  };
+  std::istringstream in(text);
+  std::string line;
+  int line_number = 0;
+  double ncols = -1, nrows = -1, x = NAN, y = NAN, cellsize = -1, nodata = NAN;
+  bool x_center = false, y_center = false, has_nodata = false;
+  // Header: "key value" lines until the first line that starts with a number.
+  std::streampos data_start = 0;
+  int data_line = 0;
+  while (true) {
+    data_start = in.tellg();
+    if (!std::getline(in, line))
+      return fail(line_number + 1, "missing data: the file ends in the header");
+    ++line_number;
+    std::istringstream fields(line);
+    std::string key, value, extra;
+    if (!(fields >> key)) continue;  // blank line
+    double number;
+    if (parse_number(key, number) || key[0] == '-' ||
+        std::isdigit(static_cast<unsigned char>(key[0]))) {
+      data_line = line_number;
+      break;
+    }
+    if (!(fields >> value)) return fail(line_number, "header key '" + key + "' has no value");
+    if (fields >> extra) return fail(line_number, "header line has more than a key and a value");
+    if (!parse_number(value, number)) {
+      return fail(line_number, "header value '" + value + "' of '" + key + "' is not a number");
+    }
+    const std::string k = lower(key);
+    if (k == "ncols")
+      ncols = number;
+    else if (k == "nrows")
+      nrows = number;
+    else if (k == "xllcorner" || k == "xllcenter") {
+      x = number;
+      x_center = k == "xllcenter";
+    } else if (k == "yllcorner" || k == "yllcenter") {
+      y = number;
+      y_center = k == "yllcenter";
+    } else if (k == "cellsize")
+      cellsize = number;
+    else if (k == "nodata_value") {
+      nodata = number;
+      has_nodata = true;
+    } else
+      return fail(line_number, "unknown header key '" + key + "'");
+  }
+  if (ncols < 1 || ncols != std::floor(ncols))
+    return fail(data_line, "header: ncols must be a positive integer");
+  if (nrows < 1 || nrows != std::floor(nrows))
+    return fail(data_line, "header: nrows must be a positive integer");
+  if (!std::isfinite(x)) return fail(data_line, "header: xllcorner or xllcenter is missing");
+  if (!std::isfinite(y)) return fail(data_line, "header: yllcorner or yllcenter is missing");
+  if (!(cellsize > 0.0)) return fail(data_line, "header: cellsize must be positive");
+
+  HeightGrid out;
+  out.columns = static_cast<int>(ncols);
+  out.rows = static_cast<int>(nrows);
+  out.cellsize = cellsize;
+  out.x_center0 = x_center ? x : x + 0.5 * cellsize;
+  out.y_center0 = y_center ? y : y + 0.5 * cellsize;
+  out.z.assign(static_cast<std::size_t>(out.columns) * out.rows, 0.0);
+  std::vector<std::uint8_t> missing(out.z.size(), 0);
+  in.clear();
+  in.seekg(data_start);
+  line_number = data_line - 1;
+  int row = 0;
+  while (row < out.rows && std::getline(in, line)) {
+    ++line_number;
+    std::istringstream fields(line);
+    std::string token;
+    int column = 0;
+    const int j = out.rows - 1 - row;  // the first data row is the northernmost
+    while (fields >> token) {
+      double value;
+      if (!parse_number(token, value)) {
+        return fail(line_number,
+                    "value '" + token + "' in row " + std::to_string(row + 1) + " is not a number");
+      }
+      if (column >= out.columns) {
+        return fail(line_number, "row " + std::to_string(row + 1) + " has more than ncols = " +
+                                     std::to_string(out.columns) + " values");
+      }
+      if (has_nodata && value == nodata)
+        missing[static_cast<std::size_t>(j) * out.columns + column] = 1;
+      out.at(column, j) = value;
+      ++column;
+    }
+    if (column == 0) {
+      --line_number;  // blank lines between rows are skipped
+      ++line_number;
+      continue;
+    }
+    if (column != out.columns) {
+      return fail(line_number, "row " + std::to_string(row + 1) + " has " + std::to_string(column) +
+                                   " values, expected ncols = " + std::to_string(out.columns));
+    }
+    ++row;
+  }
+  if (row < out.rows) {
+    return fail(line_number + 1, "truncated: " + std::to_string(row) +
+                                     " of nrows = " + std::to_string(out.rows) + " rows");
+  }
+  std::string token;
+  while (std::getline(in, line)) {
+    ++line_number;
+    std::istringstream fields(line);
+    if (fields >> token)
+      return fail(line_number, "more data rows than nrows = " + std::to_string(out.rows));
+  }
+
+  // NODATA: fill from valid 4-neighbours, sweep by sweep.
+  int remaining = 0;
+  for (auto m : missing)
+    remaining += m;
+  result.nodata_cells = remaining;
+  if (remaining == static_cast<int>(missing.size())) return fail(data_line, "every cell is NODATA");
+  while (remaining > 0) {
+    std::vector<std::uint8_t> next = missing;
+    for (int j = 0; j < out.rows; ++j) {
+      for (int i = 0; i < out.columns; ++i) {
+        const std::size_t c = static_cast<std::size_t>(j) * out.columns + i;
+        if (!missing[c]) continue;
+        double sum = 0.0;
+        int count = 0;
+        const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+        for (int n = 0; n < 4; ++n) {
+          const int a = i + di[n], b = j + dj[n];
+          if (a < 0 || b < 0 || a >= out.columns || b >= out.rows) continue;
+          const std::size_t d = static_cast<std::size_t>(b) * out.columns + a;
+          if (missing[d]) continue;
+          sum += out.z[d];
+          ++count;
+        }
+        if (count > 0) {
+          out.z[c] = sum / count;
+          next[c] = 0;
+          --remaining;
+        }
+      }
+    }
+    missing.swap(next);
+  }
+  grid = std::move(out);
+  result.ok = true;
+  return result;
+}
+
+ParseResult load_esri_ascii(const std::string& path, HeightGrid& grid) {
+  std::ifstream file(path);
+  if (!file) return {false, path + ": cannot open file", 0};
+  std::ostringstream text;
+  text << file.rdbuf();
+  return parse_esri_ascii(text.str(), path, grid);
+}
+
+double canyon_centre_y(const CanyonParameters& c, double x) {
+  return c.bend_amplitude * std::sin(M_PI * c.bends * std::clamp(x, 0.0, c.length) / c.length);
+}
+
+HeightGrid make_canyon(const CanyonParameters& c) {
+  HeightGrid grid;
+  grid.cellsize = c.cellsize;
+  const double x0 = -c.margin, x1 = c.length + c.margin;
+  const double half_span = c.bend_amplitude + 0.5 * c.width + c.depth * c.wall_slope + c.margin;
+  grid.columns = static_cast<int>(std::ceil((x1 - x0) / c.cellsize)) + 1;
+  grid.rows = static_cast<int>(std::ceil(2.0 * half_span / c.cellsize)) + 1;
+  grid.x_center0 = x0;
+  grid.y_center0 = -half_span;
+  grid.z.assign(static_cast<std::size_t>(grid.columns) * grid.rows, 0.0);
+  // Value noise on a 3 m lattice, smoothly interpolated, for the walls.
+  std::mt19937 random(c.seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const double lattice = 3.0;
+  const int lx = static_cast<int>((x1 - x0) / lattice) + 3,
+            ly = static_cast<int>(2 * half_span / lattice) + 3;
+  std::vector<double> noise(static_cast<std::size_t>(lx) * ly);
+  for (double& n : noise)
+    n = uniform(random);
+  auto smooth_noise = [&](double x, double y) {
+    const double u = (x - x0) / lattice, v = (y + half_span) / lattice;
+    const int i = static_cast<int>(u), j = static_cast<int>(v);
+    const double s = u - i, t = v - j;
+    const double ss = s * s * (3 - 2 * s), tt = t * t * (3 - 2 * t);
+    auto n = [&](int a, int b) {
+      return noise[static_cast<std::size_t>(std::min(b, ly - 1)) * lx + std::min(a, lx - 1)];
+    };
+    return (1 - ss) * (1 - tt) * n(i, j) + ss * (1 - tt) * n(i + 1, j) +
+           (1 - ss) * tt * n(i, j + 1) + ss * tt * n(i + 1, j + 1);
+  };
+  for (int j = 0; j < grid.rows; ++j) {
+    for (int i = 0; i < grid.columns; ++i) {
+      const double x = grid.x_center0 + i * c.cellsize, y = grid.y_center0 + j * c.cellsize;
+      // Distance outside the floor, measured across the corridor; the ends are closed.
+      double across = std::abs(y - canyon_centre_y(c, x)) - 0.5 * c.width;
+      const double beyond_end = std::max(-x, x - c.length);
+      across = std::max(across, beyond_end);
+      const double rise = std::clamp(across / (c.depth * c.wall_slope), 0.0, 1.0);
+      const double wall = c.depth * rise * rise * (3 - 2 * rise);  // smooth wall profile
+      const double rough = c.roughness * smooth_noise(x, y) * 4.0 * rise * (1.0 - rise);
+      grid.at(i, j) = wall + rough;
+    }
+  }
+  return grid;
+}
+
+std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const OctreeOptions& o) {
+  auto tree = std::make_unique<octomap::OcTree>(o.resolution);
+  const double r = o.resolution;
+  double x_lo = grid.x_center0 - 0.5 * grid.cellsize, y_lo = grid.y_center0 - 0.5 * grid.cellsize;
+  double x_hi = x_lo + grid.columns * grid.cellsize, y_hi = y_lo + grid.rows * grid.cellsize;
+  if (o.crop) {
+    x_lo = std::max(x_lo, o.x_min);
+    y_lo = std::max(y_lo, o.y_min);
+    x_hi = std::min(x_hi, o.x_max);
+    y_hi = std::min(y_hi, o.y_max);
+  }
+  for (double x = std::floor(x_lo / r) * r + 0.5 * r; x < x_hi; x += r) {
+    for (double y = std::floor(y_lo / r) * r + 0.5 * r; y < y_hi; y += r) {
+      const double ground = grid.height(x, y);
+      for (double z = std::floor(o.z_min / r) * r + 0.5 * r; z < o.z_max; z += r) {
+        tree->updateNode(octomap::point3d(x, y, z), z < ground, true);
+      }
+    }
+  }
+  tree->updateInnerOccupancy();
+  tree->prune();
+  return tree;
+}
+
+std::unique_ptr<octomap::OcTree> load_octree(const std::string& path, std::string& error) {
+  const bool binary = path.size() > 3 && path.substr(path.size() - 3) == ".bt";
+  std::unique_ptr<octomap::OcTree> tree;
+  if (binary) {
+    tree = std::make_unique<octomap::OcTree>(0.1);
+    if (!tree->readBinary(path)) {
+      error = path + ": not a readable binary OctoMap (.bt)";
+      return nullptr;
+    }
+    return tree;
+  }
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path));
+  auto* octree = dynamic_cast<octomap::OcTree*>(any.get());
+  if (!octree) {
+    error = path + ": not a readable OcTree (.ot) file";
+    return nullptr;
+  }
+  any.release();
+  return std::unique_ptr<octomap::OcTree>(octree);
+}
+
+}  // namespace dmoc::terrain
