@@ -517,4 +517,48 @@ TEST_F(BadInput, AStaleStateMakesNoPlan) {
   EXPECT_EQ(plans_.size(), plans + 1);
 }
 
+// A gust or a tracking error can put the vehicle inside d_s. The terrain rows at the fixed
+// initial knot are then infeasible, and the exact check fails at the first sample: the
+// planner made no plan at all (the fuzzer's finding). It now plans from there: no closer
+// to the terrain than the vehicle starts, and d_s regained by a quarter of the plan.
+TEST_F(BadInput, AVehicleInsideTheSafetyDistancePlansItsWayBackOut) {
+  const config::Scenario& scenario = *shared_;
+  const BodyGeometry& body = scenario.problem.vehicle.body;
+  const double d_s = scenario.problem.terrain.safety_distance;
+  const planner::ExactCheckOptions exact;
+  auto clearance = [&](const Matrix3& R, const Vector3& p) {
+    return planner::hull_clearance(*scenario.map, body, R, p, exact);
+  };
+  // Down towards the canyon floor until the hull is 0.2 m from it.
+  while (clearance(state_.R, state_.p) > 0.2)
+    state_.p.z() -= 0.01;
+  const double start = clearance(state_.R, state_.p);
+  ASSERT_GT(start, 0.1);
+  ASSERT_LT(start, d_s - 0.25);
+  std::int64_t utime = 1000000;
+  fly_to(utime);  // the hold: a full plan
+  EXPECT_TRUE(warned("inside d_s"));
+  send_goal(goal(10.0, 6.0, 3.0));
+  for (int cycle = 0; cycle < 6; ++cycle)
+    fly_to(utime += 50000);  // the goal's full plan, then windows, from the same state
+  ASSERT_EQ(plans_.size(), 7u);
+  planner::Trajectory x(plan_t::MAX_KNOTS);
+  int windows = 0;
+  for (std::size_t i = 0; i < plans_.size(); ++i) {
+    SCOPED_TRACE("plan " + std::to_string(i));
+    EXPECT_EQ(plans_[i].status, plan_t::STATUS_OK) << statuses_[i].text;
+    ASSERT_TRUE(messages::to_trajectory(plans_[i], x));
+    windows += statuses_[i].kind == planner_status_t::KIND_WINDOW;
+    // Never within half the starting clearance of the terrain, and d_s from a quarter on.
+    for (int k = 0; k <= x.N; ++k) {
+      const double c = clearance(x.knots[k].R, x.knots[k].p);
+      EXPECT_GT(c, 0.5 * start) << "knot " << k;
+      if (k >= x.N / 4) {
+        EXPECT_GT(c, d_s - 0.01) << "knot " << k << " of " << x.N;
+      }
+    }
+  }
+  EXPECT_GE(windows, 4);
+}
+
 }  // namespace

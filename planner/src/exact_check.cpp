@@ -140,6 +140,7 @@ ExactCheckResult check_plan(const Trajectory& x, const BodyGeometry& body,
   // Only clearances below max(d_s, the minimum so far) can change the result, so each
   // pose searches no farther than that (the voxels near the hull, not within 3 m).
   ExactCheckOptions pose_options = options;
+  const double ramp = std::max(1.0, options.recovery_fraction * x.N) * substeps;  // samples
   for (int s = 0; s < samples; ++s) {
     const double t = x.h * s / substeps;
     const Knot pose = sample(x, t);
@@ -147,11 +148,16 @@ ExactCheckResult check_plan(const Trajectory& x, const BodyGeometry& body,
         std::min(options.search_radius, std::max(safety_distance, result.min_clearance));
     const double clearance = hull_clearance(tree, body, pose.R, pose.p, pose_options,
                                             &result.voxel_tests, &result.outside_map);
+    if (s == 0) result.start_clearance = clearance;
+    if (s == 0 && options.recover_from_start && clearance > 0.0 && clearance < safety_distance)
+      result.allowance = safety_distance - 0.5 * clearance;
     if (clearance < result.min_clearance) {
       result.min_clearance = clearance;
       result.min_clearance_time = t;
     }
-    if (clearance < safety_distance && result.first_violation_time < 0.0) {
+    const double progress = std::min(1.0, s / ramp);
+    const double bound = safety_distance - result.allowance * (1.0 - progress * progress);
+    if (clearance < bound && result.first_violation_time < 0.0) {
       result.first_violation_time = t;
     }
   }

@@ -49,8 +49,9 @@ bool is_valid(const ProblemDefinition& P) {
   finite = finite && (!c.enabled ||
                       (std::isfinite(c.x_min) && std::isfinite(c.x_max) && std::isfinite(c.y_min) &&
                        std::isfinite(c.y_max) && c.x_min < c.x_max && c.y_min < c.y_max));
-  finite = finite && std::isfinite(P.terrain.safety_distance) && !std::isnan(P.ceiling) &&
-           !(P.terrain.enabled() && P.terrain.field == nullptr);
+  finite = finite && std::isfinite(P.terrain.safety_distance) &&
+           std::isfinite(P.terrain.shortfall) && std::isfinite(P.terrain.recovery_fraction) &&
+           !std::isnan(P.ceiling) && !(P.terrain.enabled() && P.terrain.field == nullptr);
   const AnalyticFloor& f = P.floor;
   finite = finite && std::isfinite(f.amplitude) && std::isfinite(f.frequency_x) &&
            std::isfinite(f.frequency_y) && std::isfinite(f.offset);

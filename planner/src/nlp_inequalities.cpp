@@ -33,7 +33,7 @@ void TrajectoryNlp::write_inequality_values(const Trajectory& x, std::span<doubl
     if (terrain.enabled()) {
       for (int j = 0; j < body.sphere_count; ++j) {
         knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
-                       body.spheres[j].radius, terrain.safety_distance, false, clearance);
+                       body.spheres[j].radius, terrain.safety_at(k, N), false, clearance);
         g[row++] = clearance.value;
       }
     }
@@ -51,7 +51,7 @@ void TrajectoryNlp::write_inequality_values(const Trajectory& x, std::span<doubl
       for (int j = 0; j < body.sphere_count; ++j) {
         midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
                            h, body.spheres[j].center, body.spheres[j].radius,
-                           terrain.safety_distance, false, clearance);
+                           terrain.safety_at(k + 0.5, N), false, clearance);
         g[row++] = clearance.value;
       }
     }
@@ -86,7 +86,7 @@ void TrajectoryNlp::write_inequality_jacobian(const Trajectory& x, BlockWriter& 
     if (terrain.enabled()) {
       for (int j = 0; j < body.sphere_count; ++j) {
         knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
-                       body.spheres[j].radius, terrain.safety_distance, false, clearance);
+                       body.spheres[j].radius, terrain.safety_at(k, N), false, clearance);
         w.block(row, v.delta(k), clearance.gradient.segment<3>(0).transpose());
         w.block(row, v.p(k), clearance.gradient.segment<3>(3).transpose());
         ++row;
@@ -106,7 +106,7 @@ void TrajectoryNlp::write_inequality_jacobian(const Trajectory& x, BlockWriter& 
       for (int j = 0; j < body.sphere_count; ++j) {
         midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
                            h, body.spheres[j].center, body.spheres[j].radius,
-                           terrain.safety_distance, false, clearance);
+                           terrain.safety_at(k + 0.5, N), false, clearance);
         const auto& gradient = clearance.gradient;
         w.block(row, v.delta(k), gradient.segment<3>(0).transpose());
         w.block(row, v.p(k), gradient.segment<3>(3).transpose());
@@ -149,7 +149,7 @@ void TrajectoryNlp::write_inequality_hessian(const Trajectory& x, std::span<cons
     if (terrain.enabled()) {
       for (int j = 0; j < body.sphere_count; ++j) {
         knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
-                       body.spheres[j].radius, terrain.safety_distance, true, clearance);
+                       body.spheres[j].radius, terrain.safety_at(k, N), true, clearance);
         const auto weighted = (y[row++] * clearance.hessian.topLeftCorner<6, 6>()).eval();
         w.symmetric(v.delta(k), v.delta(k), weighted.topLeftCorner<3, 3>());
         w.symmetric(v.delta(k), v.p(k), weighted.topRightCorner<3, 3>());
@@ -169,7 +169,7 @@ void TrajectoryNlp::write_inequality_hessian(const Trajectory& x, std::span<cons
       for (int j = 0; j < body.sphere_count; ++j) {
         midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
                            h, body.spheres[j].center, body.spheres[j].radius,
-                           terrain.safety_distance, true, clearance);
+                           terrain.safety_at(k + 0.5, N), true, clearance);
         const Eigen::Matrix<double, 13, 13> weighted = y[row++] * clearance.hessian;
         for (int first = 0; first < 5; ++first) {
           for (int second = first; second < 5; ++second) {

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/reintegrate.hpp"
 
 namespace dmoc::planner {
@@ -77,6 +79,37 @@ void admit_initial_position(ProblemDefinition& problem) {
     c.y_min = std::min(c.y_min, p.y() - margin);
     c.y_max = std::max(c.y_max, p.y() + margin);
   }
+}
+
+// The same for the terrain: a gust or a tracking error can put the vehicle inside d_s,
+// and the terrain rows at the fixed initial knot are then infeasible. d_s is lowered at
+// knot 0 to the clearance the vehicle has, less a slack for the measurement to come and
+// for stopping a motion towards the terrain (at most 0.4 of that clearance), and ramps
+// back over the first quarter of the knots: each plan regains d_s.
+void admit_initial_clearance(ProblemDefinition& problem) {
+  TerrainClearance& terrain = problem.terrain;
+  terrain.shortfall = 0.0;
+  const BoundaryConditions& b = problem.boundary;
+  if (!terrain.enabled() || !b.p_initial.allFinite() || !b.R_initial.allFinite() ||
+      !b.velocity_initial.allFinite()) {
+    return;
+  }
+  const BodyGeometry& body = problem.vehicle.body;
+  double clearance = std::numeric_limits<double>::infinity(), approach = 0.0;
+  for (int j = 0; j < body.sphere_count; ++j) {
+    const Vector3 centre = b.p_initial + b.R_initial * body.spheres[j].center;
+    Vector3 gradient;
+    const double c = terrain.field->distance(centre, &gradient) - body.spheres[j].radius;
+    if (c < clearance) {
+      clearance = c;
+      approach = std::max(0.0, -gradient.dot(b.velocity_initial));  // m/s towards the terrain
+    }
+  }
+  if (!std::isfinite(clearance) || clearance >= terrain.safety_distance) return;
+  constexpr double braking = 2.0;  // m/s^2 the plan may take to stop the approach
+  const double slack =
+      std::min(0.05 + approach * approach / (2.0 * braking), 0.4 * std::max(clearance, 0.0));
+  terrain.shortfall = terrain.safety_distance - (clearance - slack);
 }
 
 double yaw_of(const Matrix3& R) {
@@ -198,6 +231,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   problem.boundary.Omega_final.setZero();
   problem.boundary.velocity_final.setZero();
   admit_initial_position(problem);
+  admit_initial_clearance(problem);
   problem.duration = arrival;
   if (arrival > 0.0 &&
       !(arrival / options_.full_N >= base_.h_min && arrival / options_.full_N <= base_.h_max)) {
@@ -342,6 +376,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
     problem.boundary.velocity_initial = predicted.velocity_initial;
   }
   admit_initial_position(problem);
+  admit_initial_clearance(problem);
   status = window_solver_->update_problem(problem);
   if (status != Status::ok) return 0.0;
   window_guess(start, scratch, problem.boundary.p_initial);

@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "per target")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  double service_seconds = -1.0;
+  app.add_option("--service-seconds", service_seconds,
+                 "for the planner service target (default: --seconds)");
   app.add_option("--seed", seed, "mutation seed")->capture_default_str();
   app.add_option("--json", json, "write the summary here");
   if (const int code = process::parse(app, argc, argv); code >= 0) return code;
@@ -87,7 +90,8 @@ int main(int argc, char** argv) {
     });
   }
   fuzz::ServiceHarness harness(scenario, seed + 2);
-  run_for(seconds, runs[2], [&](fuzz::Findings& f) { harness.step(f); });
+  run_for(service_seconds >= 0.0 ? service_seconds : seconds, runs[2],
+          [&](fuzz::Findings& f) { harness.step(f); });
   const bool recovered = harness.recovers(10);
   if (saved_stderr >= 0) dup2(saved_stderr, 2);
   if (null >= 0) close(null);

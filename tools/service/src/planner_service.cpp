@@ -229,6 +229,27 @@ bool PlannerService::cycle_on_state_time() {
   return true;
 }
 
+Vector3 PlannerService::clear_of_terrain(const Vector3& p) const {
+  // A vehicle inside d_s holds where every body sphere, in any attitude, clears d_s by
+  // 0.1 m: moved out along the distance field's gradient (a few steps, as the field is not
+  // exactly a distance far from the surface).
+  const SignedDistanceField* field = scenario_.problem.terrain.field;
+  if (!field || !p.allFinite()) return p;
+  const BodyGeometry& body = scenario_.problem.vehicle.body;
+  double reach = 0.0;
+  for (int j = 0; j < body.sphere_count; ++j)
+    reach = std::max(reach, body.spheres[j].center.norm() + body.spheres[j].radius);
+  const double wanted = scenario_.problem.terrain.safety_distance + reach + 0.1;
+  Vector3 q = p;
+  for (int step = 0; step < 4; ++step) {
+    Vector3 gradient;
+    const double d = field->distance(q, &gradient);
+    if (!(d < wanted) || !(gradient.norm() > 0.5)) break;
+    q += (wanted - d) * gradient.normalized();
+  }
+  return q.allFinite() ? q : p;
+}
+
 void PlannerService::cycle(std::int64_t t_us) {
   planner_status_t& status = status_;
   status = planner_status_t{};
@@ -256,7 +277,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     // Station keeping until a goal comes: where the vehicle is, or, within 2 m of the
     // last point held, that point again (refused goals must not ratchet it away).
     const bool near_last = has_hold_ && (state_.p - hold_).norm() < 2.0;
-    goal_ = near_last ? hold_ : state_.p;
+    goal_ = near_last ? hold_ : clear_of_terrain(state_.p);
     goal_yaw_ = near_last ? hold_yaw_ : std::atan2(state_.R(1, 0), state_.R(0, 0));
     hold_ = goal_;
     hold_yaw_ = goal_yaw_;
@@ -323,17 +344,31 @@ void PlannerService::cycle(std::int64_t t_us) {
   if (scenario_.map) {
     ExactCheckOptions check;
     check.substeps = options_.check_substeps;
+    check.recover_from_start = true;  // as the optimizer's rows (admit_initial_clearance)
     const BodyGeometry& body = scenario_.problem.vehicle.body;
     const double d_s = scenario_.problem.terrain.safety_distance;
     ExactCheckResult exact = check_plan(planner_->plan(), body, *scenario_.map, d_s, check);
     if (!exact.ok && result.source == PlanSource::new_plan) {
-      log(1, "plan fails the exact check (clearance %.3f m): falling back", exact.min_clearance);
+      log(1,
+          "plan fails the exact check (clearance %.3f m at %.2f s, below its bound from %.2f s): "
+          "falling back",
+          exact.min_clearance, exact.min_clearance_time, exact.first_violation_time);
       const SolveSummary summary = result.summary;
       result = planner_->reject_new_plan(state_, t, "new plan failed the exact clearance check");
       result.summary = summary;
       exact = check_plan(planner_->plan(), body, *scenario_.map, d_s, check);
     }
     min_clearance = exact.min_clearance;
+    const bool recovering = exact.ok && exact.allowance > 0.0;
+    if (recovering != recovering_) {
+      if (recovering) {
+        log(1, "the vehicle is inside d_s (%.2f m from the terrain): the plan regains it",
+            exact.start_clearance);
+      } else {
+        log(2, "clear of the terrain by d_s again");
+      }
+      recovering_ = recovering;
+    }
   }
   const auto checked = std::chrono::steady_clock::now();
   const double solve_us = std::chrono::duration<double, std::micro>(solved - start).count();

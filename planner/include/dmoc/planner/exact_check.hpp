@@ -19,17 +19,25 @@ struct ExactCheckOptions {
   int substeps = 4;            ///< samples per segment (plus the final knot)
   double search_radius = 3.0;  ///< clearances above this are reported as this
   double tolerance = 1e-3;     ///< of the bisection on distance (m)
+  /// Recovery from inside d_s (as TerrainClearance::shortfall in the optimizer): when the
+  /// plan starts at a clearance c < d_s, the bound at its start is c / 2 and rises as
+  /// 1 - s^2 to d_s at knot recovery_fraction * N. A plan so accepted never gets within
+  /// half its starting clearance of the terrain, and regains d_s.
+  bool recover_from_start = false;
+  double recovery_fraction = 0.25;
 };
 
 struct ExactCheckResult {
-  bool ok = false;             ///< min_clearance >= safety_distance everywhere
+  bool ok = false;             ///< min_clearance >= safety_distance everywhere (or the ramp)
   double min_clearance = 0.0;  ///< hull to occupied voxels (m); negative: penetration; exact
                                ///< below search_radius
   double min_clearance_time = 0.0;
   double first_violation_time = -1.0;  ///< first sample with clearance < d_s; -1 if none
   int samples = 0;
   int voxel_tests = 0;
-  bool outside_map = false;  ///< some sample lies beyond the map's key range: not ok
+  bool outside_map = false;      ///< some sample lies beyond the map's key range: not ok
+  double allowance = 0.0;        ///< d_s lowered by this at the start (recover_from_start)
+  double start_clearance = 0.0;  ///< at the first sample
 };
 
 /// Minimum distance between the hull placed at (R, p) and occupied voxels (capped at

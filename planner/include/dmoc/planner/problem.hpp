@@ -3,6 +3,7 @@
 // of the constraints.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <span>
@@ -93,7 +94,19 @@ struct TerrainClearance {
   const SignedDistanceField* field = nullptr;  ///< not owned; must outlive the solver
   double safety_distance = 0.5;                ///< d_s (m)
   bool at_midpoints = true;
+  /// Recovery from inside d_s (the initial knot is fixed by the measurement): d_s is
+  /// lowered by `shortfall` at knot 0, and the allowance falls as 1 - s^2 (s = k / K, a
+  /// climb-out at constant acceleration from rest) to zero at knot K = recovery_fraction N.
+  /// 0: none.
+  double shortfall = 0.0;
+  double recovery_fraction = 0.25;
   bool enabled() const { return field != nullptr; }
+  /// d_s at (fractional) knot k of N.
+  double safety_at(double k, int N) const {
+    if (!(shortfall > 0.0)) return safety_distance;
+    const double s = std::min(1.0, k / std::max(1.0, recovery_fraction * N));
+    return safety_distance - shortfall * (1.0 - s * s);
+  }
 };
 
 struct ProblemDefinition {

@@ -91,6 +91,7 @@ class PlannerService {
   const planner::RecedingHorizonPlanner& planner() const { return *planner_; }
 
  private:
+  Vector3 clear_of_terrain(const Vector3& p) const;
   void log(int level, const char* format, ...) const;
   void publish_status(planner_status_t& status, std::int32_t code, const char* text);
   void prepare_next(double t);
@@ -115,6 +116,7 @@ class PlannerService {
   long prepare_allocations_ = 0;      // heap allocations during it
   int goal_attempts_ = 0;             // failed full plans for the current goal
   bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
+  bool recovering_ = false;  ///< the last plan started inside d_s (logged on change)
   double plan_start_ = 0.0;
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0, goal_arrival_ = 0.0;  // arrival: s after goal_utime_, 0 none
