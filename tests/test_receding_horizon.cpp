@@ -281,6 +281,23 @@ TEST(RecedingHorizon, HoversWithoutAGoal) {
   EXPECT_NEAR(planner.plan().knots[3].u[0], 9.8, 1e-12);
 }
 
+// A hover fallback for a vehicle caught tilted (braking hard, say) is level at its
+// heading: the tilt, held at hover thrust, would accelerate it sideways and down.
+TEST(RecedingHorizon, AHoverFallbackIsLevelAtTheVehiclesHeading) {
+  RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), RecedingHorizonOptions{});
+  ContinuousState state;
+  state.p = Vector3(1, 2, 3);
+  state.R = so3::exp(Vector3(0.0, 0.0, 0.7)) * so3::exp(Vector3(0.5, -0.3, 0.0));
+  ASSERT_EQ(planner.replan(state, 0.0).source, PlanSource::hover);
+  const double heading = std::atan2(state.R(1, 0), state.R(0, 0));  // of the body x axis
+  ASSERT_GT(std::abs(heading), 0.5);
+  for (int k = 0; k <= planner.plan().N; ++k) {
+    const Matrix3& R = planner.plan().knots[k].R;
+    EXPECT_NEAR(R(2, 2), 1.0, 1e-12) << k;  // body z up
+    EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)), heading, 1e-12) << k;
+  }
+}
+
 }  // namespace
 
 namespace {

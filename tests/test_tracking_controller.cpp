@@ -99,6 +99,7 @@ struct Flown {
 Flown fly(const plan_t& plan, const HelicopterParameters& vehicle, sim::SimulatorOptions options,
           sim::VehicleControl control, ContinuousState initial) {
   options.control = control;
+  options.plan_timeout = 0.0;  // one plan, flown to its end
   sim::Simulator simulator(vehicle, options, initial, kStart);
   simulator.set_plan(plan);
   const double duration = plan.knots[plan.n - 1].t;
@@ -150,6 +151,7 @@ TEST(TrackingController, HoldsTheLastCommandedPositionWhenThePlanEnds) {
   initial.p = knot_position(plan.knots[0]);
   initial.R = messages::rotation(plan.knots[0].q);
   sim::SimulatorOptions options = sim::default_weather();
+  options.plan_timeout = 0.0;  // one plan, flown to its end
   sim::Simulator simulator(vehicle, options, initial, kStart);
   simulator.set_plan(plan);
   const double end = plan.knots[plan.n - 1].t;
@@ -170,6 +172,70 @@ TEST(TrackingController, HoldsTheLastCommandedPositionWhenThePlanEnds) {
   simulator.state_message(message);
   EXPECT_EQ(message.mode, kHolding);
   EXPECT_EQ(messages::check(message), "");
+}
+
+// The plans stop coming (a planner killed, a link lost) while the vehicle flies a plan
+// at speed: it stops along that plan, inside the part the plan covers (which the planner
+// checked clear), instead of flying to its end and braking beyond it.
+TEST(TrackingController, WhenPlansStopItStopsAlongThePlanWithinItsCover) {
+  const HelicopterParameters vehicle = dmoc::testing::scenario_a(32).vehicle;
+  plan_t plan = plan_of_scenario_a(32);
+  const double end = plan.knots[plan.n - 1].t;
+  ContinuousState initial;
+  initial.p = knot_position(plan.knots[0]);
+  initial.R = messages::rotation(plan.knots[0].q);
+  sim::SimulatorOptions options = sim::default_weather();
+  // The stream stops at 0.35 of the plan (at speed), the last plan received then.
+  const double stop_at = 0.35 * end;
+  const std::int64_t received = kStart + static_cast<std::int64_t>(stop_at * 1e6);
+  sim::Simulator simulator(vehicle, options, initial, kStart);
+  simulator.set_plan(plan);
+  auto seconds = [&] { return 1e-6 * static_cast<double>(simulator.utime() - kStart); };
+  while (simulator.utime() < received) {
+    ASSERT_TRUE(simulator.step());
+    if (simulator.utime() % 50000 == 0) simulator.set_plan(plan);  // 20 Hz, the same plan
+  }
+  simulator.set_plan(plan);  // the last one
+  const double speed = simulator.state().v.norm();
+  ASSERT_GT(speed, 1.0);
+  // The plan's path, finely sampled, and the plan time nearest to a point.
+  std::vector<std::pair<double, Vector3>> path;
+  for (double t = 0.0; t <= end; t += 0.002)
+    path.emplace_back(t, sim::plan_reference(vehicle, plan, t).p);
+  auto nearest = [&](const Vector3& p) {
+    std::pair<double, double> best{0.0, 1e9};  // plan time, distance
+    for (const auto& [t, q] : path)
+      if ((p - q).norm() < best.second) best = {t, (p - q).norm()};
+    return best;
+  };
+  double off_path = 0.0, furthest = 0.0;
+  while (seconds() < stop_at + options.plan_timeout + 15.0) {
+    ASSERT_TRUE(simulator.step());
+    const double t = seconds() - options.dt;
+    const bool stopping = t > stop_at + options.plan_timeout + 0.01;
+    if (stopping) {
+      ASSERT_EQ(simulator.mode(), kHolding) << t;
+    } else if (t < stop_at + options.plan_timeout - 0.01) {
+      ASSERT_EQ(simulator.mode(), kTracking) << t;
+    }
+    const auto [plan_time, distance] = nearest(simulator.state().p);
+    off_path = std::max(off_path, distance);
+    furthest = std::max(furthest, plan_time);
+  }
+  RecordProperty("off_path_m", std::to_string(off_path));
+  RecordProperty("stopped_at_plan_time_s", std::to_string(furthest));
+  RecordProperty("plan_end_s", std::to_string(end));
+  // On the checked path throughout, to within the tracking error of a 6 m/s stop on a
+  // curving, climbing plan (0.47 m measured; less than d_s).
+  EXPECT_LT(off_path, 0.5);
+  EXPECT_LT(furthest, end - 0.1);               // stopped inside what the plan covers
+  EXPECT_LT(simulator.state().v.norm(), 0.05);  // at rest, holding
+  EXPECT_LT((simulator.state().p - simulator.hold_position()).norm(), 0.05);
+  // A new plan resumes tracking.
+  plan.start_utime = simulator.utime();
+  simulator.set_plan(plan);
+  ASSERT_TRUE(simulator.step());
+  EXPECT_NE(simulator.mode(), kHolding);
 }
 
 TEST(TrackingController, WithoutAPlanItHoldsWhereItStarted) {

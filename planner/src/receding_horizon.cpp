@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include <Eigen/Geometry>
+
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/reintegrate.hpp"
@@ -566,12 +568,15 @@ ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& stat
 
 void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
                                         ReplanResult& result) {
-  // Hold the current position and attitude at hover thrust; after a hover, within 1 m of
-  // it, that hover's point (a run of fallbacks must not ratchet the vehicle away).
+  // Hold the current position and heading, level, at hover thrust (the state's own tilt,
+  // held, would accelerate the vehicle sideways: a vehicle braking hard, tracking this,
+  // was flown into the ground); after a hover, within 1 m of it, that hover's point (a
+  // run of fallbacks must not ratchet the vehicle away).
   const bool keep =
       origin_ == Origin::hover && has_plan_ && (state.p - plan_.knots[0].p).norm() < 1.0;
   const Vector3 p = keep ? plan_.knots[0].p : state.p;
-  const Matrix3 R = keep ? plan_.knots[0].R : state.R;
+  const Matrix3 R =
+      keep ? plan_.knots[0].R : Matrix3(Eigen::AngleAxisd(yaw_of(state.R), Vector3::UnitZ()));
   const int N = options_.horizon_N;
   plan_.N = N;
   plan_.h = options_.window / N;

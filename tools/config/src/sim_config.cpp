@@ -23,8 +23,8 @@ LoadResult load_simulator(const std::string& path, HelicopterParameters& vehicle
     const YAML::Node s = root["simulator"];
     if (!s) fail(root, "simulator", "missing required key");
     check_keys(s, "simulator",
-               {"vehicle", "dt", "publish_hz", "control", "hold_after", "gains", "initial", "wind",
-                "mismatch"});
+               {"vehicle", "dt", "publish_hz", "control", "hold_after", "plan_timeout", "braking",
+                "gains", "initial", "wind", "mismatch"});
     std::filesystem::path vehicle_path = required(s, "simulator", "vehicle").as<std::string>();
     if (vehicle_path.is_relative())
       vehicle_path = std::filesystem::path(path).parent_path() / vehicle_path;
@@ -34,6 +34,11 @@ LoadResult load_simulator(const std::string& path, HelicopterParameters& vehicle
     options.publish_period = 1.0 / number_or(s, "simulator", "publish_hz", 100.0);
     options.hold_after = number_or(s, "simulator", "hold_after", options.hold_after);
     if (!(options.hold_after >= 0.0)) fail(s["hold_after"], "simulator.hold_after", "must be >= 0");
+    options.plan_timeout = number_or(s, "simulator", "plan_timeout", options.plan_timeout);
+    if (!(options.plan_timeout >= 0.0))
+      fail(s["plan_timeout"], "simulator.plan_timeout", "must be >= 0");
+    options.braking = number_or(s, "simulator", "braking", options.braking);
+    if (!(options.braking > 0.0)) fail(s["braking"], "simulator.braking", "must be > 0");
     if (const YAML::Node c = s["control"]) {
       if (!sim::parse_vehicle_control(c.as<std::string>(), options.control)) {
         fail(c, "simulator.control", "must be tracking or open_loop");

@@ -297,6 +297,8 @@ bool to_plan(const planner::Trajectory& x, std::int64_t utime, std::int64_t plan
   m.plan_id = plan_id;
   m.start_utime = start_utime;
   m.status = status;
+  for (double& f : m.external_force)
+    f = 0.0;  // the caller sets its disturbance estimate, if any
   const int n = std::min(x.N + 1, static_cast<int>(plan_t::MAX_KNOTS));
   m.n = n;
   m.knots.resize(static_cast<std::size_t>(n));  // no allocation after reserve(m)

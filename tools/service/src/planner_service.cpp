@@ -288,7 +288,14 @@ void PlannerService::cycle(std::int64_t t_us) {
     log(2, "holding position (%.1f, %.1f, %.1f)", goal_.x(), goal_.y(), goal_.z());
   }
   // Recovery: a state far from the plan, or a run of failed window replans, leaves no plan
-  // worth warm-starting from; the window is then solved from the full plan.
+  // worth warm-starting from; the window is then solved from the full plan. A longer run
+  // (windows from the full plan failing too, e.g. each cut by the deadline) plans the goal
+  // again from where the vehicle is.
+  if (has_goal_ && !goal_pending_ && failures_ >= options_.failures_before_full_plan) {
+    log(1, "%d failed replans: planning goal %lld again from the vehicle's state", failures_,
+        static_cast<long long>(goal_id_));
+    goal_pending_ = true;
+  }
   const bool stuck = has_goal_ && failures_ >= options_.failures_before_scratch;
   ReplanResult result;
   if (goal_pending_ && goal_arrival_ > 0.0 &&

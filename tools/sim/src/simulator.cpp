@@ -32,6 +32,8 @@ void Simulator::set_plan(const plan_t& plan) {
   plan_ = plan;
   has_plan_ = true;
   flying_plan_ = false;
+  plan_received_ = utime_;
+  braking_ = false;
 }
 
 Vector3 Simulator::wind(double t) const {
@@ -68,7 +70,46 @@ ControlInput Simulator::open_loop_controls(std::int64_t utime) const {
 ControlInput Simulator::tracking_controls() {
   TrackingReference reference;
   const double t = 1e-6 * static_cast<double>(utime_ - plan_.start_utime);
-  if (has_plan_ && t <= plan_.knots[plan_.n - 1].t) {
+  const double end = has_plan_ ? plan_.knots[plan_.n - 1].t : 0.0;
+  const Vector3 estimate =
+      has_plan_ ? Vector3(plan_.external_force[0], plan_.external_force[1], plan_.external_force[2])
+                : Vector3::Zero();
+  if (!braking_ && has_plan_ && flying_plan_ && t <= end && options_.plan_timeout > 0.0 &&
+      1e-6 * static_cast<double>(utime_ - plan_received_) > options_.plan_timeout) {
+    // The plans stopped coming: stop along this one, at the plan's time rate falling
+    // linearly to zero, within the time it has left.
+    braking_ = true;
+    brake_utime_ = utime_;
+    brake_from_ = t;
+    const double speed = plan_reference(nominal_vehicle_, plan_, t).v.norm();
+    brake_duration_ =
+        std::max(1e-3, std::min(speed / std::max(options_.braking, 1e-3), 2.0 * (end - t)));
+  }
+  if (braking_) {
+    const double e = std::min(1e-6 * static_cast<double>(utime_ - brake_utime_), brake_duration_);
+    const double rate = 1.0 - e / brake_duration_;
+    const double tau = brake_from_ + e - 0.5 * e * e / brake_duration_;
+    const TrackingReference along = plan_reference(nominal_vehicle_, plan_, tau);
+    hold_position_ = along.p;
+    hold_yaw_ = heading(along.R);
+    // The reference's acceleration, d/dt (rate v(tau)) = -v / T + rate^2 dv/dtau, as the
+    // feedforward (the plan's own attitude and thrust are for its full speed).
+    Vector3 acceleration = Vector3::Zero();
+    if (rate > 0.0) {
+      constexpr double delta = 0.005;
+      const Vector3 curve = (plan_reference(nominal_vehicle_, plan_, tau + delta).v -
+                             plan_reference(nominal_vehicle_, plan_, tau - delta).v) /
+                            (2.0 * delta);
+      acceleration = -along.v / brake_duration_ + rate * rate * curve;
+    }
+    reference = hold_reference(nominal_vehicle_, along.p, hold_yaw_,
+                               estimate - nominal_vehicle_.m * acceleration);
+    reference.v = rate * along.v;
+    mode_ = vehicle_state_t::MODE_HOLDING;
+    reference_ = reference;
+    return controller_.update(reference, state_, options_.dt);
+  }
+  if (has_plan_ && t <= end) {
     reference = plan_reference(nominal_vehicle_, plan_, t);
     hold_position_ = reference.p;  // the last commanded position and heading
     hold_yaw_ = heading(reference.R);
@@ -82,9 +123,6 @@ ControlInput Simulator::tracking_controls() {
     }
     // Past the plan's end (its last knot's controls belong to the boundary condition, not
     // to a hover), or without a plan: hold, with the planner's disturbance estimate.
-    const Vector3 estimate = has_plan_ ? Vector3(plan_.external_force[0], plan_.external_force[1],
-                                                 plan_.external_force[2])
-                                       : Vector3::Zero();
     reference = hold_reference(nominal_vehicle_, hold_position_, hold_yaw_, estimate);
   }
   // The mode says holding once no plan has been fresh for hold_after.

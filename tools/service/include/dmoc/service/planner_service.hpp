@@ -24,6 +24,9 @@ struct ServiceOptions {
   /// Window replans that may fail in a row (flying the previous plan) before the window
   /// is solved from the full plan instead (as after a hover fallback).
   int failures_before_scratch = 3;
+  /// Failed window replans in a row (from scratch too) before the goal is planned again,
+  /// in full, from the current state: the escalation that keeps recovery from stalling.
+  int failures_before_full_plan = 10;
   /// Full plans tried for a goal (one per cycle) before it is refused.
   int goal_attempts = 3;
   /// A state more than this ahead of the last accepted one (s), or not after it, is

@@ -60,6 +60,12 @@ struct SimulatorOptions {
   /// heading; hold_after (s) later with no fresh plan it reports MODE_HOLDING. Open loop:
   /// hover thrust from hold_after past the last knot.
   double hold_after = 0.2;
+  /// Tracking: with no new plan for plan_timeout (s), the stream of plans has stopped (a
+  /// planner that died, a link lost): the vehicle stops along the plan it flies, within the
+  /// part the plan covers (checked clear by the planner), at up to `braking` m/s^2, and
+  /// holds where it stopped (MODE_HOLDING). 0: each plan is flown to its end.
+  double plan_timeout = 0.5;
+  double braking = 3.0;
   double mass_scale = 1.0;     ///< true mass / planner's mass
   double inertia_scale = 1.0;  ///< true inertia / planner's inertia
   WindModel wind;

@@ -54,7 +54,13 @@ class Simulator {
   std::int64_t utime_, start_utime_;
   plan_t plan_{};
   bool has_plan_ = false;
-  bool flying_plan_ = false;  ///< the current plan has been tracked (not stale on arrival)
+  bool flying_plan_ = false;        ///< the current plan has been tracked (not stale on arrival)
+  std::int64_t plan_received_ = 0;  ///< utime of set_plan
+  /// Stopping along the plan (plan_timeout): from plan time brake_from_ at brake_utime_,
+  /// over brake_duration_ s.
+  bool braking_ = false;
+  double brake_from_ = 0.0, brake_duration_ = 0.0;
+  std::int64_t brake_utime_ = 0;
   std::int8_t mode_;
   TrackingController controller_;
   TrackingReference reference_;
