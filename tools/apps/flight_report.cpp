@@ -85,17 +85,16 @@ double maximum(const std::vector<double>& v) {
 int main(int argc, char** argv) {
   std::string log_path, scenario_path, output, flown_path, statuses_path;
   std::string goal_text;
-  CLI::App app(
-      "Summarizes a flight's LCM log: arrival, tracking error, exact clearance of the "
-      "flown path, replan latencies.",
-      "dmoc-flight-report");
-  app.add_option("log", log_path, "the flight's LCM log")->required();
-  app.add_option("scenario", scenario_path, "the scenario YAML flown")->required();
-  app.add_option("goal", goal_text, "the last goal, x,y,z")->required();
-  app.add_option("summary", output, "summary.json to write")->required();
-  app.add_option("--flown", flown_path, "write the flown path and the first plan (JSON)");
-  app.add_option("--statuses", statuses_path, "write every planner status (CSV)");
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line("dmoc-flight-report",
+                                    "Summarizes a flight's LCM log: arrival, tracking error, "
+                                    "exact clearance of the flown path, replan latencies.");
+  command_line.positional("log", log_path, "the flight's LCM log");
+  command_line.positional("scenario", scenario_path, "the scenario YAML flown");
+  command_line.positional("goal", goal_text, "the last goal, x,y,z");
+  command_line.positional("summary", output, "summary.json to write");
+  command_line.option("--flown", flown_path, "write the flown path and the first plan (JSON)");
+  command_line.option("--statuses", statuses_path, "write every planner status (CSV)");
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   std::FILE* statuses_csv = nullptr;
   if (!statuses_path.empty()) {
     statuses_csv = std::fopen(statuses_path.c_str(), "w");

@@ -36,18 +36,17 @@ int main(int argc, char** argv) {
   std::int64_t lockstep_period = 0, last_state = 0;
   long state_gaps = 0;
   std::vector<std::string> expect;
-  CLI::App app(
-      "Decodes and checks every dmoc message in an LCM log; reports each channel's "
-      "count and rate.",
-      "dmoc-log-check");
-  app.add_option("log", log_path, "the LCM log")->required();
-  app.add_option("--vehicle", vehicle_path, "check plans' discrete dynamics with this vehicle");
-  app.add_option("--expect", expect, "CHANNEL:MIN_HZ: fail when slower (repeatable)")
-      ->expected(1)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--lockstep-period", lockstep_period,
-                 "states must follow each other by exactly this step (us)");
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line(
+      "dmoc-log-check",
+      "Decodes and checks every dmoc message in an LCM log; reports each channel's count and "
+      "rate.");
+  command_line.positional("log", log_path, "the LCM log");
+  command_line.option("--vehicle", vehicle_path,
+                      "check plans' discrete dynamics with this vehicle");
+  command_line.repeated("--expect", expect, "CHANNEL:MIN_HZ: fail when slower (repeatable)");
+  command_line.option("--lockstep-period", lockstep_period,
+                      "states must follow each other by exactly this step (us; 0: any)", 0);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   for (const std::string& spec : expect) {
     const auto colon = spec.find(':');
     char* end = nullptr;

@@ -227,42 +227,33 @@ bool parse_goal(const std::string& text, std::array<double, 4>& goal) {
 
 int main(int argc, char** argv) {
   Options options;
-  std::vector<std::string> first, then;
-  CLI::App app(
-      "Flies goals against a running dmoc-planner and dmoc-sim, and watches the vehicle "
-      "arrive and hold. Exit 0 arrived (and held), 3 timed out, 4 left the goal while "
-      "settling, 1 transport error, 2 usage.",
-      "dmoc-mission");
-  process::add_bus_option(app, options.url);
-  app.add_flag("--lockstep", options.lockstep, "drive the simulator's clock in 10 ms steps");
-  app.add_option("--timeout", options.timeout, "s per goal without arrival")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--settle", options.settle, "s to hold at the goal")->capture_default_str();
-  app.add_option("--tolerance", options.tolerance, "arrival radius (m)")->capture_default_str();
-  app.add_option("--hold-tolerance", options.hold_tolerance, "radius kept while settling (m)");
-  app.add_option("--duplicate-after", options.duplicate_after,
-                 "send each goal again this many s later");
-  app.add_option("--goal-after", options.goal_after, "s of hold before the first goal")
-      ->capture_default_str();
-  app.add_option("--rate", options.rate, "the planner's rate (Hz, lockstep)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--id", options.id, "the first goal's id")->capture_default_str();
-  app.add_option("goal", first, "x y z [yaw]")->required()->expected(3, 4);
-  app.add_option("--then", then, "a further goal, \"x y z [yaw]\" (repeatable)")
-      ->expected(1)
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  process::add_channel_options(app, options.channels,
-                               process::uses_state | process::uses_goal | process::uses_plan |
-                                   process::uses_status | process::uses_sim_step);
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
-  std::string words;
-  for (const std::string& word : first)
-    words += word + " ";
-  bool ok = true;
-  std::array<double, 4> goal;
-  ok = parse_goal(words, goal);
+  std::vector<double> first;
+  std::vector<std::string> then;
+  process::CommandLine command_line(
+      "dmoc-mission",
+      "Flies goals against a running dmoc-planner and dmoc-sim, and watches the vehicle arrive "
+      "and hold. Exit 0 arrived (and held), 3 timed out, 4 left the goal while settling, 1 "
+      "transport error, 2 usage.");
+  command_line.bus(options.url);
+  command_line.flag("--lockstep", options.lockstep, "drive the simulator's clock in 10 ms steps");
+  command_line.option("--timeout", options.timeout, "s per goal without arrival", 1e-3);
+  command_line.option("--settle", options.settle, "s to hold at the goal", 0.0);
+  command_line.option("--tolerance", options.tolerance, "arrival radius (m)", 0.0);
+  command_line.option("--hold-tolerance", options.hold_tolerance, "radius kept while settling (m)",
+                      0.0);
+  command_line.option("--duplicate-after", options.duplicate_after,
+                      "send each goal again this many s later (< 0: never)");
+  command_line.option("--goal-after", options.goal_after, "s of hold before the first goal", 0.0);
+  command_line.option("--rate", options.rate, "the planner's rate (Hz, lockstep)", 1e-3);
+  command_line.option("--id", options.id, "the first goal's id");
+  command_line.positionals("goal", first, "x y z [yaw]", 3, 4);
+  command_line.repeated("--then", then, "a further goal, \"x y z [yaw]\" (repeatable)");
+  command_line.channels(options.channels, process::uses_state | process::uses_goal |
+                                              process::uses_plan | process::uses_status |
+                                              process::uses_sim_step);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  std::array<double, 4> goal = {first[0], first[1], first[2], first.size() > 3 ? first[3] : 0.0};
+  bool ok = std::isfinite(goal[0] + goal[1] + goal[2] + goal[3]);
   options.goals.push_back(goal);
   for (const std::string& text : then) {
     ok = ok && parse_goal(text, goal);

@@ -72,43 +72,38 @@ void apply_realtime(const Options& options) {
 
 int main(int argc, char** argv) {
   Options options;
-  CLI::App app(
-      "The planner daemon: replans at a fixed rate from the vehicle's state, "
-      "publishes plans and a status every cycle.",
-      "dmoc-planner");
+  process::CommandLine command_line("dmoc-planner",
+                                    "The planner daemon: replans at a fixed rate from the "
+                                    "vehicle's state, publishes plans and a status every cycle.");
   auto& horizon = options.service.horizon;
-  app.add_option("--config", options.config, "scenario YAML")->capture_default_str();
-  process::add_bus_option(app, options.url);
-  app.add_option("--rate", options.service.rate, "replans per second (Hz)")->capture_default_str();
-  app.add_flag("--lockstep", options.lockstep, "replan on the vehicle's clock, not wall time");
-  app.add_option("--map-cache", options.load.map_cache, "directory for built OcTrees");
-  app.add_flag(
-      "--no-hold", [&](std::int64_t) { options.service.hold = false; },
-      "publish no hold plan at the goal");
-  app.add_option("--full-N", horizon.full_N, "knots of a full plan")->capture_default_str();
-  app.add_option("--horizon-N", horizon.horizon_N, "knots of a window")->capture_default_str();
-  app.add_option("--window", horizon.window, "window length (s)")->capture_default_str();
-  app.add_option("--latency", horizon.latency, "solve latency allowed for (s)")
-      ->capture_default_str();
-  app.add_option("--deadline", horizon.replan_deadline, "window solve deadline (s)")
-      ->capture_default_str();
-  app.add_option("--full-deadline", horizon.full_deadline, "full plan deadline (s)")
-      ->capture_default_str();
-  app.add_option_function<std::string>(
-         "--window-solver",
-         [&](const std::string& text) {
-           planner::parse_window_mode(text.c_str(), horizon.window_mode);
-         },
-         "real_time (default) or converged")
-      ->check(CLI::IsMember({"real_time", "converged"}));
-  app.add_flag("--mlockall", options.lock_memory, "lock memory (no page faults)");
-  app.add_option("--priority", options.priority, "SCHED_FIFO priority (0: normal)");
-  app.add_option("--cpu", options.cpu, "pin to this CPU");
-  process::add_log_option(app, logger);
-  process::add_channel_options(app, options.channels,
-                               process::uses_state | process::uses_goal | process::uses_plan |
-                                   process::uses_status | process::uses_map);
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  bool no_hold = false;
+  std::string window_solver = "real_time", log_level = "info";
+  command_line.option("--config", options.config, "scenario YAML");
+  command_line.bus(options.url);
+  command_line.option("--rate", options.service.rate, "replans per second (Hz)");
+  command_line.flag("--lockstep", options.lockstep, "replan on the vehicle's clock, not wall time");
+  command_line.option("--map-cache", options.load.map_cache, "directory for built OcTrees");
+  command_line.flag("--no-hold", no_hold, "publish no hold plan before the first goal");
+  command_line.option("--full-N", horizon.full_N, "knots of a full plan");
+  command_line.option("--horizon-N", horizon.horizon_N, "knots of a window");
+  command_line.option("--window", horizon.window, "window length (s)");
+  command_line.option("--latency", horizon.latency, "solve latency allowed for (s)");
+  command_line.option("--deadline", horizon.replan_deadline, "window solve deadline (s)");
+  command_line.option("--full-deadline", horizon.full_deadline, "full plan deadline (s)");
+  command_line.choice("--window-solver", window_solver, {"real_time", "converged"},
+                      "window replans: one real-time iteration or converged");
+  command_line.flag("--mlockall", options.lock_memory, "lock memory (no page faults)");
+  command_line.option("--priority", options.priority, "SCHED_FIFO priority (0: normal)");
+  command_line.option("--cpu", options.cpu, "pin to this CPU (-1: not pinned)");
+  command_line.choice("--log-level", log_level, {"error", "warn", "info", "debug"},
+                      "what the daemon logs");
+  command_line.channels(options.channels, process::uses_state | process::uses_goal |
+                                              process::uses_plan | process::uses_status |
+                                              process::uses_map);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  if (no_hold) options.service.hold = false;
+  planner::parse_window_mode(window_solver.c_str(), horizon.window_mode);
+  logger.set_level(log_level);
   if (!(options.service.rate > 0.0 && options.service.rate <= 1000.0) ||
       options.service.horizon.full_N < 4 || options.service.horizon.horizon_N < 4 ||
       options.service.horizon.full_N > plan_t::MAX_KNOTS - 1 ||

@@ -13,12 +13,12 @@ int main(int argc, char** argv) {
   std::string url, channel = process::channel::goal;
   std::vector<double> values;
   long id = 1;
-  CLI::App app("Publishes one goal (x, y, z, yaw) on LCM.", "dmoc-send-goal");
-  process::add_bus_option(app, url);
-  app.add_option("--channel", channel, "goal channel")->capture_default_str();
-  app.add_option("--id", id, "goal id")->capture_default_str();
-  app.add_option("goal", values, "x y z [yaw] (m, m, m, rad)")->required()->expected(3, 4);
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line("dmoc-send-goal", "Publishes one goal (x, y, z, yaw) on LCM.");
+  command_line.bus(url);
+  command_line.option("--channel", channel, "goal channel");
+  command_line.option("--id", id, "goal id");
+  command_line.positionals("goal", values, "x y z [yaw] (m, m, m, rad)", 3, 4);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   values.resize(4, 0.0);
   lcm::LCM bus(url);
   if (!bus.good()) {

@@ -32,18 +32,17 @@ struct Options {
 
 int main(int argc, char** argv) {
   Options options;
-  CLI::App app("The simulated vehicle: tracks plans at 1 kHz, publishes state at 100 Hz.",
-               "dmoc-sim");
-  app.add_option("--config", options.config, "simulator YAML")->capture_default_str();
-  process::add_bus_option(app, options.url);
-  app.add_flag("--lockstep", options.lockstep, "advance only on sim_step_t messages");
-  app.add_option("--duration", options.duration, "simulated seconds (0: until stopped)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--control", options.control, "override simulator.control")
-      ->check(CLI::IsMember({"tracking", "open_loop"}));
-  process::add_channel_options(app, options.channels,
-                               process::uses_state | process::uses_plan | process::uses_sim_step);
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line(
+      "dmoc-sim", "The simulated vehicle: tracks plans at 1 kHz, publishes state at 100 Hz.");
+  command_line.option("--config", options.config, "simulator YAML");
+  command_line.bus(options.url);
+  command_line.flag("--lockstep", options.lockstep, "advance only on sim_step_t messages");
+  command_line.option("--duration", options.duration, "simulated seconds (0: until stopped)", 0.0);
+  command_line.choice("--control", options.control, {"tracking", "open_loop"},
+                      "override simulator.control");
+  command_line.channels(options.channels,
+                        process::uses_state | process::uses_plan | process::uses_sim_step);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   HelicopterParameters vehicle;
   sim::SimulatorOptions sim_options;
   ContinuousState initial;

@@ -129,16 +129,15 @@ int climb(const dmoc::HelicopterParameters& vehicle, const std::string& output) 
 
 int main(int argc, char** argv) {
   Options options;
-  CLI::App app(
-      "Forward simulation with the Cayley LDAP integrator: a torque-free tumble's "
-      "invariants, then a controlled climb written as CSV.",
-      "dmoc-simulate");
-  app.add_option("--vehicle", options.vehicle, "vehicle parameters")->capture_default_str();
-  app.add_option("--output", options.output, "folder for flight.csv")->capture_default_str();
-  app.add_option("--steps", options.steps, "torque-free steps for the invariant check")
-      ->check(CLI::Range(2L, 1000000000L))
-      ->capture_default_str();
-  if (const int code = dmoc::process::parse(app, argc, argv); code >= 0) return code;
+  dmoc::process::CommandLine command_line(
+      "dmoc-simulate",
+      "Forward simulation with the Cayley LDAP integrator: a torque-free tumble's invariants, "
+      "then a controlled climb written as CSV.");
+  command_line.option("--vehicle", options.vehicle, "vehicle parameters");
+  command_line.option("--output", options.output, "folder for flight.csv");
+  command_line.option("--steps", options.steps, "torque-free steps for the invariant check", 2,
+                      1e9);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   dmoc::HelicopterParameters vehicle;
   const dmoc::config::LoadResult loaded = dmoc::config::load_vehicle(options.vehicle, vehicle);
   if (!loaded.ok) {

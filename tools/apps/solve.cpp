@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -35,25 +34,27 @@ struct Options {
 
 /// The command line; -1 to go on, else the exit code.
 int parse(int argc, char** argv, Options& options) {
-  CLI::App app(
-      "One-shot offline solve of a scenario: an iteration table, a summary, and "
-      "optionally the result as JSON.",
-      "dmoc-solve");
-  app.add_option("scenario", options.scenario, "scenario YAML")->required();
-  app.add_option("--N", options.N, "knots (default: the scenario's)")
-      ->check(CLI::Range(2, config::kMaxScenarioN));
-  app.add_option("--solver", options.backend, "sqp (default), ipopt or nlopt")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, Backend>{
-              {"sqp", Backend::sqp}, {"ipopt", Backend::ipopt}, {"nlopt", Backend::nlopt}},
-          CLI::ignore_case));
-  app.add_flag("--coarse-to-fine", options.coarse_to_fine, "solve 16 -> 32 -> ... -> N (sqp)");
-  app.add_option("--coarsest", options.coarsest_N, "the coarsest level's knots")
-      ->check(CLI::Range(4, config::kMaxScenarioN))
-      ->capture_default_str();
-  app.add_option("--json", options.json, "write the result here");
-  app.add_flag("--quiet", options.quiet, "no iteration table");
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line(
+      "dmoc-solve",
+      "One-shot offline solve of a scenario: an iteration table, a summary, and optionally the "
+      "result as JSON.");
+  std::string solver = "sqp";
+  command_line.positional("scenario", options.scenario, "scenario YAML");
+  command_line.option("--N", options.N, "knots (0: the scenario's)", 0, config::kMaxScenarioN);
+  command_line.choice("--solver", solver, {"sqp", "ipopt", "nlopt"}, "the NLP solver");
+  command_line.flag("--coarse-to-fine", options.coarse_to_fine, "solve 16 -> 32 -> ... -> N (sqp)");
+  command_line.option("--coarsest", options.coarsest_N, "the coarsest level's knots", 4,
+                      config::kMaxScenarioN);
+  command_line.option("--json", options.json, "write the result here");
+  command_line.flag("--quiet", options.quiet, "no iteration table");
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  if (options.N == 1) {
+    std::fprintf(stderr, "dmoc-solve: --N needs at least 2 knots\n");
+    return 2;
+  }
+  options.backend = solver == "ipopt"   ? Backend::ipopt
+                    : solver == "nlopt" ? Backend::nlopt
+                                        : Backend::sqp;
   if (options.coarse_to_fine && options.backend != Backend::sqp) {
     std::fprintf(stderr, "dmoc-solve: --coarse-to-fine works with --solver sqp only\n");
     return 2;

@@ -14,49 +14,41 @@ int main(int argc, char** argv) {
   bool canyon = false;
   dmoc::terrain::CanyonParameters parameters;
   dmoc::terrain::OctreeOptions options;
-  CLI::App app(
-      "Terrain to OctoMap (.bt): from an ESRI ASCII grid, the procedural canyon, or an "
-      "existing .bt/.ot map (optionally cropped).",
-      "dmoc-terrain");
-  auto* sources = app.add_option_group("source", "exactly one of");
-  sources->add_option("--asc", asc, "ESRI ASCII grid (.asc)");
-  sources->add_flag("--canyon", canyon, "the procedural canyon");
-  sources->add_option("--map", map, "an existing map (.bt or .ot)");
-  sources->require_option(1);
-  app.add_option("--output", output, "the map to write (.bt)")->required();
-  app.add_option("--resolution", options.resolution, "voxel size (m)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--z-min", options.z_min, "lowest z kept (m)")->capture_default_str();
-  app.add_option("--z-max", options.z_max, "highest z kept (m)")->capture_default_str();
-  app.add_option_function<std::vector<double>>(
-         "--crop",
-         [&](const std::vector<double>& box) {
-           options.x_min = box[0];
-           options.y_min = box[1];
-           options.x_max = box[2];
-           options.y_max = box[3];
-           options.crop = true;
-         },
-         "xmin,ymin,xmax,ymax")
-      ->delimiter(',')
-      ->expected(4);
-  auto* shape = app.add_option_group("canyon", "the procedural canyon's shape");
-  shape->add_option("--length", parameters.length, "m")->capture_default_str();
-  shape->add_option("--width", parameters.width, "m")->capture_default_str();
-  shape->add_option("--depth", parameters.depth, "m")->capture_default_str();
-  shape->add_option("--bends", parameters.bends, "number of bends")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  shape->add_option("--amplitude", parameters.bend_amplitude, "bend amplitude (m)")
-      ->capture_default_str();
-  shape->add_option("--roughness", parameters.roughness, "wall roughness (m)")
-      ->capture_default_str();
-  shape->add_option("--seed", parameters.seed, "roughness seed")->capture_default_str();
-  if (const int code = dmoc::process::parse(app, argc, argv); code >= 0) return code;
-  if (options.crop && !(options.x_min < options.x_max && options.y_min < options.y_max)) {
-    std::fprintf(stderr, "dmoc-terrain: --crop needs xmin,ymin,xmax,ymax with min < max\n");
+  std::string crop;
+  dmoc::process::CommandLine command_line(
+      "dmoc-terrain",
+      "Terrain to OctoMap (.bt): from an ESRI ASCII grid (--asc), the procedural canyon "
+      "(--canyon) or an existing .bt/.ot map (--map), exactly one, optionally cropped.");
+  command_line.option("--asc", asc, "ESRI ASCII grid (.asc)");
+  command_line.flag("--canyon", canyon, "the procedural canyon");
+  command_line.option("--map", map, "an existing map (.bt or .ot)");
+  command_line.option("--output", output, "the map to write (.bt)");
+  command_line.option("--resolution", options.resolution, "voxel size (m)", 1e-3);
+  command_line.option("--z-min", options.z_min, "lowest z kept (m)");
+  command_line.option("--z-max", options.z_max, "highest z kept (m)");
+  command_line.option("--crop", crop, "xmin,ymin,xmax,ymax");
+  command_line.option("--length", parameters.length, "canyon length (m)");
+  command_line.option("--width", parameters.width, "canyon width (m)");
+  command_line.option("--depth", parameters.depth, "canyon depth (m)");
+  command_line.option("--bends", parameters.bends, "canyon bends", 0);
+  command_line.option("--amplitude", parameters.bend_amplitude, "bend amplitude (m)");
+  command_line.option("--roughness", parameters.roughness, "wall roughness (m)");
+  command_line.option("--seed", parameters.seed, "roughness seed");
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  if ((!asc.empty()) + (!map.empty()) + canyon != 1 || output.empty()) {
+    std::fprintf(stderr,
+                 "dmoc-terrain: give exactly one of --asc, --canyon, --map, and --output\n");
     return 2;
+  }
+  if (!crop.empty()) {
+    char extra = 0;
+    if (std::sscanf(crop.c_str(), "%lf,%lf,%lf,%lf%c", &options.x_min, &options.y_min,
+                    &options.x_max, &options.y_max, &extra) != 4 ||
+        !(options.x_min < options.x_max && options.y_min < options.y_max)) {
+      std::fprintf(stderr, "dmoc-terrain: --crop needs xmin,ymin,xmax,ymax with min < max\n");
+      return 2;
+    }
+    options.crop = true;
   }
   if (!(options.z_min < options.z_max)) {
     std::fprintf(stderr, "dmoc-terrain: need z-min < z-max\n");

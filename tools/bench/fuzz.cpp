@@ -44,19 +44,17 @@ int main(int argc, char** argv) {
   double seconds = 10.0;
   std::uint64_t seed = 1;
   std::string json, scenario_path = "config/scenarios/canyon.yaml";
-  CLI::App app(
-      "The fuzzer: decoders and message checks, dmoc's UDP framing, and the planner "
-      "service flying the simulated vehicle through hostile messages.",
-      "dmoc-fuzz");
-  app.add_option("--seconds", seconds, "per target")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
   double service_seconds = -1.0;
-  app.add_option("--service-seconds", service_seconds,
-                 "for the planner service target (default: --seconds)");
-  app.add_option("--seed", seed, "mutation seed")->capture_default_str();
-  app.add_option("--json", json, "write the summary here");
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line(
+      "dmoc-fuzz",
+      "The fuzzer: decoders and message checks, dmoc's UDP framing, and the planner service "
+      "flying the simulated vehicle through hostile messages.");
+  command_line.option("--seconds", seconds, "per target", 1e-3);
+  command_line.option("--service-seconds", service_seconds,
+                      "for the planner service target (< 0: --seconds)");
+  command_line.option("--seed", seed, "mutation seed");
+  command_line.option("--json", json, "write the summary here");
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(scenario_path, scenario);
   if (!loaded.ok) {

@@ -143,15 +143,12 @@ int main(int argc, char** argv) {
   std::string json = "out/bench/planner.json";
   std::string scenarios = "config/scenarios";
   int repeats = 5;
-  CLI::App app("Scenario x N x backend x mode: median solve times, iterations, costs.",
-               "dmoc-bench");
-  app.add_option("--json", json, "write the results here")->capture_default_str();
-  app.add_option("--scenarios", scenarios, "folder of a_reach.yaml and b_spheres.yaml")
-      ->capture_default_str();
-  app.add_option("--repeats", repeats, "solves per cell (the median is reported)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line(
+      "dmoc-bench", "Scenario x N x backend x mode: median solve times, iterations, costs.");
+  command_line.option("--json", json, "write the results here");
+  command_line.option("--scenarios", scenarios, "folder of a_reach.yaml and b_spheres.yaml");
+  command_line.option("--repeats", repeats, "solves per cell (the median is reported)", 1);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   std::vector<Cell> cells;
   for (const char* file : {"a_reach.yaml", "b_spheres.yaml"}) {
     config::Scenario scenario;

@@ -213,17 +213,15 @@ nlohmann::json flight_json(const Flight& f) {
 int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml", json, modes = "both";
   double seconds = 20.0;
-  CLI::App app("Window replans over the canyon flight, real-time iteration against converged.",
-               "dmoc-bench-replan");
-  app.add_option("scenario", path, "scenario YAML")->capture_default_str();
-  app.add_option("--window-solver", modes, "real_time, converged or both")
-      ->check(CLI::IsMember({"real_time", "converged", "both"}))
-      ->capture_default_str();
-  app.add_option("--seconds", seconds, "simulated flight")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--json", json, "write the results here");
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line(
+      "dmoc-bench-replan",
+      "Window replans over the canyon flight, real-time iteration against converged.");
+  command_line.positional("scenario", path, "scenario YAML", false);
+  command_line.choice("--window-solver", modes, {"real_time", "converged", "both"},
+                      "window replans");
+  command_line.option("--seconds", seconds, "simulated flight", 1e-3);
+  command_line.option("--json", json, "write the results here");
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   std::vector<WindowMode> run;
   WindowMode one{};
   if (modes == "both") {

@@ -55,23 +55,18 @@ int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml", json;
   double minutes = 60.0;
   service::ServiceOptions options;
-  CLI::App app(
-      "A lockstep soak: goals cycled through the canyon for an hour of simulated "
-      "flight; RSS, replans, fallbacks, invalid plans, arrivals.",
-      "dmoc-soak");
-  app.add_option("scenario", path, "scenario YAML")->capture_default_str();
-  app.add_option("--minutes", minutes, "simulated minutes")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option_function<std::string>(
-         "--window-solver",
-         [&](const std::string& text) {
-           planner::parse_window_mode(text.c_str(), options.horizon.window_mode);
-         },
-         "real_time (default) or converged")
-      ->check(CLI::IsMember({"real_time", "converged"}));
-  app.add_option("--json", json, "write the report here");
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  std::string window_solver = "real_time";
+  process::CommandLine command_line(
+      "dmoc-soak",
+      "A lockstep soak: goals cycled through the canyon for an hour of simulated flight; RSS, "
+      "replans, fallbacks, invalid plans, arrivals.");
+  command_line.positional("scenario", path, "scenario YAML", false);
+  command_line.option("--minutes", minutes, "simulated minutes", 1e-3);
+  command_line.choice("--window-solver", window_solver, {"real_time", "converged"},
+                      "window replans");
+  command_line.option("--json", json, "write the report here");
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  planner::parse_window_mode(window_solver.c_str(), options.horizon.window_mode);
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(path, scenario);
   if (!loaded.ok) {

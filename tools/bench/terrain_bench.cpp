@@ -37,13 +37,12 @@ double ms_since(Clock::time_point start) {
 int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml";
   int repeats = 5;
-  CLI::App app("Map build, distance field, clearance queries and the exact check: medians.",
-               "dmoc-bench-terrain");
-  app.add_option("scenario", path, "scenario YAML with a terrain map")->capture_default_str();
-  app.add_option("--repeats", repeats, "builds per figure")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  if (const int code = process::parse(app, argc, argv); code >= 0) return code;
+  process::CommandLine command_line(
+      "dmoc-bench-terrain",
+      "Map build, distance field, clearance queries and the exact check: medians.");
+  command_line.positional("scenario", path, "scenario YAML with a terrain map", false);
+  command_line.option("--repeats", repeats, "builds per figure", 1);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   config::Scenario scenario;
   std::vector<double> map_ms, field_ms;
   for (int r = 0; r < repeats; ++r) {

@@ -2,7 +2,10 @@
 
 #include "dmoc/process/json.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
@@ -17,11 +20,71 @@ void on_stop_signal(int) {
 }
 }  // namespace
 
-void add_bus_option(CLI::App& app, std::string& url) {
-  app.add_option("--lcm-url", url, "LCM URL (default: LCM's, or $LCM_DEFAULT_URL)");
+namespace {
+CLI::Option* bounded(CLI::Option* option, double min, double max) {
+  if (std::isfinite(min) || std::isfinite(max)) option->check(CLI::Range(min, max));
+  return option->capture_default_str();
+}
+}  // namespace
+
+CommandLine::CommandLine(const std::string& program, const std::string& description)
+    : app_(std::make_unique<CLI::App>(description, program)) {}
+
+CommandLine::~CommandLine() = default;
+
+void CommandLine::option(const std::string& name, std::string& value, const std::string& help) {
+  app_->add_option(name, value, help)->capture_default_str();
+}
+void CommandLine::option(const std::string& name, double& value, const std::string& help,
+                         double min, double max) {
+  bounded(app_->add_option(name, value, help), min, max);
+}
+void CommandLine::option(const std::string& name, int& value, const std::string& help, double min,
+                         double max) {
+  bounded(app_->add_option(name, value, help), min, max);
+}
+void CommandLine::option(const std::string& name, long& value, const std::string& help, double min,
+                         double max) {
+  bounded(app_->add_option(name, value, help), min, max);
+}
+void CommandLine::option(const std::string& name, unsigned& value, const std::string& help) {
+  app_->add_option(name, value, help)->capture_default_str();
+}
+void CommandLine::option(const std::string& name, std::uint64_t& value, const std::string& help) {
+  app_->add_option(name, value, help)->capture_default_str();
+}
+void CommandLine::choice(const std::string& name, std::string& value,
+                         const std::vector<std::string>& allowed, const std::string& help) {
+  app_->add_option(name, value, help)->check(CLI::IsMember(allowed))->capture_default_str();
+}
+void CommandLine::repeated(const std::string& name, std::vector<std::string>& values,
+                           const std::string& help) {
+  app_->add_option(name, values, help)
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+void CommandLine::flag(const std::string& name, bool& value, const std::string& help) {
+  app_->add_flag(name, value, help);
+}
+void CommandLine::positional(const std::string& name, std::string& value, const std::string& help,
+                             bool required) {
+  CLI::Option* option = app_->add_option(name, value, help);
+  if (required) {
+    option->required();
+  } else {
+    option->capture_default_str();
+  }
+}
+void CommandLine::positionals(const std::string& name, std::vector<double>& values,
+                              const std::string& help, int min, int max) {
+  app_->add_option(name, values, help)->required()->expected(min, max);
 }
 
-void add_channel_options(CLI::App& app, Channels& channels, unsigned which) {
+void CommandLine::bus(std::string& url) {
+  app_->add_option("--lcm-url", url, "LCM URL (default: LCM's, or $LCM_DEFAULT_URL)");
+}
+
+void CommandLine::channels(Channels& channels, unsigned which) {
   const struct {
     unsigned bit;
     const char* option;
@@ -33,18 +96,18 @@ void add_channel_options(CLI::App& app, Channels& channels, unsigned which) {
              {uses_map, "--map-channel", &channels.map},
              {uses_sim_step, "--step-channel", &channels.sim_step}};
   for (const auto& c : all) {
-    if (which & c.bit) app.add_option(c.option, *c.name, "channel name")->capture_default_str();
+    if (which & c.bit) app_->add_option(c.option, *c.name, "channel name")->capture_default_str();
   }
 }
 
-int parse(CLI::App& app, int argc, char** argv) {
+int CommandLine::parse(int argc, char** argv) {
   try {
-    app.parse(argc, argv);
+    app_->parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
-    std::fputs(app.help().c_str(), stdout);
+    std::fputs(app_->help().c_str(), stdout);
     return 0;
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "%s: %s\nRun with --help for the options.\n", app.get_name().c_str(),
+    std::fprintf(stderr, "%s: %s\nRun with --help for the options.\n", app_->get_name().c_str(),
                  e.what());
     return 2;
   }
@@ -93,17 +156,6 @@ void Log::operator()(int level, const char* format, ...) const {
   std::vfprintf(stderr, format, args);
   va_end(args);
   std::fputc('\n', stderr);
-}
-
-void add_log_option(CLI::App& app, Log& log) {
-  app.add_option_function<std::string>(
-         "--log-level",
-         [&log](const std::string& name) {
-           if (!log.set_level(name))
-             throw CLI::ValidationError("--log-level", "error|warn|info|debug");
-         },
-         "error, warn, info (default) or debug")
-      ->check(CLI::IsMember({"error", "warn", "info", "debug"}));
 }
 
 bool write_json_file(const std::string& path, const nlohmann::json& value) {

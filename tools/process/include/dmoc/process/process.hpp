@@ -3,9 +3,16 @@
 // parsing with a consistent --help, clocks, stop signals and a levelled log on stderr.
 #pragma once
 
-#include <CLI/CLI.hpp>
 #include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
 #include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
 
 namespace dmoc::process {
 
@@ -35,14 +42,54 @@ enum ChannelSet : unsigned {
   uses_sim_step = 1u << 5,
 };
 
-/// --lcm-url URL (empty: LCM's default, or $LCM_DEFAULT_URL).
-void add_bus_option(CLI::App& app, std::string& url);
-/// --state-channel, --goal-channel, ... for the channels in `which`.
-void add_channel_options(CLI::App& app, Channels& channels, unsigned which);
+/// A tool's command line, parsed by CLI11 in one place (process.cpp: CLI11 2.1 is
+/// header-only and costs ~15 s of compile per translation unit that includes it), so every
+/// tool has the same --help and the same usage errors. Values keep what they hold when an
+/// option is absent, and --help shows it as the default.
+class CommandLine {
+ public:
+  static constexpr double unbounded = std::numeric_limits<double>::infinity();
+  CommandLine(const std::string& program, const std::string& description);
+  ~CommandLine();
+  CommandLine(const CommandLine&) = delete;
+  CommandLine& operator=(const CommandLine&) = delete;
 
-/// Parses the command line. Returns -1 to go on, else the exit code: 0 after --help, 2 after
-/// a usage error (printed with a pointer to --help).
-int parse(CLI::App& app, int argc, char** argv);
+  /// --name VALUE; numbers outside [min, max] are usage errors.
+  void option(const std::string& name, std::string& value, const std::string& help);
+  void option(const std::string& name, double& value, const std::string& help,
+              double min = -unbounded, double max = unbounded);
+  void option(const std::string& name, int& value, const std::string& help, double min = -unbounded,
+              double max = unbounded);
+  void option(const std::string& name, long& value, const std::string& help,
+              double min = -unbounded, double max = unbounded);
+  void option(const std::string& name, unsigned& value, const std::string& help);
+  void option(const std::string& name, std::uint64_t& value, const std::string& help);
+  /// --name VALUE, one of `allowed`.
+  void choice(const std::string& name, std::string& value, const std::vector<std::string>& allowed,
+              const std::string& help);
+  /// --name VALUE, repeatable: every value in order.
+  void repeated(const std::string& name, std::vector<std::string>& values, const std::string& help);
+  /// --name (no value).
+  void flag(const std::string& name, bool& value, const std::string& help);
+  /// A positional argument; a missing required one is a usage error.
+  void positional(const std::string& name, std::string& value, const std::string& help,
+                  bool required = true);
+  /// min..max positional numbers (negative ones too).
+  void positionals(const std::string& name, std::vector<double>& values, const std::string& help,
+                   int min, int max);
+
+  /// --lcm-url URL (empty: LCM's default, or $LCM_DEFAULT_URL).
+  void bus(std::string& url);
+  /// --state-channel, --goal-channel, ... for the channels in `which`.
+  void channels(Channels& channels, unsigned which);
+
+  /// Parses. Returns -1 to go on, else the exit code: 0 after --help, 2 after a usage
+  /// error (printed with a pointer to --help).
+  int parse(int argc, char** argv);
+
+ private:
+  std::unique_ptr<CLI::App> app_;
+};
 
 /// LCM's utime: microseconds since the epoch, on the system clock.
 std::int64_t wall_utime();
@@ -67,8 +114,5 @@ class Log {
   const char* program_;
   int level_ = info;
 };
-
-/// Adds --log-level error|warn|info|debug to `app`.
-void add_log_option(CLI::App& app, Log& log);
 
 }  // namespace dmoc::process
