@@ -5,7 +5,10 @@ function(dmoc_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE dmoc_core GTest::gtest GTest::gtest_main dmoc_warnings
                                         dmoc_allocation_counter)
-  target_compile_definitions(${name} PRIVATE DMOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # DMOC_TEST_MAP_CACHE: the suites that load the canyon share its built map (it is
+  # written atomically; ScenarioConfig tests the cache itself).
+  target_compile_definitions(${name} PRIVATE DMOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             DMOC_TEST_MAP_CACHE="${PROJECT_BINARY_DIR}/tests/map-cache")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -32,7 +32,8 @@ class BadInput : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     shared_ = new config::Scenario;
-    const config::LoadResult loaded = config::load_scenario(kScenario, *shared_);
+    const config::LoadResult loaded =
+        config::load_scenario(kScenario, *shared_, config::LoadOptions{DMOC_TEST_MAP_CACHE});
     ASSERT_TRUE(loaded.ok) << loaded.error;
   }
   static void TearDownTestSuite() { delete shared_; }
@@ -333,7 +334,8 @@ namespace {
 TEST(MapUpdate, ANewMapIsLoadedAndTheFullPlanRedoneAroundItsObstacle) {
   using namespace dmoc;
   config::Scenario scenario;  // its own copy: the update replaces the map and the field
-  ASSERT_TRUE(config::load_scenario(kScenario, scenario).ok);
+  ASSERT_TRUE(
+      config::load_scenario(kScenario, scenario, config::LoadOptions{DMOC_TEST_MAP_CACHE}).ok);
   std::vector<std::string> logs;
   std::vector<planner_status_t> statuses;
   std::vector<plan_t> plans;

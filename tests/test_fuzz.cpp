@@ -50,8 +50,9 @@ TEST(Fuzz, DatagramFramingRefusesWhatLiesAndReassemblesWhatIsTrue) {
 
 TEST(Fuzz, TheServiceOutlivesAStormAndStillPlans) {
   config::Scenario scenario;
-  const config::LoadResult loaded = config::load_scenario(
-      std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml", scenario);
+  const config::LoadResult loaded =
+      config::load_scenario(std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml",
+                            scenario, config::LoadOptions{DMOC_TEST_MAP_CACHE});
   ASSERT_TRUE(loaded.ok) << loaded.error;
   fuzz::ServiceHarness harness(scenario, 3);
   fuzz::Findings findings;

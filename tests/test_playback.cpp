@@ -91,7 +91,8 @@ class Playback : public ::testing::Test {
   static void SetUpTestSuite() {
     events_ = new std::vector<OwnedEvent>(read_log(kLog));
     scenario_ = new config::Scenario;
-    const config::LoadResult loaded = config::load_scenario(kScenario, *scenario_);
+    const config::LoadResult loaded =
+        config::load_scenario(kScenario, *scenario_, config::LoadOptions{DMOC_TEST_MAP_CACHE});
     ASSERT_TRUE(loaded.ok) << loaded.error;
   }
   static void TearDownTestSuite() {

@@ -204,8 +204,9 @@ class VehicleControls : public ::testing::TestWithParam<sim::VehicleControl> {};
 
 TEST_P(VehicleControls, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanCheckedExactly) {
   config::Scenario scenario;
-  const config::LoadResult loaded = config::load_scenario(
-      std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml", scenario);
+  const config::LoadResult loaded =
+      config::load_scenario(std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml",
+                            scenario, config::LoadOptions{DMOC_TEST_MAP_CACHE});
   ASSERT_TRUE(loaded.ok) << loaded.error;
   FlightSetup setup;
   setup.base = scenario.problem;
