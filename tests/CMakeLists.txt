@@ -48,6 +48,12 @@ dmoc_test(test_playback test_playback.cpp)
 target_link_libraries(test_playback PRIVATE dmoc_service dmoc_process)
 dmoc_test(test_bad_input test_bad_input.cpp)
 target_link_libraries(test_bad_input PRIVATE dmoc_service)
+# Lockstep flights of the daemon's core with the simulated vehicle, ~70 s simulated at 1 kHz
+# (Release only, as the soak: the sanitized build solves ~20x slower).
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  dmoc_test(test_service_flight test_service_flight.cpp)
+  target_link_libraries(test_service_flight PRIVATE dmoc_service dmoc_sim)
+endif()
 
 # Processes over udpm in a private network namespace (tools/flight); serial, since it
 # measures rates in real time.

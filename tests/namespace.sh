@@ -1,7 +1,7 @@
 # Sourced by the process tests. dmoc_enter_namespace "$@" re-runs the calling script in a
 # private network namespace (exit 77 where there is none), then brings up loopback with a
 # multicast route and sets url (udpm, ttl=0), out (a scratch folder) and pids (stopped
-# with SIGINT, and out removed, on exit).
+# with SIGINT, and out removed, on exit; DMOC_KEEP_OUTPUT=DIR keeps a copy there).
 dmoc_enter_namespace() {
   if [[ -z "${DMOC_IN_NAMESPACE:-}" ]]; then
     local namespace
@@ -21,5 +21,6 @@ dmoc_enter_namespace() {
 dmoc_cleanup() {
   for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
   wait 2>/dev/null || true
+  if [[ -n "${DMOC_KEEP_OUTPUT:-}" ]]; then mkdir -p "$DMOC_KEEP_OUTPUT" && cp -r "$out"/. "$DMOC_KEEP_OUTPUT"/; fi
   rm -rf "$out"
 }

@@ -72,4 +72,4 @@ pids=()
 to=$(sed -n 's/.*"to_utime": \([0-9]*\).*/\1/p' "$out/summary.json")
 holding=$(sed -n 's/.*"holding_s": \([0-9.]*\).*/\1/p' "$out/summary.json")
 echo "restart test: planner down $(( (restarted - killed) / 1000 )) ms; first plan" \
-  "$(( (to - restarted) / 1000 )) ms after the restart; the vehicle held for ${holding} s"
+  "$(( (to - restarted) / 1000 )) ms after the restart; the vehicle held for $(printf %.2f "$holding") s"

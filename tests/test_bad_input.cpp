@@ -18,15 +18,9 @@
 namespace {
 
 using namespace dmoc;
+using messages::encode;
 
 const std::string kScenario = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/canyon.yaml";
-
-template <class Message>
-std::vector<std::uint8_t> encode(const Message& m) {
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  return bytes;
-}
 
 class BadInput : public ::testing::Test {
  protected:

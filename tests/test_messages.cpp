@@ -19,6 +19,7 @@
 namespace {
 
 using namespace dmoc;
+using messages::encode;
 
 planner::Trajectory solved_a(int N) {
   planner::InteriorPointSolver solver(dmoc::testing::scenario_a(N));
@@ -26,13 +27,6 @@ planner::Trajectory solved_a(int N) {
   solver.nlp().initial_guess(x);
   EXPECT_EQ(solver.solve(x).status, planner::SolveStatus::converged);
   return x;
-}
-
-template <class Message>
-std::vector<std::uint8_t> encode(const Message& m) {
-  std::vector<std::uint8_t> bytes(m.getEncodedSize());
-  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  return bytes;
 }
 
 TEST(Messages, PlanRoundTripKeepsTheTrajectory) {

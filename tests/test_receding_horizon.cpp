@@ -86,6 +86,12 @@ Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
   check.substeps = 2;
   const BodyGeometry& body = setup.base.vehicle.body;
   plan_t plan;
+  // As dmoc-planner does: the controls the vehicle applies come with its state.
+  auto report_applied = [&] {
+    planner.set_applied_controls(simulator.applied().u, simulator.applied().alpha,
+                                 simulator.mode() == vehicle_state_t::MODE_TRACKING);
+  };
+  report_applied();
   const ReplanResult first = planner.set_goal(setup.goal, 0.0, simulator.state(), now());
   EXPECT_EQ(first.source, PlanSource::new_plan);
   publish(first, plan);
@@ -103,6 +109,7 @@ Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
     if (i % steps_per_replan != 0) continue;
     const double t = now();
     const long before = dmoc::diagnostics::allocation_count();
+    report_applied();
     ReplanResult r = planner.replan(state, t);
     long allocations = dmoc::diagnostics::allocation_count() - before;
     ++f.replans;

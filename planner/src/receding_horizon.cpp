@@ -158,10 +158,17 @@ void RecedingHorizonPlanner::boundary_from_state(const ContinuousState& state, d
   b.velocity_initial = state.v;
 }
 
-void RecedingHorizonPlanner::set_applied_controls(const Vector2& u, const Vector2& alpha) {
+void RecedingHorizonPlanner::set_applied_controls(const Vector2& u, const Vector2& alpha,
+                                                  bool tracking) {
   applied_u_ = u;
   applied_alpha_ = alpha;
   has_applied_ = u.allFinite() && alpha.allFinite();
+  applied_tracking_ = tracking;
+}
+
+Vector3 RecedingHorizonPlanner::model_force() const {
+  // Both parts are bounded; their sum is what every solve's model adds to gravity.
+  return disturbance_ + feedback_offset_;
 }
 
 void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
@@ -172,20 +179,32 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
   has_applied_ = false;                                      // belongs to this state only
   if (!state.v.allFinite() || !state.R.allFinite()) return;  // forgotten, not stored
   Vector3 force;
+  const double dt = t - last_time_;
+  const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
   if (reported) {
     force = state.R * (F_V(applied_alpha_) * applied_u_);
+    // The vehicle's feedback on top of the plan (as the plan's model has it: its R).
+    const double tau_offset = options_.feedback_offset_time_constant;
+    if (applied_tracking_ && has_plan_ && tau_offset > 0.0 && has_last_ && dt > 0.0 && dt < 0.5) {
+      const Knot commanded = sample(plan_, t - plan_start_);
+      const Vector3 added = force - commanded.R * (F_V(commanded.alpha) * commanded.u);
+      if (added.allFinite() && added.norm() <= 10.0 * vehicle.m * vehicle.g) {
+        feedback_offset_ += (dt / (tau_offset + dt)) * (added - feedback_offset_);
+        if (feedback_offset_.norm() > limit) feedback_offset_ *= limit / feedback_offset_.norm();
+      }
+    }
   } else if (has_plan_) {
     const Knot commanded = sample(plan_, t - plan_start_);
     force = state.R * (F_V(commanded.alpha) * commanded.u);
   } else {
     force = state.R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
   }
-  const double dt = t - last_time_;
   const double tau = options_.disturbance_time_constant;
-  const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
-  // Integral action at the goal, from the second measurement on.
+  // Integral action at the goal, from the second measurement on, once the vehicle has
+  // nearly stopped there (an overshoot's passing error would wind it up).
   const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
-                        (state.p - goal_).norm() < options_.goal_integral_radius;
+                        (state.p - goal_).norm() < options_.goal_integral_radius &&
+                        state.v.norm() < options_.goal_integral_speed;
   if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
     goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);
     const double norm = goal_correction_.norm();
@@ -217,7 +236,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   goal_yaw_ = yaw;
   goal_correction_.setZero();
   ProblemDefinition problem = with_structure(base_, options_.full_N, options_.clearance_margin);
-  problem.vehicle.external_force = disturbance_;
+  problem.vehicle.external_force = model_force();
   // Rates damped as in the windows: undamped, minimum effort lets the body rates swing by
   // several rad/s, and windows end on those rates.
   problem.weights.w_Omega = options_.rate_weight;
@@ -360,7 +379,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
                                             Status& status) {
   ProblemDefinition& problem = window_problem_;
   problem = window_structure(base_, options_);
-  problem.vehicle.external_force = disturbance_;
+  problem.vehicle.external_force = model_force();
   window_terminal(start, problem);
   // Continuity: the plan starts with the controls the vehicle applies at its start.
   const Knot applied = sample(plan_, start - plan_start_);
@@ -589,7 +608,7 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
     if (k < N) plan_.Omega[k].setZero();
   }
   plan_start_ = t + options_.latency;
-  plan_force_ = disturbance_;
+  plan_force_ = model_force();
   has_plan_ = true;
   origin_ = Origin::hover;
   prepared_ = false;

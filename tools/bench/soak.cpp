@@ -26,19 +26,13 @@
 namespace {
 
 using namespace dmoc;
+using messages::encode;
 
 double resident_mb() {
   std::ifstream statm("/proc/self/statm");
   long pages = 0, resident = 0;
   statm >> pages >> resident;
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1048576.0;
-}
-
-template <class Message>
-std::vector<std::uint8_t> encode(const Message& m) {
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  return bytes;
 }
 
 struct Report {

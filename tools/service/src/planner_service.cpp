@@ -53,6 +53,7 @@ void PlannerService::on_state(const void* data, int size) {
   state_ = state;
   applied_u_ = Vector2(message.u_c, message.u_psi);
   applied_alpha_ = Vector2(message.alpha_p, message.alpha_r);
+  tracking_plan_ = message.mode == vehicle_state_t::MODE_TRACKING;
   state_utime_ = message.utime;
   has_state_ = true;
 }
@@ -319,7 +320,7 @@ void PlannerService::cycle(std::int64_t t_us) {
       log(1, "goal %lld: its arrival time has passed; flying it at the optimal duration",
           static_cast<long long>(goal_id_));
     }
-    planner_->set_applied_controls(applied_u_, applied_alpha_);
+    planner_->set_applied_controls(applied_u_, applied_alpha_, tracking_plan_);
     status.kind = planner_status_t::KIND_FULL;
     result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
     goal_pending_ = false;
@@ -338,7 +339,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     if (far) log(1, "state is far from the plan: replanning from the full plan");
     if (stuck) log(1, "%d failed replans: replanning from the full plan", failures_);
     const long before = diagnostics::allocation_count();
-    planner_->set_applied_controls(applied_u_, applied_alpha_);
+    planner_->set_applied_controls(applied_u_, applied_alpha_, tracking_plan_);
     result = planner_->replan(state_, t, far || stuck);
     status.kind = planner_status_t::KIND_WINDOW;
     if (diagnostics::counting())

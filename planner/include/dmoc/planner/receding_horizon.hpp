@@ -37,13 +37,22 @@ struct RecedingHorizonOptions {
   /// model of every solve (HelicopterParameters::external_force).
   double disturbance_time_constant = 0.5;
   double disturbance_max = 0.3;
+  /// What the vehicle's own controller adds to the plan's controls on average (its
+  /// position integrator, a trim): while it tracks the plan, the applied minus the plan's
+  /// force, low-pass filtered with this time constant (s; 0 disables), bounded by
+  /// disturbance_max * m g, and added to the model with the disturbance. Without it, a
+  /// wound-up vehicle integrator is a force no plan knows of: it held the vehicle ~1 m
+  /// short of the goal (the plans restart at the measured state, so the integrator never
+  /// sees the error that would unwind it).
+  double feedback_offset_time_constant = 0.5;
   /// Integral action on the goal: once the full plan has ended and the vehicle is within
-  /// goal_integral_radius (m) of the goal, the windows' terminal position is moved by
-  /// goal_integral_gain (1/s) times the integrated error (limited to goal_integral_limit
-  /// m), so that what the disturbance estimate misses leaves no steady offset at the goal
-  /// (a 3 s window alone holds ~0.4 m off in the default weather). 0 disables.
+  /// goal_integral_radius (m) of the goal and slower than goal_integral_speed, the windows'
+  /// terminal position is moved by goal_integral_gain (1/s) times the integrated error (limited to
+  /// goal_integral_limit m), so that what the disturbance estimate misses leaves no steady offset
+  /// at the goal (a 3 s window alone holds ~0.4 m off in the default weather). 0 disables.
   double goal_integral_gain = 0.3;
   double goal_integral_radius = 2.0;
+  double goal_integral_speed = 0.3;
   double goal_integral_limit = 1.0;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
@@ -120,11 +129,15 @@ class RecedingHorizonPlanner {
   /// of that state then uses them; without them it uses the plan's controls, which counts
   /// any feedback of the vehicle's own as disturbance (and a vehicle integrator and this
   /// estimate would then wind against each other). Used by the next set_goal or replan.
-  void set_applied_controls(const Vector2& u, const Vector2& alpha);
+  /// tracking: the vehicle tracks the current plan (its controls are the plan's plus its
+  /// feedback), so their difference updates the feedback offset.
+  void set_applied_controls(const Vector2& u, const Vector2& alpha, bool tracking = true);
 
   bool has_goal() const { return has_goal_; }
   /// The current disturbance estimate (N, world frame).
   const Vector3& disturbance() const { return disturbance_; }
+  /// The estimated mean force the vehicle's controller adds to the plan's (N, world).
+  const Vector3& feedback_offset() const { return feedback_offset_; }
   /// The integral correction of the windows' terminal position at the goal (m).
   const Vector3& goal_correction() const { return goal_correction_; }
   /// The plan to fly, starting at result.start_time.
@@ -141,6 +154,8 @@ class RecedingHorizonPlanner {
   void boundary_from_state(const ContinuousState& state, double dt, BoundaryConditions& b) const;
   void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
   void observe(const ContinuousState& state, double t);
+  /// The external force of every solve's model: disturbance plus feedback offset.
+  Vector3 model_force() const;
   void keep_previous();
   /// The window starting at `start` into window_problem_, its guess into candidate_ and the
   /// multipliers into the window solver; with a state (measured at t) its initial
@@ -181,7 +196,8 @@ class RecedingHorizonPlanner {
   Vector3 goal_correction_ = Vector3::Zero();
   Vector3 last_force_ = Vector3::Zero();
   Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();
-  bool has_applied_ = false;
+  bool has_applied_ = false, applied_tracking_ = false;
+  Vector3 feedback_offset_ = Vector3::Zero();
   Vector3 plan_force_ = Vector3::Zero(), previous_force_ = Vector3::Zero();
   Vector3 last_velocity_ = Vector3::Zero();
   double last_time_ = 0.0;

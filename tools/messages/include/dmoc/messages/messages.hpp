@@ -23,6 +23,15 @@ using Check = std::string;
 /// Unit quaternions are accepted within this of norm 1 (and then normalized).
 inline constexpr double kQuaternionTolerance = 1e-6;
 
+/// A message's LCM bytes, as a transport would send them (allocates: not for the hot path;
+/// tests, benchmarks and tools).
+template <class Message>
+std::vector<std::uint8_t> encode(const Message& m) {
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
 Check check(const vehicle_state_t& message);
 Check check(const goal_t& message);
 Check check(const plan_t& message);

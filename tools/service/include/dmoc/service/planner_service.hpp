@@ -111,6 +111,7 @@ class PlannerService {
   double hold_yaw_ = 0.0;
   bool has_hold_ = false;
   Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();  ///< with state_
+  bool tracking_plan_ = false;  ///< state_'s vehicle tracks the plan (MODE_TRACKING)
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
   int failures_ = 0;                  // consecutive cycles without a new plan
   std::int64_t prepare_us_ = 0;       // the last preparation (real time)
