@@ -3,7 +3,8 @@
 // framing and reassembly, and the planner service under hostile and mutated messages.
 // Reports executions per second and findings (invariant violations); a crash kills the
 // process, and the seed and target it printed first replay it.
-//   dmoc-fuzz [--seconds s (per target, default 10)] [--seed n] [--json FILE]
+//   dmoc-fuzz [--seconds s (per target, default 10)] [--service-seconds s]
+//             [--service-steps n (replay)] [--seed n] [--json FILE]
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -28,14 +29,16 @@ struct Run {
   double seconds = 0.0;
 };
 
+// For `seconds`, or (steps > 0) for exactly that many executions, which replays a run:
+// every target is deterministic for its seed.
 template <class Step>
-void run_for(double seconds, Run& run, Step&& step) {
+void run_for(double seconds, long steps, Run& run, Step&& step) {
   const auto start = Clock::now();
   do {
-    for (int i = 0; i < 100; ++i)
+    for (int i = 0; i < 100 && (steps <= 0 || run.findings.executions < steps); ++i)
       step(run.findings);
     run.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  } while (run.seconds < seconds);
+  } while (steps > 0 ? run.findings.executions < steps : run.seconds < seconds);
 }
 
 }  // namespace
@@ -45,6 +48,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::string json, scenario_path = "config/scenarios/canyon.yaml";
   double service_seconds = -1.0;
+  long service_steps = 0;
   process::CommandLine command_line(
       "dmoc-fuzz",
       "The fuzzer: decoders and message checks, dmoc's UDP framing, and the planner service "
@@ -52,6 +56,8 @@ int main(int argc, char** argv) {
   command_line.option("--seconds", seconds, "per target", 1e-3);
   command_line.option("--service-seconds", service_seconds,
                       "for the planner service target (< 0: --seconds)");
+  command_line.option("--service-steps", service_steps,
+                      "run the service target for exactly this many steps (replays a run)", 0);
   command_line.option("--seed", seed, "mutation seed");
   command_line.option("--json", json, "write the summary here");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
@@ -74,7 +80,7 @@ int main(int argc, char** argv) {
     fuzz::Mutator mutator(seed);
     const std::vector<fuzz::Seed> seeds = fuzz::message_seeds(1000000);
     std::size_t i = 0;
-    run_for(seconds, runs[0], [&](fuzz::Findings& f) {
+    run_for(seconds, 0, runs[0], [&](fuzz::Findings& f) {
       fuzz::fuzz_decoders(mutator.mutate(seeds[i++ % seeds.size()].bytes), f);
     });
   }
@@ -83,12 +89,12 @@ int main(int argc, char** argv) {
     messages::Reassembler reassembler(1u << 20);
     const std::vector<fuzz::Bytes> seeds = fuzz::datagram_seeds(10);
     std::size_t i = 0;
-    run_for(seconds, runs[1], [&](fuzz::Findings& f) {
+    run_for(seconds, 0, runs[1], [&](fuzz::Findings& f) {
       fuzz::fuzz_datagram(mutator.mutate(seeds[i++ % seeds.size()]), reassembler, f);
     });
   }
   fuzz::ServiceHarness harness(scenario, seed + 2);
-  run_for(service_seconds >= 0.0 ? service_seconds : seconds, runs[2],
+  run_for(service_seconds >= 0.0 ? service_seconds : seconds, service_steps, runs[2],
           [&](fuzz::Findings& f) { harness.step(f); });
   const bool recovered = harness.recovers(10);
   if (saved_stderr >= 0) dup2(saved_stderr, 2);
@@ -103,9 +109,13 @@ int main(int argc, char** argv) {
                 r.findings.first.c_str());
     violations += r.findings.violations;
   }
-  std::printf("service: %ld plans published (%ld new), %s after the storm (last status: %s)\n",
-              harness.plans(), harness.new_plans(), recovered ? "planning again" : "NOT planning",
-              harness.last_status().c_str());
+  const Vector3 p = harness.vehicle_position();
+  std::printf(
+      "service: %ld plans published (%ld new, the last at step %ld), %s after the storm (last "
+      "status: %s; the vehicle at %.1f, %.1f, %.1f)\n",
+      harness.plans(), harness.new_plans(), harness.last_new_plan_step(),
+      recovered ? "planning again" : "NOT planning", harness.last_status().c_str(), p.x(), p.y(),
+      p.z());
   nlohmann::json targets = nlohmann::json::array();
   for (const Run& r : runs) {
     targets.push_back({{"name", r.name},
@@ -117,6 +127,8 @@ int main(int argc, char** argv) {
   const nlohmann::json summary = {{"seed", seed},
                                   {"targets", targets},
                                   {"service_plans", harness.plans()},
+                                  {"service_new_plans", harness.new_plans()},
+                                  {"service_last_new_plan_step", harness.last_new_plan_step()},
                                   {"recovered", recovered}};
   if (!json.empty() && !process::write_json_file(json, summary)) {
     std::fprintf(stderr, "dmoc-fuzz: cannot write %s\n", json.c_str());

@@ -377,6 +377,7 @@ void ServiceHarness::check(const plan_t& plan) {
     violation(*findings_, "a published plan's disturbance estimate is not finite");
   if (plan.status != plan_t::STATUS_OK) return;
   ++new_plans_;
+  last_new_step_ = findings_->executions;
   const double residual =
       messages::plan_dynamics_residual(scenario_.problem.vehicle, plan, decoded_);
   if (!(residual <= 1e-6))

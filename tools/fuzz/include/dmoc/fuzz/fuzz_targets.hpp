@@ -82,6 +82,9 @@ class ServiceHarness {
   bool recovers(int cycles);
   /// The last status text (why it did not recover, if it did not).
   const std::string& last_status() const { return last_status_; }
+  /// The step (execution) that published the last new plan.
+  long last_new_plan_step() const { return last_new_step_; }
+  Vector3 vehicle_position() const { return simulator_->state().p; }
 
  private:
   void check(const plan_t& plan);
@@ -93,7 +96,7 @@ class ServiceHarness {
   planner::Trajectory decoded_;
   std::unique_ptr<sim::Simulator> simulator_;
   std::int64_t utime_ = 1000000;
-  long good_states_ = 0, plans_ = 0, new_plans_ = 0;
+  long good_states_ = 0, plans_ = 0, new_plans_ = 0, last_new_step_ = 0;
   bool last_new_ = false;
   std::string last_status_;
   Findings* findings_ = nullptr;
