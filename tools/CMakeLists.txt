@@ -1,6 +1,9 @@
 # tools/: libraries in their own folders (include/dmoc/<name>/, namespace dmoc::<name>),
 # the executables in apps/, benchmarks in bench/, and scripts at this level.
 option(DMOC_COUNT_ALLOCATIONS "Link the allocation counter (interposes malloc) into dmoc-planner" OFF)
+# The sanitized CI build (tools/setup debug) skips the executables no test runs: they
+# take ~3 of its minutes to compile.
+option(DMOC_ONLY_TESTED_TOOLS "Build only the executables the test suite runs" OFF)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(diagnostics)
@@ -37,3 +40,6 @@ dmoc_tool(dmoc-send-goal send_goal.cpp dmoc_messages)
 dmoc_tool(dmoc-flight-report flight_report.cpp dmoc_messages dmoc_config nlohmann_json::nlohmann_json)
 dmoc_tool(dmoc-mission mission.cpp dmoc_messages)
 dmoc_tool(dmoc-log-check log_check.cpp dmoc_messages dmoc_config)
+if(DMOC_ONLY_TESTED_TOOLS)
+  set_target_properties(dmoc-simulate dmoc-terrain PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -107,7 +106,6 @@ class Log {
   explicit Log(const char* program) : program_(program) {}
   /// "error", "warn", "info" or "debug"; false (level unchanged) for anything else.
   bool set_level(const std::string& name);
-  int level() const { return level_; }
   void operator()(int level, const char* format, ...) const __attribute__((format(printf, 3, 4)));
 
  private:
