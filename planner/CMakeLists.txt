@@ -23,6 +23,7 @@ add_library(dmoc_planner
   src/distance_field.cpp
   src/clearance.cpp
   src/exact_check.cpp
+  src/defect_check.cpp
   src/reintegrate.cpp
   src/receding_horizon.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)

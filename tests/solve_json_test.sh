@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # dmoc-solve --json writes valid JSON whatever the scenario's name holds (quotes,
-# backslashes, newlines, non-ASCII): scenario A renamed so, solved, the file parsed.
+# backslashes, newlines, non-ASCII): scenario A renamed so, solved, the file parsed; it
+# carries the plan's continuous-time defect.
 # usage: tests/solve_json_test.sh BIN_DIR
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -18,5 +19,10 @@ d = json.load(open(sys.argv[1]))
 assert d["scenario"] == 'a "quoted" \\ name\nwith a newline, ü', d["scenario"]
 assert d["status"] == "converged", d["status"]
 assert len(d["trajectory"]) == d["N"] + 1
+# The continuous-time defect: scenario A at N = 16 (h ~ 0.2 s) flies 3.9 cm and 25 deg off
+# its plan in its worst segment, above the 2 deg tolerance.
+defect = d["max_defect"]
+assert 0.01 < defect["position_m"] < 0.1 and 10 < defect["attitude_deg"] < 40, defect
+assert defect["within_tolerance"] is False and 0 <= defect["segment"] < d["N"], defect
 print("valid JSON:", repr(d["scenario"]))
 PY

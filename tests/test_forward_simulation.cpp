@@ -183,6 +183,66 @@ TEST(ForwardSimulation, SecondOrderWithControlsAndGravity) {
   EXPECT_LT(e3, 5e-3);
 }
 
+// The discrete Legendre transform: segment_velocities inverts initial_step, the two ends
+// that meet at a knot agree ((16), (17)), and the end velocities converge to the
+// continuous ones at second order.
+TEST(ForwardSimulation, SegmentVelocitiesInvertTheInitialStepAndMeetAtEveryKnot) {
+  dmoc::HelicopterParameters vehicle;
+  vehicle.inertia = kGeneralInertia;
+  vehicle.external_force = Vector3(0.2, -0.1, 0.05);
+  const Vector3 Omega_0(0.3, -0.2, 0.5), v_0(1.0, 0.0, 0.5);
+  const double T = 2.0;
+  // Fine RK4 reference of the end state.
+  dmoc::ContinuousState exact;
+  exact.Omega = Omega_0;
+  exact.v = v_0;
+  const double dt = 1e-4;
+  for (long i = 0; i < std::lround(T / dt); ++i) {
+    const double t = i * dt;
+    // (the vehicle's external_force is in both models through constant_force)
+    ASSERT_EQ(dmoc::rk4_step(vehicle, exact, control_at(t), control_at(t + dt / 2),
+                             control_at(t + dt), dt, true, exact),
+              dmoc::Status::ok);
+  }
+  auto end_error = [&](double h) {
+    const int N = static_cast<int>(std::lround(T / h));
+    std::vector<Knot> knots(N + 1);
+    std::vector<Vector3> Omega(N);
+    for (int k = 0; k <= N; ++k) {
+      knots[k].u = control_at(k * h).u;
+      knots[k].alpha = control_at(k * h).alpha;
+    }
+    dmoc::StepResult first;
+    EXPECT_EQ(dmoc::initial_step<dmoc::Cayley>(vehicle, knots[0], knots[1].u, knots[1].alpha,
+                                               Omega_0, v_0, h, {}, first),
+              dmoc::Status::ok);
+    knots[1].p = first.p_next;
+    Omega[0] = first.Omega;
+    EXPECT_EQ(dmoc::simulate<dmoc::Cayley>(vehicle, knots, Omega, h), dmoc::Status::ok);
+    const auto start =
+        dmoc::segment_velocities<dmoc::Cayley>(vehicle, knots[0], knots[1], Omega[0], h);
+    EXPECT_LT((start.Omega_start - Omega_0).norm(), 1e-12);
+    EXPECT_LT((start.v_start - v_0).norm(), 1e-12);
+    double worst = 0.0;
+    for (int k = 1; k < N; ++k) {
+      const auto before =
+          dmoc::segment_velocities<dmoc::Cayley>(vehicle, knots[k - 1], knots[k], Omega[k - 1], h);
+      const auto after =
+          dmoc::segment_velocities<dmoc::Cayley>(vehicle, knots[k], knots[k + 1], Omega[k], h);
+      worst = std::max({worst, (before.Omega_end - after.Omega_start).norm(),
+                        (before.v_end - after.v_start).norm()});
+    }
+    EXPECT_LT(worst, 1e-11);
+    const auto last =
+        dmoc::segment_velocities<dmoc::Cayley>(vehicle, knots[N - 1], knots[N], Omega[N - 1], h);
+    return (last.v_end - exact.v).norm() + (last.Omega_end - exact.Omega).norm();
+  };
+  const double e1 = end_error(0.04), e2 = end_error(0.02), e3 = end_error(0.01);
+  RecordProperty("errors", scientific(e1) + " " + scientific(e2) + " " + scientific(e3));
+  EXPECT_NEAR(e1 / e2, 4.0, 0.8);
+  EXPECT_NEAR(e2 / e3, 4.0, 0.8);
+}
+
 TEST(ForwardSimulation, InitialAverageVelocityWithoutForcesFliesStraight) {
   // Gravity off, no thrust: p moves at the given average velocity, exactly.
   dmoc::HelicopterParameters vehicle;

@@ -1,5 +1,6 @@
 #include "dmoc/core/forward_simulation.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -152,6 +153,26 @@ Status simulate(const HelicopterParameters& parameters, std::span<Knot> knots,
   return Status::ok;
 }
 
+template <class Map>
+SegmentVelocities segment_velocities(const HelicopterParameters& parameters, const Knot& start,
+                                     const Knot& end, const Vector3& Omega, double h) {
+  KnotForces a, b;
+  evaluate_knot_forces(parameters, start.u, start.alpha, false, a);
+  evaluate_knot_forces(parameters, end.u, end.alpha, false, b);
+  const Matrix3& I = parameters.inertia;
+  const Vector3 torque_impulse = 0.25 * h * (a.torque + b.torque);
+  const Vector3 force_impulse =
+      0.25 * h * (start.R * a.force + end.R * b.force) + 0.5 * h * constant_force(parameters);
+  const Vector3 average = (end.p - start.p) / h;
+  const auto solve = [&](const Vector3& momentum) -> Vector3 { return I.ldlt().solve(momentum); };
+  SegmentVelocities out;
+  out.Omega_start = solve(Map::dtau_inverse_transpose_times(h * Omega, I * Omega) - torque_impulse);
+  out.Omega_end = solve(Map::dtau_inverse_transpose_times(-h * Omega, I * Omega) + torque_impulse);
+  out.v_start = average - force_impulse / parameters.m;
+  out.v_end = average + force_impulse / parameters.m;
+  return out;
+}
+
 #define DMOC_INSTANTIATE_FORWARD_SIMULATION(MAP)                                                  \
   template Status forward_step<MAP>(const HelicopterParameters&, const Knot&, const Knot&,        \
                                     const Vector2&, const Vector2&, const Vector3&, double,       \
@@ -160,7 +181,9 @@ Status simulate(const HelicopterParameters& parameters, std::span<Knot> knots,
                                     const Vector2&, const Vector3&, const Vector3&, double,       \
                                     const NewtonOptions&, StepResult&);                           \
   template Status simulate<MAP>(const HelicopterParameters&, std::span<Knot>, std::span<Vector3>, \
-                                double, const NewtonOptions&, SimulationReport*);
+                                double, const NewtonOptions&, SimulationReport*);                 \
+  template SegmentVelocities segment_velocities<MAP>(const HelicopterParameters&, const Knot&,    \
+                                                     const Knot&, const Vector3&, double);
 
 DMOC_INSTANTIATE_FORWARD_SIMULATION(Cayley)
 DMOC_INSTANTIATE_FORWARD_SIMULATION(Exponential)

@@ -12,6 +12,7 @@
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/defect_check.hpp"
 #include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/reference_solvers.hpp"
@@ -111,7 +112,8 @@ std::vector<double> values(const double* v, int n) {
 // The solve as JSON (nlohmann::json: names and paths are escaped; NaN or inf is null).
 bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
                 const std::string& scenario, Backend backend, const Clearance& clearance,
-                const char* status, const SignedDistanceField* field) {
+                const DefectCheckResult& defect, const char* status,
+                const SignedDistanceField* field) {
   nlohmann::json out = {{"scenario", scenario},
                         {"solver", to_string(backend)},
                         {"status", status},
@@ -130,6 +132,12 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
   out["max_violation"] = s.max_violation;
   out["kkt_primal"] = s.primal;
   out["kkt_dual"] = s.dual;
+  if (defect.status == Status::ok) {
+    out["max_defect"] = {
+        {"position_m", defect.max_position},   {"attitude_deg", defect.max_attitude * 180.0 / M_PI},
+        {"velocity_m_s", defect.max_velocity}, {"rate_rad_s", defect.max_rate},
+        {"segment", defect.worst_segment},     {"within_tolerance", defect.ok}};
+  }
   if (field) out["terrain"] = heightmap(*field);
   nlohmann::json trajectory = nlohmann::json::array();
   for (int k = 0; k <= x.N; ++k) {
@@ -232,6 +240,15 @@ int main(int argc, char** argv) {
   std::printf("solve time     %.3f ms\n", summary.solve_ms);
   std::printf("max violation  %.3e\n", summary.max_violation);
   std::printf("kkt primal     %.3e\nkkt dual       %.3e\n", summary.primal, summary.dual);
+  // The continuous-time defect of every segment (RK4 at 1 kHz from each knot).
+  const DefectCheckResult defect = check_defects(problem.vehicle, x);
+  if (defect.status == Status::ok) {
+    std::printf(
+        "defect check   max per segment %.3g m, %.3g deg, %.3g m/s, %.3g rad/s (segment %d), %s\n",
+        defect.max_position, defect.max_attitude * 180.0 / M_PI, defect.max_velocity,
+        defect.max_rate, defect.worst_segment,
+        defect.ok ? "within 5 cm and 2 deg" : "ABOVE 5 cm or 2 deg");
+  }
   if (clearance.checked) {
     std::printf(
         "exact check    min clearance %.3f m at t = %.2f s (d_s = %.2f m), %s, %d samples\n",
@@ -245,8 +262,8 @@ int main(int argc, char** argv) {
         scenario.field_build_seconds);
   }
   if (!options.json.empty()) {
-    if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, status,
-                    scenario.field.get())) {
+    if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,
+                    status, scenario.field.get())) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "dmoc/diagnostics/allocation_counter.hpp"
+#include "dmoc/planner/defect_check.hpp"
 #include "dmoc/planner/exact_check.hpp"
 
 namespace dmoc::service {
@@ -376,6 +377,19 @@ void PlannerService::cycle(std::int64_t t_us) {
         log(2, "clear of the terrain by d_s again");
       }
       recovering_ = recovering;
+    }
+  }
+  if (status.kind == planner_status_t::KIND_FULL && result.source == PlanSource::new_plan) {
+    // The continuous-time defect of the full plan (the windows are cut from it). Reported,
+    // not yet acted on: refining a plan that fails it is the resolution work to come.
+    HelicopterParameters model = scenario_.problem.vehicle;  // fixed size: no allocation
+    model.external_force = planner_->plan_external_force();
+    const DefectCheckResult defect = check_defects(model, planner_->plan());
+    if (defect.status == Status::ok && !defect.ok) {
+      log(1,
+          "full plan flies off its knots between them: %.3f m and %.1f deg in segment %d (the "
+          "continuous equations at 1 kHz; tolerance 5 cm, 2 deg)",
+          defect.max_position, defect.max_attitude * 180.0 / M_PI, defect.worst_segment);
     }
   }
   const auto checked = std::chrono::steady_clock::now();

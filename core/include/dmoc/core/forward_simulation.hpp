@@ -47,6 +47,23 @@ Status initial_step(const HelicopterParameters& parameters, const Knot& first,
                     const Vector2& u_next, const Vector2& alpha_next, const Vector3& Omega_0,
                     const Vector3& v_0, double h, const NewtonOptions& options, StepResult& result);
 
+/// The continuous velocities at both ends of segment k that the discrete trajectory
+/// carries: the discrete Legendre transform with the half impulses of (12) (section IV's
+/// remark), the inverse of initial_step. With T, V the knot torques and body forces and
+/// f = f_g + external,
+///   at t_k:     I Omega = dtau^-1( h Omega_k)^T I Omega_k - h/4 (T_k + T_{k+1}),
+///               m v     = m (p_{k+1} - p_k)/h - h/4 (R_k V_k + R_{k+1} V_{k+1}) - h/2 f,
+///   at t_{k+1}: I Omega = dtau^-1(-h Omega_k)^T I Omega_k + h/4 (T_k + T_{k+1}),
+///               m v     = m (p_{k+1} - p_k)/h + h/4 (R_k V_k + R_{k+1} V_{k+1}) + h/2 f.
+/// (16) and (17) say that where two segments meet, the two values agree.
+struct SegmentVelocities {
+  Vector3 Omega_start = Vector3::Zero(), v_start = Vector3::Zero();  ///< body rate, world v at t_k
+  Vector3 Omega_end = Vector3::Zero(), v_end = Vector3::Zero();      ///< at t_{k+1}
+};
+template <class Map>
+SegmentVelocities segment_velocities(const HelicopterParameters& parameters, const Knot& start,
+                                     const Knot& end, const Vector3& Omega, double h);
+
 struct SimulationReport {
   int steps = 0;  ///< steps completed before an error, if any
   int max_newton_iterations = 0;

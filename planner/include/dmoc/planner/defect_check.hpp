@@ -1,0 +1,38 @@
+// The dynamics twin of the exact clearance check: every segment of a plan flown by the
+// continuous equations (3)-(8) (RK4 at 1 kHz, the simulated vehicle's integrator) from its
+// knot's state, with the plan's controls as the vehicle applies them (linear between
+// knots), and compared with the next knot. The knots' velocities are the discrete
+// Legendre transform's (segment_velocities). DMOC's knots approximate the continuous
+// motion at second order in h: fine plans fly as planned, coarse ones may not.
+// Allocation-free; nothing here throws.
+#pragma once
+
+#include <cmath>
+
+#include "dmoc/planner/problem.hpp"
+
+namespace dmoc::planner {
+
+struct DefectCheckOptions {
+  double dt = 1e-3;                                ///< RK4 step bound (s)
+  double position_tolerance = 0.05;                ///< m, per segment
+  double attitude_tolerance = 2.0 * M_PI / 180.0;  ///< rad, per segment
+};
+
+struct DefectCheckResult {
+  Status status = Status::ok;  ///< not ok: a non-finite knot, control or integration
+  bool ok = false;             ///< status ok and every segment within both tolerances
+  double max_position = 0.0;   ///< m
+  double max_attitude = 0.0;   ///< rad
+  double max_velocity = 0.0;   ///< m/s
+  double max_rate = 0.0;       ///< rad/s
+  int worst_segment = -1;      ///< the segment of max_position
+  int steps = 0;               ///< RK4 steps taken
+};
+
+/// The largest one-segment defects of plan x (Cayley DMOC) in the vehicle's model
+/// (external_force included).
+DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
+                                const DefectCheckOptions& options = {});
+
+}  // namespace dmoc::planner

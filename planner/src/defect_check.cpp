@@ -1,0 +1,85 @@
+#include "dmoc/planner/defect_check.hpp"
+
+#include <algorithm>
+
+#include "dmoc/core/continuous_dynamics.hpp"
+#include "dmoc/core/forward_simulation.hpp"
+
+namespace dmoc::planner {
+
+DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
+                                const DefectCheckOptions& options) {
+  DefectCheckResult result;
+  if (x.N < 1 || x.N > x.capacity() || !(x.h > 0.0) || !std::isfinite(x.h) || !(options.dt > 0.0)) {
+    result.status = Status::invalid_size;
+    return result;
+  }
+  const int substeps = std::max(1, static_cast<int>(std::ceil(x.h / options.dt - 1e-9)));
+  const double dt = x.h / substeps;
+  // A knot's velocities are those its segments carry into it: from the segment before
+  // (the start's from segment 0), compared at the end with the segment after (the last
+  // knot's with the last segment). On the discrete equations (16), (17) the two agree, so
+  // a segment's defect is how far the continuous motion leaves the discrete one; a knot
+  // off those equations shows as a defect of the segments on both sides.
+  SegmentVelocities current =
+      segment_velocities<Cayley>(vehicle, x.knots[0], x.knots[1], x.Omega[0], x.h);
+  Vector3 v_start = current.v_start, Omega_start = current.Omega_start;
+  for (int k = 0; k < x.N; ++k) {
+    const Knot& a = x.knots[k];
+    const Knot& b = x.knots[k + 1];
+    Vector3 v_end = current.v_end, Omega_end = current.Omega_end;
+    SegmentVelocities next;
+    if (k + 1 < x.N) {
+      next = segment_velocities<Cayley>(vehicle, b, x.knots[k + 2], x.Omega[k + 1], x.h);
+      v_end = next.v_start;
+      Omega_end = next.Omega_start;
+    }
+    ContinuousState state;
+    state.R = a.R;
+    state.p = a.p;
+    state.v = v_start;
+    state.Omega = Omega_start;
+    // The controls as the vehicle applies them: linear from knot k to knot k + 1 (the
+    // external force is the model's, in vehicle.external_force).
+    auto controls = [&](double s) {
+      ControlInput c;
+      c.u = (1.0 - s) * a.u + s * b.u;
+      c.alpha = (1.0 - s) * a.alpha + s * b.alpha;
+      return c;
+    };
+    for (int i = 0; i < substeps; ++i) {
+      const double s0 = static_cast<double>(i) / substeps,
+                   s1 = static_cast<double>(i + 1) / substeps;
+      const Status stepped = rk4_step(vehicle, state, controls(s0), controls(0.5 * (s0 + s1)),
+                                      controls(s1), dt, true, state);
+      ++result.steps;
+      if (stepped != Status::ok) {
+        result.status = stepped;
+        return result;
+      }
+    }
+    const double position = (state.p - b.p).norm();
+    const double attitude = so3::angle_between(state.R, b.R);
+    const double velocity = (state.v - v_end).norm();
+    const double rate = (state.Omega - Omega_end).norm();
+    v_start = current.v_end;  // into knot k + 1, from segment k
+    Omega_start = current.Omega_end;
+    current = next;
+    if (!std::isfinite(position + attitude + velocity + rate)) {
+      result.status = Status::non_finite_result;
+      return result;
+    }
+    if (position > result.max_position || result.worst_segment < 0) {
+      result.max_position = position;
+      result.worst_segment = k;
+    }
+    result.max_attitude = std::max(result.max_attitude, attitude);
+    result.max_velocity = std::max(result.max_velocity, velocity);
+    result.max_rate = std::max(result.max_rate, rate);
+  }
+  result.ok = result.max_position <= options.position_tolerance &&
+              result.max_attitude <= options.attitude_tolerance;
+  return result;
+}
+
+}  // namespace dmoc::planner
