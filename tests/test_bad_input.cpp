@@ -459,21 +459,33 @@ TEST_F(BadInput, AGoalAboveTheCeilingIsRefused) {
 
 TEST_F(BadInput, AnArrivalTimeFromAGoalFarFromTheVehiclesClockIsRefused) {
   fly_to(1000000);
+  goal_t flown = goal(20.0, 4.0, 3.0);
+  flown.goal_id = 3;
+  send_goal(flown);
+  fly_to(1050000);
+  ASSERT_EQ(service_->goal_id(), 3);
+  const std::size_t plans = plans_.size();
   goal_t timed = goal(10.0, 6.0, 3.0);
-  timed.utime = 1000000 + 3600000000ll;  // an hour ahead of the vehicle
+  timed.goal_id = 4;
+  timed.utime = 1050000 + 3600000000ll;  // an hour ahead of the vehicle
   timed.has_arrival_time = true;
   timed.arrival_time = 10.0;
   send_goal(timed);
-  fly_to(1050000);
   EXPECT_TRUE(warned("utime is"));
-  EXPECT_EQ(service_->goal_id(), 0);  // holding, not flying it
-  EXPECT_EQ(statuses_.back().goal_id, 0);
+  // Refused on arrival, it changes nothing: goal 3 is still flown, by window replans.
+  fly_to(1100000);
+  EXPECT_EQ(service_->goal_id(), 3);
+  EXPECT_EQ(statuses_.back().goal_id, 3);
+  EXPECT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_WINDOW});
+  EXPECT_EQ(plans_.size(), plans + 1);
+  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
   // The same goal stamped with the vehicle's clock is flown.
-  timed.utime = 1050000;
+  timed.utime = 1100000;
   timed.goal_id = 10;
   send_goal(timed);
-  fly_to(1100000);
+  fly_to(1150000);
   EXPECT_EQ(service_->goal_id(), 10);
+  EXPECT_EQ(statuses_.back().kind, std::int8_t{planner_status_t::KIND_FULL});
 }
 
 TEST_F(BadInput, RefusedGoalsDoNotRatchetTheHoldAway) {

@@ -326,10 +326,14 @@ TEST(RecedingHorizon, GoalArrivalTimeFixesTheFullPlansDuration) {
   const ReplanResult free = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
   ASSERT_EQ(free.source, PlanSource::new_plan);
   EXPECT_GT(std::abs(planner.full_plan().duration() - 4.0), 0.05);  // the optimum differs
-  // 32 knots cannot span 0.3 s with h >= 0.02 s: refused with a reason, hover meanwhile.
+  // 32 knots cannot span 0.3 s with h >= 0.02 s: refused with a reason; the plan being
+  // flown goes on, and once it has run out, a hover.
   const ReplanResult impossible = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0, 0.3);
-  EXPECT_EQ(impossible.source, PlanSource::hover);
+  EXPECT_EQ(impossible.source, PlanSource::previous_shifted);
   EXPECT_NE(std::string(impossible.reason).find("arrival time"), std::string::npos);
+  const double later = planner.plan().duration() + 1.0;
+  const ReplanResult after = planner.set_goal(Vector3(10, 5, 2), 0.0, state, later, 0.3);
+  EXPECT_EQ(after.source, PlanSource::hover);
 }
 
 }  // namespace

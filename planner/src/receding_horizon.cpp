@@ -258,19 +258,19 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
       !(arrival / options_.full_N >= base_.h_min && arrival / options_.full_N <= base_.h_max)) {
     result.reason = "arrival time outside what the h range allows";
     has_goal_ = false;
-    hover_plan(state, t, result);
+    fall_back(state, t, result);
     return result;
   }
   if (full_solver_->update_problem(problem) != Status::ok) {
     result.reason = "goal problem has the wrong structure";
-    hover_plan(state, t, result);
+    fall_back(state, t, result);
     return result;
   }
   result.summary = full_solver_->solve(full_).final;
   if (result.summary.status != SolveStatus::converged) {
     result.reason = "full plan to the goal failed";
     has_goal_ = false;
-    hover_plan(state, t, result);
+    fall_back(state, t, result);
     return result;
   }
   has_goal_ = true;

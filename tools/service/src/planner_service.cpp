@@ -174,6 +174,16 @@ void PlannerService::on_goal(const void* data, int size) {
     log(3, "goal %lld again: already flying it", static_cast<long long>(message.goal_id));
     return;
   }
+  if (arrival > 0.0 && has_state_ &&
+      !(std::abs(1e-6 * static_cast<double>(message.utime - state_utime_)) <=
+        options_.max_goal_offset)) {
+    // An arrival time counts from the goal's utime: one far from the vehicle's clock is
+    // meaningless. Refused here, it changes nothing: the goal being flown goes on.
+    log(1, "rejected goal %lld: its utime is %.3g s from the vehicle's clock (more than %.0f s)",
+        static_cast<long long>(message.goal_id),
+        1e-6 * static_cast<double>(message.utime - state_utime_), options_.max_goal_offset);
+    return;
+  }
   goal_ = p;
   goal_yaw_ = message.yaw;
   goal_id_ = message.goal_id;
@@ -302,7 +312,7 @@ void PlannerService::cycle(std::int64_t t_us) {
   ReplanResult result;
   if (goal_pending_ && goal_arrival_ > 0.0 &&
       !(std::abs(1e-6 * static_cast<double>(t_us - goal_utime_)) <= options_.max_goal_offset)) {
-    // An arrival time counts from the goal's utime: one far from this clock is meaningless.
+    // As on_goal refuses it, for a goal that came before any vehicle state.
     log(1, "goal %lld refused: its utime is %.3g s from the vehicle's clock (more than %.0f s)",
         static_cast<long long>(goal_id_), 1e-6 * static_cast<double>(goal_utime_ - t_us),
         options_.max_goal_offset);

@@ -105,8 +105,10 @@ class RecedingHorizonPlanner {
   RecedingHorizonPlanner(const ProblemDefinition& base, const RecedingHorizonOptions& options);
 
   /// A new goal (rest at p with heading yaw): a full plan from the state at time t,
-  /// arriving after `arrival` s (0: the optimal duration). An arrival the vehicle's h range
-  /// cannot meet is refused (hover, reason given).
+  /// arriving after `arrival` s (0: the optimal duration). A goal that cannot be planned
+  /// (an arrival the h range cannot meet, a failed solve) is refused with a reason, and the
+  /// vehicle goes on along the plan it flies while that lasts (hover after): an instant
+  /// hover demanded of a fast or turning vehicle is a jump its controller may not follow.
   ReplanResult set_goal(const Vector3& p, double yaw, const ContinuousState& state, double t,
                         double arrival = 0.0);
   /// A window replan from the state measured at time t. Allocation-free after the first.
