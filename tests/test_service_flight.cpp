@@ -94,7 +94,9 @@ config::Scenario* ServiceFlight::scenario_ = nullptr;
 // planner dies at ~20 m/s; the vehicle stops along its last plan and holds; a new planner
 // gets the goal again. The vehicle's integrator wound up while it braked and held, and the
 // new planner's plans restart at the measured state, so that integrator never unwinds.
-TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsBringsItToTheGoal) {
+// With the feedback offset on (not the default), the plans know of it and the vehicle
+// arrives.
+TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsBringsItToTheGoalWithTheFeedbackOffset) {
   const Vector3 goal = scenario_->problem.boundary.p_final;
   auto restarted_flight = [&](double feedback_offset_time_constant) {
     start_vehicle();
@@ -114,12 +116,13 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsBringsItToTheGoal) {
     send_goal(goal, 1);  // the mission resends it
     fly(20.0);
   };
-  restarted_flight(service::ServiceOptions{}.horizon.feedback_offset_time_constant);
+  restarted_flight(3.0);  // not the default: see feedback_offset_time_constant
   RecordProperty("final_m_from_goal", std::to_string(distance_to(goal)));
-  EXPECT_LT(distance_to(goal), 0.3);  // measured 0.02 m
+  EXPECT_LT(distance_to(goal), 0.3);  // measured 0.05 m
   EXPECT_LT(simulator_->state().v.norm(), 0.2);
   EXPECT_EQ(invalid_plans_, 0);
-  // Without the feedback offset in the plans' model, the same flight stops short.
+  // Without the feedback offset in the plans' model (the default), the same flight stops
+  // short: the stall that remains by default.
   restarted_flight(0.0);
   RecordProperty("final_m_from_goal_without_offset", std::to_string(distance_to(goal)));
   EXPECT_GT(distance_to(goal), 1.0);  // measured 1.8 m

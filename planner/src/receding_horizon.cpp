@@ -200,11 +200,9 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
     force = state.R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
   }
   const double tau = options_.disturbance_time_constant;
-  // Integral action at the goal, from the second measurement on, once the vehicle has
-  // nearly stopped there (an overshoot's passing error would wind it up).
+  // Integral action at the goal, from the second measurement on.
   const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
-                        (state.p - goal_).norm() < options_.goal_integral_radius &&
-                        state.v.norm() < options_.goal_integral_speed;
+                        (state.p - goal_).norm() < options_.goal_integral_radius;
   if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
     goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);
     const double norm = goal_correction_.norm();

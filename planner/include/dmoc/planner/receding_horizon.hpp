@@ -40,19 +40,21 @@ struct RecedingHorizonOptions {
   /// What the vehicle's own controller adds to the plan's controls on average (its
   /// position integrator, a trim): while it tracks the plan, the applied minus the plan's
   /// force, low-pass filtered with this time constant (s; 0 disables), bounded by
-  /// disturbance_max * m g, and added to the model with the disturbance. Without it, a
-  /// wound-up vehicle integrator is a force no plan knows of: it held the vehicle ~1 m
-  /// short of the goal (the plans restart at the measured state, so the integrator never
-  /// sees the error that would unwind it).
-  double feedback_offset_time_constant = 0.5;
+  /// disturbance_max * m g, and added to the model with the disturbance. Without it, an
+  /// integrator wound up while the vehicle held on its own (a planner outage) is a force
+  /// no plan knows of: it held the vehicle 1.1-1.8 m short of the goal after the outage
+  /// (the plans restart at the measured state, so the integrator never sees the error that
+  /// would unwind it); 3 s fixes that. Off by default: always on, it learns each new
+  /// plan's transient feedback too, and in the hour soak the vehicle then stopped ~1 m
+  /// short of the start on every return from the 34th goal on (13 of 59; 1 of 67 off).
+  double feedback_offset_time_constant = 0.0;
   /// Integral action on the goal: once the full plan has ended and the vehicle is within
-  /// goal_integral_radius (m) of the goal and slower than goal_integral_speed, the windows'
+  /// goal_integral_radius (m) of the goal, the windows'
   /// terminal position is moved by goal_integral_gain (1/s) times the integrated error (limited to
   /// goal_integral_limit m), so that what the disturbance estimate misses leaves no steady offset
   /// at the goal (a 3 s window alone holds ~0.4 m off in the default weather). 0 disables.
   double goal_integral_gain = 0.3;
   double goal_integral_radius = 2.0;
-  double goal_integral_speed = 0.3;
   double goal_integral_limit = 1.0;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
