@@ -56,9 +56,17 @@ TEST(Fuzz, TheServiceOutlivesAStormAndStillPlans) {
   ASSERT_TRUE(loaded.ok) << loaded.error;
   fuzz::ServiceHarness harness(scenario, 3);
   fuzz::Findings findings;
-  for (int i = 0; i < 3000; ++i)
+  // The sanitized build solves ~10x slower: a shorter storm there (the same seed, so the
+  // first 1,000 steps are the Release storm's).
+#ifdef NDEBUG
+  const int steps = 3000;
+#else
+  const int steps = 1000;
+#endif
+  for (int i = 0; i < steps; ++i)
     harness.step(findings);
   RecordProperty("plans", static_cast<int>(harness.plans()));
+  RecordProperty("new_plans", static_cast<int>(harness.new_plans()));
   EXPECT_EQ(findings.violations, 0) << findings.first;
   EXPECT_GT(harness.new_plans(), 50);  // it kept planning through the storm
   // No message left lasting damage: with good states only, it makes new plans again.
