@@ -3,7 +3,11 @@
 // happens to a flight when the planner goes away and comes back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,7 +53,9 @@ class ServiceFlight : public ::testing::Test {
       simulator_->set_plan(plan);
     };
     output.status = [](const planner_status_t&) {};
-    output.log = [](int, const char*) {};
+    output.log = [](int, const char* text) {  // DMOC_TEST_LOG=1: the daemon's log lines
+      if (std::getenv("DMOC_TEST_LOG")) std::fprintf(stderr, "%s\n", text);
+    };
     planner_ = std::make_unique<service::PlannerService>(service::lockstep_options(options),
                                                          *scenario_, output);
   }
@@ -72,6 +78,8 @@ class ServiceFlight : public ::testing::Test {
     vehicle_state_t state{};
     for (long i = 1; i <= steps; ++i) {
       ASSERT_TRUE(simulator_->step());
+      const Vector3 b3 = simulator_->state().R.col(2);
+      max_tilt_ = std::max(max_tilt_, std::acos(std::clamp(b3.z(), -1.0, 1.0)));
       if (i % 10 != 0 || !planner_) continue;
       simulator_->state_message(state);
       const auto bytes = encode(state);
@@ -86,6 +94,7 @@ class ServiceFlight : public ::testing::Test {
   std::unique_ptr<sim::Simulator> simulator_;
   std::unique_ptr<service::PlannerService> planner_;
   int invalid_plans_ = 0;
+  double max_tilt_ = 0.0;  ///< rad, over every step flown
 };
 
 config::Scenario* ServiceFlight::scenario_ = nullptr;
@@ -126,6 +135,38 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsBringsItToTheGoalWith
   restarted_flight(0.0);
   RecordProperty("final_m_from_goal_without_offset", std::to_string(distance_to(goal)));
   EXPECT_GT(distance_to(goal), 1.0);  // measured 1.8 m
+}
+
+// The restart test's flight with a short outage: the planner comes back while the
+// vehicle still brakes from ~17 m/s. Its first plan holds position, and must not ask for
+// a stop the vehicle cannot follow: a hold at the point where the vehicle is would take a
+// violent reversal (it measured 67-90 deg of tilt and 6 rad/s in tests/restart_test.sh,
+// and with the goal's plan cut in, the vehicle flipped). It holds where it can stop.
+TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleBrakesHoldsWhereItCanStop) {
+  const Vector3 goal = scenario_->problem.boundary.p_final;
+  service::ServiceOptions options;
+  start_planner(options);
+  fly(1.0);
+  send_goal(goal, 1);
+  fly(5.0);
+  stop_planner();
+  fly(1.0);
+  EXPECT_EQ(int{simulator_->mode()}, int{vehicle_state_t::MODE_HOLDING});
+  const double speed = simulator_->state().v.norm();
+  EXPECT_GT(speed, 10.0);  // still braking: measured 17 m/s
+  max_tilt_ = 0.0;
+  start_planner(options);
+  fly(0.5);
+  const double hold_tilt = max_tilt_;
+  send_goal(goal, 1);
+  fly(15.0);
+  RecordProperty("speed_at_restart", std::to_string(speed));
+  RecordProperty("max_tilt_deg_holding", std::to_string(hold_tilt * 180.0 / M_PI));
+  RecordProperty("max_tilt_deg", std::to_string(max_tilt_ * 180.0 / M_PI));
+  RecordProperty("final_m_from_goal", std::to_string(distance_to(goal)));
+  EXPECT_LT(max_tilt_, 45.0 * M_PI / 180.0);
+  EXPECT_LT(distance_to(goal), 0.3);
+  EXPECT_EQ(invalid_plans_, 0);
 }
 
 }  // namespace

@@ -275,3 +275,32 @@ TEST(TrackingController, AStalePlanIsHeldNotFlown) {
 }
 
 }  // namespace
+
+// Upset recovery: a vehicle pitched far from what it is asked to do must keep thrust, as
+// this model's roll and pitch torques come only from the main rotor's (F_Omega): cutting
+// it to the wanted force's small projection leaves no way to turn back, and it falls.
+TEST(TrackingController, RecoversFromALargeTiltWithoutFalling) {
+  const HelicopterParameters vehicle;
+  for (const double tilt_deg : {60.0, 75.0, 90.0, 110.0}) {
+    for (const double sign : {-1.0, 1.0}) {
+      ContinuousState initial;
+      initial.p = Vector3(0.0, 0.0, 20.0);
+      initial.R = so3::exp(Vector3(0.0, sign * tilt_deg * M_PI / 180.0, 0.0));
+      initial.v = Vector3(7.0, 0.0, -0.5);  // as a plan that braked hard left it
+      sim::Simulator simulator(vehicle, sim::SimulatorOptions{}, initial, kStart);
+      double lowest = initial.p.z();
+      for (int i = 0; i < 15000; ++i) {
+        ASSERT_TRUE(simulator.step());
+        lowest = std::min(lowest, simulator.state().p.z());
+      }
+      SCOPED_TRACE(::testing::Message() << "tilt " << sign * tilt_deg << " deg");
+      RecordProperty("altitude_lost_m_" + std::to_string(static_cast<int>(sign * tilt_deg)),
+                     std::to_string(initial.p.z() - lowest));
+      EXPECT_GT(lowest, initial.p.z() - 6.0);  // before: 42 m at 60 deg, 300 m at 90
+      const Vector3 b3 = simulator.state().R.col(2);
+      EXPECT_GT(b3.z(), std::cos(0.1));  // upright again
+      EXPECT_LT(simulator.state().v.norm(), 0.3);
+      EXPECT_LT((simulator.state().p - initial.p).norm(), 0.5);  // back where it holds
+    }
+  }
+}

@@ -241,16 +241,25 @@ bool PlannerService::cycle_on_state_time() {
   return true;
 }
 
+namespace {
+
+// The farthest any body sphere reaches from the centre of mass, in any attitude (m).
+double body_reach(const BodyGeometry& body) {
+  double reach = 0.0;
+  for (int j = 0; j < body.sphere_count; ++j)
+    reach = std::max(reach, body.spheres[j].center.norm() + body.spheres[j].radius);
+  return reach;
+}
+
+}  // namespace
+
 Vector3 PlannerService::clear_of_terrain(const Vector3& p) const {
   // A vehicle inside d_s holds where every body sphere, in any attitude, clears d_s by
   // 0.1 m: moved out along the distance field's gradient (a few steps, as the field is not
   // exactly a distance far from the surface).
   const SignedDistanceField* field = scenario_.problem.terrain.field;
   if (!field || !p.allFinite()) return p;
-  const BodyGeometry& body = scenario_.problem.vehicle.body;
-  double reach = 0.0;
-  for (int j = 0; j < body.sphere_count; ++j)
-    reach = std::max(reach, body.spheres[j].center.norm() + body.spheres[j].radius);
+  const double reach = body_reach(scenario_.problem.vehicle.body);
   const double wanted = scenario_.problem.terrain.safety_distance + reach + 0.1;
   Vector3 q = p;
   for (int step = 0; step < 4; ++step) {
@@ -260,6 +269,27 @@ Vector3 PlannerService::clear_of_terrain(const Vector3& p) const {
     q += (wanted - d) * gradient.normalized();
   }
   return q.allFinite() ? q : p;
+}
+
+Vector3 PlannerService::stopping_point(const Vector3& p, const Vector3& v) const {
+  // Straight ahead over v^2 / 2a, up to the first sample closer to the terrain than the
+  // vehicle is (or than d_s and a reach, clear in any attitude), one sample back.
+  const double speed = v.norm();
+  if (!(speed > 0.5) || !(options_.hold_deceleration > 0.0) || !p.allFinite()) return p;
+  const double distance = speed * speed / (2.0 * options_.hold_deceleration);
+  const SignedDistanceField* field = scenario_.problem.terrain.field;
+  if (!field) return p + (distance / speed) * v;
+  const double reach = body_reach(scenario_.problem.vehicle.body);
+  const double wanted = std::min(scenario_.problem.terrain.safety_distance + reach,
+                                 field->distance(p, nullptr) - 0.05);
+  constexpr double step = 0.5;  // m
+  Vector3 last_clear = p;
+  for (double s = step; s <= distance + 1e-9; s += step) {
+    const Vector3 q = p + (s / speed) * v;
+    if (!(field->distance(q, nullptr) >= wanted)) break;
+    last_clear = q;
+  }
+  return (last_clear - p).norm() > step ? Vector3(last_clear - (step / speed) * v) : p;
 }
 
 void PlannerService::cycle(std::int64_t t_us) {
@@ -286,10 +316,11 @@ void PlannerService::cycle(std::int64_t t_us) {
       has_goal_ && has_plan_ &&
       (state_.p - sample(planner_->plan(), t - plan_start_).p).norm() > options_.far_from_plan;
   if (!has_goal_ && !goal_pending_ && options_.hold) {
-    // Station keeping until a goal comes: where the vehicle is, or, within 2 m of the
-    // last point held, that point again (refused goals must not ratchet it away).
-    const bool near_last = has_hold_ && (state_.p - hold_).norm() < 2.0;
-    goal_ = near_last ? hold_ : clear_of_terrain(state_.p);
+    // Station keeping until a goal comes: where the vehicle can stop, or, within 2 m of
+    // the last point held, that point again (refused goals must not ratchet it away).
+    const Vector3 stop = clear_of_terrain(stopping_point(state_.p, state_.v));
+    const bool near_last = has_hold_ && (stop - hold_).norm() < 2.0;
+    goal_ = near_last ? hold_ : stop;
     goal_yaw_ = near_last ? hold_yaw_ : std::atan2(state_.R(1, 0), state_.R(0, 0));
     hold_ = goal_;
     hold_yaw_ = goal_yaw_;

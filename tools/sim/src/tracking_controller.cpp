@@ -140,9 +140,12 @@ ControlInput TrackingController::update(const TrackingReference& reference,
     const double limit = gains_.integral_limit * m * nominal_.g;
     if (integral_.norm() > limit) integral_ *= limit / integral_.norm();
   }
+  // Each loop's output limited apart in the horizontal and the vertical, so that altitude
+  // is held while a far-off point or a large speed error saturates the horizontal.
   auto limited = [](const Vector3& v, double bound) -> Vector3 {
-    const double norm = v.norm();
-    return norm > bound ? Vector3(v * (bound / norm)) : v;
+    const double horizontal = v.head<2>().norm();
+    const double scale = horizontal > bound ? bound / horizontal : 1.0;
+    return Vector3(scale * v.x(), scale * v.y(), std::clamp(v.z(), -bound, bound));
   };
   const Vector3 velocity_setpoint =
       reference.v - limited(gains_.position * e_p, gains_.max_speed_correction);
@@ -160,17 +163,41 @@ ControlInput TrackingController::update(const TrackingReference& reference,
     R_command = rotation_between(axis_reference, main.normalized(), gains_.max_tilt_correction) *
                 reference.R;
   }
+  // Upset: far off the commanded tilt, the tilt comes first (the heading is kept as it
+  // is), and the error is the geodesic angle, so that no yaw half a turn away can cancel
+  // it (the vee of the skew part vanishes at pi). Entered and left with hysteresis.
+  const Vector3 axis_now = state.R * rotor_axis(reference.alpha);
+  const Vector3 axis_wanted = R_command * rotor_axis(reference.alpha);
+  const double tilt_error =
+      std::atan2(axis_now.cross(axis_wanted).norm(), axis_now.dot(axis_wanted));
+  if (tilt_error > gains_.upset_enter) upset_ = true;
+  if (tilt_error < gains_.upset_leave) upset_ = false;
   ControlInput c;
-  const double u_c = std::clamp(main.dot(state.R * rotor_axis(reference.alpha)),
-                                nominal_.bounds.u_c_min, nominal_.bounds.u_c_max);
-  // Attitude loop on SO(3): e_R = vee(R_c^T R - R^T R_c)/2, e_Omega = Omega - R^T R_c Omega_c.
-  const Vector3 e_R = 0.5 * so3::vee_of_skew_part(R_command.transpose() * state.R);
-  const Vector3 e_Omega = state.Omega - state.R.transpose() * R_command * reference.Omega;
-  const Vector3 tau_reference = F_Omega(nominal_, reference.alpha) * reference.u;
-  const Vector3 tau = tau_reference -
-                      nominal_.inertia * (gains_.attitude * e_R + gains_.rate * e_Omega) +
-                      state.Omega.cross(nominal_.inertia * state.Omega) -
-                      reference.Omega.cross(nominal_.inertia * reference.Omega);
+  // The collective: the wanted force along the rotor axis, but, far off the commanded
+  // attitude, not below a floor: roll and pitch torque is the rotor's thrust times its
+  // blade angles (F_Omega), so a cut collective would leave no way back.
+  const double along_axis = main.dot(state.R * rotor_axis(reference.alpha));
+  const double floor = std::min(main.norm(), gains_.upset_thrust * m * nominal_.g);
+  const double u_c =
+      std::clamp(std::max(along_axis, floor), nominal_.bounds.u_c_min, nominal_.bounds.u_c_max);
+  Vector3 tau;
+  if (upset_) {
+    // Right the vehicle: turn the rotor axis onto the wanted one, at rest.
+    const Matrix3 R_upright = rotation_between(axis_now, axis_wanted, M_PI) * state.R;
+    const Vector3 e_R = so3::log(R_upright.transpose() * state.R);
+    tau = -nominal_.inertia * (gains_.attitude * e_R + gains_.rate * state.Omega) +
+          state.Omega.cross(nominal_.inertia * state.Omega);
+  } else {
+    // Attitude loop on SO(3) (Lee et al., with the geodesic error log(R_c^T R) for
+    // vee(R_c^T R - R^T R_c)/2: the same to second order, and not vanishing near a half
+    // turn, e.g. of heading), e_Omega = Omega - R^T R_c Omega_c.
+    const Vector3 e_R = so3::log(R_command.transpose() * state.R);
+    const Vector3 e_Omega = state.Omega - state.R.transpose() * R_command * reference.Omega;
+    const Vector3 tau_reference = F_Omega(nominal_, reference.alpha) * reference.u;
+    tau = tau_reference - nominal_.inertia * (gains_.attitude * e_R + gains_.rate * e_Omega) +
+          state.Omega.cross(nominal_.inertia * state.Omega) -
+          reference.Omega.cross(nominal_.inertia * reference.Omega);
+  }
   double u_psi = 0.0;
   Vector2 alpha;
   controls_for_torque(nominal_, u_c, tau, alpha, u_psi);

@@ -20,7 +20,11 @@ struct ServiceOptions {
   double rate = 20.0;          ///< replans per second
   double far_from_plan = 2.0;  ///< m: a state this far from the plan replans from scratch
   bool hold = true;            ///< before the first goal, hold the first measured position
-  int check_substeps = 2;      ///< exact-check samples per plan segment
+  /// A hold begun in flight (e.g. a planner restarted while the vehicle moves) is at the
+  /// point where the vehicle stops braking at this rate (m/s^2) straight ahead, short of
+  /// the terrain: a hold where it is would ask for a violent reversal.
+  double hold_deceleration = 4.0;
+  int check_substeps = 2;  ///< exact-check samples per plan segment
   /// Window replans that may fail in a row (flying the previous plan) before the window
   /// is solved from the full plan instead (as after a hover fallback).
   int failures_before_scratch = 3;
@@ -95,6 +99,7 @@ class PlannerService {
 
  private:
   Vector3 clear_of_terrain(const Vector3& p) const;
+  Vector3 stopping_point(const Vector3& p, const Vector3& v) const;
   void log(int level, const char* format, ...) const;
   void publish_status(planner_status_t& status, std::int32_t code, const char* text);
   void prepare_next(double t);

@@ -24,6 +24,14 @@ struct TrackingGains {
   double rate = 20.0;                 ///< 1/s
   /// Largest tilt (rad) the position loop may add to the reference attitude.
   double max_tilt_correction = 0.5;
+  /// Collective floor (x m g, at most the wanted force) while the attitude is far off:
+  /// this model turns only with thrust, so an upset vehicle keeps some to recover.
+  double upset_thrust = 0.5;
+  /// Upset recovery: with the rotor axis more than upset_enter (rad) off the commanded
+  /// one, the law rights the vehicle first (tilt before heading), until it is within
+  /// upset_leave.
+  double upset_enter = 0.7;
+  double upset_leave = 0.35;
 };
 
 struct WindModel {

@@ -56,6 +56,7 @@ class TrackingController {
   HelicopterParameters nominal_;
   TrackingGains gains_;
   Vector3 integral_ = Vector3::Zero();  ///< world force (N)
+  bool upset_ = false;                  ///< righting the vehicle first (TrackingGains::upset_*)
 };
 
 }  // namespace dmoc::sim
