@@ -51,9 +51,10 @@ class BadInput : public ::testing::Test {
     vehicle_state_t message;
     ControlInput hover;
     hover.u = Vector2(vehicle_.m * vehicle_.g, 0.0);
-    messages::from_state(s, hover, utime, message);
+    messages::from_state(s, hover, utime, message, mode_);
     return encode(message);
   }
+  std::int8_t mode_ = vehicle_state_t::MODE_TRACKING;  ///< what the states say
   void send_state(const std::vector<std::uint8_t>& bytes) {
     service_->on_state(bytes.data(), static_cast<int>(bytes.size()));
   }
@@ -543,6 +544,9 @@ TEST_F(BadInput, AVehicleInsideTheSafetyDistancePlansItsWayBackOut) {
   const double start = clearance(state_.R, state_.p);
   ASSERT_GT(start, 0.1);
   ASSERT_LT(start, d_s - 0.25);
+  // The state stays put, hover controls applied: a vehicle that does not track (one that
+  // did would be replanned from its plans, which move away from this state).
+  mode_ = vehicle_state_t::MODE_OPEN_LOOP;
   std::int64_t utime = 1000000;
   fly_to(utime);  // the hold: a full plan
   EXPECT_TRUE(warned("inside d_s"));

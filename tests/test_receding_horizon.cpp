@@ -15,6 +15,7 @@
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/receding_horizon.hpp"
+#include "dmoc/planner/resolution.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
 
@@ -287,6 +288,44 @@ TEST(RecedingHorizon, HoversWithoutAGoal) {
   EXPECT_STREQ(r.reason, "no goal");
   EXPECT_EQ(planner.plan().knots[0].p, state.p);
   EXPECT_NEAR(planner.plan().knots[3].u[0], 9.8, 1e-12);
+}
+
+// A vehicle that tracks its plan with its own controller is replanned from the plan's
+// state while it is close to it (its controller owns the error); one that is far off, or
+// that flies open loop, from its measured state.
+TEST(RecedingHorizon, ATrackingVehicleCloseToItsPlanIsReplannedFromThePlan) {
+  const ProblemDefinition base = dmoc::testing::scenario_a(16);
+  RecedingHorizonOptions options;
+  options.full_N = 32;
+  options.horizon_N = 24;
+  options.window = 2.0;
+  options.window_mode = WindowMode::converged;
+  struct Case {
+    bool tracking;
+    double offset;  // m, off the plan in y
+    bool from_plan;
+  };
+  for (const Case c : {Case{true, 0.3, true}, Case{false, 0.3, false}, Case{true, 1.5, false}}) {
+    SCOPED_TRACE(::testing::Message() << "tracking " << c.tracking << ", " << c.offset << " m off");
+    RecedingHorizonPlanner planner(base, options);
+    ContinuousState state;
+    state.p = base.boundary.p_initial;
+    const ReplanResult full = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0, 0.0);
+    ASSERT_EQ(full.source, PlanSource::new_plan);
+    const double t = 0.5;
+    HelicopterParameters model = base.vehicle;
+    model.external_force = planner.plan_external_force();
+    const ContinuousState planned = state_at(model, planner.plan(), t - full.start_time);
+    ASSERT_GT(planned.v.norm(), 0.5);  // under way
+    ContinuousState measured = planned;
+    measured.p.y() += c.offset;
+    const Knot applied = sample(planner.plan(), t - full.start_time);
+    planner.set_applied_controls(applied.u, applied.alpha, c.tracking);
+    ASSERT_EQ(planner.replan(measured, t).source, PlanSource::new_plan);
+    const ContinuousState& expected = c.from_plan ? planned : measured;
+    const Vector3 start = expected.p + options.latency * expected.v;  // advanced by the latency
+    EXPECT_LT((planner.plan().knots[0].p - start).norm(), 1e-9);
+  }
 }
 
 // A hover fallback for a vehicle caught tilted (braking hard, say) is level at its

@@ -1,7 +1,12 @@
 // Resampling on the group, receding-horizon shifts and coarse-to-fine solves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
+#include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/resolution.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {
@@ -36,6 +41,49 @@ TEST(Resolution, ResampleKeepsReconstructionExactAndEndpoints) {
   for (int j = 0; j <= fine.N; ++j) {
     EXPECT_LT((fine.knots[j].R.transpose() * fine.knots[j].R - Matrix3::Identity()).norm(), 1e-14);
   }
+}
+
+// state_at: at a knot, the knot's R and p and the exact (Legendre-transform) velocities,
+// the same from either side; between knots, a velocity that agrees with the derivative of
+// the sampled position (central differences), and body rates whose mean over a segment is
+// the segment's rate of (10) (the attitude is sampled at that constant rate).
+TEST(Resolution, StateAtGivesTheKnotsExactVelocitiesAndTheirDerivatives) {
+  const ProblemDefinition problem = dmoc::testing::scenario_a(64);
+  InteriorPointSolver solver(problem);
+  const Trajectory x = solved(solver);
+  const HelicopterParameters& vehicle = problem.vehicle;
+  for (const int k : {1, 20, 40, 63}) {
+    const ContinuousState at = state_at(vehicle, x, k * x.h);
+    const SegmentVelocities before =
+        segment_velocities<Cayley>(vehicle, x.knots[k - 1], x.knots[k], x.Omega[k - 1], x.h);
+    EXPECT_LT((at.p - x.knots[k].p).norm(), 1e-12) << k;
+    EXPECT_LT(so3::angle_between(at.R, x.knots[k].R), 1e-12) << k;
+    EXPECT_LT((at.v - before.v_end).norm(), 1e-8) << k;  // (17): both sides agree
+    EXPECT_LT((at.Omega - before.Omega_end).norm(), 1e-8) << k;
+  }
+  double worst_v = 0.0, worst_Omega = 0.0, speed = 0.0;
+  constexpr double delta = 1e-5;
+  for (double t = 0.3 * x.h; t < x.duration() - x.h; t += 0.77 * x.h) {
+    const ContinuousState at = state_at(vehicle, x, t);
+    const Vector3 v = (sample(x, t + delta).p - sample(x, t - delta).p) / (2 * delta);
+    worst_v = std::max(worst_v, (at.v - v).norm());
+    speed = std::max(speed, v.norm());
+  }
+  for (int k = 0; k < x.N; ++k) {
+    // The mean of a linear rate, its midpoint value, is Omega_k + O(h^2): by the Cayley
+    // form of the transform, I mean = (I3 + h^2 Omega Omega^T / 4) I Omega_k exactly.
+    const Vector3 mean = state_at(vehicle, x, (k + 0.5) * x.h).Omega;
+    const Vector3& Omega = x.Omega[k];
+    const Vector3 I_Omega = vehicle.inertia * Omega;
+    const Vector3 expected =
+        vehicle.inertia.inverse() * (I_Omega + 0.25 * x.h * x.h * Omega * Omega.dot(I_Omega));
+    worst_Omega = std::max(worst_Omega, (mean - expected).norm());
+  }
+  RecordProperty("worst_velocity_difference", std::to_string(worst_v));
+  RecordProperty("worst_rate_difference", std::to_string(worst_Omega));
+  EXPECT_GT(speed, 1.0);
+  EXPECT_LT(worst_v, 0.05 * speed);
+  EXPECT_LT(worst_Omega, 1e-9);
 }
 
 TEST(Resolution, ShiftByWholeKnotsReproducesThePlan) {

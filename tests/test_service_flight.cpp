@@ -101,16 +101,16 @@ config::Scenario* ServiceFlight::scenario_ = nullptr;
 
 // The restart test's flight (tests/restart_test.sh, with a 5 s outage), in lockstep: the
 // planner dies at ~20 m/s; the vehicle stops along its last plan and holds; a new planner
-// gets the goal again. The vehicle's integrator wound up while it braked and held, and the
-// new planner's plans restart at the measured state, so that integrator never unwinds.
-// With the feedback offset on (not the default), the plans know of it and the vehicle
-// arrives.
-TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsBringsItToTheGoalWithTheFeedbackOffset) {
+// gets the goal again. The vehicle's integrator wound up while it braked and held. Plans
+// started at the measured state every cycle would hide the vehicle's error from that
+// integrator, and it would never unwind: the vehicle stops short. Replanned from the plan's
+// own state while the vehicle tracks it closely (the default), the vehicle arrives.
+TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsArrivesBecausePlansStartFromThePlan) {
   const Vector3 goal = scenario_->problem.boundary.p_final;
-  auto restarted_flight = [&](double feedback_offset_time_constant) {
+  auto restarted_flight = [&](double plan_start_position_tolerance) {
     start_vehicle();
     service::ServiceOptions options;
-    options.horizon.feedback_offset_time_constant = feedback_offset_time_constant;
+    options.horizon.plan_start_position_tolerance = plan_start_position_tolerance;
     start_planner(options);
     fly(1.0);
     send_goal(goal, 1);
@@ -125,15 +125,14 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsBringsItToTheGoalWith
     send_goal(goal, 1);  // the mission resends it
     fly(20.0);
   };
-  restarted_flight(3.0);  // not the default: see feedback_offset_time_constant
+  restarted_flight(service::ServiceOptions{}.horizon.plan_start_position_tolerance);
   RecordProperty("final_m_from_goal", std::to_string(distance_to(goal)));
-  EXPECT_LT(distance_to(goal), 0.3);  // measured 0.05 m
+  EXPECT_LT(distance_to(goal), 0.3);  // measured 0.01 m
   EXPECT_LT(simulator_->state().v.norm(), 0.2);
   EXPECT_EQ(invalid_plans_, 0);
-  // Without the feedback offset in the plans' model (the default), the same flight stops
-  // short: the stall that remains by default.
+  // Every plan from the measured state: the same flight stops short.
   restarted_flight(0.0);
-  RecordProperty("final_m_from_goal_without_offset", std::to_string(distance_to(goal)));
+  RecordProperty("final_m_from_goal_from_measured_states", std::to_string(distance_to(goal)));
   EXPECT_GT(distance_to(goal), 1.0);  // measured 1.8 m
 }
 

@@ -168,7 +168,7 @@ void RecedingHorizonPlanner::set_applied_controls(const Vector2& u, const Vector
 
 Vector3 RecedingHorizonPlanner::model_force() const {
   // Both parts are bounded; their sum is what every solve's model adds to gravity.
-  return disturbance_ + feedback_offset_;
+  return disturbance_;
 }
 
 void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
@@ -183,16 +183,6 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
   const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
   if (reported) {
     force = state.R * (F_V(applied_alpha_) * applied_u_);
-    // The vehicle's feedback on top of the plan (as the plan's model has it: its R).
-    const double tau_offset = options_.feedback_offset_time_constant;
-    if (applied_tracking_ && has_plan_ && tau_offset > 0.0 && has_last_ && dt > 0.0 && dt < 0.5) {
-      const Knot commanded = sample(plan_, t - plan_start_);
-      const Vector3 added = force - commanded.R * (F_V(commanded.alpha) * commanded.u);
-      if (added.allFinite() && added.norm() <= 10.0 * vehicle.m * vehicle.g) {
-        feedback_offset_ += (dt / (tau_offset + dt)) * (added - feedback_offset_);
-        if (feedback_offset_.norm() > limit) feedback_offset_ *= limit / feedback_offset_.norm();
-      }
-    }
   } else if (has_plan_) {
     const Knot commanded = sample(plan_, t - plan_start_);
     force = state.R * (F_V(commanded.alpha) * commanded.u);
@@ -200,8 +190,10 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
     force = state.R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
   }
   const double tau = options_.disturbance_time_constant;
-  // Integral action at the goal, from the second measurement on.
-  const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
+  // Integral action at the goal, from the second measurement on, for a vehicle that does
+  // not track on its own (one that does integrates its error itself: two integrators on
+  // one error swing the vehicle around the goal).
+  const bool settling = has_goal_ && !applied_tracking_ && t - full_start_ > full_.duration() &&
                         (state.p - goal_).norm() < options_.goal_integral_radius;
   if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
     goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);
@@ -431,13 +423,29 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     return result;
   }
   const bool scratch = from_scratch || origin_ == Origin::hover;
+  // A tracking vehicle close to its plan is replanned from the plan (the observation
+  // above is of the measured state).
+  const ContinuousState start = scratch ? state : replan_start(state, t);
   // Real-time steps continue a window solution. The first window after a full plan (another
   // resolution) and recovery from scratch are solved to convergence (bounded by the
   // deadline): one step from there is not a plan worth flying.
   if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == Origin::window)
-    return replan_real_time(state, t);
+    return replan_real_time(start, t);
   prepared_ = false;
-  return replan_converged(state, t, scratch);
+  return replan_converged(start, t, scratch);
+}
+
+ContinuousState RecedingHorizonPlanner::replan_start(const ContinuousState& state, double t) const {
+  if (!applied_tracking_ || !has_plan_ || origin_ == Origin::hover) return state;
+  if (!(options_.plan_start_position_tolerance > 0.0)) return state;
+  const double along = t - plan_start_;
+  if (!(along >= 0.0 && along <= plan_.duration())) return state;
+  HelicopterParameters vehicle = base_.vehicle;
+  vehicle.external_force = plan_force_;
+  const ContinuousState planned = state_at(vehicle, plan_, along);
+  const bool close = (planned.p - state.p).norm() <= options_.plan_start_position_tolerance &&
+                     (planned.v - state.v).norm() <= options_.plan_start_velocity_tolerance;
+  return close && planned.R.allFinite() && planned.v.allFinite() ? planned : state;
 }
 
 ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& state, double t,

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dmoc/core/forward_simulation.hpp"
+
 namespace dmoc::planner {
 
 namespace {
@@ -37,6 +39,19 @@ Knot sample(const Trajectory& x, double t) {
   out.u = (1.0 - s) * a.u + s * b.u;
   out.alpha = (1.0 - s) * a.alpha + s * b.alpha;
   return out;
+}
+
+ContinuousState state_at(const HelicopterParameters& vehicle, const Trajectory& x, double t) {
+  const auto [k, s] = locate(x, t);
+  const Knot now = sample(x, t);
+  const SegmentVelocities ends =
+      segment_velocities<Cayley>(vehicle, x.knots[k], x.knots[k + 1], x.Omega[k], x.h);
+  ContinuousState state;
+  state.R = now.R;
+  state.p = now.p;
+  state.v = (1.0 - s) * ends.v_start + s * ends.v_end;
+  state.Omega = (1.0 - s) * ends.Omega_start + s * ends.Omega_end;
+  return state;
 }
 
 void resample(const Trajectory& x, double t_start, double duration, int N_new, Trajectory& to) {

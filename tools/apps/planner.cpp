@@ -90,9 +90,6 @@ int main(int argc, char** argv) {
   command_line.option("--latency", horizon.latency, "solve latency allowed for (s)");
   command_line.option("--deadline", horizon.replan_deadline, "window solve deadline (s)");
   command_line.option("--full-deadline", horizon.full_deadline, "full plan deadline (s)");
-  command_line.option("--feedback-offset", horizon.feedback_offset_time_constant,
-                      "time constant (s) of the vehicle's feedback offset in the model (0: off)",
-                      0.0);
   command_line.choice("--window-solver", window_solver, {"real_time", "converged"},
                       "window replans: one real-time iteration or converged");
   command_line.flag("--mlockall", options.lock_memory, "lock memory (no page faults)");

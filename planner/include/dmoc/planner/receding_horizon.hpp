@@ -37,18 +37,16 @@ struct RecedingHorizonOptions {
   /// model of every solve (HelicopterParameters::external_force).
   double disturbance_time_constant = 0.5;
   double disturbance_max = 0.3;
-  /// What the vehicle's own controller adds to the plan's controls on average (its
-  /// position integrator, a trim): while it tracks the plan, the applied minus the plan's
-  /// force, low-pass filtered with this time constant (s; 0 disables), bounded by
-  /// disturbance_max * m g, and added to the model with the disturbance. Without it, an
-  /// integrator wound up while the vehicle held on its own (a planner outage) is a force
-  /// no plan knows of: it held the vehicle 1.1-1.8 m short of the goal after the outage
-  /// (the plans restart at the measured state, so the integrator never sees the error that
-  /// would unwind it); 3 s fixes that. Off by default: always on, it learns each new
-  /// plan's transient feedback too, and in the hour soak the vehicle then stopped ~1 m
-  /// short of the start on every return from the 34th goal on (13 of 59; 1 of 67 off).
-  double feedback_offset_time_constant = 0.0;
-  /// Integral action on the goal: once the full plan has ended and the vehicle is within
+  /// A vehicle that tracks the plan with its own controller (set_applied_controls with
+  /// tracking) is replanned from the plan's state, not the measured one, while it is
+  /// within these of it (m, m/s; 0 disables): the vehicle's controller then sees, and
+  /// removes, its own error (its integrator unwinds); plans restarted at the measured state
+  /// hid the error from it, and the vehicle stopped short of goals. Farther off, the
+  /// measured state, as for a vehicle flying open loop.
+  double plan_start_position_tolerance = 0.5;
+  double plan_start_velocity_tolerance = 1.0;
+  /// Integral action on the goal, for a vehicle that does not track on its own (one that
+  /// does integrates its own error): once the full plan has ended and it is within
   /// goal_integral_radius (m) of the goal, the windows'
   /// terminal position is moved by goal_integral_gain (1/s) times the integrated error (limited to
   /// goal_integral_limit m), so that what the disturbance estimate misses leaves no steady offset
@@ -141,7 +139,6 @@ class RecedingHorizonPlanner {
   /// The current disturbance estimate (N, world frame).
   const Vector3& disturbance() const { return disturbance_; }
   /// The estimated mean force the vehicle's controller adds to the plan's (N, world).
-  const Vector3& feedback_offset() const { return feedback_offset_; }
   /// The integral correction of the windows' terminal position at the goal (m).
   const Vector3& goal_correction() const { return goal_correction_; }
   /// The plan to fly, starting at result.start_time.
@@ -158,6 +155,7 @@ class RecedingHorizonPlanner {
   void boundary_from_state(const ContinuousState& state, double dt, BoundaryConditions& b) const;
   void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
   void observe(const ContinuousState& state, double t);
+  ContinuousState replan_start(const ContinuousState& state, double t) const;
   /// The external force of every solve's model: disturbance plus feedback offset.
   Vector3 model_force() const;
   void keep_previous();
@@ -201,7 +199,6 @@ class RecedingHorizonPlanner {
   Vector3 last_force_ = Vector3::Zero();
   Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();
   bool has_applied_ = false, applied_tracking_ = false;
-  Vector3 feedback_offset_ = Vector3::Zero();
   Vector3 plan_force_ = Vector3::Zero(), previous_force_ = Vector3::Zero();
   Vector3 last_velocity_ = Vector3::Zero();
   double last_time_ = 0.0;

@@ -5,12 +5,19 @@
 // from (10) so the reconstruction constraints hold exactly on the new grid.
 #pragma once
 
+#include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/planner/solver.hpp"
 
 namespace dmoc::planner {
 
 /// The state of trajectory x at time t (0 <= t <= N h; clamped): R, p, u, alpha.
 Knot sample(const Trajectory& x, double t);
+
+/// The continuous state of trajectory x at time t (clamped to [0, N h]) for a vehicle
+/// (with the external force x was planned with): R and p as sample() has them, the
+/// velocities linear between the segment's ends, which are exact there (the discrete
+/// Legendre transform, segment_velocities). Allocation-free.
+ContinuousState state_at(const HelicopterParameters& vehicle, const Trajectory& x, double t);
 
 /// to = x resampled on N_new segments over [t_start, t_start + duration]; times past the
 /// end hold the final knot. to must have capacity >= N_new. Allocation-free.
