@@ -190,10 +190,10 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
     force = state.R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
   }
   const double tau = options_.disturbance_time_constant;
-  // Integral action at the goal, from the second measurement on, for a vehicle that does
-  // not track on its own (one that does integrates its error itself: two integrators on
-  // one error swing the vehicle around the goal).
-  const bool settling = has_goal_ && !applied_tracking_ && t - full_start_ > full_.duration() &&
+  // Integral action at the goal, from the second measurement on. A tracking vehicle needs
+  // it too: it tracks the window exactly, and a window at rest at the goal puts off the
+  // last few decimetres to its end, cycle after cycle (0.22 m held below the goal without).
+  const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
                         (state.p - goal_).norm() < options_.goal_integral_radius;
   if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
     goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);

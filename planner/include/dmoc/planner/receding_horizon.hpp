@@ -45,8 +45,7 @@ struct RecedingHorizonOptions {
   /// measured state, as for a vehicle flying open loop.
   double plan_start_position_tolerance = 0.5;
   double plan_start_velocity_tolerance = 1.0;
-  /// Integral action on the goal, for a vehicle that does not track on its own (one that
-  /// does integrates its own error): once the full plan has ended and it is within
+  /// Integral action on the goal: once the full plan has ended and the vehicle is within
   /// goal_integral_radius (m) of the goal, the windows'
   /// terminal position is moved by goal_integral_gain (1/s) times the integrated error (limited to
   /// goal_integral_limit m), so that what the disturbance estimate misses leaves no steady offset
