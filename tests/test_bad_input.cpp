@@ -573,4 +573,28 @@ TEST_F(BadInput, AVehicleInsideTheSafetyDistancePlansItsWayBackOut) {
   EXPECT_GE(windows, 4);
 }
 
+// A hold begun at speed (a planner restarted while the vehicle brakes on its own) is at
+// the point where the vehicle can stop at 4 m/s^2, following the canyon: this state, from
+// a restart test run under load, heads for the bend past x = 90, where the straight line
+// is cut after 3 m; held there, the plan braked at 2 m g and up to 89 deg of tilt.
+TEST_F(BadInput, AHoldBegunAtSpeedStopsAlongTheCanyonWithoutAHardBrake) {
+  state_.p = Vector3(84.18, -3.26, 5.93);
+  state_.v = Vector3(15.43, -1.14, -0.97);
+  mode_ = vehicle_state_t::MODE_HOLDING;
+  fly_to(1000000);
+  ASSERT_EQ(plans_.size(), 1u);
+  EXPECT_EQ(plans_[0].status, plan_t::STATUS_OK) << statuses_[0].text;
+  const plan_knot_t& last = plans_[0].knots[plans_[0].n - 1];
+  const Vector3 held(last.p[0], last.p[1], last.p[2]);
+  RecordProperty("hold_distance_m", std::to_string((held - state_.p).norm()));
+  EXPECT_GT((held - state_.p).norm(), 15.0);  // v^2 / 2a = 29.8 m of path
+  double max_tilt = 0.0;
+  for (int k = 0; k < plans_[0].n; ++k) {
+    const Matrix3 R = messages::rotation(plans_[0].knots[k].q);
+    max_tilt = std::max(max_tilt, std::acos(std::clamp(R(2, 2), -1.0, 1.0)));
+  }
+  RecordProperty("max_tilt_deg", std::to_string(max_tilt * 180.0 / M_PI));
+  EXPECT_LT(max_tilt, 45.0 * M_PI / 180.0);  // measured 40 deg (89 deg held 3 m ahead)
+}
+
 }  // namespace

@@ -272,8 +272,9 @@ Vector3 PlannerService::clear_of_terrain(const Vector3& p) const {
 }
 
 Vector3 PlannerService::stopping_point(const Vector3& p, const Vector3& v) const {
-  // Straight ahead over v^2 / 2a, up to the first sample closer to the terrain than the
-  // vehicle is (or than d_s and a reach, clear in any attitude), one sample back.
+  // Over v^2 / 2a of path ahead, sliding along the terrain where it comes closer than the
+  // vehicle is (or than d_s and a reach, clear in any attitude): a canyon's bend is
+  // followed, not cut short, so that the stop needs no more than that deceleration.
   const double speed = v.norm();
   if (!(speed > 0.5) || !(options_.hold_deceleration > 0.0) || !p.allFinite()) return p;
   const double distance = speed * speed / (2.0 * options_.hold_deceleration);
@@ -283,13 +284,23 @@ Vector3 PlannerService::stopping_point(const Vector3& p, const Vector3& v) const
   const double wanted = std::min(scenario_.problem.terrain.safety_distance + reach,
                                  field->distance(p, nullptr) - 0.05);
   constexpr double step = 0.5;  // m
-  Vector3 last_clear = p;
+  Vector3 q = p, direction = v / speed;
   for (double s = step; s <= distance + 1e-9; s += step) {
-    const Vector3 q = p + (s / speed) * v;
-    if (!(field->distance(q, nullptr) >= wanted)) break;
-    last_clear = q;
+    Vector3 next = q + step * direction;
+    Vector3 gradient;
+    const double d = field->distance(next, &gradient);
+    if (!(d >= wanted)) {
+      // Slide: back out along the gradient; a wall head-on (no sideways way) ends it.
+      if (!(gradient.norm() > 0.5)) break;
+      next += (wanted - d) * gradient.normalized();
+      if (!(field->distance(next, nullptr) >= wanted - 0.05)) break;
+    }
+    const Vector3 moved = next - q;
+    if (!(moved.norm() > 0.25 * step) || !(moved.dot(direction) > 0.5 * step)) break;
+    direction = moved.normalized();
+    q = next;
   }
-  return (last_clear - p).norm() > step ? Vector3(last_clear - (step / speed) * v) : p;
+  return q.allFinite() ? q : p;
 }
 
 void PlannerService::cycle(std::int64_t t_us) {
