@@ -21,8 +21,9 @@ struct ServiceOptions {
   double far_from_plan = 2.0;  ///< m: a state this far from the plan replans from scratch
   bool hold = true;            ///< before the first goal, hold the first measured position
   /// A hold begun in flight (e.g. a planner restarted while the vehicle moves) is at the
-  /// point where the vehicle stops braking at this rate (m/s^2) straight ahead, short of
-  /// the terrain: a hold where it is would ask for a violent reversal.
+  /// point where the vehicle stops braking at this rate (m/s^2) along its path, which
+  /// slides along the terrain where it comes close (a bend is followed, not cut short):
+  /// a hold where the vehicle is would ask for a violent reversal.
   double hold_deceleration = 4.0;
   int check_substeps = 2;  ///< exact-check samples per plan segment
   /// Window replans that may fail in a row (flying the previous plan) before the window
