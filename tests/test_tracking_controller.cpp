@@ -274,6 +274,44 @@ TEST(TrackingController, AStalePlanIsHeldNotFlown) {
   EXPECT_LT((simulator.state().p - initial.p).norm(), 0.01);  // did not fly to the plan
 }
 
+// A plan made ahead (a full plan solved while the vehicle flies the plan before) waits for
+// its start; the plan before is flown until then. One that starts absurdly late is refused.
+TEST(TrackingController, APlanThatStartsLaterWaitsForItsStart) {
+  const HelicopterParameters vehicle = dmoc::testing::scenario_a(32).vehicle;
+  const plan_t first = plan_of_scenario_a(32);
+  ContinuousState initial;
+  initial.p = knot_position(first.knots[0]);
+  initial.R = messages::rotation(first.knots[0].q);
+  sim::Simulator simulator(vehicle, sim::SimulatorOptions{}, initial, kStart);
+  ASSERT_TRUE(simulator.set_plan(first));
+  auto step_to = [&](std::int64_t utime) {
+    while (simulator.utime() < utime)
+      ASSERT_TRUE(simulator.step());
+  };
+  step_to(kStart + 500000);
+  plan_t second = first;  // the same motion 1 m higher, from 0.3 s on
+  second.plan_id = 2;
+  second.start_utime = simulator.utime() + 300000;
+  for (int k = 0; k < second.n; ++k)
+    second.knots[k].p[2] += 1.0;
+  ASSERT_TRUE(simulator.set_plan(second));
+  auto reference_error = [&](const plan_t& plan) {
+    const double t = 1e-6 * static_cast<double>(simulator.utime() - 1000 - plan.start_utime);
+    return (simulator.reference().p - sim::plan_reference(vehicle, plan, t).p).norm();
+  };
+  step_to(second.start_utime - 1000);
+  EXPECT_LT(reference_error(first), 1e-12);  // still the first plan
+  EXPECT_EQ(simulator.mode(), kTracking);
+  step_to(second.start_utime + 2000);
+  EXPECT_LT(reference_error(second), 1e-12);  // the second from its start
+  plan_t late = first;
+  late.plan_id = 3;
+  late.start_utime = simulator.utime() + 3000000;  // beyond max_plan_lead (2 s)
+  EXPECT_FALSE(simulator.set_plan(late));
+  step_to(simulator.utime() + 100000);
+  EXPECT_LT(reference_error(second), 1e-12);  // refused: nothing changed
+}
+
 }  // namespace
 
 // Upset recovery: a vehicle pitched far from what it is asked to do must keep thrust, as

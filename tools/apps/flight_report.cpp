@@ -132,8 +132,18 @@ int main(int argc, char** argv) {
   std::int64_t goal_utime = 0, goal_plan_id = 0;
   std::int64_t last_goal_id = 0, last_goal_utime = 0;  // the last goal flown (a sequence)
   plan_t goal_plan{};
-  plan_t plan{};
-  bool has_plan = false;
+  plan_t plan{}, pending{};  // the plan flown, and one that starts later
+  bool has_plan = false, has_pending = false;
+  std::int64_t now = 0;  // the latest state's time
+  // The reference's jump where a plan takes over from the one flown: how far the new plan's
+  // position is from the old one's at that instant (what the tracking controller sees).
+  std::vector<double> jumps;
+  auto start = [&](const plan_t& next, std::int64_t t_us) {
+    if (has_plan) jumps.push_back((plan_position(next, t_us) - plan_position(plan, t_us)).norm());
+    plan = next;
+    has_plan = true;
+    has_pending = false;
+  };
   double tracking_max = 0.0;
   // The longest interval between plans as logged (the logger's clock): a planner restart.
   std::int64_t last_plan_logged = 0, gap_from = 0, gap_to = 0;
@@ -147,6 +157,8 @@ int main(int argc, char** argv) {
         ++bad;
         continue;
       }
+      now = state.utime;
+      if (has_pending && now >= pending.start_utime) start(pending, pending.start_utime);
       if (has_plan) {
         const Vector3 p(state.p[0], state.p[1], state.p[2]);
         tracking_max = std::max(tracking_max, (p - plan_position(plan, state.utime)).norm());
@@ -159,8 +171,13 @@ int main(int argc, char** argv) {
         ++bad;
         continue;
       }
-      plan = incoming;
-      has_plan = true;
+      // As the vehicle flies them: a plan that starts later waits for its start.
+      if (incoming.start_utime > now) {
+        pending = incoming;
+        has_pending = true;
+      } else {
+        start(incoming, now);
+      }
       if (last_plan_logged != 0 && event->timestamp - last_plan_logged > gap_to - gap_from) {
         gap_from = last_plan_logged;
         gap_to = event->timestamp;
@@ -168,7 +185,7 @@ int main(int argc, char** argv) {
       last_plan_logged = event->timestamp;
       if (goal_plan_id == 0) plans_by_order.push_back(incoming);
       ++plans;
-      if (plan.status != plan_t::STATUS_OK) ++fallbacks;
+      if (incoming.status != plan_t::STATUS_OK) ++fallbacks;
     } else if (channel == process::channel::status) {
       planner_status_t status;
       if (status.decode(event->data, 0, event->datalen) < 0) {
@@ -197,7 +214,7 @@ int main(int argc, char** argv) {
           prepare_ms.push_back(prepare);
         }
         if (status.allocations >= 0) allocations.push_back(status.allocations);  // if counted
-      } else {
+      } else if (status.kind == planner_status_t::KIND_FULL) {
         full_ms.push_back(ms);  // a full plan (goal, hold, or from scratch)
       }
       if (status.goal_id != 0 && status.goal_id != last_goal_id) {
@@ -276,6 +293,12 @@ int main(int argc, char** argv) {
       {"replans", replan_ms.size()},
       {"plans", plans},
       {"fallback_plans", fallbacks},
+      {"reference_jump_m",
+       {{"p50", percentile(jumps, 0.5)},
+        {"p99", percentile(jumps, 0.99)},
+        {"max", maximum(jumps)},
+        {"over_0_5_m",
+         std::count_if(jumps.begin(), jumps.end(), [](double d) { return d > 0.5; })}}},
       {"undecodable_messages", bad},
       {"states", states.size()},
       {"holding_s", holding},
@@ -291,8 +314,8 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "arrived %s (t = %.2f s), tracking error max %.2f m, min clearance %.2f m, replan ms p50 "
-      "%.2f p99 %.2f, holding %.2f s\n",
+      "%.2f p99 %.2f, holding %.2f s, reference jump max %.2f m\n",
       arrival >= 0.0 ? "yes" : "no", arrival, tracking_max, min_clearance,
-      percentile(replan_ms, 0.5), percentile(replan_ms, 0.99), holding);
+      percentile(replan_ms, 0.5), percentile(replan_ms, 0.99), holding, maximum(jumps));
   return 0;
 }

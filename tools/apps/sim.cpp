@@ -104,7 +104,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "dmoc-sim: rejected plan: %s\n", reason.c_str());
         return;
       }
-      simulator.set_plan(plan);
+      if (!simulator.set_plan(plan)) {
+        std::fprintf(stderr,
+                     "dmoc-sim: rejected plan %lld: it starts %.3g s after the vehicle's clock\n",
+                     static_cast<long long>(plan.plan_id),
+                     1e-6 * static_cast<double>(plan.start_utime - simulator.utime()));
+      }
     }
     void step(const ::lcm::ReceiveBuffer* buffer, const std::string&) {
       sim_step_t message;

@@ -24,7 +24,7 @@ LoadResult load_simulator(const std::string& path, HelicopterParameters& vehicle
     if (!s) fail(root, "simulator", "missing required key");
     check_keys(s, "simulator",
                {"vehicle", "dt", "publish_hz", "control", "hold_after", "plan_timeout", "braking",
-                "gains", "initial", "wind", "mismatch"});
+                "max_plan_lead", "gains", "initial", "wind", "mismatch"});
     std::filesystem::path vehicle_path = required(s, "simulator", "vehicle").as<std::string>();
     if (vehicle_path.is_relative())
       vehicle_path = std::filesystem::path(path).parent_path() / vehicle_path;
@@ -39,6 +39,9 @@ LoadResult load_simulator(const std::string& path, HelicopterParameters& vehicle
       fail(s["plan_timeout"], "simulator.plan_timeout", "must be >= 0");
     options.braking = number_or(s, "simulator", "braking", options.braking);
     if (!(options.braking > 0.0)) fail(s["braking"], "simulator.braking", "must be > 0");
+    options.max_plan_lead = number_or(s, "simulator", "max_plan_lead", options.max_plan_lead);
+    if (!(options.max_plan_lead >= 0.0))
+      fail(s["max_plan_lead"], "simulator.max_plan_lead", "must be >= 0");
     if (const YAML::Node c = s["control"]) {
       if (!sim::parse_vehicle_control(c.as<std::string>(), options.control)) {
         fail(c, "simulator.control", "must be tracking or open_loop");

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 namespace dmoc::sim {
 
@@ -19,6 +20,7 @@ Simulator::Simulator(const HelicopterParameters& vehicle, const SimulatorOptions
       hold_position_(initial.p),
       hold_yaw_(heading(initial.R)) {
   messages::reserve(plan_);  // set_plan copies into this capacity
+  messages::reserve(pending_);
   true_vehicle_.m *= options.mass_scale;
   true_vehicle_.inertia *= options.inertia_scale;
   std::mt19937 random(options.wind.seed);
@@ -28,11 +30,25 @@ Simulator::Simulator(const HelicopterParameters& vehicle, const SimulatorOptions
   applied_ = open_loop_controls(utime_);
 }
 
-void Simulator::set_plan(const plan_t& plan) {
+bool Simulator::set_plan(const plan_t& plan) {
+  const double lead = 1e-6 * static_cast<double>(plan.start_utime - utime_);
+  if (!(lead <= options_.max_plan_lead)) return false;
+  plan_received_ = utime_;  // the stream of plans goes on
+  if (lead > 0.0) {
+    // Starts later: the current plan is flown until then (a newer plan replaces this one).
+    pending_ = plan;
+    has_pending_ = true;
+    return true;
+  }
+  has_pending_ = false;
   plan_ = plan;
+  start_plan();
+  return true;
+}
+
+void Simulator::start_plan() {
   has_plan_ = true;
   flying_plan_ = false;
-  plan_received_ = utime_;
   braking_ = false;
 }
 
@@ -133,6 +149,11 @@ ControlInput Simulator::tracking_controls() {
 
 bool Simulator::step() {
   const std::int64_t dt_us = static_cast<std::int64_t>(std::llround(options_.dt * 1e6));
+  if (has_pending_ && utime_ >= pending_.start_utime) {
+    std::swap(plan_, pending_);  // no copy, no allocation
+    has_pending_ = false;
+    start_plan();
+  }
   ControlInput start, middle, end;
   if (options_.control == VehicleControl::open_loop) {
     mode_ = fresh(utime_) ? vehicle_state_t::MODE_OPEN_LOOP : vehicle_state_t::MODE_OPEN_LOOP_HOVER;

@@ -74,6 +74,9 @@ struct SimulatorOptions {
   /// holds where it stopped (MODE_HOLDING). 0: each plan is flown to its end.
   double plan_timeout = 0.5;
   double braking = 3.0;
+  /// A plan that starts more than this (s) after the vehicle's clock is refused: a plan
+  /// made ahead starts within its expected solve time, not minutes away.
+  double max_plan_lead = 2.0;
   double mass_scale = 1.0;     ///< true mass / planner's mass
   double inertia_scale = 1.0;  ///< true inertia / planner's inertia
   WindModel wind;

@@ -22,8 +22,11 @@ class Simulator {
   Simulator(const HelicopterParameters& vehicle, const SimulatorOptions& options,
             const ContinuousState& initial, std::int64_t start_utime);
 
-  /// Replaces the plan (already checked with messages::check). Allocation-free.
-  void set_plan(const plan_t& plan);
+  /// Replaces the plan (already checked with messages::check). A plan that starts later
+  /// waits until its start_utime, the current plan flown until then (a full plan made
+  /// ahead, from the flown plan's state there). Returns false, changing nothing, for a
+  /// plan that starts more than max_plan_lead ahead. Allocation-free.
+  bool set_plan(const plan_t& plan);
   /// Advances one step; returns false (and holds the state) if integration failed.
   bool step();
   std::int64_t utime() const { return utime_; }
@@ -45,6 +48,7 @@ class Simulator {
 
  private:
   bool fresh(std::int64_t utime) const;
+  void start_plan();
   ControlInput open_loop_controls(std::int64_t utime) const;
   ControlInput tracking_controls();
   Vector3 air_force(std::int64_t utime) const;
@@ -53,7 +57,8 @@ class Simulator {
   ContinuousState state_;
   std::int64_t utime_, start_utime_;
   plan_t plan_{};
-  bool has_plan_ = false;
+  plan_t pending_{};  ///< a plan that starts later than the current time
+  bool has_plan_ = false, has_pending_ = false;
   bool flying_plan_ = false;        ///< the current plan has been tracked (not stale on arrival)
   std::int64_t plan_received_ = 0;  ///< utime of set_plan
   /// Stopping along the plan (plan_timeout): from plan time brake_from_ at brake_utime_,
