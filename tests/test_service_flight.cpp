@@ -45,19 +45,30 @@ class ServiceFlight : public ::testing::Test {
                                                   sim::default_weather(), initial, 1000000);
   }
 
-  // A planner (re)started, as the daemon starts: no plan, no goal, no estimate.
-  void start_planner(const service::ServiceOptions& options) {
+  // A planner (re)started, as the daemon starts: no plan, no goal, no estimate. full_lead:
+  // every full plan made that far ahead (s; lockstep otherwise makes none ahead).
+  void start_planner(const service::ServiceOptions& options, double full_lead = 0.0) {
     service::ServiceOutput output;
     output.plan = [this](const plan_t& plan) {
       if (!messages::check(plan).empty()) ++invalid_plans_;
-      simulator_->set_plan(plan);
+      made_ = plan;
     };
-    output.status = [](const planner_status_t&) {};
+    output.status = [this](const planner_status_t& status) {
+      if (status.plan_id != made_.plan_id || status.plan_id == 0) return;  // no plan made
+      pending_statuses_ += status.kind == planner_status_t::KIND_PENDING;
+      if (status.kind == planner_status_t::KIND_FULL && full_solve_delay_ > 0.0) {
+        delayed_ = true;  // it reaches the vehicle when its solve is over
+        deliver_at_ = simulator_->utime() + std::llround(full_solve_delay_ * 1e6);
+      } else {
+        simulator_->set_plan(made_);
+      }
+    };
     output.log = [](int, const char* text) {  // DMOC_TEST_LOG=1: the daemon's log lines
       if (std::getenv("DMOC_TEST_LOG")) std::fprintf(stderr, "%s\n", text);
     };
-    planner_ = std::make_unique<service::PlannerService>(service::lockstep_options(options),
-                                                         *scenario_, output);
+    service::ServiceOptions lockstep = service::lockstep_options(options);
+    lockstep.full_lead_min = lockstep.full_lead_max = full_lead;
+    planner_ = std::make_unique<service::PlannerService>(lockstep, *scenario_, output);
   }
   void stop_planner() { planner_.reset(); }
 
@@ -77,10 +88,21 @@ class ServiceFlight : public ::testing::Test {
     const long steps = std::lround(seconds / 1e-3);
     vehicle_state_t state{};
     for (long i = 1; i <= steps; ++i) {
+      if (delayed_ && simulator_->utime() >= deliver_at_) {
+        simulator_->set_plan(made_);
+        delayed_ = false;
+      }
       ASSERT_TRUE(simulator_->step());
       const Vector3 b3 = simulator_->state().R.col(2);
       max_tilt_ = std::max(max_tilt_, std::acos(std::clamp(b3.z(), -1.0, 1.0)));
-      if (i % 10 != 0 || !planner_) continue;
+      const sim::TrackingReference& reference = simulator_->reference();
+      if (i > 1) {
+        reference_jump_ = std::max(reference_jump_, (reference.p - last_reference_.p).norm());
+        velocity_jump_ = std::max(velocity_jump_, (reference.v - last_reference_.v).norm());
+      }
+      last_reference_ = reference;
+      // While a full plan is being solved, the planner takes no state.
+      if (i % 10 != 0 || !planner_ || delayed_) continue;
       simulator_->state_message(state);
       const auto bytes = encode(state);
       planner_->on_state(bytes.data(), static_cast<int>(bytes.size()));
@@ -95,6 +117,17 @@ class ServiceFlight : public ::testing::Test {
   std::unique_ptr<service::PlannerService> planner_;
   int invalid_plans_ = 0;
   double max_tilt_ = 0.0;  ///< rad, over every step flown
+  /// The largest change of the vehicle's reference (position m, velocity m/s) in one 1 ms
+  /// step: ~v dt and ~a dt when it is continuous.
+  double reference_jump_ = 0.0, velocity_jump_ = 0.0;
+  sim::TrackingReference last_reference_;
+  /// A full plan's solve takes this long on the vehicle's clock (s): it reaches the vehicle
+  /// that much later, and the planner sees no state meanwhile.
+  double full_solve_delay_ = 0.0;
+  plan_t made_{};  ///< the plan just published
+  bool delayed_ = false;
+  std::int64_t deliver_at_ = 0;
+  int pending_statuses_ = 0;  ///< cycles that published a plan made ahead again
 };
 
 config::Scenario* ServiceFlight::scenario_ = nullptr;
@@ -165,6 +198,54 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleBrakesHoldsWhereItCanStop)
   RecordProperty("final_m_from_goal", std::to_string(distance_to(goal)));
   EXPECT_LT(max_tilt_, 45.0 * M_PI / 180.0);
   EXPECT_LT(distance_to(goal), 0.3);
+  EXPECT_EQ(invalid_plans_, 0);
+}
+
+// A goal changed in flight whose full plan takes 0.3 s to solve (as on a loaded machine).
+// Made 0.4 s ahead, it starts from the flown plan's state then; the vehicle flies its plan
+// until then, and the new one takes over without a jump of the reference. Made from the
+// measured state, it lands 0.3 s into itself, away from where the plan flown meanwhile has
+// taken the vehicle: the reference jumps.
+TEST_F(ServiceFlight, AFullPlanMadeAheadTakesOverWithoutAJumpOfTheReference) {
+  const Vector3 goal = scenario_->problem.boundary.p_final;
+  Vector3 second_goal = Vector3::Zero();
+  double steady_jump = 0.0, steady_velocity_jump = 0.0;
+  auto changed_goal = [&](double lead) {
+    start_vehicle();
+    full_solve_delay_ = 0.3;
+    pending_statuses_ = 0;
+    start_planner(service::ServiceOptions{}, lead);
+    fly(1.0);
+    send_goal(goal, 1);
+    fly(1.0);
+    reference_jump_ = velocity_jump_ = 0.0;
+    fly(3.0);  // what the reference does in a step of flight
+    steady_jump = std::max(steady_jump, reference_jump_);
+    steady_velocity_jump = std::max(steady_velocity_jump, velocity_jump_);
+    EXPECT_GT(simulator_->state().v.norm(), 8.0);  // in flight
+    if (lead > 0.0) second_goal = simulator_->state().p + 2.0 * simulator_->state().v;
+    reference_jump_ = velocity_jump_ = 0.0;
+    send_goal(second_goal, 2);
+    fly(3.0);
+  };
+  changed_goal(0.4);
+  const double jump = reference_jump_, velocity_jump = velocity_jump_;
+  const int pending = pending_statuses_;
+  changed_goal(0.0);
+  RecordProperty("reference_jump_made_ahead_m", std::to_string(jump));
+  RecordProperty("velocity_jump_made_ahead_m_s", std::to_string(velocity_jump));
+  RecordProperty("reference_jump_m", std::to_string(reference_jump_));
+  RecordProperty("velocity_jump_m_s", std::to_string(velocity_jump_));
+  RecordProperty("steady_reference_jump_m", std::to_string(steady_jump));
+  RecordProperty("steady_velocity_jump_m_s", std::to_string(steady_velocity_jump));
+  // Made ahead, the take-over is as smooth as steady flight (measured 0.021 m and 0.10 m/s
+  // against 0.040 m and 0.30 m/s); from the measured state, it jumps (0.22 m, 1.7 m/s).
+  EXPECT_GT(pending, 0);  // cycles before it started published it again
+  EXPECT_LE(jump, steady_jump);
+  EXPECT_LE(velocity_jump, steady_velocity_jump);
+  EXPECT_EQ(pending_statuses_, 0);
+  EXPECT_GT(reference_jump_, 3.0 * steady_jump);
+  EXPECT_GT(velocity_jump_, 3.0 * steady_velocity_jump);
   EXPECT_EQ(invalid_plans_, 0);
 }
 

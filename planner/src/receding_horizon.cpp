@@ -230,7 +230,20 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   // Rates damped as in the windows: undamped, minimum effort lets the body rates swing by
   // several rad/s, and windows end on those rates.
   problem.weights.w_Omega = options_.rate_weight;
-  boundary_from_state(state, options_.latency, problem.boundary);
+  // Made ahead for a tracking vehicle close to its plan: it flies that plan while this one
+  // is solved, and this one starts from it, lead later (no jump where it takes over).
+  const double lead = std::max(options_.full_lead, options_.latency);
+  ContinuousState ahead;
+  const bool made_ahead = plan_state(state, t, lead, ahead);
+  if (made_ahead) {
+    problem.boundary.R_initial = ahead.R;
+    problem.boundary.p_initial = ahead.p;
+    problem.boundary.Omega_initial = ahead.Omega;
+    problem.boundary.velocity_initial = ahead.v;
+  } else {
+    boundary_from_state(state, options_.latency, problem.boundary);
+  }
+  const double start = t + (made_ahead ? lead : options_.latency);
   // The scenario's route guess belongs to the scenario's goal; other goals start from the
   // straight line, timed at a moderate speed.
   if ((p - base_.boundary.p_final).norm() > 1.0) {
@@ -243,9 +256,11 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   problem.boundary.velocity_final.setZero();
   admit_initial_position(problem);
   admit_initial_clearance(problem);
-  problem.duration = arrival;
+  // The arrival counts from t; the plan starts later.
+  const double duration = arrival > 0.0 ? arrival - (start - t - options_.latency) : 0.0;
+  problem.duration = duration;
   if (arrival > 0.0 &&
-      !(arrival / options_.full_N >= base_.h_min && arrival / options_.full_N <= base_.h_max)) {
+      !(duration / options_.full_N >= base_.h_min && duration / options_.full_N <= base_.h_max)) {
     result.reason = "arrival time outside what the h range allows";
     has_goal_ = false;
     fall_back(state, t, result);
@@ -265,7 +280,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   }
   has_goal_ = true;
   prepared_ = false;
-  full_start_ = t + options_.latency;
+  full_start_ = start;
   keep_previous();
   plan_.assign(full_);
   has_iterate_ = false;
@@ -436,16 +451,29 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
 }
 
 ContinuousState RecedingHorizonPlanner::replan_start(const ContinuousState& state, double t) const {
-  if (!applied_tracking_ || !has_plan_ || origin_ == Origin::hover) return state;
-  if (!(options_.plan_start_position_tolerance > 0.0)) return state;
+  ContinuousState planned;
+  return plan_state(state, t, 0.0, planned) ? planned : state;
+}
+
+bool RecedingHorizonPlanner::plan_state(const ContinuousState& state, double t, double ahead,
+                                        ContinuousState& planned) const {
+  if (!applied_tracking_ || !has_plan_ || origin_ == Origin::hover) return false;
+  if (!(options_.plan_start_position_tolerance > 0.0)) return false;
   const double along = t - plan_start_;
-  if (!(along >= 0.0 && along <= plan_.duration())) return state;
+  if (!(along >= 0.0 && along + ahead <= plan_.duration())) return false;
   HelicopterParameters vehicle = base_.vehicle;
   vehicle.external_force = plan_force_;
-  const ContinuousState planned = state_at(vehicle, plan_, along);
-  const bool close = (planned.p - state.p).norm() <= options_.plan_start_position_tolerance &&
-                     (planned.v - state.v).norm() <= options_.plan_start_velocity_tolerance;
-  return close && planned.R.allFinite() && planned.v.allFinite() ? planned : state;
+  const ContinuousState now = state_at(vehicle, plan_, along);
+  const bool close = (now.p - state.p).norm() <= options_.plan_start_position_tolerance &&
+                     (now.v - state.v).norm() <= options_.plan_start_velocity_tolerance;
+  if (!close) return false;
+  planned = ahead > 0.0 ? state_at(vehicle, plan_, along + ahead) : now;
+  return planned.R.allFinite() && planned.p.allFinite() && planned.v.allFinite() &&
+         planned.Omega.allFinite();
+}
+
+bool RecedingHorizonPlanner::plan_pending(double t) const {
+  return has_plan_ && plan_start_ > t + options_.latency + 1e-9;
 }
 
 ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& state, double t,

@@ -356,8 +356,11 @@ ServiceHarness::ServiceHarness(config::Scenario& scenario, std::uint64_t seed)
   output.status = [this](const planner_status_t& status) {
     last_status_ = reinterpret_cast<const char*>(status.text);
   };
-  service_ = std::make_unique<service::PlannerService>(
-      service::lockstep_options(service::ServiceOptions{}), scenario_, output);
+  service::ServiceOptions options = service::lockstep_options(service::ServiceOptions{});
+  // Full plans made ahead (as in real time), so that messages also meet the cycles that
+  // publish such a plan again before it starts.
+  options.full_lead_min = options.full_lead_max = 0.2;
+  service_ = std::make_unique<service::PlannerService>(options, scenario_, output);
   ContinuousState initial;
   initial.p = scenario.problem.boundary.p_initial;
   simulator_ = std::make_unique<sim::Simulator>(scenario.problem.vehicle, sim::default_weather(),

@@ -2,6 +2,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
@@ -345,6 +346,10 @@ void PlannerService::cycle(std::int64_t t_us) {
   // worth warm-starting from; the window is then solved from the full plan. A longer run
   // (windows from the full plan failing too, e.g. each cut by the deadline) plans the goal
   // again from where the vehicle is.
+  if (!goal_pending_ && has_plan_ && planner_->plan_pending(t)) {
+    publish_pending(status, t_us, t);
+    return;
+  }
   if (has_goal_ && !goal_pending_ && failures_ >= options_.failures_before_full_plan) {
     log(1, "%d failed replans: planning goal %lld again from the vehicle's state", failures_,
         static_cast<long long>(goal_id_));
@@ -374,8 +379,11 @@ void PlannerService::cycle(std::int64_t t_us) {
           static_cast<long long>(goal_id_));
     }
     planner_->set_applied_controls(applied_u_, applied_alpha_, tracking_plan_);
+    planner_->set_full_lead(full_lead());
     status.kind = planner_status_t::KIND_FULL;
     result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
+    full_solve_seconds_[full_solves_++ % 4] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     goal_pending_ = false;
     has_goal_ = result.source == PlanSource::new_plan;
     if (has_goal_) {
@@ -420,6 +428,7 @@ void PlannerService::cycle(std::int64_t t_us) {
       exact = check_plan(planner_->plan(), body, *scenario_.map, d_s, check);
     }
     min_clearance = exact.min_clearance;
+    min_clearance_ = min_clearance;
     const bool recovering = exact.ok && exact.allowance > 0.0;
     if (recovering != recovering_) {
       if (recovering) {
@@ -475,6 +484,30 @@ void PlannerService::cycle(std::int64_t t_us) {
   log(3, "plan %lld: %s, %d iterations, %.0f us", static_cast<long long>(plan_id_),
       to_string(result.source), result.summary.iterations, solve_us);
   prepare_next(t);
+}
+
+double PlannerService::full_lead() const {
+  double longest = 0.0;
+  for (int i = 0; i < std::min(full_solves_, 4); ++i)
+    longest = std::max(longest, full_solve_seconds_[i]);
+  return std::clamp(options_.full_lead_factor * longest, options_.full_lead_min,
+                    std::max(options_.full_lead_min, options_.full_lead_max));
+}
+
+void PlannerService::publish_pending(planner_status_t& status, std::int64_t t_us, double t) {
+  // Unchanged (it passed the exact check when it was made): the stream of plans goes on.
+  ++plan_id_;
+  plan_.utime = t_us;
+  plan_.plan_id = plan_id_;
+  if (output_.plan) output_.plan(plan_);
+  status.kind = planner_status_t::KIND_PENDING;
+  status.plan_id = plan_id_;
+  status.goal_id = goal_id_;
+  status.min_clearance = min_clearance_;
+  char text[64];
+  std::snprintf(text, sizeof text, "made ahead: starts in %.0f ms",
+                1e3 * (1e-6 * static_cast<double>(plan_.start_utime) - t));
+  publish_status(status, plan_.status, text);
 }
 
 void PlannerService::prepare_next(double t) {

@@ -45,6 +45,12 @@ struct RecedingHorizonOptions {
   /// measured state, as for a vehicle flying open loop.
   double plan_start_position_tolerance = 0.5;
   double plan_start_velocity_tolerance = 1.0;
+  /// Full plans for such a vehicle are made ahead: they start full_lead s (at least the
+  /// latency) after the state's time, from the flown plan's state then, and the vehicle
+  /// flies its plan until then (set it to the expected solve time: a full plan that lands
+  /// before it starts takes over without a jump of the reference; one that took longer
+  /// lands late by the difference only, as every plan did from the measured state).
+  double full_lead = 0.0;
   /// Integral action on the goal: once the full plan has ended and the vehicle is within
   /// goal_integral_radius (m) of the goal, the windows'
   /// terminal position is moved by goal_integral_gain (1/s) times the integrated error (limited to
@@ -130,14 +136,18 @@ class RecedingHorizonPlanner {
   /// of that state then uses them; without them it uses the plan's controls, which counts
   /// any feedback of the vehicle's own as disturbance (and a vehicle integrator and this
   /// estimate would then wind against each other). Used by the next set_goal or replan.
-  /// tracking: the vehicle tracks the current plan (its controls are the plan's plus its
-  /// feedback), so their difference updates the feedback offset.
+  /// tracking: the vehicle tracks the current plan with its own controller (its controls
+  /// are the plan's plus its feedback; see plan_start_position_tolerance).
   void set_applied_controls(const Vector2& u, const Vector2& alpha, bool tracking = true);
 
+  /// RecedingHorizonOptions::full_lead for the next full plans (s).
+  void set_full_lead(double seconds) { options_.full_lead = seconds; }
+  /// The plan was made ahead and starts after a replan at t would (t + latency): the
+  /// vehicle still flies the one before, and replanning now would undo it.
+  bool plan_pending(double t) const;
   bool has_goal() const { return has_goal_; }
   /// The current disturbance estimate (N, world frame).
   const Vector3& disturbance() const { return disturbance_; }
-  /// The estimated mean force the vehicle's controller adds to the plan's (N, world).
   /// The integral correction of the windows' terminal position at the goal (m).
   const Vector3& goal_correction() const { return goal_correction_; }
   /// The plan to fly, starting at result.start_time.
@@ -155,7 +165,11 @@ class RecedingHorizonPlanner {
   void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
   void observe(const ContinuousState& state, double t);
   ContinuousState replan_start(const ContinuousState& state, double t) const;
-  /// The external force of every solve's model: disturbance plus feedback offset.
+  /// The flown plan's state `ahead` s after t, when the vehicle tracks it and is close to
+  /// it at t (plan_start_*_tolerance) and the plan lasts that long.
+  bool plan_state(const ContinuousState& state, double t, double ahead,
+                  ContinuousState& planned) const;
+  /// The external force of every solve's model: the disturbance estimate.
   Vector3 model_force() const;
   void keep_previous();
   /// The window starting at `start` into window_problem_, its guess into candidate_ and the
