@@ -71,6 +71,7 @@ double dynamics_residual(const TrajectoryNlp& nlp, const Trajectory& x, std::vec
 Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
   // No wall-clock deadlines in tests: the iteration caps bound the work, deterministically.
   setup.options.replan_deadline = 1e3;
+  setup.options.first_window_deadline = 1e3;
   setup.options.full_deadline = 1e3;
   RecedingHorizonPlanner planner(setup.base, setup.options);
   const TrajectoryNlp& window_nlp = planner.window_solver().nlp();

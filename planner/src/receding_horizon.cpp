@@ -487,7 +487,9 @@ ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& sta
     hover_plan(state, t, result);
     return result;
   }
-  result.summary = window_solver_->solve(candidate_, WarmStart{mu});
+  const bool from_full = scratch || origin_ == Origin::full;
+  result.summary = window_solver_->solve(
+      candidate_, WarmStart{mu, from_full ? options_.first_window_deadline : -1.0});
   // A window stopped by its deadline or cap on a feasible iterate is flown (dynamically
   // exact, not optimal) rather than a shifted plan the vehicle has already left.
   if (usable(result.summary, AcceptancePolicy::feasible_when_late)) {

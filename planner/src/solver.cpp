@@ -222,18 +222,21 @@ double InteriorPointSolver::infeasibility(std::span<const double> c, std::span<c
 }
 
 SolveSummary InteriorPointSolver::solve(Trajectory& x) {
-  return solve_from(x, false, options_.mu_initial);
+  return solve_from(x, false, options_.mu_initial, options_.deadline_seconds);
 }
 
 SolveSummary InteriorPointSolver::solve(Trajectory& x, const WarmStart& warm) {
-  return solve_from(x, true, warm.mu);
+  return solve_from(
+      x, true, warm.mu,
+      warm.deadline_seconds < 0.0 ? options_.deadline_seconds : warm.deadline_seconds);
 }
 
 SolveSummary InteriorPointSolver::solve(Trajectory& x, bool warm_start) {
   return warm_start ? solve(x, WarmStart{options_.mu_warm}) : solve(x);
 }
 
-SolveSummary InteriorPointSolver::solve_from(Trajectory& x, bool warm_start, double mu) {
+SolveSummary InteriorPointSolver::solve_from(Trajectory& x, bool warm_start, double mu,
+                                             double deadline_seconds) {
   const auto start = std::chrono::steady_clock::now();
   SolveSummary summary;
   prepared_ = false;
@@ -292,7 +295,7 @@ SolveSummary InteriorPointSolver::solve_from(Trajectory& x, bool warm_start, dou
       summary.status = SolveStatus::iteration_limit;
       break;
     }
-    if (milliseconds_since(start) >= 1e3 * options_.deadline_seconds) {
+    if (milliseconds_since(start) >= 1e3 * deadline_seconds) {
       summary.status = SolveStatus::deadline;
       break;
     }

@@ -89,7 +89,15 @@ int main(int argc, char** argv) {
   command_line.option("--window", horizon.window, "window length (s)");
   command_line.option("--latency", horizon.latency, "solve latency allowed for (s)");
   command_line.option("--deadline", horizon.replan_deadline, "window solve deadline (s)");
+  command_line.option("--first-window-deadline", horizon.first_window_deadline,
+                      "deadline of the first window from a full plan (s)");
   command_line.option("--full-deadline", horizon.full_deadline, "full plan deadline (s)");
+  command_line.option("--full-lead-factor", options.service.full_lead_factor,
+                      "full plans made ahead by this times the recent solve times (0: none)");
+  command_line.option("--full-lead-min", options.service.full_lead_min,
+                      "least lead of a full plan (s)");
+  command_line.option("--full-lead-max", options.service.full_lead_max,
+                      "most lead of a full plan (s)");
   command_line.choice("--window-solver", window_solver, {"real_time", "converged"},
                       "window replans: one real-time iteration or converged");
   command_line.flag("--mlockall", options.lock_memory, "lock memory (no page faults)");
@@ -108,8 +116,11 @@ int main(int argc, char** argv) {
       options.service.horizon.full_N < 4 || options.service.horizon.horizon_N < 4 ||
       options.service.horizon.full_N > plan_t::MAX_KNOTS - 1 ||
       options.service.horizon.horizon_N > plan_t::MAX_KNOTS - 1 ||
-      !(options.service.horizon.window > 0.0)) {
-    std::fprintf(stderr, "dmoc-planner: need 0 < rate <= 1000, 4 <= N < %d, window > 0\n",
+      !(options.service.horizon.window > 0.0) || !(options.service.full_lead_factor >= 0.0) ||
+      !(options.service.full_lead_min >= 0.0) || !(options.service.full_lead_max <= 2.0)) {
+    std::fprintf(stderr,
+                 "dmoc-planner: need 0 < rate <= 1000, 4 <= N < %d, window > 0, full lead "
+                 "factor and minimum >= 0, maximum <= 2 s (what dmoc-sim accepts)\n",
                  plan_t::MAX_KNOTS);
     return 2;
   }

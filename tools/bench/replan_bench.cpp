@@ -68,6 +68,7 @@ Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
   RecedingHorizonOptions options;  // the daemon's defaults: full N 64, window N 40 over 3 s
   options.window_mode = mode;
   options.replan_deadline = 1e3;
+  options.first_window_deadline = 1e3;
   options.full_deadline = 1e3;
   RecedingHorizonPlanner planner(scenario.problem, options);
   const sim::SimulatorOptions wind = sim::default_weather();

@@ -379,10 +379,11 @@ void PlannerService::cycle(std::int64_t t_us) {
           static_cast<long long>(goal_id_));
     }
     planner_->set_applied_controls(applied_u_, applied_alpha_, tracking_plan_);
-    planner_->set_full_lead(full_lead());
+    const int kind = goal_id_ != 0;  // a goal's plan, or a hold's
+    planner_->set_full_lead(full_lead(kind));
     status.kind = planner_status_t::KIND_FULL;
     result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
-    full_solve_seconds_[full_solves_++ % 4] =
+    full_solve_seconds_[kind][full_solves_[kind]++ % 4] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     goal_pending_ = false;
     has_goal_ = result.source == PlanSource::new_plan;
@@ -486,12 +487,14 @@ void PlannerService::cycle(std::int64_t t_us) {
   prepare_next(t);
 }
 
-double PlannerService::full_lead() const {
+double PlannerService::full_lead(bool goal) const {
+  const double most = std::max(options_.full_lead_min, options_.full_lead_max);
+  if (full_solves_[goal] == 0)
+    return options_.full_lead_factor > 0.0 ? most : options_.full_lead_min;
   double longest = 0.0;
-  for (int i = 0; i < std::min(full_solves_, 4); ++i)
-    longest = std::max(longest, full_solve_seconds_[i]);
-  return std::clamp(options_.full_lead_factor * longest, options_.full_lead_min,
-                    std::max(options_.full_lead_min, options_.full_lead_max));
+  for (int i = 0; i < std::min(full_solves_[goal], 4); ++i)
+    longest = std::max(longest, full_solve_seconds_[goal][i]);
+  return std::clamp(options_.full_lead_factor * longest, options_.full_lead_min, most);
 }
 
 void PlannerService::publish_pending(planner_status_t& status, std::int64_t t_us, double t) {

@@ -30,7 +30,11 @@ struct RecedingHorizonOptions {
   double window = 3.0;            ///< window length (s)
   double latency = 0.01;          ///< state-to-actuation delay compensated (s)
   double replan_deadline = 0.04;  ///< per window replan (s)
-  double full_deadline = 2.0;     ///< per full plan (s)
+  /// The first window from a full plan (another resolution: refined to convergence, ~13
+  /// iterations) may take this long (s): meanwhile the vehicle flies the full plan, which
+  /// is checked; cut at replan_deadline on a loaded machine, such windows failed in a row.
+  double first_window_deadline = 0.15;
+  double full_deadline = 2.0;  ///< per full plan (s)
   /// Offset-free tracking: a constant world force (wind, mass error) is estimated from
   /// successive measured velocities and the commanded forces, low-pass filtered with this
   /// time constant (s; 0 disables), bounded by disturbance_max * m g, and added to the

@@ -123,6 +123,8 @@ struct Multipliers {
 /// Per-solve warm start: the stored multipliers are used and the barrier starts at mu.
 struct WarmStart {
   double mu = 1e-9;
+  /// This solve's wall-clock deadline (s); < 0: SolverOptions::deadline_seconds.
+  double deadline_seconds = -1.0;
 };
 
 class InteriorPointSolver {
@@ -193,7 +195,7 @@ class InteriorPointSolver {
   double next_barrier(double mu, double mu_min);
   void finish(Trajectory& x, SolveSummary& summary, bool has_feasible);
 
-  SolveSummary solve_from(Trajectory& x, bool warm_start, double mu);
+  SolveSummary solve_from(Trajectory& x, bool warm_start, double mu, double deadline_seconds);
   Errors errors(double mu) const;
   double mean_complementarity() const;
   double barrier_objective(const Trajectory& x, std::span<const double> slack,

@@ -27,10 +27,11 @@ struct ServiceOptions {
   double hold_deceleration = 4.0;
   int check_substeps = 2;  ///< exact-check samples per plan segment
   /// Full plans for a tracking vehicle are made ahead (RecedingHorizonOptions::full_lead)
-  /// by full_lead_factor times the longest of the last four full-plan solve times (wall
-  /// clock), within [full_lead_min, full_lead_max] s: such a plan lands before it starts,
-  /// and the vehicle flies its current plan until then. Until then each cycle publishes it
-  /// again (KIND_PENDING) instead of replanning.
+  /// by full_lead_factor times the longest of the last four solve times (wall clock) of
+  /// the same kind (goals and holds apart: a goal's plan takes several times a hold's),
+  /// within [full_lead_min, full_lead_max] s, and by full_lead_max until one is known:
+  /// such a plan lands before it starts, and the vehicle flies its current plan until
+  /// then. Until then each cycle publishes it again (KIND_PENDING) instead of replanning.
   double full_lead_factor = 1.5;
   double full_lead_min = 0.05;
   double full_lead_max = 1.0;
@@ -72,6 +73,7 @@ struct ServiceOptions {
 /// bound every solve), so that a run is reproducible and playback can recompute it.
 inline ServiceOptions lockstep_options(ServiceOptions options) {
   options.horizon.replan_deadline = std::numeric_limits<double>::infinity();
+  options.horizon.first_window_deadline = std::numeric_limits<double>::infinity();
   options.horizon.full_deadline = std::numeric_limits<double>::infinity();
   // A solve takes no time on the vehicle's clock: plans land when they are made.
   options.full_lead_factor = 0.0;
@@ -115,8 +117,8 @@ class PlannerService {
   void log(int level, const char* format, ...) const;
   void publish_status(planner_status_t& status, std::int32_t code, const char* text);
   void prepare_next(double t);
-  /// The lead of the next full plan (ServiceOptions::full_lead_*).
-  double full_lead() const;
+  /// The lead of the next full plan, to a goal or a hold (ServiceOptions::full_lead_*).
+  double full_lead(bool goal) const;
   /// A cycle while the plan made ahead has not started: the same plan published again.
   void publish_pending(planner_status_t& status, std::int64_t t_us, double t);
   bool plausible_time(std::int64_t utime);
@@ -143,9 +145,9 @@ class PlannerService {
   bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
   bool recovering_ = false;  ///< the last plan started inside d_s (logged on change)
   double plan_start_ = 0.0;
-  double min_clearance_ = -1.0;        // of the plan published last
-  double full_solve_seconds_[4] = {};  // the last full plans' solve times (wall clock)
-  int full_solves_ = 0;
+  double min_clearance_ = -1.0;           // of the plan published last
+  double full_solve_seconds_[2][4] = {};  // the last full plans' solve times: holds, goals
+  int full_solves_[2] = {};
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0, goal_arrival_ = 0.0;  // arrival: s after goal_utime_, 0 none
   std::int64_t goal_utime_ = 0;
