@@ -291,16 +291,22 @@ TEST(RecedingHorizon, HoversWithoutAGoal) {
   EXPECT_NEAR(planner.plan().knots[3].u[0], 9.8, 1e-12);
 }
 
-// A vehicle that tracks its plan with its own controller is replanned from the plan's
-// state while it is close to it (its controller owns the error); one that is far off, or
-// that flies open loop, from its measured state.
-TEST(RecedingHorizon, ATrackingVehicleCloseToItsPlanIsReplannedFromThePlan) {
-  const ProblemDefinition base = dmoc::testing::scenario_a(16);
+// Scenario A's planner made small (full N 32, windows of 24 knots over 2 s, converged).
+RecedingHorizonOptions small_converged_options() {
   RecedingHorizonOptions options;
   options.full_N = 32;
   options.horizon_N = 24;
   options.window = 2.0;
   options.window_mode = WindowMode::converged;
+  return options;
+}
+
+// A vehicle that tracks its plan with its own controller is replanned from the plan's
+// state while it is close to it (its controller owns the error); one that is far off, or
+// that flies open loop, from its measured state.
+TEST(RecedingHorizon, ATrackingVehicleCloseToItsPlanIsReplannedFromThePlan) {
+  const ProblemDefinition base = dmoc::testing::scenario_a(16);
+  const RecedingHorizonOptions options = small_converged_options();
   struct Case {
     bool tracking;
     double offset;  // m, off the plan in y
@@ -327,6 +333,74 @@ TEST(RecedingHorizon, ATrackingVehicleCloseToItsPlanIsReplannedFromThePlan) {
     const Vector3 start = expected.p + options.latency * expected.v;  // advanced by the latency
     EXPECT_LT((planner.plan().knots[0].p - start).norm(), 1e-9);
   }
+}
+
+// A full plan made ahead (the expected solve time): it starts that much later, from the
+// plan the tracking vehicle flies meanwhile, exactly; replans before then would undo it.
+TEST(RecedingHorizon, AFullPlanMadeAheadStartsOnThePlanFlownUntilThen) {
+  const ProblemDefinition base = dmoc::testing::scenario_a(16);
+  const RecedingHorizonOptions options = small_converged_options();
+  for (const bool tracking : {true, false}) {
+    SCOPED_TRACE(::testing::Message() << "tracking " << tracking);
+    RecedingHorizonPlanner planner(base, options);
+    ContinuousState state;
+    state.p = base.boundary.p_initial;
+    const ReplanResult first = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0, 0.0);
+    ASSERT_EQ(first.source, PlanSource::new_plan);
+    HelicopterParameters model = base.vehicle;
+    model.external_force = planner.plan_external_force();
+    const Trajectory flown = planner.plan();
+    const double t = 0.5, lead = 0.3;
+    const ContinuousState measured = state_at(model, flown, t - first.start_time);
+    const Knot applied = sample(flown, t - first.start_time);
+    planner.set_applied_controls(applied.u, applied.alpha, tracking);
+    planner.set_full_lead(lead);
+    const ReplanResult second = planner.set_goal(Vector3(8, 7, 3), 0.0, measured, t, 0.0);
+    ASSERT_EQ(second.source, PlanSource::new_plan);
+    if (tracking) {
+      EXPECT_DOUBLE_EQ(second.start_time, t + lead);
+      const ContinuousState then = state_at(model, flown, t + lead - first.start_time);
+      EXPECT_LT((planner.plan().knots[0].p - then.p).norm(), 1e-9);
+      EXPECT_LT(so3::angle_between(planner.plan().knots[0].R, then.R), 1e-9);
+      EXPECT_TRUE(planner.plan_pending(t + 0.05));  // the next cycles publish it again
+      EXPECT_FALSE(planner.plan_pending(t + lead));
+    } else {  // an open-loop vehicle: from its state now, advanced by the latency
+      EXPECT_DOUBLE_EQ(second.start_time, t + options.latency);
+      EXPECT_LT((planner.plan().knots[0].p - (measured.p + options.latency * measured.v)).norm(),
+                1e-9);
+      EXPECT_FALSE(planner.plan_pending(t + 0.05));
+    }
+  }
+}
+
+// The goal integral (windows' end moved by the integrated error once the full plan has
+// ended) waits until the vehicle is slow (anti-windup: a vehicle swinging past the goal
+// would build it up against the swing's return).
+TEST(RecedingHorizon, TheGoalIntegralWaitsUntilTheVehicleIsSlow) {
+  const ProblemDefinition base = dmoc::testing::scenario_a(16);
+  const RecedingHorizonOptions options = small_converged_options();
+  RecedingHorizonPlanner planner(base, options);
+  ContinuousState state;
+  state.p = base.boundary.p_initial;
+  const Vector3 goal(10, 5, 2);
+  const ReplanResult full = planner.set_goal(goal, 0.0, state, 0.0, 0.0);
+  ASSERT_EQ(full.source, PlanSource::new_plan);
+  double t = full.start_time + planner.full_plan().duration() + 0.1;  // the full plan ended
+  auto hold_for = [&](double seconds, const Vector3& v) {
+    for (int i = 0; i < std::lround(seconds * 20); ++i, t += 0.05) {
+      state.p = goal + Vector3(0.5, 0.0, 0.0);  // 0.5 m past the goal in x
+      state.v = v;
+      planner.replan(state, t);
+    }
+  };
+  hold_for(1.0, Vector3(0.6, 0.0, 0.0));  // swinging past it
+  EXPECT_EQ(planner.goal_correction(), Vector3::Zero());
+  hold_for(1.0, Vector3::Zero());  // at rest there
+  // 0.3 /s x 0.5 m x 1 s (20 cycles of 0.05 s), towards the goal
+  EXPECT_NEAR(planner.goal_correction().x(), -options.goal_integral_gain * 0.5 * 1.0, 1e-9);
+  EXPECT_NEAR(planner.goal_correction().tail<2>().norm(), 0.0, 1e-12);
+  hold_for(10.0, Vector3::Zero());
+  EXPECT_NEAR(planner.goal_correction().norm(), options.goal_integral_limit, 1e-12);
 }
 
 // A hover fallback for a vehicle caught tilted (braking hard, say) is level at its

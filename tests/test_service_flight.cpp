@@ -166,7 +166,7 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsArrivesBecausePlansSt
   // Every plan from the measured state: the same flight stops short.
   restarted_flight(0.0);
   RecordProperty("final_m_from_goal_from_measured_states", std::to_string(distance_to(goal)));
-  EXPECT_GT(distance_to(goal), 1.0);  // measured 1.8 m
+  EXPECT_GT(distance_to(goal), 0.5);  // measured 0.77 m (1.8 m before the integral's speed gate)
 }
 
 // The restart test's flight with a short outage: the planner comes back while the

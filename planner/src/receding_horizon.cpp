@@ -194,7 +194,8 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
   // it too: it tracks the window exactly, and a window at rest at the goal puts off the
   // last few decimetres to its end, cycle after cycle (0.22 m held below the goal without).
   const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
-                        (state.p - goal_).norm() < options_.goal_integral_radius;
+                        (state.p - goal_).norm() < options_.goal_integral_radius &&
+                        state.v.norm() < options_.goal_integral_speed;
   if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
     goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);
     const double norm = goal_correction_.norm();

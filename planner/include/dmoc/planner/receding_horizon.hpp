@@ -56,13 +56,16 @@ struct RecedingHorizonOptions {
   /// lands late by the difference only, as every plan did from the measured state).
   double full_lead = 0.0;
   /// Integral action on the goal: once the full plan has ended and the vehicle is within
-  /// goal_integral_radius (m) of the goal, the windows'
-  /// terminal position is moved by goal_integral_gain (1/s) times the integrated error (limited to
-  /// goal_integral_limit m), so that what the disturbance estimate misses leaves no steady offset
-  /// at the goal (a 3 s window alone holds ~0.4 m off in the default weather). 0 disables.
+  /// goal_integral_radius (m) of the goal and slower than goal_integral_speed (m/s), the
+  /// windows' terminal position is moved by goal_integral_gain (1/s) times the integrated
+  /// error (limited to goal_integral_limit m), so that what the disturbance estimate misses
+  /// leaves no steady offset at the goal (a 3 s window alone holds ~0.4 m off in the
+  /// default weather). 0 disables. The speed gate is anti-windup: integrated while the
+  /// vehicle still swings past the goal, the correction builds up against the return.
   double goal_integral_gain = 0.3;
   double goal_integral_radius = 2.0;
-  double goal_integral_limit = 1.0;
+  double goal_integral_speed = 0.3;
+  double goal_integral_limit = 0.5;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
   /// Window termination (scaled, as SolverOptions): the dynamics stay at the solver's
