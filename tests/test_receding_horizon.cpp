@@ -403,6 +403,48 @@ TEST(RecedingHorizon, TheGoalIntegralWaitsUntilTheVehicleIsSlow) {
   EXPECT_NEAR(planner.goal_correction().norm(), options.goal_integral_limit, 1e-12);
 }
 
+// Recovery after failed real-time steps: the window solved to convergence warm from the
+// plan flown (the steps' SQP iterate is not trusted), not a real-time step; warm from that
+// plan it needs fewer iterations than from the full plan (another resolution).
+TEST(RecedingHorizon, ARecoveryIsSolvedToConvergenceWarmFromThePlanFlown) {
+  const ProblemDefinition base = dmoc::testing::scenario_a(16);
+  RecedingHorizonOptions options = small_converged_options();
+  options.window_mode = WindowMode::real_time;
+  options.replan_deadline = options.first_window_deadline = options.full_deadline = 1e3;
+  auto recovered = [&](Recovery recovery) {
+    RecedingHorizonPlanner planner(base, options);
+    ContinuousState state;
+    state.p = base.boundary.p_initial;
+    EXPECT_EQ(planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0, 0.0).source,
+              PlanSource::new_plan);
+    HelicopterParameters model = base.vehicle;
+    double t = 0.0, start = 0.0;
+    ReplanResult result;
+    for (int cycle = 0; cycle <= 6; ++cycle, t += 0.05) {
+      model.external_force = planner.plan_external_force();
+      state = state_at(model, planner.plan(), t - start);  // flown exactly
+      const Knot applied = sample(planner.plan(), t - start);
+      planner.set_applied_controls(applied.u, applied.alpha, true);
+      result = planner.replan(state, t, cycle == 6 ? recovery : Recovery::none);
+      EXPECT_EQ(result.source, PlanSource::new_plan) << cycle;
+      if (cycle > 0 && cycle < 6) {
+        EXPECT_EQ(result.summary.status, SolveStatus::real_time_step) << cycle;
+      }
+      start = result.start_time;
+      planner.prepare(t + 0.05);
+    }
+    return result.summary;
+  };
+  const SolveSummary warm = recovered(Recovery::converged);
+  const SolveSummary from_full = recovered(Recovery::from_full_plan);
+  RecordProperty("iterations_warm", warm.iterations);
+  RecordProperty("iterations_from_full_plan", from_full.iterations);
+  EXPECT_TRUE(warm.status == SolveStatus::converged || warm.status == SolveStatus::acceptable);
+  EXPECT_TRUE(from_full.status == SolveStatus::converged ||
+              from_full.status == SolveStatus::acceptable);
+  EXPECT_LT(warm.iterations, from_full.iterations);  // measured 4 against 7
+}
+
 // A hover fallback for a vehicle caught tilted (braking hard, say) is level at its
 // heading: the tilt, held at hover thrust, would accelerate it sideways and down.
 TEST(RecedingHorizon, AHoverFallbackIsLevelAtTheVehiclesHeading) {

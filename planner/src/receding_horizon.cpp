@@ -430,7 +430,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
 }
 
 ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t,
-                                            bool from_scratch) {
+                                            Recovery recovery) {
   observe(state, t);
   if (!has_goal_) {
     ReplanResult result;
@@ -438,17 +438,21 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     hover_plan(state, t, result);
     return result;
   }
-  const bool scratch = from_scratch || origin_ == Origin::hover;
+  const bool scratch = recovery == Recovery::from_full_plan || origin_ == Origin::hover;
   // A tracking vehicle close to its plan is replanned from the plan (the observation
   // above is of the measured state).
   const ContinuousState start = scratch ? state : replan_start(state, t);
   // Real-time steps continue a window solution. The first window after a full plan (another
   // resolution) and recovery from scratch are solved to convergence (bounded by the
   // deadline): one step from there is not a plan worth flying.
-  if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == Origin::window)
+  if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == Origin::window &&
+      recovery == Recovery::none) {
     return replan_real_time(start, t);
+  }
   prepared_ = false;
-  return replan_converged(start, t, scratch);
+  // Recovering, the SQP iterate of the failed steps is not trusted: the plan flown is.
+  if (recovery == Recovery::converged) has_iterate_ = false;
+  return replan_converged(start, t, scratch, recovery != Recovery::none);
 }
 
 ContinuousState RecedingHorizonPlanner::replan_start(const ContinuousState& state, double t) const {
@@ -478,7 +482,7 @@ bool RecedingHorizonPlanner::plan_pending(double t) const {
 }
 
 ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& state, double t,
-                                                      bool scratch) {
+                                                      bool scratch, bool recovering) {
   ReplanResult result;
   const double start = t + options_.latency;
   Status status = Status::ok;
@@ -488,9 +492,9 @@ ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& sta
     hover_plan(state, t, result);
     return result;
   }
-  const bool from_full = scratch || origin_ == Origin::full;
+  const bool long_deadline = scratch || recovering || origin_ == Origin::full;
   result.summary = window_solver_->solve(
-      candidate_, WarmStart{mu, from_full ? options_.first_window_deadline : -1.0});
+      candidate_, WarmStart{mu, long_deadline ? options_.first_window_deadline : -1.0});
   // A window stopped by its deadline or cap on a feasible iterate is flown (dynamically
   // exact, not optimal) rather than a shifted plan the vehicle has already left.
   if (usable(result.summary, AcceptancePolicy::feasible_when_late)) {

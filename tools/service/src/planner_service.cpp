@@ -356,6 +356,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     goal_pending_ = true;
   }
   const bool stuck = has_goal_ && failures_ >= options_.failures_before_scratch;
+  const bool converge = has_goal_ && failures_ >= options_.failures_before_converged;
   ReplanResult result;
   if (goal_pending_ && goal_arrival_ > 0.0 &&
       !(std::abs(1e-6 * static_cast<double>(t_us - goal_utime_)) <= options_.max_goal_offset)) {
@@ -399,10 +400,17 @@ void PlannerService::cycle(std::int64_t t_us) {
     }
   } else {
     if (far) log(1, "state is far from the plan: replanning from the full plan");
-    if (stuck) log(1, "%d failed replans: replanning from the full plan", failures_);
+    if (stuck) {
+      log(1, "%d failed replans: replanning from the full plan", failures_);
+    } else if (converge) {
+      log(1, "%d failed replans: solving the window to convergence from the plan flown", failures_);
+    }
     const long before = diagnostics::allocation_count();
     planner_->set_applied_controls(applied_u_, applied_alpha_, tracking_plan_);
-    result = planner_->replan(state_, t, far || stuck);
+    result = planner_->replan(state_, t,
+                              far || stuck ? Recovery::from_full_plan
+                              : converge   ? Recovery::converged
+                                           : Recovery::none);
     status.kind = planner_status_t::KIND_WINDOW;
     if (diagnostics::counting())
       status.allocations = diagnostics::allocation_count() - before + prepare_allocations_;

@@ -98,6 +98,13 @@ struct RecedingHorizonOptions {
 enum class PlanSource { new_plan, previous_shifted, hover, none };
 const char* to_string(PlanSource source);
 
+/// How a window replan recovers after failures (RecedingHorizonPlanner::replan).
+enum class Recovery {
+  none,            ///< the mode's usual replan (a real-time step, or a warm converged solve)
+  converged,       ///< solved to convergence, warm from the plan flown (not the SQP iterate)
+  from_full_plan,  ///< solved to convergence from the full plan (the vehicle left its plan)
+};
+
 struct ReplanResult {
   PlanSource source = PlanSource::none;
   SolveSummary summary;
@@ -124,9 +131,11 @@ class RecedingHorizonPlanner {
   ReplanResult set_goal(const Vector3& p, double yaw, const ContinuousState& state, double t,
                         double arrival = 0.0);
   /// A window replan from the state measured at time t. Allocation-free after the first.
-  /// from_scratch: warm-start from the full plan instead of the plan being flown (after
-  /// the vehicle left that plan); also done after a hover fallback.
-  ReplanResult replan(const ContinuousState& state, double t, bool from_scratch = false);
+  /// recovery: after failed replans, solve to convergence warm from the plan flown (e.g.
+  /// real-time steps whose re-integration missed the window's end), or from the full plan
+  /// (the vehicle left its plan; also done after a hover fallback). Recovery solves have
+  /// first_window_deadline: meanwhile the vehicle flies the previous plan.
+  ReplanResult replan(const ContinuousState& state, double t, Recovery recovery = Recovery::none);
   /// Real-time iteration, preparation phase (call right after publishing): linearizes and
   /// factorizes the window that starts at t_next + latency, t_next being the next replan's
   /// time. Needs no state. Does nothing in converged mode, without a goal or after a hover.
@@ -186,7 +195,8 @@ class RecedingHorizonPlanner {
                       Status& status);
   void window_terminal(double start, ProblemDefinition& problem) const;
   void window_guess(double start, bool scratch, const Vector3& p_initial);
-  ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch);
+  ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch,
+                                bool recovering);
   ReplanResult replan_real_time(const ContinuousState& state, double t);
   /// plan_ = candidate_ (flown from start); iterate: the real-time SQP iterate it came from.
   void adopt_candidate(double start, ReplanResult& result, const Trajectory* iterate = nullptr);

@@ -36,8 +36,11 @@ struct ServiceOptions {
   double full_lead_min = 0.05;
   double full_lead_max = 1.0;
   /// Window replans that may fail in a row (flying the previous plan) before the window
-  /// is solved from the full plan instead (as after a hover fallback).
-  int failures_before_scratch = 3;
+  /// is solved to convergence warm from the plan flown (real-time steps whose
+  /// re-integration drifted), and then before it is solved from the full plan instead (as
+  /// after a hover fallback).
+  int failures_before_converged = 3;
+  int failures_before_scratch = 6;
   /// Failed window replans in a row (from scratch too) before the goal is planned again,
   /// in full, from the current state: the escalation that keeps recovery from stalling.
   int failures_before_full_plan = 10;
