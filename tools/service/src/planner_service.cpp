@@ -342,14 +342,14 @@ void PlannerService::cycle(std::int64_t t_us) {
     goal_pending_ = true;
     log(2, "holding position (%.1f, %.1f, %.1f)", goal_.x(), goal_.y(), goal_.z());
   }
-  // Recovery: a state far from the plan, or a run of failed window replans, leaves no plan
-  // worth warm-starting from; the window is then solved from the full plan. A longer run
-  // (windows from the full plan failing too, e.g. each cut by the deadline) plans the goal
-  // again from where the vehicle is.
+  // A full plan made ahead is flown from its start: replanning before then would undo it.
   if (!goal_pending_ && has_plan_ && planner_->plan_pending(t)) {
     publish_pending(status, t_us, t);
     return;
   }
+  // Recovery: a run of failed window replans solves the window to convergence from the plan
+  // flown, a longer one (or a state far from the plan) from the full plan, and a longer one
+  // still (windows from the full plan failing too) plans the goal again from the vehicle.
   if (has_goal_ && !goal_pending_ && failures_ >= options_.failures_before_full_plan) {
     log(1, "%d failed replans: planning goal %lld again from the vehicle's state", failures_,
         static_cast<long long>(goal_id_));
@@ -500,7 +500,7 @@ double PlannerService::full_lead(bool goal) const {
   if (full_solves_[goal] == 0)
     return options_.full_lead_factor > 0.0 ? most : options_.full_lead_min;
   double longest = 0.0;
-  for (int i = 0; i < std::min(full_solves_[goal], 4); ++i)
+  for (int i = 0; i < std::min(full_solves_[goal], 4LL); ++i)
     longest = std::max(longest, full_solve_seconds_[goal][i]);
   return std::clamp(options_.full_lead_factor * longest, options_.full_lead_min, most);
 }

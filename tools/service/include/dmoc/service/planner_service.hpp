@@ -150,7 +150,7 @@ class PlannerService {
   double plan_start_ = 0.0;
   double min_clearance_ = -1.0;           // of the plan published last
   double full_solve_seconds_[2][4] = {};  // the last full plans' solve times: holds, goals
-  int full_solves_[2] = {};
+  long long full_solves_[2] = {};         // counts (only the last four are kept)
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0, goal_arrival_ = 0.0;  // arrival: s after goal_utime_, 0 none
   std::int64_t goal_utime_ = 0;
