@@ -26,3 +26,13 @@ assert 0.01 < defect["position_m"] < 0.1 and 10 < defect["attitude_deg"] < 40, d
 assert defect["within_tolerance"] is False and 0 <= defect["segment"] < d["N"], defect
 print("valid JSON:", repr(d["scenario"]))
 PY
+# --max-iterations caps the solve: stopped at exactly 3, and said so (exit 1: not converged).
+rc=0
+"$bin/dmoc-solve" "$out/scenario.yaml" --quiet --max-iterations 3 --json "$out/capped.json" >/dev/null || rc=$?
+[[ $rc -eq 1 ]] || { echo "dmoc-solve --max-iterations 3 exited $rc, not 1" >&2; exit 1; }
+python3 - "$out/capped.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["status"] == "iteration_limit" and d["iterations"] == 3, (d["status"], d["iterations"])
+print("capped at", d["iterations"], "iterations")
+PY

@@ -29,6 +29,7 @@ struct Options {
   Backend backend = Backend::sqp;
   bool coarse_to_fine = false;
   int coarsest_N = 16;
+  int max_iterations = SolverOptions{}.max_iterations;
   std::string json;
   bool quiet = false;
 };
@@ -46,6 +47,8 @@ int parse(int argc, char** argv, Options& options) {
   command_line.flag("--coarse-to-fine", options.coarse_to_fine, "solve 16 -> 32 -> ... -> N (sqp)");
   command_line.option("--coarsest", options.coarsest_N, "the coarsest level's knots", 4,
                       config::kMaxScenarioN);
+  command_line.option("--max-iterations", options.max_iterations,
+                      "iteration cap (per level with --coarse-to-fine)", 1, 100000);
   command_line.option("--json", options.json, "write the result here");
   command_line.flag("--quiet", options.quiet, "no iteration table");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
@@ -186,6 +189,7 @@ int main(int argc, char** argv) {
   const std::function<void(const IterationInfo&)> callback =
       options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
   SolverOptions solver_options;
+  solver_options.max_iterations = options.max_iterations;
   Trajectory x(problem.N);
   SolveSummary summary;
   Clearance clearance;
