@@ -122,4 +122,47 @@ TEST(DefectCheck, ASolvedPlansDefectFallsWithN) {
   EXPECT_GT(position[0] / position[1], 8.0);  // per segment O(h^3): ~64 for 4x the knots
 }
 
+// Section IV's remark on boundary velocities, measured: scenario A (rest to rest) solved
+// with exact end conditions (the Legendre transform at both ends) and with the paper's
+// average velocities of the end segments, its optimal controls flown open loop from rest
+// by the continuous equations. With the average conditions the first and last segments
+// are pinned while their controls are free, so a vehicle at rest starts the plan with
+// the wrong velocities and the replay error falls at first order in N; with exact ones it
+// falls at second order.
+TEST(OpenLoopReplay, FallsAtSecondOrderWithExactEndsAndFirstOrderWithTheAverageOnes) {
+  const int N[3] = {32, 64, 128};
+  double error[2][3];
+  for (int exact = 0; exact < 2; ++exact) {
+    for (int i = 0; i < 3; ++i) {
+      ProblemDefinition P = dmoc::testing::scenario_a(N[i]);
+      P.boundary.exact_initial_velocity = P.boundary.exact_final_velocity = exact == 1;
+      InteriorPointSolver solver(P);
+      Trajectory x(N[i]);
+      solver.nlp().initial_guess(x);
+      ASSERT_EQ(solver.solve(x).status, SolveStatus::converged);
+      ContinuousState rest;
+      rest.R = P.boundary.R_initial;
+      rest.p = P.boundary.p_initial;
+      const ReplayResult r = replay_open_loop(P.vehicle, x, rest);
+      ASSERT_EQ(r.status, Status::ok);
+      EXPECT_EQ(r.max_position, std::max(r.max_position, r.end_position));
+      error[exact][i] = r.end_position;
+    }
+  }
+  RecordProperty("average_end_error_m", std::to_string(error[0][0]) + " " +
+                                            std::to_string(error[0][1]) + " " +
+                                            std::to_string(error[0][2]));
+  RecordProperty("exact_end_error_m", std::to_string(error[1][0]) + " " +
+                                          std::to_string(error[1][1]) + " " +
+                                          std::to_string(error[1][2]));
+  for (int i = 0; i < 2; ++i) {
+    // Doubling N: ~4x smaller with exact ends (3.9, 4.0 measured), ~2x with average ones
+    // (2.2, 2.2).
+    EXPECT_GT(error[1][i] / error[1][i + 1], 3.3) << N[i];
+    EXPECT_LT(error[0][i] / error[0][i + 1], 2.7) << N[i];
+    EXPECT_GT(error[0][i] / error[0][i + 1], 1.6) << N[i];
+  }
+  EXPECT_LT(error[1][2], 0.05 * error[0][2]);  // 0.25 against 6.3 m at N = 128
+}
+
 }  // namespace

@@ -57,6 +57,17 @@ TEST(ScenarioConfig, ShippedScenariosMatchTheIssue) {
   }
   EXPECT_TRUE(b.problem.floor.enabled);
   EXPECT_EQ(b.problem.floor.height(1.0, 2.0), eb.floor.height(1.0, 2.0));
+  // Exact end velocities unless a scenario asks for the paper's average ones.
+  EXPECT_TRUE(a.problem.boundary.exact_initial_velocity && a.problem.boundary.exact_final_velocity);
+  const std::string text = read(kScenarios + "b_spheres.yaml");
+  config::Scenario average;
+  ASSERT_TRUE(parse_b(replace(text, "  N: 16", "  N: 16\n  end_conditions: average"), average).ok);
+  EXPECT_FALSE(average.problem.boundary.exact_initial_velocity);
+  EXPECT_FALSE(average.problem.boundary.exact_final_velocity);
+  const auto wrong = parse_b(replace(text, "  N: 16", "  N: 16\n  end_conditions: paper"), average);
+  EXPECT_NE(wrong.error.find("scenario.end_conditions: expected exact or average"),
+            std::string::npos)
+      << wrong.error;
 }
 
 TEST(ScenarioConfig, MalformedFilesNameTheKey) {

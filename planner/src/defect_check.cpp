@@ -7,6 +7,31 @@
 
 namespace dmoc::planner {
 
+namespace {
+
+// One segment a -> b flown by RK4 in `substeps` steps of dt, with the controls as the
+// vehicle applies them: linear from knot a to knot b (the external force is the model's,
+// in vehicle.external_force).
+Status fly_segment(const HelicopterParameters& vehicle, const Knot& a, const Knot& b, int substeps,
+                   double dt, ContinuousState& state, int& steps) {
+  auto controls = [&](double s) {
+    ControlInput c;
+    c.u = (1.0 - s) * a.u + s * b.u;
+    c.alpha = (1.0 - s) * a.alpha + s * b.alpha;
+    return c;
+  };
+  for (int i = 0; i < substeps; ++i) {
+    const double s0 = static_cast<double>(i) / substeps, s1 = static_cast<double>(i + 1) / substeps;
+    const Status stepped = rk4_step(vehicle, state, controls(s0), controls(0.5 * (s0 + s1)),
+                                    controls(s1), dt, true, state);
+    ++steps;
+    if (stepped != Status::ok) return stepped;
+  }
+  return Status::ok;
+}
+
+}  // namespace
+
 DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
                                 const DefectCheckOptions& options) {
   DefectCheckResult result;
@@ -39,24 +64,10 @@ DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Traje
     state.p = a.p;
     state.v = v_start;
     state.Omega = Omega_start;
-    // The controls as the vehicle applies them: linear from knot k to knot k + 1 (the
-    // external force is the model's, in vehicle.external_force).
-    auto controls = [&](double s) {
-      ControlInput c;
-      c.u = (1.0 - s) * a.u + s * b.u;
-      c.alpha = (1.0 - s) * a.alpha + s * b.alpha;
-      return c;
-    };
-    for (int i = 0; i < substeps; ++i) {
-      const double s0 = static_cast<double>(i) / substeps,
-                   s1 = static_cast<double>(i + 1) / substeps;
-      const Status stepped = rk4_step(vehicle, state, controls(s0), controls(0.5 * (s0 + s1)),
-                                      controls(s1), dt, true, state);
-      ++result.steps;
-      if (stepped != Status::ok) {
-        result.status = stepped;
-        return result;
-      }
+    const Status flown = fly_segment(vehicle, a, b, substeps, dt, state, result.steps);
+    if (flown != Status::ok) {
+      result.status = flown;
+      return result;
     }
     const double position = (state.p - b.p).norm();
     const double attitude = so3::angle_between(state.R, b.R);
@@ -79,6 +90,36 @@ DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Traje
   }
   result.ok = result.max_position <= options.position_tolerance &&
               result.max_attitude <= options.attitude_tolerance;
+  return result;
+}
+
+ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Trajectory& x,
+                              const ContinuousState& initial, double dt) {
+  ReplayResult result;
+  if (x.N < 1 || x.N > x.capacity() || !(x.h > 0.0) || !std::isfinite(x.h) || !(dt > 0.0)) {
+    result.status = Status::invalid_size;
+    return result;
+  }
+  const int substeps = std::max(1, static_cast<int>(std::ceil(x.h / dt - 1e-9)));
+  const double step = x.h / substeps;
+  ContinuousState state = initial;
+  for (int k = 0; k < x.N; ++k) {
+    const Knot& a = x.knots[k];
+    const Knot& b = x.knots[k + 1];
+    const Status flown = fly_segment(vehicle, a, b, substeps, step, state, result.steps);
+    if (flown != Status::ok) {
+      result.status = flown;
+      return result;
+    }
+    result.end_position = (state.p - b.p).norm();
+    result.end_attitude = so3::angle_between(state.R, b.R);
+    if (!std::isfinite(result.end_position + result.end_attitude)) {
+      result.status = Status::non_finite_result;
+      return result;
+    }
+    result.max_position = std::max(result.max_position, result.end_position);
+    result.max_attitude = std::max(result.max_attitude, result.end_attitude);
+  }
   return result;
 }
 

@@ -153,6 +153,7 @@ Status TrajectoryNlp::update(const ProblemDefinition& problem) {
       std::isfinite(problem.ceiling) != std::isfinite(problem_.ceiling) ||
       problem.corridor.enabled != problem_.corridor.enabled ||
       problem.boundary.exact_initial_velocity != problem_.boundary.exact_initial_velocity ||
+      problem.boundary.exact_final_velocity != problem_.boundary.exact_final_velocity ||
       problem.boundary.fix_initial_controls != problem_.boundary.fix_initial_controls ||
       problem.hold_duration != problem_.hold_duration) {
     return Status::invalid_size;
@@ -281,7 +282,7 @@ Status TrajectoryNlp::evaluate_initial_rows(const Trajectory& x, std::span<doubl
   put3(0, so3::cay_inverse(Q0));
   put3(3, x.knots[0].p - bc.p_initial);
   if (bc.exact_initial_velocity) {
-    write_initial_velocity_values(x, c);
+    write_end_velocity_values(x, false, c);
   } else {
     put3(6, x.Omega[0] - bc.Omega_initial);
     put3(9, x.knots[1].p - x.knots[0].p - x.h * bc.velocity_initial);
@@ -320,8 +321,12 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
   }
   const int F = constraints_.final();
   put3(c, F, x.knots[N].p - bc.p_final);
-  put3(c, F + 3, x.Omega[N - 1] - bc.Omega_final);
-  put3(c, F + 6, x.knots[N].p - x.knots[N - 1].p - h * bc.velocity_final);
+  if (bc.exact_final_velocity) {
+    write_end_velocity_values(x, true, c);
+  } else {
+    put3(c, F + 3, x.Omega[N - 1] - bc.Omega_final);
+    put3(c, F + 6, x.knots[N].p - x.knots[N - 1].p - h * bc.velocity_final);
+  }
   if (bc.terminal_rotation == TerminalRotation::full) {
     const Matrix3 QN = bc.R_final.transpose() * x.knots[N].R;
     if (!(Cayley::domain_margin(QN) > kMinimumDomainMargin)) return Status::singular_rotation;
@@ -359,7 +364,7 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
           Cayley::dtau_inverse(-so3::cay_inverse(bc.R_initial.transpose() * x.knots[0].R)));
   w.diagonal(3, v.p(0), 1.0, 3);
   if (bc.exact_initial_velocity) {
-    write_initial_velocity_jacobian(x, w);
+    write_end_velocity_jacobian(x, false, w);
   } else {
     w.diagonal(6, v.Omega(0), 1.0, 3);
     w.diagonal(9, v.p(1), 1.0, 3);
@@ -410,10 +415,14 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
   // Final conditions.
   const int F = constraints_.final();
   w.diagonal(F, v.p(N), 1.0, 3);
-  w.diagonal(F + 3, v.Omega(N - 1), 1.0, 3);
-  w.diagonal(F + 6, v.p(N), 1.0, 3);
-  w.diagonal(F + 6, v.p(N - 1), -1.0, 3);
-  w.block(F + 6, v.h(), -bc.velocity_final);
+  if (bc.exact_final_velocity) {
+    write_end_velocity_jacobian(x, true, w);
+  } else {
+    w.diagonal(F + 3, v.Omega(N - 1), 1.0, 3);
+    w.diagonal(F + 6, v.p(N), 1.0, 3);
+    w.diagonal(F + 6, v.p(N - 1), -1.0, 3);
+    w.block(F + 6, v.h(), -bc.velocity_final);
+  }
   if (bc.terminal_rotation == TerminalRotation::full) {
     const Vector3 xN = so3::cay_inverse(bc.R_final.transpose() * x.knots[N].R);
     w.block(F + 9, v.delta(N), Cayley::dtau_inverse(-xN));
@@ -477,7 +486,8 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
   w.symmetric(v.delta(0), v.delta(0),
               reconstruction_hessian(bc.R_initial.transpose() * x.knots[0].R, y3(0)).d_bb);
 
-  if (bc.exact_initial_velocity) write_initial_velocity_hessian(x, y, w);
+  if (bc.exact_initial_velocity) write_end_velocity_hessian(x, false, y, w);
+  if (bc.exact_final_velocity) write_end_velocity_hessian(x, true, y, w);
 
   // Reconstruction of every segment: cay^-1 part and -h Omega . lambda.
   for (int k = 0; k < N; ++k) {

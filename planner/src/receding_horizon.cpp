@@ -50,6 +50,7 @@ ProblemDefinition with_structure(ProblemDefinition base, int N, double clearance
   base.terrain.safety_distance += clearance_margin;
   base.boundary.terminal_rotation = TerminalRotation::yaw_only;
   base.boundary.exact_initial_velocity = true;  // the measured state's velocities
+  base.boundary.exact_final_velocity = true;    // the full plan's, where a window ends
   return base;
 }
 
@@ -305,15 +306,12 @@ void RecedingHorizonPlanner::window_terminal(double start, ProblemDefinition& pr
     problem.boundary.Omega_final.setZero();
     problem.boundary.velocity_final.setZero();
   } else {
-    // End on the full plan: its position, heading and average velocities there.
-    const double end = along + window;
-    const Knot target = sample(full_, end);
-    BoundaryConditions ending;
-    start_from(full_, std::max(end - full_.h, 0.0), ending);
+    // End on the full plan: its position, heading and velocities there.
+    const ContinuousState target = state_at(problem.vehicle, full_, along + window);
     problem.boundary.p_final = target.p;
     problem.boundary.yaw_final = yaw_of(target.R);
-    problem.boundary.Omega_final = ending.Omega_initial;
-    problem.boundary.velocity_final = ending.velocity_initial;
+    problem.boundary.Omega_final = target.Omega;
+    problem.boundary.velocity_final = target.v;
   }
 }
 
@@ -395,12 +393,13 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
     boundary_from_state(*state, start - t, problem.boundary);
   } else {
     // Predicted by the plan being flown (the feedback replaces it with the measurement).
-    BoundaryConditions predicted;
-    start_from(plan_, std::max(start - plan_start_, 0.0), predicted);
+    HelicopterParameters vehicle = problem.vehicle;
+    vehicle.external_force = plan_force_;  // the model the flown plan was made with
+    const ContinuousState predicted = state_at(vehicle, plan_, std::max(start - plan_start_, 0.0));
     problem.boundary.R_initial = applied.R;
     problem.boundary.p_initial = applied.p;
-    problem.boundary.Omega_initial = predicted.Omega_initial;
-    problem.boundary.velocity_initial = predicted.velocity_initial;
+    problem.boundary.Omega_initial = predicted.Omega;
+    problem.boundary.velocity_initial = predicted.v;
   }
   admit_initial_position(problem);
   admit_initial_clearance(problem);

@@ -30,6 +30,7 @@ struct Options {
   bool coarse_to_fine = false;
   int coarsest_N = 16;
   int max_iterations = SolverOptions{}.max_iterations;
+  std::string end_conditions;  // empty: the scenario's
   std::string json;
   bool quiet = false;
 };
@@ -49,6 +50,10 @@ int parse(int argc, char** argv, Options& options) {
                       config::kMaxScenarioN);
   command_line.option("--max-iterations", options.max_iterations,
                       "iteration cap (per level with --coarse-to-fine)", 1, 100000);
+  command_line.choice("--end-conditions", options.end_conditions, {"exact", "average"},
+                      "velocities at both ends: instantaneous, through the discrete Legendre "
+                      "transform (exact), or of the end segments as in the paper's (18) (average); "
+                      "default: the scenario's (exact unless it says)");
   command_line.option("--json", options.json, "write the result here");
   command_line.flag("--quiet", options.quiet, "no iteration table");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
@@ -115,10 +120,11 @@ std::vector<double> values(const double* v, int n) {
 // The solve as JSON (nlohmann::json: names and paths are escaped; NaN or inf is null).
 bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
                 const std::string& scenario, Backend backend, const Clearance& clearance,
-                const DefectCheckResult& defect, const char* status,
-                const SignedDistanceField* field) {
+                const DefectCheckResult& defect, const ReplayResult& replay, const char* status,
+                const SignedDistanceField* field, const char* end_conditions) {
   nlohmann::json out = {{"scenario", scenario},
                         {"solver", to_string(backend)},
+                        {"end_conditions", end_conditions},
                         {"status", status},
                         {"cost", s.cost},
                         {"T", x.duration()}};
@@ -140,6 +146,12 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
         {"position_m", defect.max_position},   {"attitude_deg", defect.max_attitude * 180.0 / M_PI},
         {"velocity_m_s", defect.max_velocity}, {"rate_rad_s", defect.max_rate},
         {"segment", defect.worst_segment},     {"within_tolerance", defect.ok}};
+  }
+  if (replay.status == Status::ok) {
+    out["open_loop_replay"] = {{"end_position_m", replay.end_position},
+                               {"end_attitude_deg", replay.end_attitude * 180.0 / M_PI},
+                               {"max_position_m", replay.max_position},
+                               {"max_attitude_deg", replay.max_attitude * 180.0 / M_PI}};
   }
   if (field) out["terrain"] = heightmap(*field);
   nlohmann::json trajectory = nlohmann::json::array();
@@ -174,13 +186,24 @@ int main(int argc, char** argv) {
   }
   ProblemDefinition& problem = scenario.problem;
   if (options.N > 0) problem.N = options.N;
+  if (!options.end_conditions.empty()) {
+    problem.boundary.exact_initial_velocity = problem.boundary.exact_final_velocity =
+        options.end_conditions == "exact";
+  }
   if (options.backend == Backend::nlopt && problem.N > 64) {
     std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
     return 2;
   }
 
-  std::printf("dmoc-solve: %s, N = %d, solver %s%s\n", scenario.name.c_str(), problem.N,
-              to_string(options.backend), options.coarse_to_fine ? ", coarse-to-fine" : "");
+  const bool exact =
+      problem.boundary.exact_initial_velocity && problem.boundary.exact_final_velocity;
+  const char* end_conditions = exact                                     ? "exact"
+                               : problem.boundary.exact_initial_velocity ? "exact start"
+                               : problem.boundary.exact_final_velocity   ? "exact end"
+                                                                         : "average";
+  std::printf("dmoc-solve: %s, N = %d, solver %s%s, end conditions %s\n", scenario.name.c_str(),
+              problem.N, to_string(options.backend),
+              options.coarse_to_fine ? ", coarse-to-fine" : "", end_conditions);
   if (!options.quiet) {
     std::printf(
         "iter        objective    inf_pr    inf_du     compl  lg(mu) lg(rg)  alpha_pr  ls    "
@@ -253,6 +276,19 @@ int main(int argc, char** argv) {
         defect.max_rate, defect.worst_segment,
         defect.ok ? "within 5 cm and 2 deg" : "ABOVE 5 cm or 2 deg");
   }
+  // The optimal controls flown open loop from the start state (the vehicle's: velocities
+  // as the start gives them).
+  ContinuousState start;
+  start.R = problem.boundary.R_initial;
+  start.p = problem.boundary.p_initial;
+  start.Omega = problem.boundary.Omega_initial;
+  start.v = problem.boundary.velocity_initial;
+  const ReplayResult replay = replay_open_loop(problem.vehicle, x, start);
+  if (replay.status == Status::ok) {
+    std::printf("open-loop     end %.3g m, %.3g deg; max over knots %.3g m, %.3g deg\n",
+                replay.end_position, replay.end_attitude * 180.0 / M_PI, replay.max_position,
+                replay.max_attitude * 180.0 / M_PI);
+  }
   if (clearance.checked) {
     std::printf(
         "exact check    min clearance %.3f m at t = %.2f s (d_s = %.2f m), %s, %d samples\n",
@@ -267,7 +303,7 @@ int main(int argc, char** argv) {
   }
   if (!options.json.empty()) {
     if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,
-                    status, scenario.field.get())) {
+                    replay, status, scenario.field.get(), end_conditions)) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }

@@ -332,7 +332,7 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     const YAML::Node s = root["scenario"];
     check_keys(s, "scenario",
                {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles",
-                "terrain", "ceiling", "corridor", "initial_guess"});
+                "terrain", "ceiling", "corridor", "initial_guess", "end_conditions"});
     Scenario out;
     out.name = s["name"] ? s["name"].as<std::string>() : source;
     ProblemDefinition& P = out.problem;
@@ -361,6 +361,12 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
       P.weights.w_u = number_or(w, "scenario.weights", "w_u", P.weights.w_u);
       P.weights.w_alpha = number_or(w, "scenario.weights", "w_alpha", P.weights.w_alpha);
       P.weights.w_T = number_or(w, "scenario.weights", "w_T", P.weights.w_T);
+    }
+    if (const YAML::Node ends = s["end_conditions"]) {
+      const std::string kind = ends.IsScalar() ? ends.as<std::string>() : "";
+      if (kind != "exact" && kind != "average")
+        fail(ends, "scenario.end_conditions", "expected exact or average");
+      P.boundary.exact_initial_velocity = P.boundary.exact_final_velocity = kind == "exact";
     }
     read_end(required(s, "scenario", "start"), "scenario.start", false, P);
     read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);

@@ -9,6 +9,7 @@
 
 #include <cmath>
 
+#include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/planner/problem.hpp"
 
 namespace dmoc::planner {
@@ -34,5 +35,21 @@ struct DefectCheckResult {
 /// (external_force included).
 DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
                                 const DefectCheckOptions& options = {});
+
+struct ReplayResult {
+  Status status = Status::ok;
+  double end_position = 0.0;  ///< m, |p(T) - p_N|
+  double end_attitude = 0.0;  ///< rad, angle between R(T) and R_N
+  double max_position = 0.0;  ///< m, max over knots of |p(t_k) - p_k|
+  double max_attitude = 0.0;  ///< rad, the same for R
+  int steps = 0;
+};
+
+/// The whole plan flown open loop by the continuous equations (RK4, steps <= dt, the
+/// controls linear between knots) from `initial` (the vehicle's state at t_0, e.g. at
+/// rest), compared with the knots: how far a vehicle that applies the plan's controls
+/// ends from the plan. Errors accumulate over segments, unlike check_defects.
+ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Trajectory& x,
+                              const ContinuousState& initial, double dt = 1e-3);
 
 }  // namespace dmoc::planner

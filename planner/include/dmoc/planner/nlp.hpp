@@ -130,11 +130,12 @@ class TrajectoryNlp {
   void write_inequality_jacobian(const Trajectory& x, BlockWriter& writer) const;
   void write_inequality_hessian(const Trajectory& x, std::span<const double> y,
                                 BlockWriter& writer) const;
-  // Rows 6..11 when boundary.exact_initial_velocity (nlp_boundary.cpp).
-  void write_initial_velocity_values(const Trajectory& x, std::span<double> c) const;
-  void write_initial_velocity_jacobian(const Trajectory& x, BlockWriter& writer) const;
-  void write_initial_velocity_hessian(const Trajectory& x, std::span<const double> y,
-                                      BlockWriter& writer) const;
+  // Rows 6..11 when boundary.exact_initial_velocity (final = false), rows final() + 3..8
+  // when boundary.exact_final_velocity (final = true) (nlp_boundary.cpp).
+  void write_end_velocity_values(const Trajectory& x, bool final, std::span<double> c) const;
+  void write_end_velocity_jacobian(const Trajectory& x, bool final, BlockWriter& writer) const;
+  void write_end_velocity_hessian(const Trajectory& x, bool final, std::span<const double> y,
+                                  BlockWriter& writer) const;
   void set_bounds();
   // The held rows (ConstraintLayout::held_rows): u_0, alpha_0, h (nlp_boundary.cpp).
   void held_values(double values[5]) const;

@@ -16,23 +16,28 @@ namespace dmoc::planner {
 /// Terminal orientation condition on R_N.
 enum class TerminalRotation { full, yaw_only, free };
 
-/// Boundary conditions (section IV: average velocities at both ends).
 /// Relative half-width of the h box that holds a fixed duration.
 inline constexpr double kDurationPlay = 1e-4;
 
 /// Distance a held initial control keeps from the vehicle's bounds.
 inline constexpr double kInitialControlPlay = 1e-3;
 
+/// Boundary conditions (section IV). The velocities at both ends are by default the
+/// instantaneous velocities at t_0 and t_N, matched through the discrete Legendre
+/// transform with the half impulses f_0^- and f_{N-1}^+ (section IV's remark): a plan
+/// from rest starts and ends at rest as the vehicle flies it. The paper's conditions in
+/// (18), the average velocities of the first and last segments, are the option `false`.
 struct BoundaryConditions {
   Matrix3 R_initial = Matrix3::Identity();
   Vector3 p_initial = Vector3::Zero();
-  Vector3 Omega_initial = Vector3::Zero();     ///< Omega_0 (or Omega(0), see below)
-  Vector3 velocity_initial = Vector3::Zero();  ///< (p_1 - p_0)/h (or v(0), see below)
-  /// false: the average velocities of the first segment are given, as in (18). true:
-  /// Omega_initial and velocity_initial are the instantaneous velocities at t_0, matched
-  /// through the discrete Legendre transform with the half impulses f_0^- (section IV
-  /// remark); what a receding-horizon replan from a measured state needs.
-  bool exact_initial_velocity = false;
+  Vector3 Omega_initial = Vector3::Zero();     ///< Omega(0) (or Omega_0, see below)
+  Vector3 velocity_initial = Vector3::Zero();  ///< v(0) (or (p_1 - p_0)/h, see below)
+  /// true: Omega_initial and velocity_initial are the instantaneous velocities at t_0
+  /// (f_0^-). false: the average velocities of the first segment, as in (18).
+  bool exact_initial_velocity = true;
+  /// true: Omega_final and velocity_final are the instantaneous velocities at t_N
+  /// (f_{N-1}^+). false: the average velocities of the last segment, as in (18).
+  bool exact_final_velocity = true;
   /// true: u_0 and alpha_0 are held at u_initial and alpha_initial (equality rows; values
   /// kept kInitialControlPlay inside the bounds), the controls applied when the plan
   /// starts, so that consecutive receding-horizon plans are continuous in the controls.
@@ -40,8 +45,8 @@ struct BoundaryConditions {
   Vector2 u_initial = Vector2::Zero();
   Vector2 alpha_initial = Vector2::Zero();
   Vector3 p_final = Vector3::Zero();
-  Vector3 Omega_final = Vector3::Zero();     ///< Omega_{N-1}
-  Vector3 velocity_final = Vector3::Zero();  ///< (p_N - p_{N-1})/h
+  Vector3 Omega_final = Vector3::Zero();     ///< Omega(T) (or Omega_{N-1})
+  Vector3 velocity_final = Vector3::Zero();  ///< v(T) (or (p_N - p_{N-1})/h)
   TerminalRotation terminal_rotation = TerminalRotation::full;
   Matrix3 R_final = Matrix3::Identity();  ///< used when full
   double yaw_final = 0.0;                 ///< used when yaw_only (body x axis heading)
