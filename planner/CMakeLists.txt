@@ -10,6 +10,8 @@ add_library(dmoc_planner
   src/nlp.cpp
   src/nlp_inequalities.cpp
   src/nlp_boundary.cpp
+  src/nlp_cost.cpp
+  src/plan_shape.cpp
   src/kkt.cpp
   src/solver.cpp
   src/solver_steps.cpp

@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "dmoc/core/forward_simulation.hpp"
@@ -141,7 +142,7 @@ class PlannerHessian : public ::testing::TestWithParam<bool> {};
 TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   std::mt19937 random(2);
   ProblemDefinition P = with_terrain(scenario_b(6));
-  P.weights = {0.7, 1.3, 0.4, 0.6};
+  P.weights = {0.7, 1.3, 0.4, 0.6, 0.5, 0.8};
   P.tilt_max = 0.6;
   P.Omega_max = 3.0;
   P.boundary.exact_initial_velocity = GetParam();
@@ -311,6 +312,26 @@ TEST(PlannerSolution, WarmResolveAfterMovingTheGoalIsFastAndAllocationFree) {
     EXPECT_EQ(allocations, 0) << N;
     EXPECT_NEAR(s.x.knots[N].p.y(), 5.5, 1e-8);
   }
+}
+
+// A bound multiplier stored at a gap that reached 0 in round-off is +inf; a warm start
+// from it must not put inf into the KKT matrix (the real-time windows' preparations failed
+// with numerical_failure, cycle after cycle, when a plan held alpha_p at its bound).
+TEST(PlannerSolution, AWarmStartReplacesNonFiniteMultipliers) {
+  const ProblemDefinition P = scenario_b(16);  // with inequality rows
+  InteriorPointSolver solver(P);
+  Solved s = solve(solver);
+  ASSERT_EQ(s.summary.status, SolveStatus::converged);
+  const VariableLayout& v = solver.nlp().variables();
+  solver.multipliers().z_upper[v.alpha(8)] = std::numeric_limits<double>::infinity();
+  solver.multipliers().z_lower[v.u(3)] = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_GT(solver.nlp().inequality_count(), 0);
+  solver.multipliers().v[0] = std::numeric_limits<double>::infinity();
+  const SolveSummary warm = solver.solve(s.x, true);
+  EXPECT_EQ(warm.status, SolveStatus::converged);
+  EXPECT_TRUE(std::isfinite(solver.multipliers().z_upper[v.alpha(8)]));
+  const SolveSummary prepared = solver.prepare(s.x, 1e-5);
+  EXPECT_EQ(prepared.status, SolveStatus::real_time_step);
 }
 
 TEST(PlannerSolution, UpdatedBoundsTakeEffect) {

@@ -280,6 +280,25 @@ TEST(RecedingHorizon, AHugeVelocityIsForgottenNotLatchedInTheDisturbanceEstimate
   }
 }
 
+// A tilt bound holds at every knot, knot 0 included, which the measurement fixes: a
+// vehicle tilted past it (a gust, its own braking) would make every plan infeasible. The
+// bound is widened to contain it for that solve.
+TEST(RecedingHorizon, AVehicleTiltedPastTheTiltBoundStillGetsPlans) {
+  ProblemDefinition base = dmoc::testing::scenario_a(16);
+  base.tilt_max = 0.3;
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  RecedingHorizonPlanner planner(base, options);
+  ContinuousState state;
+  state.R = so3::exp(Vector3(0.7, 0.0, 0.0));  // 0.7 rad of roll: past 0.3 + the margin
+  const ReplanResult full = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
+  ASSERT_EQ(full.source, PlanSource::new_plan) << full.reason;
+  const ReplanResult window = planner.replan(state, 0.05);
+  EXPECT_EQ(window.source, PlanSource::new_plan) << window.reason;
+  // The plan rights the vehicle: within the bound (and its window margin) by its end.
+  const Trajectory& plan = planner.plan();
+  EXPECT_GT(plan.knots[plan.N].R(2, 2), std::cos(0.3 + options.tilt_margin) - 1e-9);
+}
+
 TEST(RecedingHorizon, HoversWithoutAGoal) {
   RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), RecedingHorizonOptions{});
   ContinuousState state;

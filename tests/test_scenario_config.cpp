@@ -80,6 +80,7 @@ TEST(ScenarioConfig, MalformedFilesNameTheKey) {
       {"    p: [10.0, 5.0, 2.0]", "    p: [10.0, 5.0]", "scenario.goal.p"},
       {"orientation: full", "orientation: sideways", "scenario.goal.orientation: expected full"},
       {"w_alpha: 1.0", "w_alfa: 1.0", "scenario.weights.w_alfa: unknown key"},
+      {"w_alpha: 1.0", "w_alpha: -1.0", "scenario.weights: weights must be >= 0"},
       {"      amplitude: 0.5", "      amplitude: [0.5]", "scenario.obstacles.floor.amplitude"},
       {"vehicle: ../vehicle/helicopter.yaml", "vehicle: ../vehicle/missing.yaml", "cannot open"},
       {"h: [0.02, 0.5]", "h: [0.5, 0.02]", "h bounds"},

@@ -54,6 +54,10 @@ class ServiceFlight : public ::testing::Test {
       made_ = plan;
     };
     output.status = [this](const planner_status_t& status) {
+      if (std::getenv("DMOC_TEST_LOG") &&
+          std::string(reinterpret_cast<const char*>(status.text)) != "ok")
+        std::fprintf(stderr, "status of plan %lld: %s\n", static_cast<long long>(status.plan_id),
+                     status.text);
       if (status.plan_id != made_.plan_id || status.plan_id == 0) return;  // no plan made
       pending_statuses_ += status.kind == planner_status_t::KIND_PENDING;
       if (status.kind == planner_status_t::KIND_FULL && full_solve_delay_ > 0.0) {

@@ -1,10 +1,16 @@
 # The canyon flight of section V (Fig. 2 of the paper): a 120 m procedural canyon with two
 # bends and rough walls; rest to rest from one end to the other at low altitude, under a
-# ceiling below the rim. Minimum effort with a small time weight.
+# ceiling below the rim. The paper's cost, minimum effort, with T free (w_T = 0): hover
+# thrust costs effort every second, which is what sets T.
 #
-# N = 64: the flight takes ~20 s, so h ~ 0.3 s and knots ~2 m apart, well under the 14 m
-# floor width and the ~9 m horizontal run of the walls; midpoint clearance constraints
-# cover the segments in between.
+# N = 64: the flight takes ~9.4 s, so h ~ 0.146 s and knots ~2 m apart at ~14 m/s, well
+# under the 14 m floor width and the ~9 m horizontal run of the walls; midpoint clearance
+# constraints cover the segments in between.
+#
+# This optimum tilts to 68 deg, flies sideways at up to 15 m/s and holds u_psi at its
+# bound at 83 % of the knots. weights.w_du, weights.w_sideslip and bounds.tilt_max shape
+# it (README, "Plans a pilot would accept"); they are not the default yet, because the
+# real-time windows do not yet fly such plans reliably.
 scenario:
   name: canyon
   vehicle: ../vehicle/helicopter.yaml

@@ -15,10 +15,6 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 const Vector3 kE1 = Vector3::UnitX();
 
-double trapezoid_weight(int k, int N) {
-  return (k == 0 || k == N) ? 0.5 : 1.0;
-}
-
 Vector3 yaw_normal(double yaw) {
   return Vector3(-std::sin(yaw), std::cos(yaw), 0.0);
 }
@@ -37,7 +33,9 @@ bool is_valid(const ProblemDefinition& P) {
                 b.R_final.allFinite() && std::isfinite(b.yaw_final) && b.u_initial.allFinite() &&
                 b.alpha_initial.allFinite() && std::isfinite(P.weights.w_u) &&
                 std::isfinite(P.weights.w_alpha) && std::isfinite(P.weights.w_T) &&
-                std::isfinite(P.Omega_max) && std::isfinite(P.tilt_max);
+                std::isfinite(P.weights.w_Omega) && std::isfinite(P.weights.w_du) &&
+                std::isfinite(P.weights.w_sideslip) && std::isfinite(P.Omega_max) &&
+                std::isfinite(P.tilt_max);
   for (int j = 0; j < P.sphere_count; ++j) {
     finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
   }
@@ -155,7 +153,9 @@ Status TrajectoryNlp::update(const ProblemDefinition& problem) {
       problem.boundary.exact_initial_velocity != problem_.boundary.exact_initial_velocity ||
       problem.boundary.exact_final_velocity != problem_.boundary.exact_final_velocity ||
       problem.boundary.fix_initial_controls != problem_.boundary.fix_initial_controls ||
-      problem.hold_duration != problem_.hold_duration) {
+      problem.hold_duration != problem_.hold_duration ||
+      (problem.weights.w_du > 0.0) != (problem_.weights.w_du > 0.0) ||
+      (problem.weights.w_sideslip > 0.0) != (problem_.weights.w_sideslip > 0.0)) {
     return Status::invalid_size;
   }
   problem_ = problem;
@@ -222,52 +222,6 @@ void TrajectoryNlp::retract(const Trajectory& from, std::span<const double> dx, 
     if (k < N) to.Omega[k] = from.Omega[k] + step * segment3(variables_.Omega(k));
   }
   to.h = from.h + step * dx[variables_.h()];
-}
-
-double TrajectoryNlp::cost(const Trajectory& x) const {
-  const CostWeights& w = problem_.weights;
-  const int N = problem_.N;
-  double effort = 0.0, smoothness = 0.0;
-  for (int k = 0; k <= N; ++k)
-    effort += trapezoid_weight(k, N) * x.knots[k].u.squaredNorm();
-  double rates = 0.0;
-  for (int k = 0; k < N; ++k) {
-    smoothness += (x.knots[k + 1].alpha - x.knots[k].alpha).squaredNorm();
-    rates += x.Omega[k].squaredNorm();
-  }
-  return x.h * (w.w_u * effort + w.w_Omega * rates) + w.w_alpha * smoothness / x.h +
-         w.w_T * N * x.h;
-}
-
-void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradient) const {
-  const CostWeights& w = problem_.weights;
-  const int N = problem_.N;
-  std::fill(gradient.begin(), gradient.end(), 0.0);
-  double effort = 0.0, smoothness = 0.0;
-  for (int k = 0; k <= N; ++k) {
-    const double c = trapezoid_weight(k, N);
-    effort += c * x.knots[k].u.squaredNorm();
-    const Vector2 g = 2.0 * x.h * c * w.w_u * x.knots[k].u;
-    gradient[variables_.u(k)] = g[0];
-    gradient[variables_.u(k) + 1] = g[1];
-  }
-  for (int k = 0; k < N; ++k) {
-    const Vector2 difference = x.knots[k + 1].alpha - x.knots[k].alpha;
-    smoothness += difference.squaredNorm();
-    const Vector2 g = 2.0 * w.w_alpha * difference / x.h;
-    for (int i = 0; i < 2; ++i) {
-      gradient[variables_.alpha(k + 1) + i] += g[i];
-      gradient[variables_.alpha(k) + i] -= g[i];
-    }
-  }
-  double rates = 0.0;
-  for (int k = 0; k < N; ++k) {
-    rates += x.Omega[k].squaredNorm();
-    for (int i = 0; i < 3; ++i)
-      gradient[variables_.Omega(k) + i] = 2.0 * x.h * w.w_Omega * x.Omega[k][i];
-  }
-  gradient[variables_.h()] =
-      w.w_u * effort + w.w_Omega * rates - w.w_alpha * smoothness / (x.h * x.h) + w.w_T * N;
 }
 
 Status TrajectoryNlp::evaluate_initial_rows(const Trajectory& x, std::span<double> c) const {
@@ -450,37 +404,12 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
   const ProblemDefinition& P = problem_;
   const BoundaryConditions& bc = P.boundary;
   const VariableLayout& v = variables_;
-  const CostWeights& weights = P.weights;
   const int N = P.N;
   const double h = x.h;
   const int H = v.h();
   auto y3 = [&](int row) { return Vector3(y[row], y[row + 1], y[row + 2]); };
 
-  // Cost: effort h c_k w_u |u_k|^2 and smoothness w_alpha |alpha_{k+1} - alpha_k|^2 / h.
-  double smoothness = 0.0;
-  for (int k = 0; k <= N; ++k) {
-    const double c = trapezoid_weight(k, N);
-    w.symmetric(v.u(k), v.u(k), (2.0 * sigma * h * c * weights.w_u) * Eigen::Matrix2d::Identity());
-    w.symmetric(v.u(k), H, (2.0 * sigma * c * weights.w_u) * x.knots[k].u);
-  }
-  const double a = 2.0 * sigma * weights.w_alpha / h;
-  for (int k = 0; k < N; ++k) {
-    const Vector2 difference = x.knots[k + 1].alpha - x.knots[k].alpha;
-    smoothness += difference.squaredNorm();
-    w.symmetric(v.alpha(k), v.alpha(k), a * Eigen::Matrix2d::Identity());
-    w.symmetric(v.alpha(k + 1), v.alpha(k + 1), a * Eigen::Matrix2d::Identity());
-    w.symmetric(v.alpha(k), v.alpha(k + 1), -a * Eigen::Matrix2d::Identity());
-    const Vector2 g = (2.0 * sigma * weights.w_alpha / (h * h)) * difference;
-    w.symmetric(v.alpha(k + 1), H, -g);
-    w.symmetric(v.alpha(k), H, g);
-  }
-  w.symmetric(
-      H, H, Eigen::Matrix<double, 1, 1>(2.0 * sigma * weights.w_alpha * smoothness / (h * h * h)));
-  // Rate damping w_Omega h |Omega_k|^2 (blocks written even when w_Omega = 0: fixed pattern).
-  for (int k = 0; k < N; ++k) {
-    w.symmetric(v.Omega(k), v.Omega(k), (2.0 * sigma * h * weights.w_Omega) * Matrix3::Identity());
-    w.symmetric(v.Omega(k), H, (2.0 * sigma * weights.w_Omega) * x.Omega[k]);
-  }
+  write_cost_hessian(x, sigma, w);
 
   // Initial orientation.
   w.symmetric(v.delta(0), v.delta(0),

@@ -63,16 +63,25 @@ ProblemDefinition window_structure(const ProblemDefinition& base,
   window.duration = options.window;
   window.hold_duration = true;
   window.weights.w_Omega = options.rate_weight;
+  if (window.tilt_max > 0.0) window.tilt_max += options.tilt_margin;
   return window;
 }
 
 // The initial knot is fixed by the measurement: a vehicle that drifted above the ceiling
-// or out of the corridor (those rows hold at every knot) would make every problem
-// infeasible. They are widened to contain it, with a margin, for this solve; the terrain,
-// checked exactly before anything is flown, is what keeps the vehicle safe.
+// or out of the corridor, or tilted past the tilt bound (those rows hold at every knot),
+// would make every problem infeasible. They are widened to contain it, with a margin, for
+// this solve; the terrain, checked exactly before anything is flown, is what keeps the
+// vehicle safe.
 void admit_initial_position(ProblemDefinition& problem) {
   const Vector3& p = problem.boundary.p_initial;
   constexpr double margin = 0.5;
+  const Matrix3& R = problem.boundary.R_initial;
+  if (problem.tilt_max > 0.0 && R.allFinite()) {
+    constexpr double tilt_margin = 0.05;  // rad
+    const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
+    if (tilt > problem.tilt_max - tilt_margin)
+      problem.tilt_max = std::min(tilt + tilt_margin, M_PI - 1e-3);
+  }
   if (!p.allFinite()) return;
   if (std::isfinite(problem.ceiling)) problem.ceiling = std::max(problem.ceiling, p.z() + margin);
   auto& c = problem.corridor;
@@ -244,6 +253,8 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
     problem.boundary.velocity_initial = ahead.v;
   } else {
     boundary_from_state(state, options_.latency, problem.boundary);
+    // From a moving measured state (not from rest): the windows' tilt bound.
+    if (problem.tilt_max > 0.0 && state.v.norm() > 1.0) problem.tilt_max += options_.tilt_margin;
   }
   const double start = t + (made_ahead ? lead : options_.latency);
   // The scenario's route guess belongs to the scenario's goal; other goals start from the
@@ -517,9 +528,13 @@ SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
   const double start = t_next + options_.latency;
   Status status = Status::ok;
   build_window(start, false, nullptr, t_next, status);
+  preparation_failure_ = "the window could not be built";
   if (status != Status::ok) return SolveSummary{};
   const SolveSummary summary = window_solver_->prepare(candidate_, options_.real_time_mu);
   prepared_ = summary.status == SolveStatus::real_time_step;
+  preparation_failure_ = summary.evaluation_status != Status::ok
+                             ? to_string(summary.evaluation_status)
+                             : to_string(summary.status);
   prepared_start_ = start;
   return summary;
 }
@@ -531,7 +546,7 @@ ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& sta
                     std::abs(prepared_start_ - wanted) <= options_.prepared_time_tolerance;
   if (!result.prepared) prepare(t);  // late or unprepared: the preparation joins this replan
   if (!prepared_) {
-    result.reason = "real-time preparation failed";
+    result.reason = preparation_failure_;  // why the preparation failed
     fall_back(state, t, result);
     return result;
   }

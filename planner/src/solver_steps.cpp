@@ -57,11 +57,12 @@ bool InteriorPointSolver::initialize(Trajectory& x, bool warm_start, double mu) 
     }
   }
   // Cold start: bound and slack multipliers 1 (IPOPT's bound_mult_init_val); warm start:
-  // the stored ones, replaced by central values mu / gap where they are not positive.
+  // the stored ones, replaced by central values mu / gap where they are not positive or
+  // not finite (a multiplier stored at a gap that reached 0 in round-off).
   for (int i = 0; i < m_inequality_; ++i) {
     if (!warm_start)
       w.v[i] = 1.0;
-    else if (!(w.v[i] > 0.0))
+    else if (!(w.v[i] > 0.0) || !std::isfinite(w.v[i]))
       w.v[i] = mu / w.slack[i];
     if (!warm_start) w.y[m_equality_ + i] = -w.v[i];
   }
@@ -69,14 +70,14 @@ bool InteriorPointSolver::initialize(Trajectory& x, bool warm_start, double mu) 
     const double gap = nlp_.value(x, i) - lower[i];
     if (!warm_start)
       w.z_lower[i] = 1.0;
-    else if (!(w.z_lower[i] > 0.0))
+    else if (!(w.z_lower[i] > 0.0) || !std::isfinite(w.z_lower[i]))
       w.z_lower[i] = mu / gap;
   }
   for (int i : nlp_.upper_bounded()) {
     const double gap = upper[i] - nlp_.value(x, i);
     if (!warm_start)
       w.z_upper[i] = 1.0;
-    else if (!(w.z_upper[i] > 0.0))
+    else if (!(w.z_upper[i] > 0.0) || !std::isfinite(w.z_upper[i]))
       w.z_upper[i] = mu / gap;
   }
   return evaluated;

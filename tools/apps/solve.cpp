@@ -15,6 +15,7 @@
 #include "dmoc/planner/defect_check.hpp"
 #include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/plan_shape.hpp"
 #include "dmoc/planner/reference_solvers.hpp"
 #include "dmoc/process/process.hpp"
 
@@ -120,8 +121,8 @@ std::vector<double> values(const double* v, int n) {
 // The solve as JSON (nlohmann::json: names and paths are escaped; NaN or inf is null).
 bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
                 const std::string& scenario, Backend backend, const Clearance& clearance,
-                const DefectCheckResult& defect, const ReplayResult& replay, const char* status,
-                const SignedDistanceField* field, const char* end_conditions) {
+                const DefectCheckResult& defect, const ReplayResult& replay, const PlanShape& shape,
+                const char* status, const SignedDistanceField* field, const char* end_conditions) {
   nlohmann::json out = {{"scenario", scenario},
                         {"solver", to_string(backend)},
                         {"end_conditions", end_conditions},
@@ -153,6 +154,11 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
                                {"max_position_m", replay.max_position},
                                {"max_attitude_deg", replay.max_attitude * 180.0 / M_PI}};
   }
+  out["plan_shape"] = {{"max_tilt_deg", shape.max_tilt * 180.0 / M_PI},
+                       {"max_sideslip_m_s", shape.max_sideslip},
+                       {"u_psi_alternation", shape.u_psi_alternation},
+                       {"alpha_r_alternation", shape.alpha_r_alternation},
+                       {"u_psi_at_bound", shape.u_psi_at_bound}};
   if (field) out["terrain"] = heightmap(*field);
   nlohmann::json trajectory = nlohmann::json::array();
   for (int k = 0; k <= x.N; ++k) {
@@ -289,6 +295,12 @@ int main(int argc, char** argv) {
                 replay.end_position, replay.end_attitude * 180.0 / M_PI, replay.max_position,
                 replay.max_attitude * 180.0 / M_PI);
   }
+  const PlanShape shape = plan_shape(problem.vehicle, x);
+  std::printf(
+      "plan shape     tilt max %.1f deg, sideslip max %.2f m/s; alternating u_psi %.0f %%, "
+      "alpha_r %.0f %% of knots; u_psi at its bound %.0f %%\n",
+      shape.max_tilt * 180.0 / M_PI, shape.max_sideslip, 100.0 * shape.u_psi_alternation,
+      100.0 * shape.alpha_r_alternation, 100.0 * shape.u_psi_at_bound);
   if (clearance.checked) {
     std::printf(
         "exact check    min clearance %.3f m at t = %.2f s (d_s = %.2f m), %s, %d samples\n",
@@ -303,7 +315,7 @@ int main(int argc, char** argv) {
   }
   if (!options.json.empty()) {
     if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,
-                    replay, status, scenario.field.get(), end_conditions)) {
+                    replay, shape, status, scenario.field.get(), end_conditions)) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }

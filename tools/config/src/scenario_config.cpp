@@ -357,10 +357,17 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
       P.h_max = bounds[1];
     }
     if (const YAML::Node w = s["weights"]) {
-      check_keys(w, "scenario.weights", {"w_u", "w_alpha", "w_T"});
+      check_keys(w, "scenario.weights", {"w_u", "w_alpha", "w_T", "w_du", "w_sideslip"});
       P.weights.w_u = number_or(w, "scenario.weights", "w_u", P.weights.w_u);
       P.weights.w_alpha = number_or(w, "scenario.weights", "w_alpha", P.weights.w_alpha);
       P.weights.w_T = number_or(w, "scenario.weights", "w_T", P.weights.w_T);
+      P.weights.w_du = number_or(w, "scenario.weights", "w_du", P.weights.w_du);
+      P.weights.w_sideslip = number_or(w, "scenario.weights", "w_sideslip", P.weights.w_sideslip);
+      const planner::CostWeights& c = P.weights;
+      if (!(c.w_u >= 0.0 && c.w_alpha >= 0.0 && c.w_T >= 0.0 && c.w_du >= 0.0 &&
+            c.w_sideslip >= 0.0)) {
+        fail(w, "scenario.weights", "weights must be >= 0");
+      }
     }
     if (const YAML::Node ends = s["end_conditions"]) {
       const std::string kind = ends.IsScalar() ? ends.as<std::string>() : "";

@@ -125,6 +125,8 @@ class TrajectoryNlp {
   void write_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
   void write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
                      BlockWriter& writer) const;
+  // sigma * Hessian(f) (nlp_cost.cpp).
+  void write_cost_hessian(const Trajectory& x, double sigma, BlockWriter& writer) const;
   // The inequality rows (nlp_inequalities.cpp), in one order for all three.
   void write_inequality_values(const Trajectory& x, std::span<double> g) const;
   void write_inequality_jacobian(const Trajectory& x, BlockWriter& writer) const;

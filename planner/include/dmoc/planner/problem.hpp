@@ -53,14 +53,21 @@ struct BoundaryConditions {
 };
 
 /// J = h sum_k c_k w_u |u_k|^2 + w_alpha sum_k |alpha_{k+1} - alpha_k|^2 / h + w_T N h,
-/// trapezoid weights c_0 = c_N = 1/2, c_k = 1 otherwise; plus w_Omega h sum_k |Omega_k|^2,
-/// an angular-rate damping term outside the paper's cost (default off; receding-horizon
-/// windows use it, since minimum effort alone leaves rates undamped between replans).
+/// trapezoid weights c_0 = c_N = 1/2, c_k = 1 otherwise (the paper's cost); plus terms
+/// outside it, each off at 0:
+/// - w_Omega h sum_k |Omega_k|^2, angular-rate damping (receding-horizon windows use it,
+///   since minimum effort alone leaves rates undamped between replans);
+/// - w_du sum_k |u_{k+1} - u_k|^2 / h, the control rate: against controls that alternate
+///   from knot to knot at coarse h;
+/// - w_sideslip h sum_k s_k^2, s_k = e2 . R_k^T (p_{k+1} - p_k) / h, the body-lateral
+///   velocity: a heading preference, the nose along the flight path (not sideways).
 struct CostWeights {
   double w_u = 1.0;
   double w_alpha = 1.0;
   double w_T = 0.0;
   double w_Omega = 0.0;
+  double w_du = 0.0;
+  double w_sideslip = 0.0;
 };
 
 /// A spherical obstacle: |p_k - center| >= radius at every knot.

@@ -68,6 +68,12 @@ struct RecedingHorizonOptions {
   double goal_integral_limit = 0.5;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
+  /// Constraint tightening of the tilt bound (when the scenario sets one, rad): windows,
+  /// and full plans from a moving measured state (a restart, a recovery), may tilt this
+  /// much more than the nominal plans, which are made within tilt_max from rest or from
+  /// the plan flown. A nominal plan at its bound in a bend leaves a disturbed vehicle no
+  /// room to correct; a vehicle that braked on its own at speed may need more to stop.
+  double tilt_margin = 0.175;
   /// Window termination (scaled, as SolverOptions): the dynamics stay at the solver's
   /// primal tolerance (1e-8); optimality is relaxed to IPOPT's acceptable levels, since the
   /// next replan refines it 50 ms later (saves ~3 of 13 iterations on the canyon).
@@ -214,6 +220,7 @@ class RecedingHorizonPlanner {
   ProblemDefinition window_problem_;
   Multipliers window_good_;  // multipliers of the last window plan flown
   bool prepared_ = false;
+  const char* preparation_failure_ = "";  ///< why the last preparation failed (static text)
   double prepared_start_ = 0.0;
   Origin origin_ = Origin::hover;
   double full_start_ = 0.0, plan_start_ = 0.0, previous_start_ = 0.0;
