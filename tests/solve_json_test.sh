@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # dmoc-solve --json writes valid JSON whatever the scenario's name holds (quotes,
 # backslashes, newlines, non-ASCII): scenario A renamed so, solved, the file parsed; it
-# carries the plan's continuous-time defect.
+# carries the plan's continuous-time defect, and a plan above the defect tolerance is refined.
 # usage: tests/solve_json_test.sh BIN_DIR
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -19,12 +19,27 @@ d = json.load(open(sys.argv[1]))
 assert d["scenario"] == 'a "quoted" \\ name\nwith a newline, ü', d["scenario"]
 assert d["status"] == "converged", d["status"]
 assert len(d["trajectory"]) == d["N"] + 1
-# The continuous-time defect: scenario A at N = 16 (h ~ 0.2 s) flies 3.9 cm and 25 deg off
-# its plan in its worst segment, above the 2 deg tolerance.
+# The continuous-time defect: scenario A at N = 16 (h ~ 0.19 s) flies 2.8 cm and 26 deg off
+# its plan in its worst segment, above the 2 deg tolerance; refined to N = 32 (4.8 deg),
+# then N = 64 (0.74 deg), which is within it.
+assert d["refined_from_N"] == [16, 32] and d["N"] == 64, (d["refined_from_N"], d["N"])
+defect = d["max_defect"]
+assert defect["within_tolerance"] is True and defect["attitude_deg"] < 2.0, defect
+assert d["end_conditions"] == "exact", d["end_conditions"]
+print("valid JSON:", repr(d["scenario"]))
+PY
+# Without refinement the N = 16 plan is never reported as converged: exit 1.
+rc=0
+"$bin/dmoc-solve" "$out/scenario.yaml" --quiet --refinements 0 --json "$out/coarse.json" >/dev/null || rc=$?
+[[ $rc -eq 1 ]] || { echo "dmoc-solve --refinements 0 exited $rc, not 1" >&2; exit 1; }
+python3 - "$out/coarse.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["status"] == "defect_above_tolerance" and d["N"] == 16, (d["status"], d["N"])
 defect = d["max_defect"]
 assert 0.01 < defect["position_m"] < 0.1 and 10 < defect["attitude_deg"] < 40, defect
 assert defect["within_tolerance"] is False and 0 <= defect["segment"] < d["N"], defect
-print("valid JSON:", repr(d["scenario"]))
+print("N = 16 unrefined:", d["status"])
 PY
 # --max-iterations caps the solve: stopped at exactly 3, and said so (exit 1: not converged).
 rc=0

@@ -17,6 +17,7 @@
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/plan_shape.hpp"
 #include "dmoc/planner/reference_solvers.hpp"
+#include "dmoc/planner/resolution.hpp"
 #include "dmoc/process/process.hpp"
 
 namespace {
@@ -32,6 +33,7 @@ struct Options {
   int coarsest_N = 16;
   int max_iterations = SolverOptions{}.max_iterations;
   std::string end_conditions;  // empty: the scenario's
+  int refinements = 3;         // defect refinements (N doubled each), sqp only
   std::string json;
   bool quiet = false;
 };
@@ -55,6 +57,10 @@ int parse(int argc, char** argv, Options& options) {
                       "velocities at both ends: instantaneous, through the discrete Legendre "
                       "transform (exact), or of the end segments as in the paper's (18) (average); "
                       "default: the scenario's (exact unless it says)");
+  command_line.option("--refinements", options.refinements,
+                      "a plan whose continuous-time defect is above 5 cm or 2 deg is solved again "
+                      "at twice N, at most this many times (sqp; 0: none)",
+                      0, 10);
   command_line.option("--json", options.json, "write the result here");
   command_line.flag("--quiet", options.quiet, "no iteration table");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
@@ -122,7 +128,8 @@ std::vector<double> values(const double* v, int n) {
 bool write_json(const std::string& path, const SolveSummary& s, const Trajectory& x,
                 const std::string& scenario, Backend backend, const Clearance& clearance,
                 const DefectCheckResult& defect, const ReplayResult& replay, const PlanShape& shape,
-                const char* status, const SignedDistanceField* field, const char* end_conditions) {
+                const char* status, const SignedDistanceField* field, const char* end_conditions,
+                const std::vector<int>& refined_from) {
   nlohmann::json out = {{"scenario", scenario},
                         {"solver", to_string(backend)},
                         {"end_conditions", end_conditions},
@@ -136,6 +143,7 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
     out["first_violation_time"] = clearance.result.first_violation_time;
   }
   out["N"] = x.N;
+  out["refined_from_N"] = refined_from;  // the Ns whose defect was above the tolerance
   out["h"] = x.h;
   out["iterations"] = s.iterations;
   out["solve_ms"] = s.solve_ms;
@@ -262,9 +270,39 @@ int main(int argc, char** argv) {
     summary = solve_with(options.backend, problem, x, solver_options, callback);
     check(nullptr);
   }
+  // The continuous-time defect of every segment (RK4 at 1 kHz from each knot). A plan
+  // above the tolerance is refined: solved again at twice N from itself resampled (the
+  // defect falls at third order per segment), then checked again.
+  DefectCheckResult defect = check_defects(problem.vehicle, x);
+  std::vector<int> refined_from;
+  while (options.backend == Backend::sqp && summary.status == SolveStatus::converged &&
+         defect.status == Status::ok && !defect.ok &&
+         static_cast<int>(refined_from.size()) < options.refinements &&
+         2 * problem.N <= config::kMaxScenarioN) {
+    refined_from.push_back(problem.N);
+    std::printf(
+        "defect check   %.3g m, %.3g deg at N = %d: above 5 cm or 2 deg, refining to N = %d\n",
+        defect.max_position, defect.max_attitude * 180.0 / M_PI, problem.N, 2 * problem.N);
+    problem.N *= 2;
+    Trajectory finer(problem.N);
+    resample(x, 0.0, x.duration(), problem.N, finer);
+    x = std::move(finer);
+    InteriorPointSolver solver(problem, solver_options);
+    if (callback) solver.set_iteration_callback(callback);
+    const int iterations = summary.iterations;
+    const double milliseconds = summary.solve_ms;
+    summary = solver.solve(x);
+    check(&solver);
+    summary.iterations += iterations;  // the totals over every resolution
+    summary.solve_ms += milliseconds;
+    defect = check_defects(problem.vehicle, x);
+  }
   const char* status = to_string(summary.status);
   if (clearance.checked && !clearance.result.ok && summary.status == SolveStatus::converged) {
     status = "clearance_violation";  // never reported as converged-and-safe
+  } else if (summary.status == SolveStatus::converged && defect.status == Status::ok &&
+             !defect.ok) {
+    status = "defect_above_tolerance";  // nor as converged when it does not fly as planned
   }
   std::printf("\nstatus         %s\n", status);
   std::printf("cost           %.10g\n", summary.cost);
@@ -273,8 +311,6 @@ int main(int argc, char** argv) {
   std::printf("solve time     %.3f ms\n", summary.solve_ms);
   std::printf("max violation  %.3e\n", summary.max_violation);
   std::printf("kkt primal     %.3e\nkkt dual       %.3e\n", summary.primal, summary.dual);
-  // The continuous-time defect of every segment (RK4 at 1 kHz from each knot).
-  const DefectCheckResult defect = check_defects(problem.vehicle, x);
   if (defect.status == Status::ok) {
     std::printf(
         "defect check   max per segment %.3g m, %.3g deg, %.3g m/s, %.3g rad/s (segment %d), %s\n",
@@ -315,12 +351,13 @@ int main(int argc, char** argv) {
   }
   if (!options.json.empty()) {
     if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,
-                    replay, shape, status, scenario.field.get(), end_conditions)) {
+                    replay, shape, status, scenario.field.get(), end_conditions, refined_from)) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }
     std::printf("wrote %s\n", options.json.c_str());
   }
   const bool safe = !clearance.checked || clearance.result.ok;
-  return summary.status == SolveStatus::converged && safe ? 0 : 1;
+  const bool flies = defect.status == Status::ok && defect.ok;
+  return summary.status == SolveStatus::converged && safe && flies ? 0 : 1;
 }
