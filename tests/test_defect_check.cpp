@@ -9,6 +9,7 @@
 
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/planner/defect_check.hpp"
+#include "dmoc/planner/plan_shape.hpp"
 #include "dmoc/planner/solver.hpp"
 #include "planner_scenarios.hpp"
 
@@ -163,6 +164,45 @@ TEST(OpenLoopReplay, FallsAtSecondOrderWithExactEndsAndFirstOrderWithTheAverageO
     EXPECT_GT(error[0][i] / error[0][i + 1], 1.6) << N[i];
   }
   EXPECT_LT(error[1][2], 0.05 * error[0][2]);  // 0.25 against 6.3 m at N = 128
+}
+
+// What a pilot sees, on trajectories built to have it: level flight has no tilt, no
+// sideslip, no zig-zag; a rolled knot, a knot yawed across the path, alternating controls
+// and controls at their bound each show in their own measure.
+TEST(PlanShape, MeasuresTiltSideslipAndZigZags) {
+  const HelicopterParameters vehicle;
+  const int N = 10;
+  Trajectory x(N);
+  x.N = N;
+  x.h = 0.1;
+  for (int k = 0; k <= N; ++k) {
+    x.knots[k].p = Vector3(0.1 * k, 0.0, 2.0);  // 1 m/s along x
+    x.knots[k].u = Vector2(vehicle.m * vehicle.g, 0.0);
+    x.knots[k].alpha = Vector2(0.0, 0.1 * std::sin(0.3 * k));  // smooth
+    if (k < N) x.Omega[k].setZero();
+  }
+  PlanShape level = plan_shape(vehicle, x);
+  EXPECT_EQ(level.max_tilt, 0.0);
+  EXPECT_EQ(level.max_sideslip, 0.0);
+  EXPECT_EQ(level.u_psi_alternation, 0.0);
+  EXPECT_EQ(level.alpha_r_alternation, 0.0);  // a smooth control's extremum is no zig-zag
+  EXPECT_EQ(level.u_psi_at_bound, 0.0);
+
+  x.knots[4].R = so3::exp(Vector3(0.3, 0.0, 0.0));       // rolled 0.3 rad
+  x.knots[2].R = so3::exp(Vector3(0.0, 0.0, M_PI / 2));  // nose across the path
+  for (int k = 0; k <= N; ++k)
+    x.knots[k].u.y() = (k % 2 == 0 ? 1.0 : -1.0) * vehicle.bounds.u_psi_max;
+  const PlanShape shaped = plan_shape(vehicle, x);
+  EXPECT_NEAR(shaped.max_tilt, 0.3, 1e-12);
+  EXPECT_NEAR(shaped.max_sideslip, 1.0, 1e-12);  // all of segment 2's 1 m/s is lateral
+  EXPECT_EQ(shaped.u_psi_alternation, 1.0);      // alternating every knot
+  EXPECT_EQ(shaped.u_psi_at_bound, 1.0);
+  EXPECT_EQ(shaped.alpha_r_alternation, 0.0);
+  // One knot off a smooth control is a zig-zag of 3 differences: 1 of the N - 2 counted.
+  for (int k = 0; k <= N; ++k)
+    x.knots[k].u.y() = 0.1 * k;
+  x.knots[5].u.y() += 0.5;
+  EXPECT_NEAR(plan_shape(vehicle, x).u_psi_alternation, 1.0 / (N - 2), 1e-12);
 }
 
 }  // namespace
