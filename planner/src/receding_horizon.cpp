@@ -522,6 +522,7 @@ ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& sta
 
 SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
   prepared_ = false;
+  preparation_failure_ = "no real-time window to prepare";
   if (options_.window_mode != WindowMode::real_time || !has_goal_ || origin_ != Origin::window) {
     return SolveSummary{};
   }

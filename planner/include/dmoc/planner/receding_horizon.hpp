@@ -220,7 +220,8 @@ class RecedingHorizonPlanner {
   ProblemDefinition window_problem_;
   Multipliers window_good_;  // multipliers of the last window plan flown
   bool prepared_ = false;
-  const char* preparation_failure_ = "";  ///< why the last preparation failed (static text)
+  /// Why the last preparation failed (static text).
+  const char* preparation_failure_ = "real-time preparation failed";
   double prepared_start_ = 0.0;
   Origin origin_ = Origin::hover;
   double full_start_ = 0.0, plan_start_ = 0.0, previous_start_ = 0.0;
