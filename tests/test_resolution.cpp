@@ -107,7 +107,11 @@ TEST(Resolution, WarmReplanFromAShiftedPlanConvergesQuickly) {
   const double elapsed = 0.4;
   Trajectory shifted(P.N);
   resample(x, elapsed, x.duration() - elapsed, P.N, shifted);
-  start_from(x, elapsed, P.boundary);
+  const ContinuousState there = state_at(P.vehicle, x, elapsed);  // exact end conditions
+  P.boundary.R_initial = there.R;
+  P.boundary.p_initial = there.p;
+  P.boundary.Omega_initial = there.Omega;
+  P.boundary.velocity_initial = there.v;
   InteriorPointSolver replanner(P);
   resample_multipliers(solver.nlp(), solver.multipliers(), x, elapsed, x.duration() - elapsed,
                        replanner.nlp(), replanner.multipliers());

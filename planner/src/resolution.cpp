@@ -142,13 +142,4 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
   to.z_upper[vb.h()] = 0.0;
 }
 
-void start_from(const Trajectory& x, double t, BoundaryConditions& boundary) {
-  const Knot now = sample(x, t);
-  const Knot next = sample(x, t + x.h);
-  boundary.R_initial = now.R;
-  boundary.p_initial = now.p;
-  boundary.Omega_initial = so3::cay_inverse(now.R.transpose() * next.R) / x.h;
-  boundary.velocity_initial = (next.p - now.p) / x.h;
-}
-
 }  // namespace dmoc::planner

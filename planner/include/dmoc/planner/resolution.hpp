@@ -31,8 +31,4 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
                           const Trajectory& x, double t_start, double duration,
                           const TrajectoryNlp& to_nlp, Multipliers& to);
 
-/// Boundary conditions at time t of x for a replan that starts there: R_0, p_0 and the
-/// average velocities Omega_0 and (p_1 - p_0)/h of the segment containing t.
-void start_from(const Trajectory& x, double t, BoundaryConditions& boundary);
-
 }  // namespace dmoc::planner
