@@ -7,6 +7,7 @@ find_package(octomap REQUIRED)
 pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
 
 add_library(dmoc_planner
+  src/constraint_rows.cpp
   src/nlp.cpp
   src/nlp_inequalities.cpp
   src/nlp_boundary.cpp

@@ -38,7 +38,7 @@ double max_dynamics_residual(const TrajectoryNlp& nlp, const Trajectory& x) {
   EXPECT_EQ(nlp.evaluate_constraints(x, c, g), Status::ok);
   // Every row but the final ones (p_N, Omega_{N-1}, velocity, yaw).
   double worst = 0.0;
-  for (int i = 0; i < nlp.constraints().final(); ++i)
+  for (int i = 0; i < nlp.rows().dynamics_end(); ++i)
     worst = std::max(worst, std::abs(c[i]));
   return worst;
 }

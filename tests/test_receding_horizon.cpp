@@ -58,10 +58,10 @@ FlightSetup scenario_a_setup(double seconds, WindowMode mode) {
 
 double dynamics_residual(const TrajectoryNlp& nlp, const Trajectory& x, std::vector<double>& c,
                          std::vector<double>& g) {
-  // Rows 12 .. final(): reconstruction (10), rotation (16), translation (17).
+  // The dynamics rows: reconstruction (10), rotation (16), translation (17).
   if (nlp.evaluate_constraints(x, c, g) != Status::ok) return 1e9;
   double worst = 0.0;
-  for (int i = 12; i < nlp.constraints().final(); ++i)
+  for (int i = nlp.rows().row(RowFamily::dynamics); i < nlp.rows().dynamics_end(); ++i)
     worst = std::max(worst, std::abs(c[i]));
   return worst;
 }

@@ -68,40 +68,9 @@ void Trajectory::assign(const Trajectory& other) {
     Omega[k] = other.Omega[k];
 }
 
-int terminal_rotation_rows(TerminalRotation terminal) {
-  switch (terminal) {
-    case TerminalRotation::full:
-      return 3;
-    case TerminalRotation::yaw_only:
-      return 1;
-    case TerminalRotation::free:
-      return 0;
-  }
-  return 0;
-}
-
-int TrajectoryNlp::inequalities_per_knot(const ProblemDefinition& problem) {
-  return problem.sphere_count + (problem.floor.enabled ? 1 : 0) + (problem.tilt_max > 0.0 ? 1 : 0) +
-         (problem.terrain.enabled() ? problem.vehicle.body.sphere_count : 0) +
-         (std::isfinite(problem.ceiling) ? 1 : 0) + (problem.corridor.enabled ? 4 : 0);
-}
-
-int TrajectoryNlp::inequalities_per_segment(const ProblemDefinition& problem) {
-  return (problem.Omega_max > 0.0 ? 1 : 0) +
-         (problem.terrain.enabled() && problem.terrain.at_midpoints
-              ? problem.vehicle.body.sphere_count
-              : 0);
-}
-
-TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(problem) {
+TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem)
+    : problem_(problem), rows_(row_signature(problem)) {
   variables_.N = problem.N;
-  constraints_.N = problem.N;
-  constraints_.terminal_rows = terminal_rotation_rows(problem.boundary.terminal_rotation);
-  constraints_.held_rows =
-      (problem.boundary.fix_initial_controls ? 4 : 0) + (problem.hold_duration ? 1 : 0);
-  constraints_.inequalities_per_knot = inequalities_per_knot(problem);
-  constraints_.inequalities_per_segment = inequalities_per_segment(problem);
-
   const int n = variables_.size();
   lower_.assign(n, -kInfinity);
   upper_.assign(n, kInfinity);
@@ -110,23 +79,10 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(proble
     if (std::isfinite(lower_[i])) lower_bounded_.push_back(i);
     if (std::isfinite(upper_[i])) upper_bounded_.push_back(i);
   }
-
-  // Terrain rows: after spheres, floor and tilt at each knot; after |Omega| per segment.
-  if (problem.terrain.enabled()) {
-    const int per_knot = constraints_.inequalities_per_knot;
-    const int per_segment = constraints_.inequalities_per_segment;
-    const int body = problem.vehicle.body.sphere_count;
-    const int knot_offset =
-        problem.sphere_count + (problem.floor.enabled ? 1 : 0) + (problem.tilt_max > 0.0 ? 1 : 0);
-    for (int k = 0; k <= problem.N; ++k)
-      for (int j = 0; j < body; ++j)
-        terrain_rows_.push_back(k * per_knot + knot_offset + j);
-    if (problem.terrain.at_midpoints) {
-      const int segment_offset = (problem.N + 1) * per_knot + (problem.Omega_max > 0.0 ? 1 : 0);
-      for (int k = 0; k < problem.N; ++k)
-        for (int j = 0; j < body; ++j)
-          terrain_rows_.push_back(segment_offset + k * per_segment + j);
-    }
+  for (const RowBlock& b : rows_.inequalities()) {
+    if (b.family != RowFamily::terrain && b.family != RowFamily::midpoint_terrain) continue;
+    for (int j = 0; j < b.size; ++j)
+      terrain_rows_.push_back(b.row + j);
   }
 
   Trajectory guess(problem.N);
@@ -140,20 +96,8 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem) : problem_(proble
 }
 
 Status TrajectoryNlp::update(const ProblemDefinition& problem) {
-  if (problem.N != problem_.N ||
-      terminal_rotation_rows(problem.boundary.terminal_rotation) != constraints_.terminal_rows ||
-      inequalities_per_knot(problem) != constraints_.inequalities_per_knot ||
-      inequalities_per_segment(problem) != constraints_.inequalities_per_segment ||
-      (problem.Omega_max > 0.0) != (problem_.Omega_max > 0.0) ||
-      (problem.tilt_max > 0.0) != (problem_.tilt_max > 0.0) ||
-      problem.sphere_count != problem_.sphere_count ||
-      problem.floor.enabled != problem_.floor.enabled ||
-      std::isfinite(problem.ceiling) != std::isfinite(problem_.ceiling) ||
-      problem.corridor.enabled != problem_.corridor.enabled ||
-      problem.boundary.exact_initial_velocity != problem_.boundary.exact_initial_velocity ||
-      problem.boundary.exact_final_velocity != problem_.boundary.exact_final_velocity ||
-      problem.boundary.fix_initial_controls != problem_.boundary.fix_initial_controls ||
-      problem.hold_duration != problem_.hold_duration ||
+  // The rows, and the cost terms that add Hessian entries.
+  if (row_signature(problem) != rows_.signature() ||
       (problem.weights.w_du > 0.0) != (problem_.weights.w_du > 0.0) ||
       (problem.weights.w_sideslip > 0.0) != (problem_.weights.w_sideslip > 0.0)) {
     return Status::invalid_size;
@@ -233,15 +177,16 @@ Status TrajectoryNlp::evaluate_initial_rows(const Trajectory& x, std::span<doubl
   };
   const Matrix3 Q0 = bc.R_initial.transpose() * x.knots[0].R;
   if (!(Cayley::domain_margin(Q0) > kMinimumDomainMargin)) return Status::singular_rotation;
-  put3(0, so3::cay_inverse(Q0));
-  put3(3, x.knots[0].p - bc.p_initial);
+  put3(rows_.row(RowFamily::initial_rotation), so3::cay_inverse(Q0));
+  put3(rows_.row(RowFamily::initial_position), x.knots[0].p - bc.p_initial);
   if (bc.exact_initial_velocity) {
     write_end_velocity_values(x, false, c);
   } else {
-    put3(6, x.Omega[0] - bc.Omega_initial);
-    put3(9, x.knots[1].p - x.knots[0].p - x.h * bc.velocity_initial);
+    const int row = rows_.row(RowFamily::initial_velocity_average);
+    put3(row, x.Omega[0] - bc.Omega_initial);
+    put3(row + 3, x.knots[1].p - x.knots[0].p - x.h * bc.velocity_initial);
   }
-  for (int i = 0; i < 12; ++i) {
+  for (int i = 0; i < rows_.initial_rows(); ++i) {
     if (!std::isfinite(c[i])) return Status::non_finite_result;
   }
   return Status::ok;
@@ -263,30 +208,31 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
   Vector3 residual;
   status = reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
   if (status != Status::ok) return status;
-  put3(c, constraints_.reconstruction(0), residual);
+  put3(c, rows_.row(RowFamily::dynamics, 0) + kDynamicsReconstruction, residual);
   StageResiduals stage;
   for (int k = 1; k < N; ++k) {
     status = evaluate_stage<Cayley>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
                                     x.Omega[k - 1], x.Omega[k], h, stage);
     if (status != Status::ok) return status;
-    put3(c, constraints_.reconstruction(k), stage.reconstruction);
-    put3(c, constraints_.rotation(k), stage.rotation);
-    put3(c, constraints_.translation(k), stage.translation);
+    const int row = rows_.row(RowFamily::dynamics, k);
+    put3(c, row + kDynamicsReconstruction, stage.reconstruction);
+    put3(c, row + kDynamicsRotation, stage.rotation);
+    put3(c, row + kDynamicsTranslation, stage.translation);
   }
-  const int F = constraints_.final();
-  put3(c, F, x.knots[N].p - bc.p_final);
+  put3(c, rows_.row(RowFamily::final_position), x.knots[N].p - bc.p_final);
   if (bc.exact_final_velocity) {
     write_end_velocity_values(x, true, c);
   } else {
-    put3(c, F + 3, x.Omega[N - 1] - bc.Omega_final);
-    put3(c, F + 6, x.knots[N].p - x.knots[N - 1].p - h * bc.velocity_final);
+    const int row = rows_.row(RowFamily::final_velocity_average);
+    put3(c, row, x.Omega[N - 1] - bc.Omega_final);
+    put3(c, row + 3, x.knots[N].p - x.knots[N - 1].p - h * bc.velocity_final);
   }
   if (bc.terminal_rotation == TerminalRotation::full) {
     const Matrix3 QN = bc.R_final.transpose() * x.knots[N].R;
     if (!(Cayley::domain_margin(QN) > kMinimumDomainMargin)) return Status::singular_rotation;
-    put3(c, F + 9, so3::cay_inverse(QN));
+    put3(c, rows_.row(RowFamily::terminal_rotation), so3::cay_inverse(QN));
   } else if (bc.terminal_rotation == TerminalRotation::yaw_only) {
-    c[F + 9] = yaw_normal(bc.yaw_final).dot(x.knots[N].R * kE1);
+    c[rows_.row(RowFamily::terminal_yaw)] = yaw_normal(bc.yaw_final).dot(x.knots[N].R * kE1);
   }
   write_held_values(x, c);
 
@@ -314,21 +260,22 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
   const int N = P.N;
   const double h = x.h;
   // Initial conditions.
-  w.block(0, v.delta(0),
+  w.block(rows_.row(RowFamily::initial_rotation), v.delta(0),
           Cayley::dtau_inverse(-so3::cay_inverse(bc.R_initial.transpose() * x.knots[0].R)));
-  w.diagonal(3, v.p(0), 1.0, 3);
+  w.diagonal(rows_.row(RowFamily::initial_position), v.p(0), 1.0, 3);
   if (bc.exact_initial_velocity) {
     write_end_velocity_jacobian(x, false, w);
   } else {
-    w.diagonal(6, v.Omega(0), 1.0, 3);
-    w.diagonal(9, v.p(1), 1.0, 3);
-    w.diagonal(9, v.p(0), -1.0, 3);
-    w.block(9, v.h(), -bc.velocity_initial);
+    const int row = rows_.row(RowFamily::initial_velocity_average);
+    w.diagonal(row, v.Omega(0), 1.0, 3);
+    w.diagonal(row + 3, v.p(1), 1.0, 3);
+    w.diagonal(row + 3, v.p(0), -1.0, 3);
+    w.block(row + 3, v.h(), -bc.velocity_initial);
   }
 
   // Segment 0 reconstruction, then stages k = 1..N-1.
   auto write_reconstruction = [&](int k, const ReconstructionJacobian& J) {
-    const int row = constraints_.reconstruction(k);
+    const int row = rows_.row(RowFamily::dynamics, k) + kDynamicsReconstruction;
     w.block(row, v.delta(k), J.d_R_k);
     w.block(row, v.delta(k + 1), J.d_R_next);
     w.diagonal(row, v.Omega(k), J.d_Omega, 3);
@@ -347,7 +294,8 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
                                x.Omega[k - 1], x.Omega[k], h, stage, &J);
     if (s != Status::ok) status = s;
     write_reconstruction(k, J.reconstruction);
-    const int rotation = constraints_.rotation(k), translation = constraints_.translation(k);
+    const int row = rows_.row(RowFamily::dynamics, k);
+    const int rotation = row + kDynamicsRotation, translation = row + kDynamicsTranslation;
     w.block(rotation, v.Omega(k - 1), J.rotation.d_Omega_previous);
     w.block(rotation, v.Omega(k), J.rotation.d_Omega);
     for (int j = 0; j < 3; ++j) {
@@ -367,22 +315,22 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
   }
 
   // Final conditions.
-  const int F = constraints_.final();
-  w.diagonal(F, v.p(N), 1.0, 3);
+  w.diagonal(rows_.row(RowFamily::final_position), v.p(N), 1.0, 3);
   if (bc.exact_final_velocity) {
     write_end_velocity_jacobian(x, true, w);
   } else {
-    w.diagonal(F + 3, v.Omega(N - 1), 1.0, 3);
-    w.diagonal(F + 6, v.p(N), 1.0, 3);
-    w.diagonal(F + 6, v.p(N - 1), -1.0, 3);
-    w.block(F + 6, v.h(), -bc.velocity_final);
+    const int row = rows_.row(RowFamily::final_velocity_average);
+    w.diagonal(row, v.Omega(N - 1), 1.0, 3);
+    w.diagonal(row + 3, v.p(N), 1.0, 3);
+    w.diagonal(row + 3, v.p(N - 1), -1.0, 3);
+    w.block(row + 3, v.h(), -bc.velocity_final);
   }
   if (bc.terminal_rotation == TerminalRotation::full) {
     const Vector3 xN = so3::cay_inverse(bc.R_final.transpose() * x.knots[N].R);
-    w.block(F + 9, v.delta(N), Cayley::dtau_inverse(-xN));
+    w.block(rows_.row(RowFamily::terminal_rotation), v.delta(N), Cayley::dtau_inverse(-xN));
   } else if (bc.terminal_rotation == TerminalRotation::yaw_only) {
     const Vector3 mu = x.knots[N].R.transpose() * yaw_normal(bc.yaw_final);
-    w.block(F + 9, v.delta(N), kE1.cross(mu).transpose());
+    w.block(rows_.row(RowFamily::terminal_yaw), v.delta(N), kE1.cross(mu).transpose());
   }
   write_held_jacobian(w);
 
@@ -413,14 +361,16 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
 
   // Initial orientation.
   w.symmetric(v.delta(0), v.delta(0),
-              reconstruction_hessian(bc.R_initial.transpose() * x.knots[0].R, y3(0)).d_bb);
+              reconstruction_hessian(bc.R_initial.transpose() * x.knots[0].R,
+                                     y3(rows_.row(RowFamily::initial_rotation)))
+                  .d_bb);
 
   if (bc.exact_initial_velocity) write_end_velocity_hessian(x, false, y, w);
   if (bc.exact_final_velocity) write_end_velocity_hessian(x, true, y, w);
 
   // Reconstruction of every segment: cay^-1 part and -h Omega . lambda.
   for (int k = 0; k < N; ++k) {
-    const Vector3 lambda = y3(constraints_.reconstruction(k));
+    const Vector3 lambda = y3(rows_.row(RowFamily::dynamics, k) + kDynamicsReconstruction);
     const ReconstructionHessian c =
         reconstruction_hessian(x.knots[k].R.transpose() * x.knots[k + 1].R, lambda);
     w.symmetric(v.delta(k), v.delta(k), c.d_aa);
@@ -434,9 +384,10 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
   TranslationHessian t;
   for (int k = 1; k < N; ++k) {
     const std::array<const Knot*, 3> knots = {&x.knots[k - 1], &x.knots[k], &x.knots[k + 1]};
-    rotation_hessian(P.vehicle, knots, x.Omega[k - 1], x.Omega[k], h, y3(constraints_.rotation(k)),
+    const int row = rows_.row(RowFamily::dynamics, k);
+    rotation_hessian(P.vehicle, knots, x.Omega[k - 1], x.Omega[k], h, y3(row + kDynamicsRotation),
                      r);
-    const Vector3 lt = y3(constraints_.translation(k));
+    const Vector3 lt = y3(row + kDynamicsTranslation);
     translation_hessian(P.vehicle, knots, h, lt, t);
     w.symmetric(v.Omega(k - 1), v.Omega(k - 1), r.d_Omega_previous_Omega_previous);
     w.symmetric(v.Omega(k), v.Omega(k), r.d_Omega_Omega);
@@ -451,13 +402,14 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
   }
 
   // Terminal orientation.
-  const int F = constraints_.final();
   if (bc.terminal_rotation == TerminalRotation::full) {
+    const Vector3 lambda = y3(rows_.row(RowFamily::terminal_rotation));
     w.symmetric(v.delta(N), v.delta(N),
-                reconstruction_hessian(bc.R_final.transpose() * x.knots[N].R, y3(F + 9)).d_bb);
+                reconstruction_hessian(bc.R_final.transpose() * x.knots[N].R, lambda).d_bb);
   } else if (bc.terminal_rotation == TerminalRotation::yaw_only) {
     const Vector3 mu = x.knots[N].R.transpose() * yaw_normal(bc.yaw_final);
-    w.symmetric(v.delta(N), v.delta(N), y[F + 9] * rotated_vector_hessian(mu, kE1));
+    const double lambda = y[rows_.row(RowFamily::terminal_yaw)];
+    w.symmetric(v.delta(N), v.delta(N), lambda * rotated_vector_hessian(mu, kE1));
   }
 
   write_inequality_hessian(x, y, w);

@@ -82,7 +82,8 @@ void TrajectoryNlp::write_end_velocity_values(const Trajectory& x, bool final,
     rotation -= P.vehicle.inertia * bc.Omega_initial;
     translation -= P.vehicle.m * bc.velocity_initial;
   }
-  const int row = final ? constraints_.final() + 3 : 6;
+  const int row =
+      rows_.row(final ? RowFamily::final_velocity_exact : RowFamily::initial_velocity_exact);
   for (int i = 0; i < 3; ++i) {
     c[row + i] = rotation[i];
     c[row + 3 + i] = translation[i];
@@ -101,7 +102,9 @@ void TrajectoryNlp::write_end_velocity_jacobian(const Trajectory& x, bool final,
                             residual, &r);
   TranslationJacobian t;
   translation_residual(P.vehicle, s.knots, s.forces, x.h, residual, &t);
-  const int rotation = final ? constraints_.final() + 3 : 6, translation = rotation + 3;
+  const int rotation =
+      rows_.row(final ? RowFamily::final_velocity_exact : RowFamily::initial_velocity_exact);
+  const int translation = rotation + 3;
   const int a = s.knot, b = s.knot + 1;
   w.block(rotation, final ? v.Omega(a) : v.Omega(0), final ? r.d_Omega_previous : r.d_Omega);
   w.block(rotation, v.h(), r.d_h);
@@ -126,7 +129,9 @@ void TrajectoryNlp::write_end_velocity_hessian(const Trajectory& x, bool final,
   const int H = v.h();
   EndStage s;
   make_stage(P.vehicle, x, final, false, s);
-  const int rotation = final ? constraints_.final() + 3 : 6, translation = rotation + 3;
+  const int rotation =
+      rows_.row(final ? RowFamily::final_velocity_exact : RowFamily::initial_velocity_exact);
+  const int translation = rotation + 3;
   const Vector3 lr(y[rotation], y[rotation + 1], y[rotation + 2]);
   const Vector3 lt(y[translation], y[translation + 1], y[translation + 2]);
   RotationHessian r;
@@ -165,27 +170,27 @@ void TrajectoryNlp::held_values(double values[5]) const {
 }
 
 void TrajectoryNlp::write_held_values(const Trajectory& x, std::span<double> c) const {
-  if (constraints_.held_rows == 0) return;
+  if (!rows_.has(RowFamily::held_controls) && !rows_.has(RowFamily::held_duration)) return;
   double values[5];
   held_values(values);
-  int row = constraints_.held();
-  if (problem_.boundary.fix_initial_controls) {
-    c[row++] = x.knots[0].u[0] - values[0];
-    c[row++] = x.knots[0].u[1] - values[1];
-    c[row++] = x.knots[0].alpha[0] - values[2];
-    c[row++] = x.knots[0].alpha[1] - values[3];
+  if (rows_.has(RowFamily::held_controls)) {
+    const int row = rows_.row(RowFamily::held_controls);
+    c[row] = x.knots[0].u[0] - values[0];
+    c[row + 1] = x.knots[0].u[1] - values[1];
+    c[row + 2] = x.knots[0].alpha[0] - values[2];
+    c[row + 3] = x.knots[0].alpha[1] - values[3];
   }
-  if (problem_.hold_duration) c[row] = x.h - values[4];
+  if (rows_.has(RowFamily::held_duration)) c[rows_.row(RowFamily::held_duration)] = x.h - values[4];
 }
 
 void TrajectoryNlp::write_held_jacobian(BlockWriter& w) const {
-  int row = constraints_.held();
-  if (problem_.boundary.fix_initial_controls) {
+  if (rows_.has(RowFamily::held_controls)) {
+    const int row = rows_.row(RowFamily::held_controls);
     w.diagonal(row, variables_.u(0), 1.0, 2);
     w.diagonal(row + 2, variables_.alpha(0), 1.0, 2);
-    row += 4;
   }
-  if (problem_.hold_duration) w.scalar(row, variables_.h(), 1.0);
+  if (rows_.has(RowFamily::held_duration))
+    w.scalar(rows_.row(RowFamily::held_duration), variables_.h(), 1.0);
 }
 
 }  // namespace dmoc::planner

@@ -1,6 +1,6 @@
-// The inequality rows of problem (18) (nlp.hpp): values, Jacobian and Hessian, in one
-// row order: per knot (spheres, floor, tilt, terrain per body sphere, ceiling, corridor),
-// then per segment (|Omega|, terrain at the midpoint per body sphere).
+// The inequality rows of problem (18) (nlp.hpp): one walk over the inequality blocks of
+// the row description (constraint_rows.hpp), each family's value, Jacobian and Hessian
+// written side by side.
 #include <cmath>
 
 #include "dmoc/core/discrete_hessians.hpp"
@@ -14,172 +14,223 @@ using detail::floor_derivatives;
 using detail::FloorDerivatives;
 using detail::kE3;
 
-void TrajectoryNlp::write_inequality_values(const Trajectory& x, std::span<double> g) const {
-  const ProblemDefinition& P = problem_;
-  const int N = P.N;
-  const double h = x.h;
-  int row = 0;
-  const TerrainClearance& terrain = P.terrain;
-  const BodyGeometry& body = P.vehicle.body;
-  ClearanceDerivatives clearance;
-  for (int k = 0; k <= N; ++k) {
-    const Knot& knot = x.knots[k];
-    for (int j = 0; j < P.sphere_count; ++j) {
-      const SphereObstacle& sphere = P.spheres[j];
-      g[row++] = (knot.p - sphere.center).norm() - sphere.radius;
-    }
-    if (P.floor.enabled) g[row++] = knot.p.z() - P.floor.height(knot.p.x(), knot.p.y());
-    if (P.tilt_max > 0.0) g[row++] = knot.R(2, 2) - std::cos(P.tilt_max);
-    if (terrain.enabled()) {
-      for (int j = 0; j < body.sphere_count; ++j) {
-        knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
-                       body.spheres[j].radius, terrain.safety_at(k, N), false, clearance);
-        g[row++] = clearance.value;
-      }
-    }
-    if (std::isfinite(P.ceiling)) g[row++] = P.ceiling - knot.p.z();
-    if (P.corridor.enabled) {
-      g[row++] = knot.p.x() - P.corridor.x_min;
-      g[row++] = P.corridor.x_max - knot.p.x();
-      g[row++] = knot.p.y() - P.corridor.y_min;
-      g[row++] = P.corridor.y_max - knot.p.y();
-    }
-  }
-  for (int k = 0; k < N; ++k) {
-    if (P.Omega_max > 0.0) g[row++] = P.Omega_max * P.Omega_max - x.Omega[k].squaredNorm();
-    if (terrain.enabled() && terrain.at_midpoints) {
-      for (int j = 0; j < body.sphere_count; ++j) {
-        midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
-                           h, body.spheres[j].center, body.spheres[j].radius,
-                           terrain.safety_at(k + 0.5, N), false, clearance);
-        g[row++] = clearance.value;
-      }
-    }
-  }
-}
+namespace {
 
-void TrajectoryNlp::write_inequality_jacobian(const Trajectory& x, BlockWriter& w) const {
-  const ProblemDefinition& P = problem_;
-  const VariableLayout& v = variables_;
-  const int N = P.N;
-  const double h = x.h;
-  int row = equality_count();
-  const TerrainClearance& terrain = P.terrain;
-  const BodyGeometry& body = P.vehicle.body;
-  ClearanceDerivatives clearance;
-  for (int k = 0; k <= N; ++k) {
-    const Knot& knot = x.knots[k];
-    for (int j = 0; j < P.sphere_count; ++j) {
-      const Vector3 d = knot.p - P.spheres[j].center;
+enum class Pass { values, jacobian, hessian };
+
+// One pass over the inequality rows: g (values), the Jacobian's rows (offset by the
+// equality count) or the Hessian weighted by their multipliers y (offset likewise).
+struct InequalityPass {
+  Pass pass;
+  const ProblemDefinition& P;
+  const VariableLayout& v;
+  const Trajectory& x;
+  std::span<double> g;
+  BlockWriter* w;
+  std::span<const double> y;
+  int offset;  // equality count
+  double multiplier(int row) const { return y[offset + row]; }
+};
+
+void sphere_rows(const RowBlock& b, InequalityPass& e) {
+  const Vector3& p = e.x.knots[b.index].p;
+  for (int j = 0; j < b.size; ++j) {
+    const SphereObstacle& sphere = e.P.spheres[j];
+    const Vector3 d = p - sphere.center;
+    const int row = b.row + j;
+    if (e.pass == Pass::values) {
+      e.g[row] = d.norm() - sphere.radius;
+    } else if (e.pass == Pass::jacobian) {
       const double distance = d.norm();
-      w.block(row++, v.p(k),
-              (distance > 0.0 ? Vector3(d / distance) : Vector3::UnitZ()).transpose());
-    }
-    if (P.floor.enabled) {
-      const FloorDerivatives f = floor_derivatives(P.floor, knot.p.x(), knot.p.y());
-      w.block(row++, v.p(k), Vector3(-f.gradient[0], -f.gradient[1], 1.0).transpose());
-    }
-    if (P.tilt_max > 0.0) {
-      const Vector3 mu = knot.R.transpose() * kE3;
-      w.block(row++, v.delta(k), kE3.cross(mu).transpose());
-    }
-    if (terrain.enabled()) {
-      for (int j = 0; j < body.sphere_count; ++j) {
-        knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
-                       body.spheres[j].radius, terrain.safety_at(k, N), false, clearance);
-        w.block(row, v.delta(k), clearance.gradient.segment<3>(0).transpose());
-        w.block(row, v.p(k), clearance.gradient.segment<3>(3).transpose());
-        ++row;
-      }
-    }
-    if (std::isfinite(P.ceiling)) w.block(row++, v.p(k), Vector3(0.0, 0.0, -1.0).transpose());
-    if (P.corridor.enabled) {
-      w.scalar(row++, v.p(k), 1.0);
-      w.scalar(row++, v.p(k), -1.0);
-      w.scalar(row++, v.p(k) + 1, 1.0);
-      w.scalar(row++, v.p(k) + 1, -1.0);
-    }
-  }
-  for (int k = 0; k < N; ++k) {
-    if (P.Omega_max > 0.0) w.block(row++, v.Omega(k), (-2.0 * x.Omega[k]).transpose());
-    if (terrain.enabled() && terrain.at_midpoints) {
-      for (int j = 0; j < body.sphere_count; ++j) {
-        midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
-                           h, body.spheres[j].center, body.spheres[j].radius,
-                           terrain.safety_at(k + 0.5, N), false, clearance);
-        const auto& gradient = clearance.gradient;
-        w.block(row, v.delta(k), gradient.segment<3>(0).transpose());
-        w.block(row, v.p(k), gradient.segment<3>(3).transpose());
-        w.block(row, v.p(k + 1), gradient.segment<3>(6).transpose());
-        w.block(row, v.Omega(k), gradient.segment<3>(9).transpose());
-        w.scalar(row, v.h(), gradient[12]);
-        ++row;
-      }
-    }
-  }
-}
-
-void TrajectoryNlp::write_inequality_hessian(const Trajectory& x, std::span<const double> y,
-                                             BlockWriter& w) const {
-  const ProblemDefinition& P = problem_;
-  const VariableLayout& v = variables_;
-  const int N = P.N;
-  const double h = x.h;
-  int row = equality_count();
-  const TerrainClearance& terrain = P.terrain;
-  const BodyGeometry& body = P.vehicle.body;
-  ClearanceDerivatives clearance;
-  for (int k = 0; k <= N; ++k) {
-    const Knot& knot = x.knots[k];
-    for (int j = 0; j < P.sphere_count; ++j) {
-      const Vector3 d = knot.p - P.spheres[j].center;
+      e.w->block(e.offset + row, e.v.p(b.index),
+                 (distance > 0.0 ? Vector3(d / distance) : Vector3::UnitZ()).transpose());
+    } else {
       const double distance = std::max(d.norm(), 1e-12);
       const Vector3 n = d / distance;
-      w.symmetric(v.p(k), v.p(k),
-                  (y[row++] / distance) * (Matrix3::Identity() - n * n.transpose()));
+      e.w->symmetric(e.v.p(b.index), e.v.p(b.index),
+                     (e.multiplier(row) / distance) * (Matrix3::Identity() - n * n.transpose()));
     }
-    if (P.floor.enabled) {
-      const FloorDerivatives f = floor_derivatives(P.floor, knot.p.x(), knot.p.y());
-      w.symmetric(v.p(k), v.p(k), Eigen::Matrix2d(-y[row++] * f.hessian));
-    }
-    if (P.tilt_max > 0.0) {
-      const Vector3 mu = knot.R.transpose() * kE3;
-      w.symmetric(v.delta(k), v.delta(k), y[row++] * rotated_vector_hessian(mu, kE3));
-    }
-    if (terrain.enabled()) {
-      for (int j = 0; j < body.sphere_count; ++j) {
-        knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center,
-                       body.spheres[j].radius, terrain.safety_at(k, N), true, clearance);
-        const auto weighted = (y[row++] * clearance.hessian.topLeftCorner<6, 6>()).eval();
-        w.symmetric(v.delta(k), v.delta(k), weighted.topLeftCorner<3, 3>());
-        w.symmetric(v.delta(k), v.p(k), weighted.topRightCorner<3, 3>());
-        w.symmetric(v.p(k), v.p(k), weighted.bottomRightCorner<3, 3>());
-      }
-    }
-    if (std::isfinite(P.ceiling)) ++row;  // linear
-    if (P.corridor.enabled) row += 4;     // linear
   }
-  for (int k = 0; k < N; ++k) {
-    if (P.Omega_max > 0.0) {
-      w.symmetric(v.Omega(k), v.Omega(k), (-2.0 * y[row++]) * Matrix3::Identity());
+}
+
+void floor_row(const RowBlock& b, InequalityPass& e) {
+  const Vector3& p = e.x.knots[b.index].p;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = p.z() - e.P.floor.height(p.x(), p.y());
+    return;
+  }
+  const FloorDerivatives f = floor_derivatives(e.P.floor, p.x(), p.y());
+  if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.p(b.index),
+               Vector3(-f.gradient[0], -f.gradient[1], 1.0).transpose());
+  } else {
+    e.w->symmetric(e.v.p(b.index), e.v.p(b.index),
+                   Eigen::Matrix2d(-e.multiplier(b.row) * f.hessian));
+  }
+}
+
+void tilt_row(const RowBlock& b, InequalityPass& e) {
+  const Matrix3& R = e.x.knots[b.index].R;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = R(2, 2) - std::cos(e.P.tilt_max);
+    return;
+  }
+  const Vector3 mu = R.transpose() * kE3;
+  if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.delta(b.index), kE3.cross(mu).transpose());
+  } else {
+    e.w->symmetric(e.v.delta(b.index), e.v.delta(b.index),
+                   e.multiplier(b.row) * rotated_vector_hessian(mu, kE3));
+  }
+}
+
+void terrain_rows(const RowBlock& b, InequalityPass& e) {
+  const TerrainClearance& terrain = e.P.terrain;
+  const BodyGeometry& body = e.P.vehicle.body;
+  const Knot& knot = e.x.knots[b.index];
+  const int k = b.index;
+  ClearanceDerivatives clearance;
+  for (int j = 0; j < b.size; ++j) {
+    const int row = b.row + j;
+    knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center, body.spheres[j].radius,
+                   terrain.safety_at(k, e.P.N), e.pass == Pass::hessian, clearance);
+    if (e.pass == Pass::values) {
+      e.g[row] = clearance.value;
+    } else if (e.pass == Pass::jacobian) {
+      e.w->block(e.offset + row, e.v.delta(k), clearance.gradient.segment<3>(0).transpose());
+      e.w->block(e.offset + row, e.v.p(k), clearance.gradient.segment<3>(3).transpose());
+    } else {
+      const auto weighted = (e.multiplier(row) * clearance.hessian.topLeftCorner<6, 6>()).eval();
+      e.w->symmetric(e.v.delta(k), e.v.delta(k), weighted.topLeftCorner<3, 3>());
+      e.w->symmetric(e.v.delta(k), e.v.p(k), weighted.topRightCorner<3, 3>());
+      e.w->symmetric(e.v.p(k), e.v.p(k), weighted.bottomRightCorner<3, 3>());
     }
-    if (terrain.enabled() && terrain.at_midpoints) {
+  }
+}
+
+void ceiling_row(const RowBlock& b, InequalityPass& e) {
+  if (e.pass == Pass::values) {
+    e.g[b.row] = e.P.ceiling - e.x.knots[b.index].p.z();
+  } else if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.p(b.index), Vector3(0.0, 0.0, -1.0).transpose());
+  }  // linear: no Hessian
+}
+
+void corridor_rows(const RowBlock& b, InequalityPass& e) {
+  const auto& c = e.P.corridor;
+  const Vector3& p = e.x.knots[b.index].p;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = p.x() - c.x_min;
+    e.g[b.row + 1] = c.x_max - p.x();
+    e.g[b.row + 2] = p.y() - c.y_min;
+    e.g[b.row + 3] = c.y_max - p.y();
+  } else if (e.pass == Pass::jacobian) {
+    const int row = e.offset + b.row, column = e.v.p(b.index);
+    e.w->scalar(row, column, 1.0);
+    e.w->scalar(row + 1, column, -1.0);
+    e.w->scalar(row + 2, column + 1, 1.0);
+    e.w->scalar(row + 3, column + 1, -1.0);
+  }  // linear: no Hessian
+}
+
+void rate_row(const RowBlock& b, InequalityPass& e) {
+  const Vector3& Omega = e.x.Omega[b.index];
+  if (e.pass == Pass::values) {
+    e.g[b.row] = e.P.Omega_max * e.P.Omega_max - Omega.squaredNorm();
+  } else if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.Omega(b.index), (-2.0 * Omega).transpose());
+  } else {
+    e.w->symmetric(e.v.Omega(b.index), e.v.Omega(b.index),
+                   (-2.0 * e.multiplier(b.row)) * Matrix3::Identity());
+  }
+}
+
+void midpoint_terrain_rows(const RowBlock& b, InequalityPass& e) {
+  const TerrainClearance& terrain = e.P.terrain;
+  const BodyGeometry& body = e.P.vehicle.body;
+  const VariableLayout& v = e.v;
+  const int k = b.index;
+  const Knot& a = e.x.knots[k];
+  const Knot& next = e.x.knots[k + 1];
+  ClearanceDerivatives clearance;
+  for (int j = 0; j < b.size; ++j) {
+    const int row = b.row + j;
+    midpoint_clearance(*terrain.field, a.R, a.p, next.p, e.x.Omega[k], e.x.h,
+                       body.spheres[j].center, body.spheres[j].radius,
+                       terrain.safety_at(k + 0.5, e.P.N), e.pass == Pass::hessian, clearance);
+    if (e.pass == Pass::values) {
+      e.g[row] = clearance.value;
+    } else if (e.pass == Pass::jacobian) {
+      const auto& gradient = clearance.gradient;
+      const int r = e.offset + row;
+      e.w->block(r, v.delta(k), gradient.segment<3>(0).transpose());
+      e.w->block(r, v.p(k), gradient.segment<3>(3).transpose());
+      e.w->block(r, v.p(k + 1), gradient.segment<3>(6).transpose());
+      e.w->block(r, v.Omega(k), gradient.segment<3>(9).transpose());
+      e.w->scalar(r, v.h(), gradient[12]);
+    } else {
       const std::array<int, 5> offset = {v.delta(k), v.p(k), v.p(k + 1), v.Omega(k), v.h()};
       const std::array<int, 5> start = {0, 3, 6, 9, 12}, size = {3, 3, 3, 3, 1};
-      for (int j = 0; j < body.sphere_count; ++j) {
-        midpoint_clearance(*terrain.field, x.knots[k].R, x.knots[k].p, x.knots[k + 1].p, x.Omega[k],
-                           h, body.spheres[j].center, body.spheres[j].radius,
-                           terrain.safety_at(k + 0.5, N), true, clearance);
-        const Eigen::Matrix<double, 13, 13> weighted = y[row++] * clearance.hessian;
-        for (int first = 0; first < 5; ++first) {
-          for (int second = first; second < 5; ++second) {
-            w.symmetric(offset[first], offset[second],
-                        weighted.block(start[first], start[second], size[first], size[second]));
-          }
+      const Eigen::Matrix<double, 13, 13> weighted = e.multiplier(row) * clearance.hessian;
+      for (int first = 0; first < 5; ++first) {
+        for (int second = first; second < 5; ++second) {
+          e.w->symmetric(offset[first], offset[second],
+                         weighted.block(start[first], start[second], size[first], size[second]));
         }
       }
     }
   }
+}
+
+void walk(const ConstraintRows& rows, InequalityPass& e) {
+  for (const RowBlock& b : rows.inequalities()) {
+    switch (b.family) {
+      case RowFamily::spheres:
+        sphere_rows(b, e);
+        break;
+      case RowFamily::floor:
+        floor_row(b, e);
+        break;
+      case RowFamily::tilt:
+        tilt_row(b, e);
+        break;
+      case RowFamily::terrain:
+        terrain_rows(b, e);
+        break;
+      case RowFamily::ceiling:
+        ceiling_row(b, e);
+        break;
+      case RowFamily::corridor:
+        corridor_rows(b, e);
+        break;
+      case RowFamily::rate:
+        rate_row(b, e);
+        break;
+      case RowFamily::midpoint_terrain:
+        midpoint_terrain_rows(b, e);
+        break;
+      default:
+        break;  // equality families are not in this list
+    }
+  }
+}
+
+}  // namespace
+
+void TrajectoryNlp::write_inequality_values(const Trajectory& x, std::span<double> g) const {
+  InequalityPass e{Pass::values, problem_, variables_, x, g, nullptr, {}, 0};
+  walk(rows_, e);
+}
+
+void TrajectoryNlp::write_inequality_jacobian(const Trajectory& x, BlockWriter& w) const {
+  InequalityPass e{Pass::jacobian, problem_, variables_, x, {}, &w, {}, equality_count()};
+  walk(rows_, e);
+}
+
+void TrajectoryNlp::write_inequality_hessian(const Trajectory& x, std::span<const double> y,
+                                             BlockWriter& w) const {
+  InequalityPass e{Pass::hessian, problem_, variables_, x, {}, &w, y, equality_count()};
+  walk(rows_, e);
 }
 
 }  // namespace dmoc::planner

@@ -69,63 +69,58 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
                           const TrajectoryNlp& to_nlp, Multipliers& to) {
   const int N = x.N, N_new = to_nlp.problem().N;
   const double h = x.h, h_new = duration / N_new, ratio = h_new / h;
-  const ConstraintLayout& a = from_nlp.constraints();
-  const ConstraintLayout& b = to_nlp.constraints();
-  for (int i = 0; i < 12; ++i)
-    to.y[i] = from.y[i];  // initial conditions
+  const ConstraintRows& a = from_nlp.rows();
+  const ConstraintRows& b = to_nlp.rows();
+  auto same_size = [&](RowFamily family) {
+    return a.signature().rows_of(family) == b.signature().rows_of(family);
+  };
   // Rows of the dynamics: linear in time between the two nearest rows of the same kind
   // (piecewise-constant multipliers would put their jumps into the second differences of
   // the p-stationarity and show as a large dual residual).
-  auto interpolate3 = [&](auto row_of, double position, int first, int last, int to_row) {
+  auto interpolate3 = [&](int part, double position, int first, int last, int to_row) {
     const double q = std::clamp(position, static_cast<double>(first), static_cast<double>(last));
     const int k0 = std::min(static_cast<int>(std::floor(q)), last);
     const int k1 = std::min(k0 + 1, last);
     const double s = q - k0;
-    for (int i = 0; i < 3; ++i) {
-      to.y[to_row + i] = (1.0 - s) * from.y[row_of(k0) + i] + s * from.y[row_of(k1) + i];
-    }
+    const int row0 = a.row(RowFamily::dynamics, k0) + part;
+    const int row1 = a.row(RowFamily::dynamics, k1) + part;
+    for (int i = 0; i < 3; ++i)
+      to.y[to_row + i] = (1.0 - s) * from.y[row0 + i] + s * from.y[row1 + i];
   };
-  auto reconstruction = [&](int k) { return a.reconstruction(k); };
-  auto rotation = [&](int k) { return a.rotation(k); };
-  auto translation = [&](int k) { return a.translation(k); };
-  for (int j = 0; j < N_new; ++j) {
-    const double midpoint = (t_start + (j + 0.5) * h_new) / h - 0.5;
-    interpolate3(reconstruction, midpoint, 0, N - 1, b.reconstruction(j));
-    if (j == 0) continue;
-    const double knot = (t_start + j * h_new) / h;
-    interpolate3(rotation, knot, 1, N - 1, b.rotation(j));
-    interpolate3(translation, knot, 1, N - 1, b.translation(j));
-  }
-  for (int i = 0; i < 9 + b.terminal_rows; ++i)
-    to.y[b.final() + i] = from.y[a.final() + i];
-  for (int i = 0; i < b.held_rows; ++i)  // held values: the same rows, or none before
-    to.y[b.held() + i] = a.held_rows == b.held_rows ? from.y[a.held() + i] : 0.0;
-
-  // Per-knot inequalities, slacks and their multipliers; then the per-segment ones.
-  const int per_knot = b.inequalities_per_knot;
-  const int from_inequality = from_nlp.equality_count(), to_inequality = to_nlp.equality_count();
-  for (int j = 0; j <= N_new; ++j) {
-    const int k = nearest_segment(t_start + j * h_new, h, 0, N);
-    for (int i = 0; i < per_knot; ++i) {
-      const int f = k * per_knot + i, g = j * per_knot + i;
-      to.y[to_inequality + g] = ratio * from.y[from_inequality + f];
-      to.slack[g] = from.slack[f];
-      to.v[g] = ratio * from.v[f];
-      to.elastic[g] = from.elastic[f];
-      to.w[g] = from.w[f];
+  for (const RowBlock& block : b.equalities()) {
+    if (block.family == RowFamily::dynamics) {
+      const int j = block.index;
+      const double midpoint = (t_start + (j + 0.5) * h_new) / h - 0.5;
+      interpolate3(kDynamicsReconstruction, midpoint, 0, N - 1, block.row);
+      if (j == 0) continue;
+      const double knot = (t_start + j * h_new) / h;
+      interpolate3(kDynamicsRotation, knot, 1, N - 1, block.row + kDynamicsRotation);
+      interpolate3(kDynamicsTranslation, knot, 1, N - 1, block.row + kDynamicsTranslation);
+      continue;
     }
+    // The ends and held values: the same rows, or none before.
+    const int source = same_size(block.family) ? a.row(block.family) : -1;
+    for (int i = 0; i < block.size; ++i)
+      to.y[block.row + i] = source >= 0 ? from.y[source + i] : 0.0;
   }
-  const int per_segment = b.inequalities_per_segment;
-  const int f0 = (N + 1) * per_knot, g0 = (N_new + 1) * per_knot;
-  for (int j = 0; j < N_new; ++j) {
-    const int k = nearest_segment(t_start + (j + 0.5) * h_new - 0.5 * h, h, 0, N - 1);
-    for (int i = 0; i < per_segment; ++i) {
-      const int f = f0 + k * per_segment + i, g = g0 + j * per_segment + i;
-      to.y[to_inequality + g] = ratio * from.y[from_inequality + f];
-      to.slack[g] = from.slack[f];
-      to.v[g] = ratio * from.v[f];
-      to.elastic[g] = from.elastic[f];
-      to.w[g] = from.w[f];
+
+  // Inequalities, slacks and their multipliers: the nearest knot or segment's (none
+  // before: zero, which a warm start replaces by central values).
+  const int from_inequality = from_nlp.equality_count(), to_inequality = to_nlp.equality_count();
+  for (const RowBlock& block : b.inequalities()) {
+    const int j = block.index;
+    const int k = site(block.family) == RowSite::knot
+                      ? nearest_segment(t_start + j * h_new, h, 0, N)
+                      : nearest_segment(t_start + (j + 0.5) * h_new - 0.5 * h, h, 0, N - 1);
+    const int source = same_size(block.family) ? a.row(block.family, k) : -1;
+    for (int i = 0; i < block.size; ++i) {
+      const int f = source + i, g = block.row + i;
+      const bool known = source >= 0;
+      to.y[to_inequality + g] = known ? ratio * from.y[from_inequality + f] : 0.0;
+      to.slack[g] = known ? from.slack[f] : 0.0;
+      to.v[g] = known ? ratio * from.v[f] : 0.0;
+      to.elastic[g] = known ? from.elastic[f] : 0.0;
+      to.w[g] = known ? from.w[f] : 0.0;
     }
   }
   // Bound multipliers of u and alpha per knot; h's are reset (its scale changed).

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dmoc/core/status.hpp"
+#include "dmoc/planner/constraint_rows.hpp"
 #include "dmoc/planner/problem.hpp"
 
 namespace dmoc::planner {
@@ -79,10 +80,11 @@ class TrajectoryNlp {
   void set_initial_state(const BoundaryConditions& measured);
 
   const VariableLayout& variables() const { return variables_; }
-  const ConstraintLayout& constraints() const { return constraints_; }
+  /// The rows, described once (constraint_rows.hpp).
+  const ConstraintRows& rows() const { return rows_; }
   int variable_count() const { return variables_.size(); }
-  int equality_count() const { return constraints_.equality_count(); }
-  int inequality_count() const { return constraints_.inequality_count(); }
+  int equality_count() const { return rows_.equality_count(); }
+  int inequality_count() const { return rows_.inequality_count(); }
   /// Jacobian pattern: equality rows first, then inequality rows offset by equality_count().
   const std::vector<Entry>& jacobian_pattern() const { return jacobian_pattern_; }
   /// Upper-triangle Hessian pattern (duplicates allowed; values are summed).
@@ -107,8 +109,8 @@ class TrajectoryNlp {
   void cost_gradient(const Trajectory& x, std::span<double> gradient) const;
   /// c: equality residuals, g: inequality values (feasible when g >= 0).
   Status evaluate_constraints(const Trajectory& x, std::span<double> c, std::span<double> g) const;
-  /// Only the 12 initial rows of c (R_0, p_0 and the initial velocities): what a new
-  /// measured state changes. Allocation-free.
+  /// Only the initial rows of c (rows().initial_rows(): R_0, p_0 and the initial
+  /// velocities): what a new measured state changes. Allocation-free.
   Status evaluate_initial_rows(const Trajectory& x, std::span<double> c) const;
   Status evaluate_jacobian(const Trajectory& x, std::span<double> values) const;
   /// sigma * Hessian(f) + sum y_i Hessian(c_i) + sum y_j Hessian(g_j), y = [y_c; y_g].
@@ -132,23 +134,21 @@ class TrajectoryNlp {
   void write_inequality_jacobian(const Trajectory& x, BlockWriter& writer) const;
   void write_inequality_hessian(const Trajectory& x, std::span<const double> y,
                                 BlockWriter& writer) const;
-  // Rows 6..11 when boundary.exact_initial_velocity (final = false), rows final() + 3..8
-  // when boundary.exact_final_velocity (final = true) (nlp_boundary.cpp).
+  // The rows initial_velocity_exact (final = false) or final_velocity_exact (final = true)
+  // (nlp_boundary.cpp).
   void write_end_velocity_values(const Trajectory& x, bool final, std::span<double> c) const;
   void write_end_velocity_jacobian(const Trajectory& x, bool final, BlockWriter& writer) const;
   void write_end_velocity_hessian(const Trajectory& x, bool final, std::span<const double> y,
                                   BlockWriter& writer) const;
   void set_bounds();
-  // The held rows (ConstraintLayout::held_rows): u_0, alpha_0, h (nlp_boundary.cpp).
+  // The held rows: u_0, alpha_0 (held_controls), h (held_duration) (nlp_boundary.cpp).
   void held_values(double values[5]) const;
   void write_held_values(const Trajectory& x, std::span<double> c) const;
   void write_held_jacobian(BlockWriter& writer) const;
-  static int inequalities_per_knot(const ProblemDefinition& problem);
-  static int inequalities_per_segment(const ProblemDefinition& problem);
 
   ProblemDefinition problem_;
   VariableLayout variables_;
-  ConstraintLayout constraints_;
+  ConstraintRows rows_;
   std::vector<Entry> jacobian_pattern_;
   std::vector<Entry> hessian_pattern_;
   std::vector<double> lower_, upper_;

@@ -1,6 +1,6 @@
 // The direct optimal control problem (18) for the helicopter: its definition, the
-// trajectory (the iterate, with R_k on SO(3)), the layout of the tangent variables and
-// of the constraints.
+// trajectory (the iterate, with R_k on SO(3)), and the layout of the tangent variables
+// (the rows: constraint_rows.hpp).
 #pragma once
 
 #include <algorithm>
@@ -187,34 +187,6 @@ struct VariableLayout {
   int Omega(int k) const { return knot(k) + kOmega; }
   int h() const { return kStride * N + kKnotSize; }
   int size() const { return kStride * N + kKnotSize + 1; }
-};
-
-/// Number of rows of the terminal orientation condition.
-int terminal_rotation_rows(TerminalRotation terminal);
-
-/// Equality rows in order: initial (R_0, p_0, Omega_0, velocity: 12); per segment k:
-/// reconstruction (3) then, for k >= 1, rotation (3) and translation (3); final (p_N,
-/// Omega_{N-1}, velocity: 9, then 3, 1 or 0 for R_N); held values (u_0, alpha_0: 4 when
-/// fix_initial_controls; h: 1 when hold_duration).
-/// Inequality rows g >= 0: per knot (spheres, floor, tilt, terrain per body sphere,
-/// ceiling, corridor), then per segment (|Omega|, terrain at the midpoint per body sphere).
-struct ConstraintLayout {
-  int N = 0;
-  int terminal_rows = 3;
-  int held_rows = 0;
-  int inequalities_per_knot = 0;
-  int inequalities_per_segment = 0;
-  int initial() const { return 0; }
-  int segment(int k) const { return 12 + (k == 0 ? 0 : 3 + 9 * (k - 1)); }
-  int reconstruction(int k) const { return segment(k); }
-  int rotation(int k) const { return segment(k) + 3; }
-  int translation(int k) const { return segment(k) + 6; }
-  int final() const { return 12 + 3 * N + 6 * (N - 1); }
-  int held() const { return final() + 9 + terminal_rows; }
-  int equality_count() const { return held() + held_rows; }
-  int inequality_count() const {
-    return (N + 1) * inequalities_per_knot + N * inequalities_per_segment;
-  }
 };
 
 }  // namespace dmoc::planner
