@@ -12,6 +12,7 @@ add_library(dmoc_planner
   src/nlp_inequalities.cpp
   src/nlp_boundary.cpp
   src/nlp_cost.cpp
+  src/nlp_collocation.cpp
   src/plan_shape.cpp
   src/kkt.cpp
   src/solver.cpp

@@ -26,7 +26,20 @@ assert d["refined_from_N"] == [16, 32] and d["N"] == 64, (d["refined_from_N"], d
 defect = d["max_defect"]
 assert defect["within_tolerance"] is True and defect["attitude_deg"] < 2.0, defect
 assert d["end_conditions"] == "exact", d["end_conditions"]
+assert d["transcription"] == "cayley_dmoc", d["transcription"]
 print("valid JSON:", repr(d["scenario"]))
+PY
+# The same scenario by trapezoidal collocation: its own N = 16 plan is refined too (12.8
+# deg at N = 16, 2.01 at 32), to an optimum within 0.1 % of DMOC's.
+"$bin/dmoc-solve" "$out/scenario.yaml" --quiet --transcription trapezoidal --json "$out/trapezoidal.json" >/dev/null
+python3 - "$out/solve.json" "$out/trapezoidal.json" <<'PY'
+import json, sys
+dmoc, collocation = (json.load(open(p)) for p in sys.argv[1:])
+assert collocation["transcription"] == "trapezoidal", collocation["transcription"]
+assert collocation["status"] == "converged", collocation["status"]
+assert collocation["refined_from_N"] == [16, 32] and collocation["N"] == 64, collocation["refined_from_N"]
+assert abs(collocation["cost"] - dmoc["cost"]) < 1e-3 * dmoc["cost"], (collocation["cost"], dmoc["cost"])
+print("trapezoidal:", collocation["cost"], "against", dmoc["cost"])
 PY
 # Without refinement the N = 16 plan is never reported as converged: exit 1.
 rc=0

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/diagnostics/allocation_counter.hpp"
@@ -66,7 +67,9 @@ Trajectory disturbed_guess(const TrajectoryNlp& nlp, std::mt19937& random) {
     knot.p += 0.3 * Vector3(uniform(random), uniform(random), uniform(random));
     knot.u += Vector2(2.0 * uniform(random), 0.5 * uniform(random));
     knot.alpha += 0.2 * Vector2(uniform(random), uniform(random));
-    if (k < x.N) x.Omega[k] = Vector3(uniform(random), uniform(random), uniform(random));
+    if (k < x.N || x.knot_velocities)
+      x.Omega[k] = Vector3(uniform(random), uniform(random), uniform(random));
+    if (x.knot_velocities) x.v[k] += Vector3(uniform(random), uniform(random), uniform(random));
   }
   return x;
 }
@@ -117,7 +120,11 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
     Q.boundary.alpha_initial = Vector2(0.05, -0.02);
     Q.duration = 3.0;
     Q.hold_duration = true;
-    for (const ProblemDefinition& problem : {P, Q}) {
+    ProblemDefinition P_collocation = P, Q_collocation = Q;
+    P_collocation.transcription = Transcription::trapezoidal;
+    Q_collocation.transcription = Transcription::trapezoidal;
+    for (const ProblemDefinition& problem : {P, Q, P_collocation, Q_collocation}) {
+      SCOPED_TRACE(to_string(problem.transcription));
       TrajectoryNlp nlp(problem);
       const Trajectory x = disturbed_guess(nlp, random);
       const Eigen::MatrixXd J = dense_jacobian(nlp, x);
@@ -137,7 +144,9 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
   }
 }
 
-class PlannerHessian : public ::testing::TestWithParam<bool> {};
+// The end conditions of Cayley DMOC (the paper's average velocities or exact ones), and
+// trapezoidal collocation.
+class PlannerHessian : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   std::mt19937 random(2);
@@ -145,8 +154,9 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   P.weights = {0.7, 1.3, 0.4, 0.6, 0.5, 0.8};
   P.tilt_max = 0.6;
   P.Omega_max = 3.0;
-  P.boundary.exact_initial_velocity = GetParam();
-  P.boundary.exact_final_velocity = GetParam();
+  P.boundary.exact_initial_velocity = GetParam() != "average";
+  P.boundary.exact_final_velocity = GetParam() != "average";
+  if (GetParam() == "trapezoidal") P.transcription = Transcription::trapezoidal;
   P.boundary.Omega_initial = Vector3(0.3, -0.2, 0.5);
   P.boundary.velocity_initial = Vector3(1.0, -0.5, 0.3);
   P.boundary.Omega_final = Vector3(-0.1, 0.4, 0.2);
@@ -196,10 +206,9 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   EXPECT_LT((symmetric - H).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
 }
 
-INSTANTIATE_TEST_SUITE_P(EndVelocities, PlannerHessian, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& p) {
-                           return p.param ? "exact" : "average";
-                         });
+INSTANTIATE_TEST_SUITE_P(Transcriptions, PlannerHessian,
+                         ::testing::Values("average", "exact", "trapezoidal"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(PlannerNlp, TrapezoidEffortPenalizesTheAlternatingMode) {
   // u_k = u + (-1)^k b: invisible to the forces h/4 (u_{k-1} + 2 u_k + u_{k+1}) and to the

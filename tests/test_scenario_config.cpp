@@ -68,6 +68,17 @@ TEST(ScenarioConfig, ShippedScenariosMatchTheIssue) {
   EXPECT_NE(wrong.error.find("scenario.end_conditions: expected exact or average"),
             std::string::npos)
       << wrong.error;
+  // Cayley DMOC unless a scenario names another transcription.
+  EXPECT_EQ(a.problem.transcription, planner::Transcription::cayley_dmoc);
+  config::Scenario collocation;
+  ASSERT_TRUE(
+      parse_b(replace(text, "  N: 16", "  N: 16\n  transcription: trapezoidal"), collocation).ok);
+  EXPECT_EQ(collocation.problem.transcription, planner::Transcription::trapezoidal);
+  const auto unknown =
+      parse_b(replace(text, "  N: 16", "  N: 16\n  transcription: simpson"), collocation);
+  EXPECT_NE(unknown.error.find("scenario.transcription: expected cayley_dmoc or trapezoidal"),
+            std::string::npos)
+      << unknown.error;
 }
 
 TEST(ScenarioConfig, MalformedFilesNameTheKey) {

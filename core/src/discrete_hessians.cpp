@@ -120,19 +120,24 @@ void translation_hessian(const HelicopterParameters& parameters,
     H.d_p_h[j] = -m / (h * h) * difference_weight[j];
     KnotForces forces;
     evaluate_knot_forces(parameters, knots[j]->u, knots[j]->alpha, true, forces);
-    const Vector3 mu = knots[j]->R.transpose() * lambda;  // body-frame multiplier
-    const double s = -0.25 * h * kForceWeight[j];
-    Eigen::Matrix<double, 3, 4> force_d_control;
-    force_d_control << forces.force_d_u, forces.force_d_alpha;
-    Matrix7& K = H.d_knot_knot[j];
-    K.topLeftCorner<3, 3>() = s * rotated_vector_hessian(mu, forces.force);
-    K.topRightCorner<3, 4>() = -s * so3::hat(mu) * force_d_control;
-    K.bottomLeftCorner<4, 3>() = K.topRightCorner<3, 4>().transpose();
-    K.bottomRightCorner<4, 4>() = s * force_hessian(knots[j]->u, knots[j]->alpha, mu);
-    const double w = -0.25 * kForceWeight[j];
-    H.d_knot_h[j].head<3>() = w * forces.force.cross(mu);
-    H.d_knot_h[j].tail<4>() = w * force_d_control.transpose() * mu;
+    world_force_hessian(*knots[j], forces, lambda, -0.25 * kForceWeight[j], h, H.d_knot_knot[j],
+                        H.d_knot_h[j]);
   }
+}
+
+void world_force_hessian(const Knot& knot, const KnotForces& forces, const Vector3& lambda,
+                         double w, double h, Matrix7& d_knot_knot, Vector7& d_knot_h) {
+  const Vector3 mu = knot.R.transpose() * lambda;  // body-frame multiplier
+  const double s = w * h;
+  Eigen::Matrix<double, 3, 4> force_d_control;
+  force_d_control << forces.force_d_u, forces.force_d_alpha;
+  Matrix7& K = d_knot_knot;
+  K.topLeftCorner<3, 3>() = s * rotated_vector_hessian(mu, forces.force);
+  K.topRightCorner<3, 4>() = -s * so3::hat(mu) * force_d_control;
+  K.bottomLeftCorner<4, 3>() = K.topRightCorner<3, 4>().transpose();
+  K.bottomRightCorner<4, 4>() = s * force_hessian(knot.u, knot.alpha, mu);
+  d_knot_h.head<3>() = w * forces.force.cross(mu);
+  d_knot_h.tail<4>() = w * force_d_control.transpose() * mu;
 }
 
 }  // namespace dmoc

@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "dmoc/planner/problem.hpp"
-
 namespace dmoc::planner {
 
 namespace {
@@ -12,13 +10,13 @@ constexpr int index_of(RowFamily family) {
   return static_cast<int>(family);
 }
 
-constexpr RowFamily kStart[] = {RowFamily::initial_rotation, RowFamily::initial_position,
-                                RowFamily::initial_velocity_average,
-                                RowFamily::initial_velocity_exact};
+constexpr RowFamily kStart[] = {
+    RowFamily::initial_rotation, RowFamily::initial_position, RowFamily::initial_velocity_average,
+    RowFamily::initial_velocity_exact, RowFamily::initial_velocity_state};
 constexpr RowFamily kEnd[] = {RowFamily::final_position,       RowFamily::final_velocity_average,
-                              RowFamily::final_velocity_exact, RowFamily::terminal_rotation,
-                              RowFamily::terminal_yaw,         RowFamily::held_controls,
-                              RowFamily::held_duration};
+                              RowFamily::final_velocity_exact, RowFamily::final_velocity_state,
+                              RowFamily::terminal_rotation,    RowFamily::terminal_yaw,
+                              RowFamily::held_controls,        RowFamily::held_duration};
 constexpr RowFamily kPerKnot[] = {RowFamily::spheres, RowFamily::floor,   RowFamily::tilt,
                                   RowFamily::terrain, RowFamily::ceiling, RowFamily::corridor};
 constexpr RowFamily kPerSegment[] = {RowFamily::rate, RowFamily::midpoint_terrain};
@@ -31,6 +29,7 @@ RowSite site(RowFamily family) {
     case RowFamily::initial_position:
     case RowFamily::initial_velocity_average:
     case RowFamily::initial_velocity_exact:
+    case RowFamily::initial_velocity_state:
       return RowSite::start;
     case RowFamily::dynamics:
     case RowFamily::rate:
@@ -57,10 +56,12 @@ const char* to_string(RowFamily family) {
                                                   "initial_position",
                                                   "initial_velocity_average",
                                                   "initial_velocity_exact",
+                                                  "initial_velocity_state",
                                                   "dynamics",
                                                   "final_position",
                                                   "final_velocity_average",
                                                   "final_velocity_exact",
+                                                  "final_velocity_state",
                                                   "terminal_rotation",
                                                   "terminal_yaw",
                                                   "held_controls",
@@ -79,17 +80,24 @@ const char* to_string(RowFamily family) {
 RowSignature row_signature(const ProblemDefinition& P) {
   RowSignature s;
   s.N = P.N;
+  s.transcription = P.transcription;
+  const bool dmoc = P.transcription == Transcription::cayley_dmoc;
   auto set = [&](RowFamily family, int rows) { s.rows[index_of(family)] = rows; };
   const BoundaryConditions& bc = P.boundary;
   set(RowFamily::initial_rotation, 3);
   set(RowFamily::initial_position, 3);
-  set(bc.exact_initial_velocity ? RowFamily::initial_velocity_exact
-                                : RowFamily::initial_velocity_average,
-      6);
-  set(RowFamily::dynamics, 9);  // 3 at segment 0
+  // Collocation has the end velocities as variables: its end conditions are exact.
+  const RowFamily initial_velocity = !dmoc ? RowFamily::initial_velocity_state
+                                     : bc.exact_initial_velocity
+                                         ? RowFamily::initial_velocity_exact
+                                         : RowFamily::initial_velocity_average;
+  const RowFamily final_velocity = !dmoc                     ? RowFamily::final_velocity_state
+                                   : bc.exact_final_velocity ? RowFamily::final_velocity_exact
+                                                             : RowFamily::final_velocity_average;
+  set(initial_velocity, 6);
+  set(RowFamily::dynamics, dmoc ? 9 : 12);  // DMOC: 3 at segment 0
   set(RowFamily::final_position, 3);
-  set(bc.exact_final_velocity ? RowFamily::final_velocity_exact : RowFamily::final_velocity_average,
-      6);
+  set(final_velocity, 6);
   if (bc.terminal_rotation == TerminalRotation::full) set(RowFamily::terminal_rotation, 3);
   if (bc.terminal_rotation == TerminalRotation::yaw_only) set(RowFamily::terminal_yaw, 1);
   if (bc.fix_initial_controls) set(RowFamily::held_controls, 4);
@@ -109,7 +117,9 @@ RowSignature row_signature(const ProblemDefinition& P) {
 void ConstraintRows::append(RowFamily family, int index) {
   if (!signature_.has(family)) return;
   int size = signature_.rows_of(family);
-  if (family == RowFamily::dynamics && index == 0) size = 3;  // no stage at knot 0
+  if (family == RowFamily::dynamics && index == 0 &&
+      signature_.transcription == Transcription::cayley_dmoc)
+    size = 3;  // no stage at knot 0
   const bool inequality = is_inequality(family);
   int& count = inequality ? inequality_count_ : equality_count_;
   blocks_.push_back({family, index, count, size});

@@ -30,6 +30,55 @@ Status fly_segment(const HelicopterParameters& vehicle, const Knot& a, const Kno
   return Status::ok;
 }
 
+// Segment k flown from knot a with velocities (v, Omega), compared with knot b and the
+// velocities (v_end, Omega_end) there; false (result.status set) when it cannot be.
+bool record_segment(const HelicopterParameters& vehicle, const Knot& a, const Knot& b,
+                    const Vector3& v, const Vector3& Omega, const Vector3& v_end,
+                    const Vector3& Omega_end, int k, int substeps, double dt,
+                    DefectCheckResult& result) {
+  ContinuousState state;
+  state.R = a.R;
+  state.p = a.p;
+  state.v = v;
+  state.Omega = Omega;
+  const Status flown = fly_segment(vehicle, a, b, substeps, dt, state, result.steps);
+  if (flown != Status::ok) {
+    result.status = flown;
+    return false;
+  }
+  const double position = (state.p - b.p).norm();
+  const double attitude = so3::angle_between(state.R, b.R);
+  const double velocity = (state.v - v_end).norm();
+  const double rate = (state.Omega - Omega_end).norm();
+  if (!std::isfinite(position + attitude + velocity + rate)) {
+    result.status = Status::non_finite_result;
+    return false;
+  }
+  if (position > result.max_position || result.worst_segment < 0) {
+    result.max_position = position;
+    result.worst_segment = k;
+  }
+  result.max_attitude = std::max(result.max_attitude, attitude);
+  result.max_velocity = std::max(result.max_velocity, velocity);
+  result.max_rate = std::max(result.max_rate, rate);
+  return true;
+}
+
+// Collocation: the knots carry their velocities; each segment is flown from knot k's.
+DefectCheckResult check_collocation_defects(const HelicopterParameters& vehicle,
+                                            const Trajectory& x, const DefectCheckOptions& options,
+                                            int substeps, double dt) {
+  DefectCheckResult result;
+  for (int k = 0; k < x.N; ++k) {
+    if (!record_segment(vehicle, x.knots[k], x.knots[k + 1], x.v[k], x.Omega[k], x.v[k + 1],
+                        x.Omega[k + 1], k, substeps, dt, result))
+      return result;
+  }
+  result.ok = result.max_position <= options.position_tolerance &&
+              result.max_attitude <= options.attitude_tolerance;
+  return result;
+}
+
 }  // namespace
 
 DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
@@ -41,6 +90,7 @@ DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Traje
   }
   const int substeps = std::max(1, static_cast<int>(std::ceil(x.h / options.dt - 1e-9)));
   const double dt = x.h / substeps;
+  if (x.knot_velocities) return check_collocation_defects(vehicle, x, options, substeps, dt);
   // A knot's velocities are those its segments carry into it: from the segment before
   // (the start's from segment 0), compared at the end with the segment after (the last
   // knot's with the last segment). On the discrete equations (16), (17) the two agree, so
@@ -59,34 +109,12 @@ DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Traje
       v_end = next.v_start;
       Omega_end = next.Omega_start;
     }
-    ContinuousState state;
-    state.R = a.R;
-    state.p = a.p;
-    state.v = v_start;
-    state.Omega = Omega_start;
-    const Status flown = fly_segment(vehicle, a, b, substeps, dt, state, result.steps);
-    if (flown != Status::ok) {
-      result.status = flown;
+    if (!record_segment(vehicle, a, b, v_start, Omega_start, v_end, Omega_end, k, substeps, dt,
+                        result))
       return result;
-    }
-    const double position = (state.p - b.p).norm();
-    const double attitude = so3::angle_between(state.R, b.R);
-    const double velocity = (state.v - v_end).norm();
-    const double rate = (state.Omega - Omega_end).norm();
     v_start = current.v_end;  // into knot k + 1, from segment k
     Omega_start = current.Omega_end;
     current = next;
-    if (!std::isfinite(position + attitude + velocity + rate)) {
-      result.status = Status::non_finite_result;
-      return result;
-    }
-    if (position > result.max_position || result.worst_segment < 0) {
-      result.max_position = position;
-      result.worst_segment = k;
-    }
-    result.max_attitude = std::max(result.max_attitude, attitude);
-    result.max_velocity = std::max(result.max_velocity, velocity);
-    result.max_rate = std::max(result.max_rate, rate);
   }
   result.ok = result.max_position <= options.position_tolerance &&
               result.max_attitude <= options.attitude_tolerance;

@@ -64,13 +64,30 @@ void Trajectory::assign(const Trajectory& other) {
   h = other.h;
   for (int k = 0; k <= N; ++k)
     knots[k] = other.knots[k];
-  for (int k = 0; k < N; ++k)
+  knot_velocities = other.knot_velocities;
+  const int rates = knot_velocities ? N + 1 : N;
+  for (int k = 0; k < rates; ++k)
     Omega[k] = other.Omega[k];
+  if (knot_velocities) {
+    for (int k = 0; k <= N; ++k)
+      v[k] = other.v[k];
+  }
+}
+
+const char* to_string(Transcription transcription) {
+  switch (transcription) {
+    case Transcription::cayley_dmoc:
+      return "cayley_dmoc";
+    case Transcription::trapezoidal:
+      return "trapezoidal";
+  }
+  return "unknown";
 }
 
 TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem)
-    : problem_(problem), rows_(row_signature(problem)) {
-  variables_.N = problem.N;
+    : problem_(problem),
+      variables_(VariableLayout::of(problem.transcription, problem.N)),
+      rows_(row_signature(problem)) {
   const int n = variables_.size();
   lower_.assign(n, -kInfinity);
   upper_.assign(n, kInfinity);
@@ -141,7 +158,8 @@ void TrajectoryNlp::set_bounds() {
 
 double TrajectoryNlp::value(const Trajectory& x, int i) const {
   if (i == variables_.h()) return x.h;
-  const int k = i / VariableLayout::kStride, local = i % VariableLayout::kStride;
+  const int k = i / variables_.stride, local = i % variables_.stride;
+  if (local >= VariableLayout::kV) return x.v[k][local - VariableLayout::kV];
   if (local >= VariableLayout::kOmega) return x.Omega[k][local - VariableLayout::kOmega];
   const Knot& knot = x.knots[k];
   if (local >= VariableLayout::kAlpha) return knot.alpha[local - VariableLayout::kAlpha];
@@ -153,7 +171,9 @@ double TrajectoryNlp::value(const Trajectory& x, int i) const {
 void TrajectoryNlp::retract(const Trajectory& from, std::span<const double> dx, double step,
                             Trajectory& to) const {
   const int N = problem_.N;
+  const bool velocities = variables_.knot_velocities();
   to.N = N;
+  to.knot_velocities = velocities;
   auto segment3 = [&](int offset) { return Vector3(dx[offset], dx[offset + 1], dx[offset + 2]); };
   auto segment2 = [&](int offset) { return Vector2(dx[offset], dx[offset + 1]); };
   for (int k = 0; k <= N; ++k) {
@@ -163,7 +183,8 @@ void TrajectoryNlp::retract(const Trajectory& from, std::span<const double> dx, 
     b.p = a.p + step * segment3(variables_.p(k));
     b.u = a.u + step * segment2(variables_.u(k));
     b.alpha = a.alpha + step * segment2(variables_.alpha(k));
-    if (k < N) to.Omega[k] = from.Omega[k] + step * segment3(variables_.Omega(k));
+    if (k < N || velocities) to.Omega[k] = from.Omega[k] + step * segment3(variables_.Omega(k));
+    if (velocities) to.v[k] = from.v[k] + step * segment3(variables_.v(k));
   }
   to.h = from.h + step * dx[variables_.h()];
 }
@@ -179,7 +200,11 @@ Status TrajectoryNlp::evaluate_initial_rows(const Trajectory& x, std::span<doubl
   if (!(Cayley::domain_margin(Q0) > kMinimumDomainMargin)) return Status::singular_rotation;
   put3(rows_.row(RowFamily::initial_rotation), so3::cay_inverse(Q0));
   put3(rows_.row(RowFamily::initial_position), x.knots[0].p - bc.p_initial);
-  if (bc.exact_initial_velocity) {
+  if (rows_.has(RowFamily::initial_velocity_state)) {
+    const int row = rows_.row(RowFamily::initial_velocity_state);
+    put3(row, x.Omega[0] - bc.Omega_initial);
+    put3(row + 3, x.v[0] - bc.velocity_initial);
+  } else if (bc.exact_initial_velocity) {
     write_end_velocity_values(x, false, c);
   } else {
     const int row = rows_.row(RowFamily::initial_velocity_average);
@@ -192,35 +217,46 @@ Status TrajectoryNlp::evaluate_initial_rows(const Trajectory& x, std::span<doubl
   return Status::ok;
 }
 
+// (10), (16), h (17) at every segment (constraint_rows.hpp, kDynamics*).
+Status TrajectoryNlp::write_dmoc_values(const Trajectory& x, std::span<double> c) const {
+  const ProblemDefinition& P = problem_;
+  const double h = x.h;
+  Vector3 residual;
+  Status status =
+      reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
+  if (status != Status::ok) return status;
+  detail::put3(c, rows_.row(RowFamily::dynamics, 0) + kDynamicsReconstruction, residual);
+  StageResiduals stage;
+  for (int k = 1; k < P.N; ++k) {
+    status = evaluate_stage<Cayley>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
+                                    x.Omega[k - 1], x.Omega[k], h, stage);
+    if (status != Status::ok) return status;
+    const int row = rows_.row(RowFamily::dynamics, k);
+    detail::put3(c, row + kDynamicsReconstruction, stage.reconstruction);
+    detail::put3(c, row + kDynamicsRotation, stage.rotation);
+    detail::put3(c, row + kDynamicsTranslation, stage.translation);
+  }
+  return Status::ok;
+}
+
 Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double> c,
                                            std::span<double> g) const {
   const ProblemDefinition& P = problem_;
   const BoundaryConditions& bc = P.boundary;
   const int N = P.N;
   const double h = x.h;
-  auto put3 = [&](std::span<double> out, int row, const Vector3& v) {
-    out[row] = v[0];
-    out[row + 1] = v[1];
-    out[row + 2] = v[2];
-  };
+  using detail::put3;
   Status status = evaluate_initial_rows(x, c);
   if (status != Status::ok) return status;
-  Vector3 residual;
-  status = reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
+  status = P.transcription == Transcription::cayley_dmoc ? write_dmoc_values(x, c)
+                                                         : write_collocation_values(x, c);
   if (status != Status::ok) return status;
-  put3(c, rows_.row(RowFamily::dynamics, 0) + kDynamicsReconstruction, residual);
-  StageResiduals stage;
-  for (int k = 1; k < N; ++k) {
-    status = evaluate_stage<Cayley>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
-                                    x.Omega[k - 1], x.Omega[k], h, stage);
-    if (status != Status::ok) return status;
-    const int row = rows_.row(RowFamily::dynamics, k);
-    put3(c, row + kDynamicsReconstruction, stage.reconstruction);
-    put3(c, row + kDynamicsRotation, stage.rotation);
-    put3(c, row + kDynamicsTranslation, stage.translation);
-  }
   put3(c, rows_.row(RowFamily::final_position), x.knots[N].p - bc.p_final);
-  if (bc.exact_final_velocity) {
+  if (rows_.has(RowFamily::final_velocity_state)) {
+    const int row = rows_.row(RowFamily::final_velocity_state);
+    put3(c, row, x.Omega[N] - bc.Omega_final);
+    put3(c, row + 3, x.v[N] - bc.velocity_final);
+  } else if (bc.exact_final_velocity) {
     write_end_velocity_values(x, true, c);
   } else {
     const int row = rows_.row(RowFamily::final_velocity_average);
@@ -253,27 +289,12 @@ Status TrajectoryNlp::evaluate_jacobian(const Trajectory& x, std::span<double> v
   return status;
 }
 
-void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& status) const {
+// The Jacobian of (10), (16), h (17): segment 0's reconstruction, then stages 1..N-1.
+void TrajectoryNlp::write_dmoc_jacobian(const Trajectory& x, BlockWriter& w, Status& status) const {
   const ProblemDefinition& P = problem_;
-  const BoundaryConditions& bc = P.boundary;
   const VariableLayout& v = variables_;
   const int N = P.N;
   const double h = x.h;
-  // Initial conditions.
-  w.block(rows_.row(RowFamily::initial_rotation), v.delta(0),
-          Cayley::dtau_inverse(-so3::cay_inverse(bc.R_initial.transpose() * x.knots[0].R)));
-  w.diagonal(rows_.row(RowFamily::initial_position), v.p(0), 1.0, 3);
-  if (bc.exact_initial_velocity) {
-    write_end_velocity_jacobian(x, false, w);
-  } else {
-    const int row = rows_.row(RowFamily::initial_velocity_average);
-    w.diagonal(row, v.Omega(0), 1.0, 3);
-    w.diagonal(row + 3, v.p(1), 1.0, 3);
-    w.diagonal(row + 3, v.p(0), -1.0, 3);
-    w.block(row + 3, v.h(), -bc.velocity_initial);
-  }
-
-  // Segment 0 reconstruction, then stages k = 1..N-1.
   auto write_reconstruction = [&](int k, const ReconstructionJacobian& J) {
     const int row = rows_.row(RowFamily::dynamics, k) + kDynamicsReconstruction;
     w.block(row, v.delta(k), J.d_R_k);
@@ -313,10 +334,43 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
     }
     w.block(translation, v.h(), J.translation.d_h);
   }
+}
+
+void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& status) const {
+  const ProblemDefinition& P = problem_;
+  const BoundaryConditions& bc = P.boundary;
+  const VariableLayout& v = variables_;
+  const int N = P.N;
+  // Initial conditions.
+  w.block(rows_.row(RowFamily::initial_rotation), v.delta(0),
+          Cayley::dtau_inverse(-so3::cay_inverse(bc.R_initial.transpose() * x.knots[0].R)));
+  w.diagonal(rows_.row(RowFamily::initial_position), v.p(0), 1.0, 3);
+  if (rows_.has(RowFamily::initial_velocity_state)) {
+    const int row = rows_.row(RowFamily::initial_velocity_state);
+    w.diagonal(row, v.Omega(0), 1.0, 3);
+    w.diagonal(row + 3, v.v(0), 1.0, 3);
+  } else if (bc.exact_initial_velocity) {
+    write_end_velocity_jacobian(x, false, w);
+  } else {
+    const int row = rows_.row(RowFamily::initial_velocity_average);
+    w.diagonal(row, v.Omega(0), 1.0, 3);
+    w.diagonal(row + 3, v.p(1), 1.0, 3);
+    w.diagonal(row + 3, v.p(0), -1.0, 3);
+    w.block(row + 3, v.h(), -bc.velocity_initial);
+  }
+
+  if (P.transcription == Transcription::cayley_dmoc)
+    write_dmoc_jacobian(x, w, status);
+  else
+    write_collocation_jacobian(x, w, status);
 
   // Final conditions.
   w.diagonal(rows_.row(RowFamily::final_position), v.p(N), 1.0, 3);
-  if (bc.exact_final_velocity) {
+  if (rows_.has(RowFamily::final_velocity_state)) {
+    const int row = rows_.row(RowFamily::final_velocity_state);
+    w.diagonal(row, v.Omega(N), 1.0, 3);
+    w.diagonal(row + 3, v.v(N), 1.0, 3);
+  } else if (bc.exact_final_velocity) {
     write_end_velocity_jacobian(x, true, w);
   } else {
     const int row = rows_.row(RowFamily::final_velocity_average);
@@ -347,27 +401,15 @@ Status TrajectoryNlp::evaluate_hessian(const Trajectory& x, double sigma, std::s
   return Status::ok;
 }
 
-void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
-                                  BlockWriter& w) const {
+// The Hessian of the multiplier-weighted (10), (16), h (17).
+void TrajectoryNlp::write_dmoc_hessian(const Trajectory& x, std::span<const double> y,
+                                       BlockWriter& w) const {
   const ProblemDefinition& P = problem_;
-  const BoundaryConditions& bc = P.boundary;
   const VariableLayout& v = variables_;
   const int N = P.N;
   const double h = x.h;
   const int H = v.h();
   auto y3 = [&](int row) { return Vector3(y[row], y[row + 1], y[row + 2]); };
-
-  write_cost_hessian(x, sigma, w);
-
-  // Initial orientation.
-  w.symmetric(v.delta(0), v.delta(0),
-              reconstruction_hessian(bc.R_initial.transpose() * x.knots[0].R,
-                                     y3(rows_.row(RowFamily::initial_rotation)))
-                  .d_bb);
-
-  if (bc.exact_initial_velocity) write_end_velocity_hessian(x, false, y, w);
-  if (bc.exact_final_velocity) write_end_velocity_hessian(x, true, y, w);
-
   // Reconstruction of every segment: cay^-1 part and -h Omega . lambda.
   for (int k = 0; k < N; ++k) {
     const Vector3 lambda = y3(rows_.row(RowFamily::dynamics, k) + kDynamicsReconstruction);
@@ -400,6 +442,31 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
       w.symmetric(v.p(knot), H, t.d_p_h[j] * lt);
     }
   }
+}
+
+void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
+                                  BlockWriter& w) const {
+  const ProblemDefinition& P = problem_;
+  const BoundaryConditions& bc = P.boundary;
+  const VariableLayout& v = variables_;
+  const int N = P.N;
+  auto y3 = [&](int row) { return Vector3(y[row], y[row + 1], y[row + 2]); };
+
+  write_cost_hessian(x, sigma, w);
+
+  // Initial orientation.
+  w.symmetric(v.delta(0), v.delta(0),
+              reconstruction_hessian(bc.R_initial.transpose() * x.knots[0].R,
+                                     y3(rows_.row(RowFamily::initial_rotation)))
+                  .d_bb);
+
+  if (rows_.has(RowFamily::initial_velocity_exact)) write_end_velocity_hessian(x, false, y, w);
+  if (rows_.has(RowFamily::final_velocity_exact)) write_end_velocity_hessian(x, true, y, w);
+
+  if (P.transcription == Transcription::cayley_dmoc)
+    write_dmoc_hessian(x, y, w);
+  else
+    write_collocation_hessian(x, y, w);
 
   // Terminal orientation.
   if (bc.terminal_rotation == TerminalRotation::full) {
@@ -461,8 +528,17 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
     knot.p = p;
     knot.u = Vector2(P.vehicle.m * P.vehicle.g, 0.0);
     knot.alpha = Vector2::Zero();
-    if (k < N) x.Omega[k] = Vector3::Zero();
+    x.Omega[k] = Vector3::Zero();
   }
+  // Collocation: the knot velocities of the path, the given ones at the ends.
+  x.knot_velocities = variables_.knot_velocities();
+  if (!x.knot_velocities) return;
+  for (int k = 1; k < N; ++k)
+    x.v[k] = (x.knots[k + 1].p - x.knots[k - 1].p) / (2.0 * x.h);
+  x.v[0] = P.boundary.velocity_initial;
+  x.v[N] = P.boundary.velocity_final;
+  x.Omega[0] = P.boundary.Omega_initial;
+  x.Omega[N] = P.boundary.Omega_final;
 }
 
 }  // namespace dmoc::planner

@@ -10,6 +10,12 @@ namespace dmoc::planner::detail {
 
 inline const Vector3 kE3 = Vector3::UnitZ();
 
+inline void put3(std::span<double> out, int row, const Vector3& v) {
+  out[row] = v[0];
+  out[row + 1] = v[1];
+  out[row + 2] = v[2];
+}
+
 // Gradient and Hessian of the floor height a sin(fx x) cos(fy y) + offset.
 struct FloorDerivatives {
   Vector2 gradient;

@@ -44,6 +44,14 @@ Knot sample(const Trajectory& x, double t) {
 ContinuousState state_at(const HelicopterParameters& vehicle, const Trajectory& x, double t) {
   const auto [k, s] = locate(x, t);
   const Knot now = sample(x, t);
+  if (x.knot_velocities) {  // collocation: linear between the knots' velocities
+    ContinuousState state;
+    state.R = now.R;
+    state.p = now.p;
+    state.v = (1.0 - s) * x.v[k] + s * x.v[k + 1];
+    state.Omega = (1.0 - s) * x.Omega[k] + s * x.Omega[k + 1];
+    return state;
+  }
   const SegmentVelocities ends =
       segment_velocities<Cayley>(vehicle, x.knots[k], x.knots[k + 1], x.Omega[k], x.h);
   ContinuousState state;
@@ -59,6 +67,15 @@ void resample(const Trajectory& x, double t_start, double duration, int N_new, T
   to.h = duration / N_new;
   for (int j = 0; j <= N_new; ++j)
     to.knots[j] = sample(x, t_start + j * to.h);
+  to.knot_velocities = x.knot_velocities;
+  if (x.knot_velocities) {
+    for (int j = 0; j <= N_new; ++j) {
+      const auto [k, s] = locate(x, t_start + j * to.h);
+      to.Omega[j] = (1.0 - s) * x.Omega[k] + s * x.Omega[k + 1];
+      to.v[j] = (1.0 - s) * x.v[k] + s * x.v[k + 1];
+    }
+    return;
+  }
   for (int j = 0; j < N_new; ++j) {
     to.Omega[j] = so3::cay_inverse(to.knots[j].R.transpose() * to.knots[j + 1].R) / to.h;
   }
@@ -88,6 +105,20 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
       to.y[to_row + i] = (1.0 - s) * from.y[row0 + i] + s * from.y[row1 + i];
   };
   for (const RowBlock& block : b.equalities()) {
+    if (block.family == RowFamily::dynamics &&
+        a.signature().transcription != b.signature().transcription) {
+      for (int i = 0; i < block.size; ++i)
+        to.y[block.row + i] = 0.0;
+      continue;
+    }
+    if (block.family == RowFamily::dynamics &&
+        b.signature().transcription != Transcription::cayley_dmoc) {
+      // Collocation: every row is the segment's, at its midpoint.
+      const double midpoint = (t_start + (block.index + 0.5) * h_new) / h - 0.5;
+      for (int part = 0; part < block.size; part += 3)
+        interpolate3(part, midpoint, 0, N - 1, block.row + part);
+      continue;
+    }
     if (block.family == RowFamily::dynamics) {
       const int j = block.index;
       const double midpoint = (t_start + (j + 0.5) * h_new) / h - 0.5;

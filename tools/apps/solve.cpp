@@ -33,6 +33,7 @@ struct Options {
   int coarsest_N = 16;
   int max_iterations = SolverOptions{}.max_iterations;
   std::string end_conditions;  // empty: the scenario's
+  std::string transcription;   // empty: the scenario's
   int refinements = 3;         // defect refinements (N doubled each), sqp only
   std::string json;
   bool quiet = false;
@@ -57,6 +58,10 @@ int parse(int argc, char** argv, Options& options) {
                       "velocities at both ends: instantaneous, through the discrete Legendre "
                       "transform (exact), or of the end segments as in the paper's (18) (average); "
                       "default: the scenario's (exact unless it says)");
+  command_line.choice("--transcription", options.transcription, {"cayley_dmoc", "trapezoidal"},
+                      "the dynamics' transcription: the paper's DMOC (cayley_dmoc) or trapezoidal "
+                      "collocation of the continuous equations; default: the scenario's "
+                      "(cayley_dmoc unless it says)");
   command_line.option("--refinements", options.refinements,
                       "a plan whose continuous-time defect is above 5 cm or 2 deg is solved again "
                       "at twice N, at most this many times (sqp; 0: none)",
@@ -129,10 +134,11 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
                 const std::string& scenario, Backend backend, const Clearance& clearance,
                 const DefectCheckResult& defect, const ReplayResult& replay, const PlanShape& shape,
                 const char* status, const SignedDistanceField* field, const char* end_conditions,
-                const std::vector<int>& refined_from) {
+                Transcription transcription, const std::vector<int>& refined_from) {
   nlohmann::json out = {{"scenario", scenario},
                         {"solver", to_string(backend)},
                         {"end_conditions", end_conditions},
+                        {"transcription", to_string(transcription)},
                         {"status", status},
                         {"cost", s.cost},
                         {"T", x.duration()}};
@@ -204,19 +210,23 @@ int main(int argc, char** argv) {
     problem.boundary.exact_initial_velocity = problem.boundary.exact_final_velocity =
         options.end_conditions == "exact";
   }
+  if (options.transcription == "trapezoidal") problem.transcription = Transcription::trapezoidal;
+  if (options.transcription == "cayley_dmoc") problem.transcription = Transcription::cayley_dmoc;
   if (options.backend == Backend::nlopt && problem.N > 64) {
     std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
     return 2;
   }
 
-  const bool exact =
-      problem.boundary.exact_initial_velocity && problem.boundary.exact_final_velocity;
+  // Collocation's end velocities are variables: its end conditions are exact.
+  const bool collocation = problem.transcription != Transcription::cayley_dmoc;
+  const bool exact = collocation || (problem.boundary.exact_initial_velocity &&
+                                     problem.boundary.exact_final_velocity);
   const char* end_conditions = exact                                     ? "exact"
                                : problem.boundary.exact_initial_velocity ? "exact start"
                                : problem.boundary.exact_final_velocity   ? "exact end"
                                                                          : "average";
-  std::printf("dmoc-solve: %s, N = %d, solver %s%s, end conditions %s\n", scenario.name.c_str(),
-              problem.N, to_string(options.backend),
+  std::printf("dmoc-solve: %s, N = %d, %s, solver %s%s, end conditions %s\n", scenario.name.c_str(),
+              problem.N, to_string(problem.transcription), to_string(options.backend),
               options.coarse_to_fine ? ", coarse-to-fine" : "", end_conditions);
   if (!options.quiet) {
     std::printf(
@@ -351,7 +361,8 @@ int main(int argc, char** argv) {
   }
   if (!options.json.empty()) {
     if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,
-                    replay, shape, status, scenario.field.get(), end_conditions, refined_from)) {
+                    replay, shape, status, scenario.field.get(), end_conditions,
+                    problem.transcription, refined_from)) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }

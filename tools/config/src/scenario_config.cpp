@@ -330,9 +330,10 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     const YAML::Node root = YAML::Load(yaml_text);
     if (!root.IsMap() || !root["scenario"]) fail(root, "scenario", "missing required key");
     const YAML::Node s = root["scenario"];
-    check_keys(s, "scenario",
-               {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles",
-                "terrain", "ceiling", "corridor", "initial_guess", "end_conditions"});
+    check_keys(
+        s, "scenario",
+        {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles", "terrain",
+         "ceiling", "corridor", "initial_guess", "end_conditions", "transcription"});
     Scenario out;
     out.name = s["name"] ? s["name"].as<std::string>() : source;
     ProblemDefinition& P = out.problem;
@@ -374,6 +375,13 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
       if (kind != "exact" && kind != "average")
         fail(ends, "scenario.end_conditions", "expected exact or average");
       P.boundary.exact_initial_velocity = P.boundary.exact_final_velocity = kind == "exact";
+    }
+    if (const YAML::Node transcription = s["transcription"]) {
+      const std::string kind = transcription.IsScalar() ? transcription.as<std::string>() : "";
+      if (kind != "cayley_dmoc" && kind != "trapezoidal")
+        fail(transcription, "scenario.transcription", "expected cayley_dmoc or trapezoidal");
+      P.transcription = kind == "trapezoidal" ? planner::Transcription::trapezoidal
+                                              : planner::Transcription::cayley_dmoc;
     }
     read_end(required(s, "scenario", "start"), "scenario.start", false, P);
     read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);

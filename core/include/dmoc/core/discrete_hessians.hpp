@@ -65,4 +65,10 @@ void translation_hessian(const HelicopterParameters& parameters,
                          const std::array<const Knot*, 3>& knots, double h, const Vector3& lambda,
                          TranslationHessian& hessian);
 
+/// w h lambda . R cay(delta) F_V(alpha) u, the world force of one knot weighted by w h:
+/// its Hessian over (delta, u, alpha) at delta = 0, and the column of those times h
+/// (w times the gradient). Used by (17) (w = -weight/4) and by trapezoidal collocation.
+void world_force_hessian(const Knot& knot, const KnotForces& forces, const Vector3& lambda,
+                         double w, double h, Matrix7& d_knot_knot, Vector7& d_knot_h);
+
 }  // namespace dmoc

@@ -9,9 +9,9 @@
 #include <span>
 #include <vector>
 
-namespace dmoc::planner {
+#include "dmoc/planner/problem.hpp"
 
-struct ProblemDefinition;
+namespace dmoc::planner {
 
 /// Families of rows in their order. Equalities: the start (once), the dynamics (per
 /// segment), the end (once), the held values (once). Inequalities g >= 0: per knot, then
@@ -21,10 +21,12 @@ enum class RowFamily : std::uint8_t {
   initial_position,          ///< p_0 - p_initial: 3
   initial_velocity_average,  ///< Omega_0, (p_1 - p_0)/h given, as in (18): 6
   initial_velocity_exact,    ///< the discrete Legendre transform f_0^- (section IV): 6
-  dynamics,                  ///< segment k: (10); for k >= 1 also (16) and h (17) at knot k
+  initial_velocity_state,    ///< collocation: Omega_0, v_0 given: 6
+  dynamics,                  ///< segment k's: the transcription's rows (below)
   final_position,            ///< p_N - p_final: 3
   final_velocity_average,    ///< Omega_{N-1}, (p_N - p_{N-1})/h given: 6
   final_velocity_exact,      ///< f_{N-1}^+: 6
+  final_velocity_state,      ///< collocation: Omega_N, v_N given: 6
   terminal_rotation,         ///< cay^-1(R_final^T R_N): 3
   terminal_yaw,              ///< the heading of the body x axis: 1
   held_controls,             ///< u_0, alpha_0 at the applied controls: 4
@@ -48,15 +50,20 @@ RowSite site(RowFamily family);
 bool is_inequality(RowFamily family);
 const char* to_string(RowFamily family);
 
-/// Rows of the dynamics block of segment k: the reconstruction (10) at rows 0..2; for
-/// k >= 1 the rotation (16) at 3..5 and h times the translation (17) at 6..8, both of
-/// knot k.
+/// Rows of the dynamics block of segment k. Cayley DMOC: the reconstruction (10) at rows
+/// 0..2; for k >= 1 the rotation (16) at 3..5 and h times the translation (17) at 6..8,
+/// both of knot k (segment 0 has 3 rows).
 inline constexpr int kDynamicsReconstruction = 0, kDynamicsRotation = 3, kDynamicsTranslation = 6;
+/// Trapezoidal collocation (12 rows, all of the segment): R, p, I Omega, m v.
+inline constexpr int kCollocationAttitude = 0, kCollocationPosition = 3, kCollocationRate = 6,
+                     kCollocationVelocity = 9;
 
-/// The structure of a problem's rows without allocating: N and the rows of one block of
-/// each family (0: absent). Two problems with equal signatures have the same rows.
+/// The structure of a problem's rows without allocating: N, the transcription and the
+/// rows of one block of each family (0: absent). Two problems with equal signatures have
+/// the same rows.
 struct RowSignature {
   int N = 0;
+  Transcription transcription = Transcription::cayley_dmoc;
   std::array<int, kRowFamilyCount> rows{};
   int rows_of(RowFamily family) const { return rows[static_cast<int>(family)]; }
   bool has(RowFamily family) const { return rows_of(family) > 0; }

@@ -31,8 +31,9 @@ struct DefectCheckResult {
   int steps = 0;               ///< RK4 steps taken
 };
 
-/// The largest one-segment defects of plan x (Cayley DMOC) in the vehicle's model
-/// (external_force included).
+/// The largest one-segment defects of plan x in the vehicle's model (external_force
+/// included). Cayley DMOC: the knots' velocities from the discrete Legendre transform;
+/// collocation (x.knot_velocities): the knots' own.
 DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
                                 const DefectCheckOptions& options = {});
 

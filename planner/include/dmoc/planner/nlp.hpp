@@ -125,6 +125,16 @@ class TrajectoryNlp {
 
  private:
   void write_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
+  // The dynamics rows of each transcription: Cayley DMOC (nlp.cpp), collocation
+  // (nlp_collocation.cpp).
+  Status write_dmoc_values(const Trajectory& x, std::span<double> c) const;
+  void write_dmoc_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
+  void write_dmoc_hessian(const Trajectory& x, std::span<const double> y,
+                          BlockWriter& writer) const;
+  Status write_collocation_values(const Trajectory& x, std::span<double> c) const;
+  void write_collocation_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
+  void write_collocation_hessian(const Trajectory& x, std::span<const double> y,
+                                 BlockWriter& writer) const;
   void write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
                      BlockWriter& writer) const;
   // sigma * Hessian(f) (nlp_cost.cpp).

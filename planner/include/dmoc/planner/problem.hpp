@@ -13,6 +13,17 @@
 
 namespace dmoc::planner {
 
+/// How the dynamics are transcribed (the rows of family `dynamics`, constraint_rows.hpp).
+enum class Transcription {
+  /// The discrete LDAP equations with tau = cay, (10), (16), (17): the paper's DMOC.
+  cayley_dmoc,
+  /// Trapezoidal direct collocation of the continuous equations (3)-(8), on the group:
+  /// R_{k+1} = R_k cay(h (Omega_k + Omega_{k+1}) / 2), and the trapezoid rule on p, v and
+  /// I Omega. The velocities Omega_k, v_k are variables at every knot.
+  trapezoidal,
+};
+const char* to_string(Transcription transcription);
+
 /// Terminal orientation condition on R_N.
 enum class TerminalRotation { full, yaw_only, free };
 
@@ -122,6 +133,7 @@ struct TerrainClearance {
 };
 
 struct ProblemDefinition {
+  Transcription transcription = Transcription::cayley_dmoc;
   HelicopterParameters vehicle{};
   BoundaryConditions boundary{};
   CostWeights weights{};
@@ -157,36 +169,48 @@ struct ProblemDefinition {
 /// 0 < h_min <= h_max.
 bool is_valid(const ProblemDefinition& problem);
 
-/// The iterate: knots 0..N, Omega_0..Omega_{N-1}, h. Storage is sized for N_max once.
+/// The iterate: knots 0..N, Omega, h. Storage is sized for N_max once. DMOC: Omega_k is
+/// segment k's body rate (k < N) and v is unused; collocation: Omega_k and v_k are the
+/// continuous velocities at knot k (k <= N), and knot_velocities is true.
 struct Trajectory {
   std::vector<Knot> knots;
   std::vector<Vector3> Omega;
+  std::vector<Vector3> v;
   double h = 0.1;
   int N = 0;
+  bool knot_velocities = false;
 
   Trajectory() = default;
-  explicit Trajectory(int N_max) : knots(N_max + 1), Omega(N_max) {}
-  int capacity() const { return static_cast<int>(Omega.size()); }
+  explicit Trajectory(int N_max) : knots(N_max + 1), Omega(N_max + 1), v(N_max + 1) {}
+  int capacity() const { return static_cast<int>(knots.size()) - 1; }
   /// Copies the first N + 1 knots without reallocating (capacity must suffice).
   void assign(const Trajectory& other);
   double duration() const { return N * h; }
 };
 
 /// Tangent variables, interleaved by knot so the KKT matrix is banded:
-/// [delta_0 p_0 u_0 alpha_0 Omega_0 | delta_1 ... | delta_N p_N u_N alpha_N | h].
+/// DMOC [delta_0 p_0 u_0 alpha_0 Omega_0 | delta_1 ... | delta_N p_N u_N alpha_N | h];
+/// collocation [delta_0 p_0 u_0 alpha_0 Omega_0 v_0 | ... | ... Omega_N v_N | h].
 struct VariableLayout {
   static constexpr int kKnotSize = 10;  // delta(3) p(3) u(2) alpha(2)
-  static constexpr int kStride = 13;    // knot + Omega
-  static constexpr int kDelta = 0, kP = 3, kU = 6, kAlpha = 8, kOmega = 10;
+  static constexpr int kDelta = 0, kP = 3, kU = 6, kAlpha = 8, kOmega = 10, kV = 13;
   int N = 0;
-  int knot(int k) const { return kStride * k; }
+  int stride = 13;     ///< 13: knot + Omega (DMOC); 16: knot + Omega + v (collocation)
+  int last_knot = 10;  ///< variables of knot N: 10 (DMOC) or 16
+  static VariableLayout of(Transcription transcription, int N) {
+    const bool velocities = transcription != Transcription::cayley_dmoc;
+    return {N, velocities ? 16 : 13, velocities ? 16 : 10};
+  }
+  bool knot_velocities() const { return stride == 16; }
+  int knot(int k) const { return stride * k; }
   int delta(int k) const { return knot(k) + kDelta; }
   int p(int k) const { return knot(k) + kP; }
   int u(int k) const { return knot(k) + kU; }
   int alpha(int k) const { return knot(k) + kAlpha; }
   int Omega(int k) const { return knot(k) + kOmega; }
-  int h() const { return kStride * N + kKnotSize; }
-  int size() const { return kStride * N + kKnotSize + 1; }
+  int v(int k) const { return knot(k) + kV; }
+  int h() const { return stride * N + last_knot; }
+  int size() const { return h() + 1; }
 };
 
 }  // namespace dmoc::planner
