@@ -255,6 +255,23 @@ INSTANTIATE_TEST_SUITE_P(RecedingHorizon, VehicleControls,
                                                                                   : "tracking";
                          });
 
+TEST(RecedingHorizon, PlansAreCayleyDmocWhateverTheScenariosTranscription) {
+  // The real-time steps re-integrate the discrete equations: a base that asks for
+  // collocation still gets DMOC plans (knot velocities are not the plan's), which fly.
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  ProblemDefinition base = dmoc::testing::scenario_a(16);
+  base.transcription = Transcription::trapezoidal;
+  RecedingHorizonPlanner planner(base, options);
+  ContinuousState state;
+  ASSERT_EQ(planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0).source, PlanSource::new_plan);
+  EXPECT_FALSE(planner.plan().knot_velocities);
+  EXPECT_EQ(planner.plan().N, options.full_N);
+  const ReplanResult window = planner.replan(state, 0.05);
+  EXPECT_EQ(window.source, PlanSource::new_plan);
+  EXPECT_FALSE(planner.plan().knot_velocities);
+  EXPECT_LT(window.dynamics_residual, 1e-6);
+}
+
 TEST(RecedingHorizon, AHugeVelocityIsForgottenNotLatchedInTheDisturbanceEstimate) {
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
   RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);

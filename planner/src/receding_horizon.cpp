@@ -47,6 +47,8 @@ namespace {
 
 ProblemDefinition with_structure(ProblemDefinition base, int N, double clearance_margin) {
   base.N = N;
+  // Cayley DMOC whatever the scenario says: the real-time steps re-integrate (10)-(17).
+  base.transcription = Transcription::cayley_dmoc;
   base.terrain.safety_distance += clearance_margin;
   base.boundary.terminal_rotation = TerminalRotation::yaw_only;
   base.boundary.exact_initial_velocity = true;  // the measured state's velocities

@@ -132,6 +132,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-planner: %s\n", loaded.error.c_str());
     return 2;
   }
+  if (scenario.problem.transcription != planner::Transcription::cayley_dmoc) {
+    std::fprintf(stderr,
+                 "dmoc-planner: the scenario's transcription %s is for offline solves; the "
+                 "real-time planner flies cayley_dmoc plans (its real-time steps re-integrate "
+                 "the discrete equations)\n",
+                 planner::to_string(scenario.problem.transcription));
+  }
   apply_realtime(options);
   // Received on dmoc's own checked path for udpm:// (liblcm's trusts fragment offsets).
   messages::SafeBus bus(options.url);

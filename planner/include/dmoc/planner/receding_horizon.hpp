@@ -123,6 +123,8 @@ struct ReplanResult {
   const char* reason = "";  ///< why a fallback was used
 };
 
+/// Plans are Cayley DMOC whatever base.transcription says (its real-time steps re-integrate
+/// the discrete equations (10)-(17)).
 class RecedingHorizonPlanner {
  public:
   /// base: vehicle, weights, bounds, obstacles and terrain; its N and boundary conditions
