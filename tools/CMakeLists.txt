@@ -26,6 +26,7 @@ endfunction()
 
 dmoc_tool(dmoc-simulate simulate.cpp dmoc_core dmoc_config)
 dmoc_tool(dmoc-solve solve.cpp dmoc_planner dmoc_config nlohmann_json::nlohmann_json)
+dmoc_tool(dmoc-study study.cpp dmoc_planner dmoc_config nlohmann_json::nlohmann_json)
 dmoc_tool(dmoc-terrain terrain.cpp dmoc_terrain)
 dmoc_tool(dmoc-sim sim.cpp dmoc_sim dmoc_config)
 dmoc_tool(dmoc-planner planner.cpp dmoc_service)

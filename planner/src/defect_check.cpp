@@ -122,7 +122,7 @@ DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Traje
 }
 
 ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Trajectory& x,
-                              const ContinuousState& initial, double dt) {
+                              const ContinuousState& initial, double dt, Trajectory* flown) {
   ReplayResult result;
   if (x.N < 1 || x.N > x.capacity() || !(x.h > 0.0) || !std::isfinite(x.h) || !(dt > 0.0)) {
     result.status = Status::invalid_size;
@@ -130,15 +130,35 @@ ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Traject
   }
   const int substeps = std::max(1, static_cast<int>(std::ceil(x.h / dt - 1e-9)));
   const double step = x.h / substeps;
+  if (flown && flown->capacity() < x.N) {
+    result.status = Status::invalid_size;
+    return result;
+  }
   ContinuousState state = initial;
+  // The flown path at the knot times: the plan's controls, the vehicle's R, p, v, Omega.
+  auto record = [&](int k) {
+    if (!flown) return;
+    flown->knots[k] = x.knots[k];
+    flown->knots[k].R = state.R;
+    flown->knots[k].p = state.p;
+    flown->Omega[k] = state.Omega;
+    flown->v[k] = state.v;
+  };
+  if (flown) {
+    flown->N = x.N;
+    flown->h = x.h;
+    flown->knot_velocities = true;
+  }
+  record(0);
   for (int k = 0; k < x.N; ++k) {
     const Knot& a = x.knots[k];
     const Knot& b = x.knots[k + 1];
-    const Status flown = fly_segment(vehicle, a, b, substeps, step, state, result.steps);
-    if (flown != Status::ok) {
-      result.status = flown;
+    const Status stepped = fly_segment(vehicle, a, b, substeps, step, state, result.steps);
+    if (stepped != Status::ok) {
+      result.status = stepped;
       return result;
     }
+    record(k + 1);
     result.end_position = (state.p - b.p).norm();
     result.end_attitude = so3::angle_between(state.R, b.R);
     if (!std::isfinite(result.end_position + result.end_attitude)) {

@@ -49,8 +49,11 @@ struct ReplayResult {
 /// The whole plan flown open loop by the continuous equations (RK4, steps <= dt, the
 /// controls linear between knots) from `initial` (the vehicle's state at t_0, e.g. at
 /// rest), compared with the knots: how far a vehicle that applies the plan's controls
-/// ends from the plan. Errors accumulate over segments, unlike check_defects.
+/// ends from the plan. Errors accumulate over segments, unlike check_defects. flown
+/// (optional, capacity >= x.N): the flown path at the knot times, with the plan's
+/// controls and the vehicle's velocities (knot_velocities), e.g. for its clearance.
 ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Trajectory& x,
-                              const ContinuousState& initial, double dt = 1e-3);
+                              const ContinuousState& initial, double dt = 1e-3,
+                              Trajectory* flown = nullptr);
 
 }  // namespace dmoc::planner
