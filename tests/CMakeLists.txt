@@ -89,6 +89,8 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_tests_properties(restarts_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                      TIMEOUT 240)
 endif()
+add_test(NAME plots_are_written
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/plots_test.sh $<TARGET_FILE_DIR:dmoc-solve>)
 add_test(NAME study_resolution_orders
          COMMAND ${PROJECT_SOURCE_DIR}/tests/study_resolution_test.sh $<TARGET_FILE_DIR:dmoc-study>)
 add_test(NAME solve_json_is_valid

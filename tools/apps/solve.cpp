@@ -97,11 +97,13 @@ struct Clearance {
   ExactCheckResult result;
 };
 
-// Surface heights on a coarse grid over the distance field's box, from the zero crossing
-// of the field along z, for plots.
+// Surface heights over the distance field's box for plots: on a grid of twice the field's
+// resolution (at least 0.5 m), the highest zero crossing of the field along z, found by
+// descending in half-voxel steps and interpolating linearly between the last free and the
+// first occupied sample (a smooth surface, not voxel steps).
 nlohmann::json heightmap(const SignedDistanceField& field) {
   const GridGeometry& g = field.grid();
-  const double step = std::max(1.0, 4.0 * g.resolution);
+  const double step = std::max(0.5, 2.0 * g.resolution);
   const Vector3 low = g.origin,
                 high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
   const int nx = static_cast<int>((high.x() - low.x()) / step) + 1;
@@ -112,11 +114,17 @@ nlohmann::json heightmap(const SignedDistanceField& field) {
     for (int i = 0; i < nx; ++i) {
       const double x = low.x() + i * step, y = low.y() + j * step;
       double z = low.z();
-      for (double zz = high.z(); zz >= low.z(); zz -= 0.5 * g.resolution) {
-        if (field.distance(Vector3(x, y, zz)) <= 0.0) {
-          z = zz;
+      double above = high.z(), d_above = field.distance(Vector3(x, y, above));
+      if (d_above <= 0.0) z = above;  // occupied to the top of the box
+      for (double zz = high.z() - 0.5 * g.resolution; d_above > 0.0 && zz >= low.z();
+           zz -= 0.5 * g.resolution) {
+        const double d = field.distance(Vector3(x, y, zz));
+        if (d <= 0.0) {
+          z = zz + (above - zz) * (-d) / (d_above - d);
           break;
         }
+        above = zz;
+        d_above = d;
       }
       row.push_back(std::round(z * 1e3) / 1e3);
     }
@@ -134,7 +142,8 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
                 const std::string& scenario, Backend backend, const Clearance& clearance,
                 const DefectCheckResult& defect, const ReplayResult& replay, const PlanShape& shape,
                 const char* status, const SignedDistanceField* field, const char* end_conditions,
-                Transcription transcription, const std::vector<int>& refined_from) {
+                Transcription transcription, const std::vector<int>& refined_from,
+                const BodyGeometry& body) {
   nlohmann::json out = {{"scenario", scenario},
                         {"solver", to_string(backend)},
                         {"end_conditions", end_conditions},
@@ -174,6 +183,10 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
                        {"alpha_r_alternation", shape.alpha_r_alternation},
                        {"u_psi_at_bound", shape.u_psi_at_bound}};
   if (field) out["terrain"] = heightmap(*field);
+  nlohmann::json hull = nlohmann::json::array();  // body frame (m), for drawing the vehicle
+  for (int i = 0; i < body.hull_vertex_count; ++i)
+    hull.push_back(values(body.hull_vertices[i].data(), 3));
+  out["body_hull"] = hull;
   nlohmann::json trajectory = nlohmann::json::array();
   for (int k = 0; k <= x.N; ++k) {
     const Knot& knot = x.knots[k];
@@ -362,7 +375,7 @@ int main(int argc, char** argv) {
   if (!options.json.empty()) {
     if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,
                     replay, shape, status, scenario.field.get(), end_conditions,
-                    problem.transcription, refined_from)) {
+                    problem.transcription, refined_from, problem.vehicle.body)) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }
