@@ -58,6 +58,8 @@ class ServiceFlight : public ::testing::Test {
           std::string(reinterpret_cast<const char*>(status.text)) != "ok")
         std::fprintf(stderr, "status of plan %lld: %s\n", static_cast<long long>(status.plan_id),
                      status.text);
+      if (status.kind == planner_status_t::KIND_FULL && status.goal_id != 0)
+        goal_status_ = reinterpret_cast<const char*>(status.text);
       if (status.plan_id != made_.plan_id || status.plan_id == 0) return;  // no plan made
       pending_statuses_ += status.kind == planner_status_t::KIND_PENDING;
       if (status.kind == planner_status_t::KIND_FULL && full_solve_delay_ > 0.0) {
@@ -132,9 +134,36 @@ class ServiceFlight : public ::testing::Test {
   bool delayed_ = false;
   std::int64_t deliver_at_ = 0;
   int pending_statuses_ = 0;  ///< cycles that published a plan made ahead again
+  std::string goal_status_;   ///< the status text of the last full plan to a goal
 };
 
 config::Scenario* ServiceFlight::scenario_ = nullptr;
+
+// The canyon's full plan at N = 64 flies 4.7 deg off its knots in its worst segment (the
+// continuous equations at 1 kHz): its status says so, never "ok"; within a looser
+// tolerance it is "ok". Either way it is flown (the windows, at their finer h, are what
+// the vehicle tracks).
+TEST_F(ServiceFlight, AFullPlanAboveTheDefectToleranceIsNeverReportedOk) {
+  const Vector3 goal = scenario_->problem.boundary.p_final;
+  for (double attitude_degrees : {2.0, 45.0}) {
+    start_vehicle();
+    service::ServiceOptions options;
+    options.defect.attitude_tolerance = attitude_degrees * M_PI / 180.0;
+    goal_status_.clear();
+    start_planner(options);
+    fly(0.5);
+    send_goal(goal, 1);
+    fly(2.0);
+    SCOPED_TRACE(attitude_degrees);
+    if (attitude_degrees == 2.0) {
+      EXPECT_EQ(goal_status_.rfind("defect above tolerance: ", 0), 0u) << goal_status_;
+    } else {
+      EXPECT_EQ(goal_status_, "ok");
+    }
+    EXPECT_GT(simulator_->state().v.norm(), 3.0);  // flown either way
+    stop_planner();
+  }
+}
 
 // The restart test's flight (tests/restart_test.sh, with a 5 s outage), in lockstep: the
 // planner dies at ~20 m/s; the vehicle stops along its last plan and holds; a new planner

@@ -449,17 +449,27 @@ void PlannerService::cycle(std::int64_t t_us) {
       recovering_ = recovering;
     }
   }
+  // The status text of a new plan: "ok", or for a full plan above the defect tolerance
+  // what it is (never "ok"): the continuous-time defect of the full plan, whose windows
+  // are cut from it. It is flown; refining it is the resolution work to come.
+  char text[planner_status_t::TEXT_SIZE];
+  std::snprintf(text, sizeof text, "%s",
+                result.source == PlanSource::new_plan ? "ok" : result.reason);
   if (status.kind == planner_status_t::KIND_FULL && result.source == PlanSource::new_plan) {
-    // The continuous-time defect of the full plan (the windows are cut from it). Reported,
-    // not yet acted on: refining a plan that fails it is the resolution work to come.
     HelicopterParameters model = scenario_.problem.vehicle;  // fixed size: no allocation
     model.external_force = planner_->plan_external_force();
-    const DefectCheckResult defect = check_defects(model, planner_->plan());
+    const DefectCheckResult defect = check_defects(model, planner_->plan(), options_.defect);
     if (defect.status == Status::ok && !defect.ok) {
+      const double degrees = defect.max_attitude * 180.0 / M_PI;
+      const double tolerance_degrees = options_.defect.attitude_tolerance * 180.0 / M_PI;
       log(1,
           "full plan flies off its knots between them: %.3f m and %.1f deg in segment %d (the "
-          "continuous equations at 1 kHz; tolerance 5 cm, 2 deg)",
-          defect.max_position, defect.max_attitude * 180.0 / M_PI, defect.worst_segment);
+          "continuous equations at 1 kHz; tolerance %.3f m, %.1f deg)",
+          defect.max_position, degrees, defect.worst_segment, options_.defect.position_tolerance,
+          tolerance_degrees);
+      std::snprintf(
+          text, sizeof text, "defect above tolerance: %.3f m, %.1f deg (%.3f m, %.1f deg)",
+          defect.max_position, degrees, options_.defect.position_tolerance, tolerance_degrees);
     }
   }
   const auto checked = std::chrono::steady_clock::now();
@@ -489,7 +499,7 @@ void PlannerService::cycle(std::int64_t t_us) {
                              ? result.dynamics_residual
                              : result.summary.max_violation;
   status.min_clearance = min_clearance;
-  publish_status(status, plan_status, result.source == PlanSource::new_plan ? "ok" : result.reason);
+  publish_status(status, plan_status, text);
   log(3, "plan %lld: %s, %d iterations, %.0f us", static_cast<long long>(plan_id_),
       to_string(result.source), result.summary.iterations, solve_us);
   prepare_next(t);
@@ -534,7 +544,7 @@ void PlannerService::prepare_next(double t) {
 void PlannerService::publish_status(planner_status_t& status, std::int32_t code, const char* text) {
   status.status = code;
   std::memset(status.text, 0, sizeof status.text);
-  std::strncpy(reinterpret_cast<char*>(status.text), text, sizeof status.text - 1);
+  std::snprintf(reinterpret_cast<char*>(status.text), sizeof status.text, "%s", text);
   if (output_.status) output_.status(status);
 }
 
