@@ -318,7 +318,7 @@ TEST(BadPlans, LengthsAboveTheMaximumOrDisagreeingWithNAreRejected) {
   EXPECT_FALSE(messages::decode(bytes.data(), static_cast<int>(bytes.size()), decoded, reason));
   bytes[34] = 1;  // n = 265 > MAX_KNOTS
   EXPECT_FALSE(messages::decode(bytes.data(), static_cast<int>(bytes.size()), decoded, reason));
-  decoded.n = 200;
+  decoded.n = 300;
   EXPECT_NE(messages::check(decoded).find("outside"), std::string::npos);
 }
 

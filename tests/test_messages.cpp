@@ -66,8 +66,8 @@ TEST(Messages, BadFieldsAreRejectedWithAReason) {
   EXPECT_NE(messages::check(bad).find("utime"), std::string::npos);
 
   plan_t plan{};
-  plan.n = 200;  // above MAX_KNOTS
-  EXPECT_NE(messages::check(plan).find("outside [2, 128]"), std::string::npos);
+  plan.n = 300;  // above MAX_KNOTS
+  EXPECT_NE(messages::check(plan).find("outside [2, 257]"), std::string::npos);
   plan.n = 1;
   EXPECT_NE(messages::check(plan).find("outside"), std::string::npos);
   plan.n = 2;

@@ -272,6 +272,37 @@ TEST(RecedingHorizon, PlansAreCayleyDmocWhateverTheScenariosTranscription) {
   EXPECT_LT(window.dynamics_residual, 1e-6);
 }
 
+TEST(RecedingHorizon, AFullPlanAboveTheDefectToleranceIsRefinedAtTwiceN) {
+  // Scenario A's full plan at N = 16 flies ~20 deg off its knots; with refinement it is
+  // solved again at N = 32 and is what the windows are cut from (with its multipliers).
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  options.full_N = 16;
+  ContinuousState state;
+  ReplanResult plain;
+  {
+    RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+    plain = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
+    ASSERT_EQ(plain.source, PlanSource::new_plan);
+    EXPECT_FALSE(plain.refined);
+    EXPECT_EQ(plain.defect.status, Status::ok);
+    EXPECT_FALSE(plain.defect.ok);
+    EXPECT_EQ(planner.plan().N, 16);
+  }
+  options.refine_full_plans = true;
+  RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+  const ReplanResult refined = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
+  ASSERT_EQ(refined.source, PlanSource::new_plan);
+  EXPECT_TRUE(refined.refined);
+  EXPECT_EQ(planner.plan().N, 32);
+  EXPECT_LT(refined.defect.max_attitude, plain.defect.max_attitude / 3);
+  EXPECT_GT(refined.summary.iterations, plain.summary.iterations);  // the totals
+  for (int i = 1; i <= 10; ++i) {
+    const ReplanResult window = planner.replan(state, 0.05 * i);
+    EXPECT_EQ(window.source, PlanSource::new_plan) << i << ": " << window.reason;
+    EXPECT_LT(window.dynamics_residual, 1e-6);
+  }
+}
+
 TEST(RecedingHorizon, AHugeVelocityIsForgottenNotLatchedInTheDisturbanceEstimate) {
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
   RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);

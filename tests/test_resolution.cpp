@@ -6,6 +6,7 @@
 
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/defect_check.hpp"
 #include "dmoc/planner/resolution.hpp"
 #include "planner_scenarios.hpp"
 
@@ -136,6 +137,43 @@ TEST(Resolution, CoarseToFineFindsTheColdOptimum) {
     EXPECT_NEAR(summary.final.cost / cold.nlp().cost(reference), 1.0, 1e-6);
     EXPECT_LE(summary.final.max_violation, 1e-8);
   }
+}
+
+TEST(Resolution, RefinementSolvesAPlanAboveTheDefectToleranceAgainAtTwiceN) {
+  // Scenario A at N = 16 flies 26 deg off its knots in its worst segment (check_defects);
+  // the refinement level (N = 32, half the h range) from it resampled lands on the cold
+  // N = 32 optimum of the same durations, and flies closer to its knots.
+  const ProblemDefinition P = dmoc::testing::scenario_a(16);
+  CoarseToFineSolver solver(P, SolverOptions{}, 8, 1e-2, true);
+  EXPECT_EQ(solver.refinement_N(), 32);
+  Trajectory x(32);
+  EXPECT_EQ(solver.refine(x).status, SolveStatus::invalid_input);  // nothing solved yet
+  ASSERT_EQ(solver.solve(x).final.status, SolveStatus::converged);
+  EXPECT_EQ(&solver.plan_solver(), &solver.finest());
+  const DefectCheckResult coarse = check_defects(P.vehicle, x);
+  ASSERT_FALSE(coarse.ok);
+  const SolveSummary refined = solver.refine(x);
+  ASSERT_EQ(refined.status, SolveStatus::converged);
+  EXPECT_EQ(x.N, 32);
+  EXPECT_NE(&solver.plan_solver(), &solver.finest());
+  const DefectCheckResult fine = check_defects(P.vehicle, x);
+  EXPECT_LT(fine.max_attitude, coarse.max_attitude / 4);  // 26 -> 4.8 deg measured
+  ProblemDefinition cold_problem = P;
+  cold_problem.N = 32;
+  cold_problem.h_min *= 0.5;
+  cold_problem.h_max *= 0.5;
+  InteriorPointSolver cold(cold_problem);
+  Trajectory reference(32);
+  cold.nlp().initial_guess(reference);
+  const SolveSummary cold_summary = cold.solve(reference);
+  ASSERT_EQ(cold_summary.status, SolveStatus::converged);
+  EXPECT_NEAR(refined.cost, cold_summary.cost, 1e-6 * cold_summary.cost);
+  EXPECT_NEAR(x.duration(), reference.duration(), 1e-6);
+  // Warm from the resampled plan and multipliers: fewer iterations than the cold solve.
+  EXPECT_LT(refined.iterations, cold_summary.iterations);
+  // A capacity too small is refused, and leaves x alone.
+  Trajectory small(16);
+  EXPECT_EQ(solver.refine(small).status, SolveStatus::invalid_input);
 }
 
 }  // namespace

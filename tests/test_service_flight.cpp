@@ -58,8 +58,10 @@ class ServiceFlight : public ::testing::Test {
           std::string(reinterpret_cast<const char*>(status.text)) != "ok")
         std::fprintf(stderr, "status of plan %lld: %s\n", static_cast<long long>(status.plan_id),
                      status.text);
-      if (status.kind == planner_status_t::KIND_FULL && status.goal_id != 0)
+      if (status.kind == planner_status_t::KIND_FULL && status.goal_id != 0) {
         goal_status_ = reinterpret_cast<const char*>(status.text);
+        if (status.plan_id == made_.plan_id) goal_plan_knots_ = made_.n;
+      }
       if (status.plan_id != made_.plan_id || status.plan_id == 0) return;  // no plan made
       pending_statuses_ += status.kind == planner_status_t::KIND_PENDING;
       if (status.kind == planner_status_t::KIND_FULL && full_solve_delay_ > 0.0) {
@@ -135,6 +137,7 @@ class ServiceFlight : public ::testing::Test {
   std::int64_t deliver_at_ = 0;
   int pending_statuses_ = 0;  ///< cycles that published a plan made ahead again
   std::string goal_status_;   ///< the status text of the last full plan to a goal
+  int goal_plan_knots_ = 0;   ///< and its knots as published
 };
 
 config::Scenario* ServiceFlight::scenario_ = nullptr;
@@ -145,21 +148,28 @@ config::Scenario* ServiceFlight::scenario_ = nullptr;
 // the vehicle tracks).
 TEST_F(ServiceFlight, AFullPlanAboveTheDefectToleranceIsNeverReportedOk) {
   const Vector3 goal = scenario_->problem.boundary.p_final;
-  for (double attitude_degrees : {2.0, 45.0}) {
+  struct Case {
+    double attitude_degrees;
+    bool refine;
+    const char* status;  // the status text begins so
+    int knots;           // of the published goal plan
+  };
+  for (const Case& c : {Case{2.0, false, "defect above tolerance: ", 65},
+                        Case{45.0, false, "ok", 65}, Case{2.0, true, "ok", 129}}) {
     start_vehicle();
     service::ServiceOptions options;
-    options.defect.attitude_tolerance = attitude_degrees * M_PI / 180.0;
+    options.horizon.defect.attitude_tolerance = c.attitude_degrees * M_PI / 180.0;
+    options.horizon.refine_full_plans = c.refine;
     goal_status_.clear();
+    goal_plan_knots_ = 0;
     start_planner(options);
     fly(0.5);
     send_goal(goal, 1);
     fly(2.0);
-    SCOPED_TRACE(attitude_degrees);
-    if (attitude_degrees == 2.0) {
-      EXPECT_EQ(goal_status_.rfind("defect above tolerance: ", 0), 0u) << goal_status_;
-    } else {
-      EXPECT_EQ(goal_status_, "ok");
-    }
+    SCOPED_TRACE(std::to_string(c.attitude_degrees) + (c.refine ? " deg, refined" : " deg"));
+    EXPECT_EQ(goal_status_.rfind(c.status, 0), 0u) << goal_status_;
+    EXPECT_EQ(goal_plan_knots_, c.knots);
+    EXPECT_EQ(invalid_plans_, 0);
     EXPECT_GT(simulator_->state().v.norm(), 3.0);  // flown either way
     stop_planner();
   }

@@ -7,7 +7,7 @@ namespace dmoc::planner {
 
 CoarseToFineSolver::CoarseToFineSolver(const ProblemDefinition& problem,
                                        const SolverOptions& options, int coarsest_N,
-                                       double mu_refine) {
+                                       double mu_refine, bool refinement) {
   std::vector<int> sizes;
   for (int N = problem.N; N >= 4; N /= 2) {
     sizes.push_back(N);
@@ -25,6 +25,40 @@ CoarseToFineSolver::CoarseToFineSolver(const ProblemDefinition& problem,
   summary_.level_N = sizes;
   summary_.level_iterations.assign(sizes.size(), 0);
   summary_.levels = static_cast<int>(sizes.size());
+  if (refinement) {
+    SolverOptions level_options = options;
+    level_options.mu_warm = mu_refine;
+    const ProblemDefinition level = refinement_problem(problem);
+    refinement_ = std::make_unique<InteriorPointSolver>(level, level_options);
+    refined_solution_ = Trajectory(level.N);
+  }
+}
+
+ProblemDefinition CoarseToFineSolver::refinement_problem(ProblemDefinition problem) {
+  problem.N *= 2;
+  problem.h_min *= 0.5;
+  problem.h_max *= 0.5;
+  return problem;
+}
+
+SolveSummary CoarseToFineSolver::refine(Trajectory& x, double deadline_seconds) {
+  SolveSummary summary;
+  if (!refinement_ || !solved_ || x.capacity() < refinement_N()) {
+    summary.status = SolveStatus::invalid_input;
+    return summary;
+  }
+  const Trajectory& fine = solutions_.back();
+  const double T = fine.duration();
+  resample(fine, 0.0, T, refinement_N(), refined_solution_);
+  resample_multipliers(levels_.back()->nlp(), levels_.back()->multipliers(), fine, 0.0, T,
+                       refinement_->nlp(), refinement_->multipliers());
+  summary = refinement_->solve(refined_solution_,
+                               WarmStart{refinement_->options().mu_warm, deadline_seconds});
+  if (summary.status == SolveStatus::converged) {
+    x.assign(refined_solution_);
+    refined_ = true;
+  }
+  return summary;
 }
 
 Status CoarseToFineSolver::update_problem(const ProblemDefinition& problem) {
@@ -34,6 +68,7 @@ Status CoarseToFineSolver::update_problem(const ProblemDefinition& problem) {
     const Status status = levels_[l]->update_problem(level);
     if (status != Status::ok) return status;
   }
+  if (refinement_) return refinement_->update_problem(refinement_problem(problem));
   return Status::ok;
 }
 
@@ -65,6 +100,8 @@ const CoarseToFineSummary& CoarseToFineSolver::solve(Trajectory& x) {
     total_iterations += summary.iterations;
   }
   x.assign(solutions_.back());
+  solved_ = true;
+  refined_ = false;
   summary.iterations = total_iterations;
   summary.solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -1,6 +1,7 @@
 #include "dmoc/planner/receding_horizon.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -136,16 +137,17 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
                                                const RecedingHorizonOptions& options)
     : base_(base),
       options_(options),
-      full_(options.full_N),
-      plan_(std::max(options.full_N, options.horizon_N)),
+      full_(options.refine_full_plans ? 2 * options.full_N : options.full_N),
+      plan_(std::max(full_.capacity(), options.horizon_N)),
       candidate_(options.horizon_N),
-      previous_(std::max(options.full_N, options.horizon_N)),
+      previous_(std::max(full_.capacity(), options.horizon_N)),
       iterate_(options.horizon_N),
       next_iterate_(options.horizon_N) {
   SolverOptions full_options;
   full_options.deadline_seconds = options.full_deadline;
   full_solver_ = std::make_unique<CoarseToFineSolver>(
-      with_structure(base, options.full_N, options.clearance_margin), full_options);
+      with_structure(base, options.full_N, options.clearance_margin), full_options, 16, 1e-2,
+      options.refine_full_plans);
   SolverOptions window_options;
   window_options.deadline_seconds = options.replan_deadline;
   window_options.max_iterations = 50;
@@ -286,12 +288,35 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
     fall_back(state, t, result);
     return result;
   }
+  const auto solve_start = std::chrono::steady_clock::now();
   result.summary = full_solver_->solve(full_).final;
   if (result.summary.status != SolveStatus::converged) {
     result.reason = "full plan to the goal failed";
     has_goal_ = false;
     fall_back(state, t, result);
     return result;
+  }
+  // The continuous-time defect check (issue 11): a plan that flies off its knots between
+  // them is solved again at 2 N, in what is left of the deadline.
+  result.defect = check_defects(problem.vehicle, full_, options_.defect);
+  if (options_.refine_full_plans && result.defect.status == Status::ok && !result.defect.ok) {
+    const double left =
+        options_.full_deadline -
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+    if (left > 0.0) {
+      const SolveSummary refined = full_solver_->refine(full_, left);
+      result.summary.iterations += refined.iterations;
+      result.summary.solve_ms += refined.solve_ms;
+      result.refined = refined.status == SolveStatus::converged;
+      if (result.refined) {
+        const int iterations = result.summary.iterations;
+        const double milliseconds = result.summary.solve_ms;
+        result.summary = refined;
+        result.summary.iterations = iterations;
+        result.summary.solve_ms = milliseconds;
+        result.defect = check_defects(problem.vehicle, full_, options_.defect);
+      }
+    }
   }
   has_goal_ = true;
   prepared_ = false;
@@ -432,9 +457,9 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
     resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, options_.window,
                          window_solver_->nlp(), window_solver_->multipliers());
   } else {
-    resample_multipliers(full_solver_->finest().nlp(), full_solver_->finest().multipliers(),
-                         reference, shift, options_.window, window_solver_->nlp(),
-                         window_solver_->multipliers());
+    const InteriorPointSolver& full = full_solver_->plan_solver();
+    resample_multipliers(full.nlp(), full.multipliers(), reference, shift, options_.window,
+                         window_solver_->nlp(), window_solver_->multipliers());
   }
   // From the full plan (another resolution: close to, not on, the window's solution) the
   // barrier starts higher, as a refined level of coarse-to-fine does.

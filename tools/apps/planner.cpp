@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
                                     "vehicle's state, publishes plans and a status every cycle.");
   auto& horizon = options.service.horizon;
   bool no_hold = false;
-  double defect_attitude_degrees = options.service.defect.attitude_tolerance * 180.0 / M_PI;
+  double defect_attitude_degrees = horizon.defect.attitude_tolerance * 180.0 / M_PI;
+  bool refine = false;
   std::string window_solver = "real_time", log_level = "info";
   command_line.option("--config", options.config, "scenario YAML");
   command_line.bus(options.url);
@@ -93,12 +94,15 @@ int main(int argc, char** argv) {
   command_line.option("--first-window-deadline", horizon.first_window_deadline,
                       "deadline of the first window from a full plan (s)");
   command_line.option("--full-deadline", horizon.full_deadline, "full plan deadline (s)");
-  command_line.option("--defect-position", options.service.defect.position_tolerance,
-                      "a full plan flying further off its knots (m per segment) is flagged "
-                      "in its status",
+  command_line.option("--defect-position", horizon.defect.position_tolerance,
+                      "a full plan flying further off its knots (m per segment) is flagged in "
+                      "its status (and refined with --refine)",
                       0.0, 1e3);
   command_line.option("--defect-attitude", defect_attitude_degrees,
                       "the same for the attitude (deg per segment)", 0.0, 180.0);
+  command_line.flag("--refine", refine,
+                    "solve a full plan above the defect tolerance again at twice N (off: in the "
+                    "canyon its windows fail the exact check more often)");
   command_line.option("--full-lead-factor", options.service.full_lead_factor,
                       "full plans made ahead by this times the recent solve times (0: none)");
   command_line.option("--full-lead-min", options.service.full_lead_min,
@@ -117,12 +121,14 @@ int main(int argc, char** argv) {
                                               process::uses_map);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   if (no_hold) options.service.hold = false;
-  options.service.defect.attitude_tolerance = defect_attitude_degrees * M_PI / 180.0;
+  horizon.defect.attitude_tolerance = defect_attitude_degrees * M_PI / 180.0;
+  if (refine) horizon.refine_full_plans = true;
   planner::parse_window_mode(window_solver.c_str(), horizon.window_mode);
   logger.set_level(log_level);
   if (!(options.service.rate > 0.0 && options.service.rate <= 1000.0) ||
       options.service.horizon.full_N < 4 || options.service.horizon.horizon_N < 4 ||
-      options.service.horizon.full_N > plan_t::MAX_KNOTS - 1 ||
+      (horizon.refine_full_plans ? 2 : 1) * options.service.horizon.full_N >
+          plan_t::MAX_KNOTS - 1 ||
       options.service.horizon.horizon_N > plan_t::MAX_KNOTS - 1 ||
       !(options.service.horizon.window > 0.0) || !(options.service.full_lead_factor >= 0.0) ||
       !(options.service.full_lead_min >= 0.0) || !(options.service.full_lead_max <= 2.0)) {

@@ -449,27 +449,30 @@ void PlannerService::cycle(std::int64_t t_us) {
       recovering_ = recovering;
     }
   }
-  // The status text of a new plan: "ok", or for a full plan above the defect tolerance
-  // what it is (never "ok"): the continuous-time defect of the full plan, whose windows
-  // are cut from it. It is flown; refining it is the resolution work to come.
+  // The status text of a new plan: "ok", or for a full plan still above the defect
+  // tolerance (refined or not) what it is, never "ok". It is flown: the windows are cut
+  // from it at their own h.
   char text[planner_status_t::TEXT_SIZE];
   std::snprintf(text, sizeof text, "%s",
                 result.source == PlanSource::new_plan ? "ok" : result.reason);
   if (status.kind == planner_status_t::KIND_FULL && result.source == PlanSource::new_plan) {
-    HelicopterParameters model = scenario_.problem.vehicle;  // fixed size: no allocation
-    model.external_force = planner_->plan_external_force();
-    const DefectCheckResult defect = check_defects(model, planner_->plan(), options_.defect);
+    const DefectCheckResult& defect = result.defect;
+    const planner::DefectCheckOptions& tolerance = options_.horizon.defect;
+    if (result.refined) {
+      log(2, "full plan refined to N = %d for its continuous-time defect: now %.3f m, %.1f deg",
+          planner_->plan().N, defect.max_position, defect.max_attitude * 180.0 / M_PI);
+    }
     if (defect.status == Status::ok && !defect.ok) {
       const double degrees = defect.max_attitude * 180.0 / M_PI;
-      const double tolerance_degrees = options_.defect.attitude_tolerance * 180.0 / M_PI;
+      const double tolerance_degrees = tolerance.attitude_tolerance * 180.0 / M_PI;
       log(1,
           "full plan flies off its knots between them: %.3f m and %.1f deg in segment %d (the "
           "continuous equations at 1 kHz; tolerance %.3f m, %.1f deg)",
-          defect.max_position, degrees, defect.worst_segment, options_.defect.position_tolerance,
+          defect.max_position, degrees, defect.worst_segment, tolerance.position_tolerance,
           tolerance_degrees);
-      std::snprintf(
-          text, sizeof text, "defect above tolerance: %.3f m, %.1f deg (%.3f m, %.1f deg)",
-          defect.max_position, degrees, options_.defect.position_tolerance, tolerance_degrees);
+      std::snprintf(text, sizeof text,
+                    "defect above tolerance: %.3f m, %.1f deg (%.3f m, %.1f deg)",
+                    defect.max_position, degrees, tolerance.position_tolerance, tolerance_degrees);
     }
   }
   const auto checked = std::chrono::steady_clock::now();

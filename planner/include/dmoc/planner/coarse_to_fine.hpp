@@ -22,22 +22,43 @@ class CoarseToFineSolver {
   /// Levels N, N/2, N/4, ... down to the first below 2 * coarsest_N (at least 4).
   /// Refined levels start their barrier at mu_refine: the resampled point is close to
   /// but not on the finer solution, so the warm mu of a re-solve would be too small.
+  /// refinement: also a level at 2 N with half the h range (the same durations), solved
+  /// only by refine().
   CoarseToFineSolver(const ProblemDefinition& problem, const SolverOptions& options = {},
-                     int coarsest_N = 16, double mu_refine = 1e-2);
+                     int coarsest_N = 16, double mu_refine = 1e-2, bool refinement = false);
 
   /// Same structure, new data (goal, start, obstacles) for every level.
   Status update_problem(const ProblemDefinition& problem);
   /// Solves from the straight-line guess at the coarsest level; x (capacity >= N) receives
   /// the target-level solution.
   const CoarseToFineSummary& solve(Trajectory& x);
+  /// The remedy for a plan above the continuous-time defect tolerance: the refinement
+  /// level solved warm from the last solve's solution and multipliers, resampled. On
+  /// convergence x (capacity >= 2 N) receives it; otherwise x is left as it was. Without
+  /// a refinement level, or before a solve: status invalid_input. deadline_seconds < 0:
+  /// the solver options' deadline. No allocation.
+  SolveSummary refine(Trajectory& x, double deadline_seconds = -1.0);
+  bool has_refinement() const { return refinement_ != nullptr; }
+  int refinement_N() const { return has_refinement() ? refinement_->nlp().problem().N : 0; }
 
   InteriorPointSolver& finest() { return *levels_.back(); }
+  /// The level whose solution the last solve() or successful refine() delivered (its
+  /// multipliers belong to that plan).
+  const InteriorPointSolver& plan_solver() const {
+    return refined_ ? *refinement_ : *levels_.back();
+  }
   void set_iteration_callback(const std::function<void(const IterationInfo&)>& callback);
 
  private:
+  static ProblemDefinition refinement_problem(ProblemDefinition problem);
+
   std::vector<std::unique_ptr<InteriorPointSolver>> levels_;
   std::vector<Trajectory> solutions_;
   CoarseToFineSummary summary_;
+  std::unique_ptr<InteriorPointSolver> refinement_;
+  Trajectory refined_solution_;
+  bool solved_ = false;   // a solve() has delivered a finest-level solution
+  bool refined_ = false;  // the last delivered plan is the refinement level's
 };
 
 }  // namespace dmoc::planner

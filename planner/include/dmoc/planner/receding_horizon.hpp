@@ -11,6 +11,7 @@
 
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/defect_check.hpp"
 
 namespace dmoc::planner {
 
@@ -34,7 +35,16 @@ struct RecedingHorizonOptions {
   /// iterations) may take this long (s): meanwhile the vehicle flies the full plan, which
   /// is checked; cut at replan_deadline on a loaded machine, such windows failed in a row.
   double first_window_deadline = 0.15;
-  double full_deadline = 2.0;  ///< per full plan (s)
+  double full_deadline = 2.0;  ///< per full plan (s), its refinement included
+  /// The continuous-time defect check of every full plan (defect_check.hpp); one above
+  /// its tolerances is solved again at 2 N (half the h range, the same durations) when
+  /// refine_full_plans, within what is left of full_deadline, and replaced when that
+  /// converges. ReplanResult::defect says where the plan flown stands. Off by default:
+  /// in the canyon the refined plan runs closer to the walls and 16-23 of 520 windows cut
+  /// from it failed the exact check, against 1 without (this planner does not check its
+  /// full plans exactly; the daemon does).
+  DefectCheckOptions defect{};
+  bool refine_full_plans = false;
   /// Offset-free tracking: a constant world force (wind, mass error) is estimated from
   /// successive measured velocities and the commanded forces, low-pass filtered with this
   /// time constant (s; 0 disables), bounded by disturbance_max * m g, and added to the
@@ -118,7 +128,11 @@ struct ReplanResult {
   /// distance of the plan's end from the window's terminal position (m).
   double dynamics_residual = 0.0;
   double terminal_miss = 0.0;
-  bool prepared = false;    ///< real time: the feedback used a factor prepared in advance
+  bool prepared = false;  ///< real time: the feedback used a factor prepared in advance
+  /// Full plans: the continuous-time defect of the plan delivered, and whether it is a
+  /// refinement at 2 N (summary: the totals over both solves).
+  DefectCheckResult defect{};
+  bool refined = false;
   double start_time = 0.0;  ///< time (s) of the plan's first knot
   const char* reason = "";  ///< why a fallback was used
 };

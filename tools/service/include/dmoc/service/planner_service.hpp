@@ -11,7 +11,6 @@
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/messages/messages.hpp"
-#include "dmoc/planner/defect_check.hpp"
 #include "dmoc/planner/receding_horizon.hpp"
 
 namespace dmoc::service {
@@ -27,11 +26,10 @@ struct ServiceOptions {
   /// a hold where the vehicle is would ask for a violent reversal.
   double hold_deceleration = 4.0;
   int check_substeps = 2;  ///< exact-check samples per plan segment
-  /// The continuous-time defect check of every new full plan (its segments flown by RK4 at
-  /// 1 kHz against the next knot): one above these tolerances is flown (the windows, cut
-  /// from it at their own finer h, are what the vehicle tracks) but its status says so,
-  /// never "ok"; it is not refined yet (issue 11).
-  planner::DefectCheckOptions defect{};
+  // Full plans above the continuous-time defect tolerance (horizon.defect) are refined at
+  // 2 N when horizon.refine_full_plans (off by default); one still above it is flown (the
+  // windows, cut from it at their own finer h, are what the vehicle tracks) but its status
+  // says so, never "ok".
   /// Full plans for a tracking vehicle are made ahead (RecedingHorizonOptions::full_lead)
   /// by full_lead_factor times the longest of the last four solve times (wall clock) of
   /// the same kind (goals and holds apart: a goal's plan takes several times a hold's),
