@@ -2,6 +2,9 @@
 // check of plans.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include <octomap/OcTree.h>
 
 #include <random>
@@ -110,7 +113,9 @@ TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
   ASSERT_TRUE(tree->write(dir + "/map.ot"));
   for (const char* name : {"/map.bt", "/map.ot"}) {
     std::string error;
+    ::testing::internal::CaptureStderr();  // OctoMap's own .ot reader prints here
     const auto loaded = terrain::load_octree(dir + name, error);
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << name;
     ASSERT_TRUE(loaded) << error;
     EXPECT_EQ(loaded->getResolution(), tree->getResolution());
     EXPECT_EQ(loaded->getNumLeafNodes(), tree->getNumLeafNodes());
@@ -121,6 +126,22 @@ TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
   std::string error;
   EXPECT_EQ(terrain::load_octree(dir + "/missing.bt", error), nullptr);
   EXPECT_NE(error.find("not a readable"), std::string::npos);
+  // A .ot of another tree type, or cut short, says so.
+  {
+    std::ofstream other(dir + "/other.ot");
+    other << "# Octomap OcTree file\nid ColorOcTree\nsize 1\nres 0.1\ndata\n";
+  }
+  EXPECT_EQ(terrain::load_octree(dir + "/other.ot", error), nullptr);
+  EXPECT_NE(error.find("id ColorOcTree"), std::string::npos) << error;
+  {
+    std::ifstream whole(dir + "/map.ot", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(whole)),
+                            std::istreambuf_iterator<char>());
+    std::ofstream cut(dir + "/cut.ot", std::ios::binary);
+    cut << bytes.substr(0, bytes.find("data\n") + 5 + 40);
+  }
+  EXPECT_EQ(terrain::load_octree(dir + "/cut.ot", error), nullptr);
+  EXPECT_NE(error.find("truncated"), std::string::npos) << error;
 }
 
 TEST(Terrain, CanyonHasAFloorWallsAndBends) {

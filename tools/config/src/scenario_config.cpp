@@ -207,11 +207,8 @@ std::string cache_path(const std::string& directory, const YAML::Node& node,
 std::unique_ptr<octomap::OcTree> read_cached(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error)) return nullptr;
-  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path));
-  auto* octree = dynamic_cast<octomap::OcTree*>(any.get());
-  if (!octree || octree->size() == 0) return nullptr;
-  any.release();
-  return std::unique_ptr<octomap::OcTree>(octree);
+  std::string reason;  // unreadable: rebuilt
+  return terrain::read_octree_file(path, false, reason);
 }
 
 // Written to a temporary name and renamed: a reader never sees half a file. Best effort.

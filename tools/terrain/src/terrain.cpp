@@ -275,23 +275,52 @@ std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const Octr
 
 std::unique_ptr<octomap::OcTree> load_octree(const std::string& path, std::string& error) {
   const bool binary = path.size() > 3 && path.substr(path.size() - 3) == ".bt";
-  std::unique_ptr<octomap::OcTree> tree;
-  if (binary) {
-    tree = std::make_unique<octomap::OcTree>(0.1);
-    if (!tree->readBinary(path)) {
-      error = path + ": not a readable binary OctoMap (.bt)";
-      return nullptr;
-    }
-    return tree;
-  }
-  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path));
-  auto* octree = dynamic_cast<octomap::OcTree*>(any.get());
-  if (!octree) {
-    error = path + ": not a readable OcTree (.ot) file";
+  return read_octree_file(path, binary, error);
+}
+
+// The .ot and .bt formats (AbstractOcTree::write, AbstractOccupancyOcTree::writeBinary):
+// a first line "# Octomap OcTree file" or "# Octomap OcTree binary file", comment lines,
+// then "id OcTree", "size n", "res r" in any order, "data", and the nodes. Read here
+// rather than by OctoMap's readers, which Debian's build (without NDEBUG) makes print
+// "Reading octree type ..." and "Done (...)" on stderr, and which print errors of their
+// own.
+std::unique_ptr<octomap::OcTree> read_octree_file(const std::string& path, bool binary,
+                                                  std::string& error) {
+  const char* kind = binary ? "binary OctoMap (.bt)" : "OcTree (.ot) file";
+  const char* magic = binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file";
+  std::ifstream file(path, std::ios::binary);
+  std::string line;
+  if (!file || !std::getline(file, line) || line.rfind(magic, 0) != 0) {
+    error = path + ": not a readable " + kind;
     return nullptr;
   }
-  any.release();
-  return std::unique_ptr<octomap::OcTree>(octree);
+  std::string id;
+  double resolution = 0.0;
+  bool data = false;
+  while (!data && std::getline(file, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "id") words >> id;
+    if (key == "res") words >> resolution;
+    data = key == "data";
+  }
+  if (!data || id != "OcTree" || !(resolution > 0.0) || !std::isfinite(resolution)) {
+    error = path + ": not a readable " + kind + " (header: id " + (id.empty() ? "?" : id) +
+            ", res " + std::to_string(resolution) + ")";
+    return nullptr;
+  }
+  auto tree = std::make_unique<octomap::OcTree>(resolution);
+  if (binary)
+    tree->readBinaryData(file);
+  else
+    tree->readData(file);
+  if (!file || tree->size() == 0) {
+    error = path + ": its OcTree data is truncated or empty";
+    return nullptr;
+  }
+  return tree;
 }
 
 }  // namespace dmoc::terrain

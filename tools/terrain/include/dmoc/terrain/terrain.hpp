@@ -70,5 +70,9 @@ std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const Octr
 
 /// Loads a .bt (binary) or .ot (full) OctoMap as it is; nullptr and error on failure.
 std::unique_ptr<octomap::OcTree> load_octree(const std::string& path, std::string& error);
+/// An OcTree file, binary (.bt) or full (.ot), read without OctoMap's own readers (which
+/// print on stderr in Debian's build); nullptr and a reason in error when it is not one.
+std::unique_ptr<octomap::OcTree> read_octree_file(const std::string& path, bool binary,
+                                                  std::string& error);
 
 }  // namespace dmoc::terrain
