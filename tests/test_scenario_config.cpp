@@ -154,6 +154,31 @@ TEST(ScenarioConfig, SolverRejectsATrajectoryLargerThanItsWorkspace) {
 
 namespace {
 
+TEST(ScenarioConfig, AGivenMapsDistanceFieldIsOnTheMapsOwnGrid) {
+  // A map at 0.3 m (a floor of occupied voxels): without a `resolution` the field takes
+  // the map's; with one, the scenario's.
+  octomap::OcTree floor(0.3);
+  for (double x = -6.0; x <= 126.0; x += 0.3)
+    for (double y = -26.0; y <= 26.0; y += 0.3)
+      floor.updateNode(octomap::point3d(x, y, -2.0), true);
+  const std::string map = ::testing::TempDir() + "/dmoc-floor-0.3.bt";
+  ASSERT_TRUE(floor.writeBinary(map));
+  std::string text = read(kScenarios + "canyon.yaml");
+  text = replace(text,
+                 "    canyon: {length: 120.0, width: 14.0, depth: 25.0, bends: 2, amplitude: 12.0, "
+                 "roughness: 1.0, seed: 3}",
+                 "    map: " + map);
+  const std::string own = replace(text, "    resolution: 0.5\n", "");
+  config::Scenario scenario;
+  const config::LoadResult loaded = config::parse_scenario(own, "own.yaml", kScenarios, scenario);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  EXPECT_NEAR(scenario.field->grid().resolution, 0.3, 1e-9);
+  config::Scenario asked;
+  ASSERT_TRUE(config::parse_scenario(text, "asked.yaml", kScenarios, asked).ok);
+  EXPECT_NEAR(asked.field->grid().resolution, 0.5, 1e-9);
+  std::filesystem::remove(map);
+}
+
 TEST(ScenarioConfig, ABuiltTerrainIsCachedAndReadBackUnchanged) {
   const std::string cache = ::testing::TempDir() + "/dmoc-map-cache-test";
   std::filesystem::remove_all(cache);

@@ -287,6 +287,8 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     std::string error;
     tree = terrain::load_octree(resolve(node["map"].as<std::string>()), error);
     if (!tree) fail(node["map"], key + ".map", error);
+    // The distance field on the map's own grid unless the scenario asks for another.
+    if (!node["resolution"]) options.resolution = tree->getResolution();
   }
   if (!cached.empty() && !out.map_from_cache) write_cached(cached, *tree);
   out.map_build_seconds = seconds_since(start);
