@@ -29,7 +29,8 @@ add_library(dmoc_planner
   src/exact_check.cpp
   src/defect_check.cpp
   src/reintegrate.cpp
-  src/receding_horizon.cpp)
+  src/receding_horizon.cpp
+  src/receding_horizon_window.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
 target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:include>)
