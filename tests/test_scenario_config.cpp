@@ -154,6 +154,19 @@ TEST(ScenarioConfig, SolverRejectsATrajectoryLargerThanItsWorkspace) {
 
 namespace {
 
+TEST(ScenarioConfig, AZRangeThatCutsTheTerrainIsAWarning) {
+  // (The shipped canyon fits: ABuiltTerrainIsCachedAndReadBackUnchanged.)
+  const std::string canyon = read(kScenarios + "canyon.yaml");
+  config::Scenario cut;
+  const auto loaded =
+      config::parse_scenario(replace(canyon, "z_range: [-3.0, 30.0]", "z_range: [-3.0, 12.0]"),
+                             "cut.yaml", kScenarios, cut);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  ASSERT_EQ(cut.warnings.size(), 1u);
+  EXPECT_NE(cut.warnings[0].find("the z range [-3.00, 12.00] m cuts"), std::string::npos)
+      << cut.warnings[0];
+}
+
 TEST(ScenarioConfig, AGivenMapsDistanceFieldIsOnTheMapsOwnGrid) {
   // A map at 0.3 m (a floor of occupied voxels): without a `resolution` the field takes
   // the map's; with one, the scenario's.
@@ -188,6 +201,7 @@ TEST(ScenarioConfig, ABuiltTerrainIsCachedAndReadBackUnchanged) {
   const std::string canyon = kScenarios + "canyon.yaml";
   ASSERT_TRUE(config::load_scenario(canyon, built, options).ok);
   EXPECT_FALSE(built.map_from_cache);
+  EXPECT_TRUE(built.warnings.empty());  // its rim (25 m) is inside its z range [-3, 30]
   ASSERT_TRUE(config::load_scenario(canyon, cached, options).ok);
   EXPECT_TRUE(cached.map_from_cache);
   ASSERT_TRUE(config::load_scenario(canyon, fresh).ok);  // no cache: built again

@@ -104,6 +104,29 @@ TEST(Terrain, OctreeHasGroundBelowAndFreeSpaceAbove) {
   EXPECT_TRUE(known_free(11.25, 25.25, 15.75));
 }
 
+TEST(Terrain, AZRangeThatCutsTheTerrainIsToldWithTheNumbers) {
+  terrain::HeightGrid grid;
+  grid.columns = 4;
+  grid.rows = 1;
+  grid.z = {-4.0, 0.0, 5.0, 12.0};
+  terrain::OctreeOptions options;
+  options.z_min = -2.0;
+  options.z_max = 10.0;
+  const terrain::ZRangeFit fit = terrain::fit_z_range(grid, options);
+  EXPECT_EQ(fit.cells, 4);
+  EXPECT_EQ(fit.cells_above, 1);
+  EXPECT_EQ(fit.cells_below, 1);
+  EXPECT_EQ(fit.lowest, -4.0);
+  EXPECT_EQ(fit.highest, 12.0);
+  EXPECT_EQ(terrain::z_range_warning(fit, options),
+            "the terrain spans z in [-4.00, 12.00] m; the z range [-2.00, 10.00] m cuts 1 of 4 "
+            "cells flat at z_max and leaves 1 without ground (below z_min)");
+  options.z_min = -5.0;
+  options.z_max = 40.0;
+  EXPECT_FALSE(terrain::fit_z_range(grid, options).clipped());
+  EXPECT_EQ(terrain::z_range_warning(terrain::fit_z_range(grid, options), options), "");
+}
+
 TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
   terrain::HeightGrid grid;
   ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);

@@ -146,6 +146,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-planner: %s\n", loaded.error.c_str());
     return 2;
   }
+  for (const std::string& warning : scenario.warnings)
+    std::fprintf(stderr, "dmoc-planner: warning: %s\n", warning.c_str());
   if (scenario.problem.transcription != planner::Transcription::cayley_dmoc) {
     std::fprintf(stderr,
                  "dmoc-planner: the scenario's transcription %s is for offline solves; the "

@@ -217,6 +217,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-solve: %s\n", loaded.error.c_str());
     return 2;
   }
+  for (const std::string& warning : scenario.warnings)
+    std::fprintf(stderr, "dmoc-solve: warning: %s\n", warning.c_str());
   ProblemDefinition& problem = scenario.problem;
   if (options.N > 0) problem.N = options.N;
   if (!options.end_conditions.empty()) {

@@ -305,6 +305,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "dmoc-study: %s\n", loaded.error.c_str());
       return 2;
     }
+    for (const std::string& warning : scenario.warnings)
+      std::fprintf(stderr, "dmoc-study: warning: %s\n", warning.c_str());
     json entry = {{"name", scenario.name}, {"variants", json::array()}};
     std::printf("\n## %s\n", scenario.name.c_str());
     for (const Variant& v : variants) {

@@ -90,6 +90,9 @@ int main(int argc, char** argv) {
                      parsed.nodata_cells);
       }
     }
+    const std::string clipped =
+        dmoc::terrain::z_range_warning(dmoc::terrain::fit_z_range(grid, options), options);
+    if (!clipped.empty()) std::fprintf(stderr, "dmoc-terrain: warning: %s\n", clipped.c_str());
     tree = dmoc::terrain::build_octree(grid, options);
   }
   if (!tree->writeBinary(output)) {

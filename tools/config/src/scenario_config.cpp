@@ -276,12 +276,19 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     if (!(canyon.length > 0 && canyon.width > 0 && canyon.depth > 0 && canyon.bends >= 0)) {
       fail(c, k, "need length, width, depth > 0 and bends >= 0");
     }
-    tree = terrain::build_octree(terrain::make_canyon(canyon), options);
+    const terrain::HeightGrid grid = terrain::make_canyon(canyon);
+    const std::string clipped =
+        terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
+    if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
+    tree = terrain::build_octree(grid, options);
   } else if (const YAML::Node asc = node["asc"]) {
     terrain::HeightGrid grid;
     const terrain::ParseResult parsed =
         terrain::load_esri_ascii(resolve(asc.as<std::string>()), grid);
     if (!parsed.ok) fail(asc, key + ".asc", parsed.error);
+    const std::string clipped =
+        terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
+    if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
     tree = terrain::build_octree(grid, options);
   } else {
     std::string error;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -247,6 +248,30 @@ HeightGrid make_canyon(const CanyonParameters& c) {
     }
   }
   return grid;
+}
+
+ZRangeFit fit_z_range(const HeightGrid& grid, const OctreeOptions& options) {
+  ZRangeFit fit;
+  for (double z : grid.z) {
+    if (fit.cells == 0) fit.lowest = fit.highest = z;
+    fit.lowest = std::min(fit.lowest, z);
+    fit.highest = std::max(fit.highest, z);
+    fit.cells_above += z > options.z_max ? 1 : 0;
+    fit.cells_below += z < options.z_min ? 1 : 0;
+    ++fit.cells;
+  }
+  return fit;
+}
+
+std::string z_range_warning(const ZRangeFit& fit, const OctreeOptions& options) {
+  if (!fit.clipped()) return "";
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the terrain spans z in [%.2f, %.2f] m; the z range [%.2f, %.2f] m cuts %d of "
+                "%d cells flat at z_max and leaves %d without ground (below z_min)",
+                fit.lowest, fit.highest, options.z_min, options.z_max, fit.cells_above, fit.cells,
+                fit.cells_below);
+  return text;
 }
 
 std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const OctreeOptions& o) {

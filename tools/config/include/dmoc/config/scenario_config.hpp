@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dmoc/config/vehicle_config.hpp"
 #include "dmoc/planner/distance_field.hpp"
@@ -28,6 +29,9 @@ struct Scenario {
   double map_build_seconds = 0.0;
   double field_build_seconds = 0.0;
   bool map_from_cache = false;  ///< the map was read from LoadOptions::map_cache
+  /// What loaded but may not be what was meant, e.g. a z range that cuts the terrain
+  /// (given when the map is built, not when it is read from the cache). Tools print them.
+  std::vector<std::string> warnings;
 };
 
 struct LoadOptions {

@@ -68,6 +68,18 @@ struct OctreeOptions {
 /// Ground below the surface occupied, space above it free, over the vertical extent.
 std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const OctreeOptions& options);
 
+/// How a height grid fits the vertical extent of a build: cells whose ground lies above
+/// z_max (cut flat there) or below z_min (no ground built).
+struct ZRangeFit {
+  int cells = 0, cells_above = 0, cells_below = 0;
+  double lowest = 0.0, highest = 0.0;  ///< the grid's heights (m)
+  bool clipped() const { return cells_above + cells_below > 0; }
+};
+ZRangeFit fit_z_range(const HeightGrid& grid, const OctreeOptions& options);
+/// "the terrain spans z in [lowest, highest] m; the z range [z_min, z_max] cuts n cells
+/// flat at z_max and leaves m without ground below z_min", or "" when it fits.
+std::string z_range_warning(const ZRangeFit& fit, const OctreeOptions& options);
+
 /// Loads a .bt (binary) or .ot (full) OctoMap as it is; nullptr and error on failure.
 std::unique_ptr<octomap::OcTree> load_octree(const std::string& path, std::string& error);
 /// An OcTree file, binary (.bt) or full (.ot), read without OctoMap's own readers (which
