@@ -167,6 +167,26 @@ TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
   EXPECT_NE(error.find("truncated"), std::string::npos) << error;
 }
 
+TEST(Terrain, OctreeDataThatWouldRecurseWithoutEndIsRefused) {
+  // OctoMap's readers recurse on the bytes they are given: every child flag set, cut
+  // short, recursed without end (a stack overflow under ASan). Checked first instead.
+  const std::string all_children_ot(5 * 10, '\xff');  // 10 nodes of 4 + 1 bytes
+  EXPECT_STREQ(terrain::check_octree_data(all_children_ot, false), "truncated");
+  const std::string all_children_bt(2 * 10, '\xff');
+  EXPECT_STREQ(terrain::check_octree_data(all_children_bt, true), "truncated");
+  // A chain of nodes with one child each, 20 deep: deeper than a tree of depth 16.
+  std::string chain;
+  for (int i = 0; i < 20; ++i)
+    chain += std::string(4, '\0') + '\x01';
+  chain += std::string(5, '\0');
+  EXPECT_STREQ(terrain::check_octree_data(chain, false), "deeper than an OcTree can be");
+  // A whole tree: a root with two leaf children (.ot), and a binary root of leaves only.
+  const std::string whole = std::string(4, '\0') + '\x03' + std::string(10, '\0');
+  EXPECT_EQ(terrain::check_octree_data(whole, false), nullptr);
+  EXPECT_EQ(terrain::check_octree_data(std::string("\x55\x5a", 2), true), nullptr);
+  EXPECT_STREQ(terrain::check_octree_data("", true), "truncated");
+}
+
 TEST(Terrain, CanyonHasAFloorWallsAndBends) {
   terrain::CanyonParameters canyon;
   const terrain::HeightGrid grid = terrain::make_canyon(canyon);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 
@@ -336,16 +337,64 @@ std::unique_ptr<octomap::OcTree> read_octree_file(const std::string& path, bool 
             ", res " + std::to_string(resolution) + ")";
     return nullptr;
   }
+  // OctoMap's data readers recurse on whatever bytes they get: a truncated or crafted file
+  // recurses without end. The structure is checked first, without recursion.
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const char* problem = check_octree_data(bytes, binary);
+  if (problem) {
+    error = path + ": its OcTree data is " + problem;
+    return nullptr;
+  }
   auto tree = std::make_unique<octomap::OcTree>(resolution);
+  std::istringstream data_stream(bytes);
   if (binary)
-    tree->readBinaryData(file);
+    tree->readBinaryData(data_stream);
   else
-    tree->readData(file);
-  if (!file || tree->size() == 0) {
+    tree->readData(data_stream);
+  if (!data_stream || tree->size() == 0) {
     error = path + ": its OcTree data is truncated or empty";
     return nullptr;
   }
   return tree;
+}
+
+// Walks the nodes in OctoMap's pre-order, with an explicit stack: .ot nodes are a float
+// log-odds and a byte of child flags; .bt nodes are two bytes of 2-bit child codes (3: the
+// child has children, read next). nullptr when the data is whole and at most 16 deep.
+const char* check_octree_data(const std::string& bytes, bool binary) {
+  constexpr int kMaxDepth = 16;  // OctoMap's tree depth
+  const std::size_t node_size = binary ? 2 : sizeof(float) + 1;
+  std::size_t position = 0;
+  int pending[kMaxDepth + 1];  // children still to read, per open level
+  int depth = 0;
+  auto read_node = [&]() -> const char* {
+    if (position + node_size > bytes.size()) return "truncated";
+    int children = 0;
+    if (binary) {
+      for (int b = 0; b < 2; ++b) {
+        const unsigned code = static_cast<unsigned char>(bytes[position + b]);
+        for (int i = 0; i < 4; ++i)
+          children += ((code >> (2 * i)) & 3u) == 3u ? 1 : 0;
+      }
+    } else {
+      children = __builtin_popcount(static_cast<unsigned char>(bytes[position + sizeof(float)]));
+    }
+    position += node_size;
+    if (children == 0) return nullptr;
+    if (depth == kMaxDepth) return "deeper than an OcTree can be";
+    pending[depth++] = children;
+    return nullptr;
+  };
+  if (const char* problem = read_node()) return problem;
+  while (depth > 0) {
+    if (pending[depth - 1] == 0) {
+      --depth;
+      continue;
+    }
+    --pending[depth - 1];
+    if (const char* problem = read_node()) return problem;
+  }
+  return nullptr;
 }
 
 }  // namespace dmoc::terrain

@@ -86,5 +86,8 @@ std::unique_ptr<octomap::OcTree> load_octree(const std::string& path, std::strin
 /// print on stderr in Debian's build); nullptr and a reason in error when it is not one.
 std::unique_ptr<octomap::OcTree> read_octree_file(const std::string& path, bool binary,
                                                   std::string& error);
+/// The node data after an OcTree file's header checked as OctoMap would read it: nullptr
+/// when whole, else what is wrong ("truncated", "deeper than an OcTree can be").
+const char* check_octree_data(const std::string& bytes, bool binary);
 
 }  // namespace dmoc::terrain
