@@ -13,7 +13,7 @@ import json, sys
 d = json.load(open(sys.argv[1]))
 (a,) = d["scenarios"]
 variants = {v["name"]: v for v in a["variants"]}
-assert set(variants) == {"cayley_dmoc", "cayley_dmoc_average", "trapezoidal"}, variants.keys()
+assert set(variants) == {"cayley_dmoc", "cayley_dmoc_average", "exponential_dmoc", "trapezoidal"}, variants.keys()
 for v in variants.values():
     assert v["reference"]["status"] == "converged" and v["reference"]["N"] == 128, v["reference"]
     assert all(r["status"] == "converged" for r in v["rows"]), [r["status"] for r in v["rows"]]
@@ -26,6 +26,7 @@ def ratio(name):
     rows = {r["N"]: r["replay"]["end_position_m"] for r in variants[name]["rows"]}
     return rows[16] / rows[32]
 assert ratio("cayley_dmoc") > 3.0 and ratio("trapezoidal") > 3.0, (ratio("cayley_dmoc"), ratio("trapezoidal"))
+assert ratio("exponential_dmoc") > 3.0, ratio("exponential_dmoc")
 assert ratio("cayley_dmoc_average") < 2.5, ratio("cayley_dmoc_average")
 # The spin: DMOC conserves the discrete momentum to round-off and its energy error does not
 # grow; RK4's momentum drifts (its error over the run well above its first tenth's).

@@ -26,11 +26,12 @@ const int kSize = offset(kVariables);  // 37
 
 // Gradient of lambda_c . r_reconstruction + lambda_r . r_rotation + lambda_t . r_translation
 // over the stage variables, from the analytic Jacobians.
+template <class Map>
 VectorXd gradient(const Stage& s, const Vector3& lc, const Vector3& lr, const Vector3& lt) {
   dmoc::StageResiduals r;
   dmoc::StageJacobians J;
-  EXPECT_EQ(dmoc::evaluate_stage<dmoc::Cayley>(s.vehicle, s.knots[0], s.knots[1], s.knots[2],
-                                               s.Omega_previous, s.Omega, s.h, r, &J),
+  EXPECT_EQ(dmoc::evaluate_stage<Map>(s.vehicle, s.knots[0], s.knots[1], s.knots[2],
+                                      s.Omega_previous, s.Omega, s.h, r, &J),
             dmoc::Status::ok);
   VectorXd g = VectorXd::Zero(kSize);
   auto add = [&](int v, const MatrixXd& block, const Vector3& lambda) {
@@ -55,6 +56,7 @@ VectorXd gradient(const Stage& s, const Vector3& lc, const Vector3& lr, const Ve
   return g;
 }
 
+template <class Map>
 MatrixXd analytic_hessian(const Stage& s, const Vector3& lc, const Vector3& lr, const Vector3& lt) {
   MatrixXd H = MatrixXd::Zero(kSize, kSize);
   auto add = [&](int v, int w, const MatrixXd& block) {
@@ -64,13 +66,13 @@ MatrixXd analytic_hessian(const Stage& s, const Vector3& lc, const Vector3& lr, 
   const std::array<const Knot*, 3> knots = {&s.knots[0], &s.knots[1], &s.knots[2]};
   // Reconstruction of segment k: a = delta_k, b = delta_{k+1}; -h Omega . lambda.
   const dmoc::ReconstructionHessian c =
-      dmoc::reconstruction_hessian(s.knots[1].R.transpose() * s.knots[2].R, lc);
+      dmoc::reconstruction_hessian<Map>(s.knots[1].R.transpose() * s.knots[2].R, lc);
   add(R1, R1, c.d_aa);
   add(R1, R2, c.d_ab);
   add(R2, R2, c.d_bb);
   add(Omega, h, -lc);
   dmoc::RotationHessian r;
-  dmoc::rotation_hessian(s.vehicle, knots, s.Omega_previous, s.Omega, s.h, lr, r);
+  dmoc::rotation_hessian<Map>(s.vehicle, knots, s.Omega_previous, s.Omega, s.h, lr, r);
   add(Omega_previous, Omega_previous, r.d_Omega_previous_Omega_previous);
   add(Omega, Omega, r.d_Omega_Omega);
   add(Omega_previous, h, r.d_Omega_previous_h);
@@ -100,7 +102,15 @@ MatrixXd analytic_hessian(const Stage& s, const Vector3& lc, const Vector3& lr, 
   return H;
 }
 
-TEST(DiscreteHessians, LagrangianHessianMatchesDifferencesOfAnalyticGradients) {
+template <class Map>
+class DiscreteHessians : public ::testing::Test {};
+using Maps = ::testing::Types<dmoc::Cayley, dmoc::Exponential>;
+TYPED_TEST_SUITE(DiscreteHessians, Maps);
+
+// tau = cay, and tau = exp (whose momentum term needs D'' of dexp^-1's coefficient: the
+// stages' h |Omega| reach ~1, across the switch from series to closed form at 1).
+TYPED_TEST(DiscreteHessians, LagrangianHessianMatchesDifferencesOfAnalyticGradients) {
+  using Map = TypeParam;
   std::mt19937 random(77);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   const double e = 1e-5;
@@ -112,13 +122,13 @@ TEST(DiscreteHessians, LagrangianHessianMatchesDifferencesOfAnalyticGradients) {
     MatrixXd numeric(kSize, kSize);
     for (int v = 0; v < kVariables; ++v) {
       for (int i = 0; i < dimension(v); ++i) {
-        numeric.col(offset(v) + i) = (gradient(perturbed(s, v, i, e), lc, lr, lt) -
-                                      gradient(perturbed(s, v, i, -e), lc, lr, lt)) /
+        numeric.col(offset(v) + i) = (gradient<Map>(perturbed(s, v, i, e), lc, lr, lt) -
+                                      gradient<Map>(perturbed(s, v, i, -e), lc, lr, lt)) /
                                      (2 * e);
       }
     }
     const MatrixXd symmetric = 0.5 * (numeric + numeric.transpose());
-    const MatrixXd analytic = analytic_hessian(s, lc, lr, lt);
+    const MatrixXd analytic = analytic_hessian<Map>(s, lc, lr, lt);
     for (int v = 0; v < kVariables; ++v) {
       for (int w = v; w < kVariables; ++w) {
         const MatrixXd a = analytic.block(offset(v), offset(w), dimension(v), dimension(w));

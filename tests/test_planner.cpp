@@ -67,9 +67,9 @@ Trajectory disturbed_guess(const TrajectoryNlp& nlp, std::mt19937& random) {
     knot.p += 0.3 * Vector3(uniform(random), uniform(random), uniform(random));
     knot.u += Vector2(2.0 * uniform(random), 0.5 * uniform(random));
     knot.alpha += 0.2 * Vector2(uniform(random), uniform(random));
-    if (k < x.N || x.knot_velocities)
+    if (k < x.N || x.knot_velocities())
       x.Omega[k] = Vector3(uniform(random), uniform(random), uniform(random));
-    if (x.knot_velocities) x.v[k] += Vector3(uniform(random), uniform(random), uniform(random));
+    if (x.knot_velocities()) x.v[k] += Vector3(uniform(random), uniform(random), uniform(random));
   }
   return x;
 }
@@ -120,10 +120,13 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
     Q.boundary.alpha_initial = Vector2(0.05, -0.02);
     Q.duration = 3.0;
     Q.hold_duration = true;
-    ProblemDefinition P_collocation = P, Q_collocation = Q;
+    ProblemDefinition P_collocation = P, Q_collocation = Q, P_exponential = P, Q_exponential = Q;
     P_collocation.transcription = Transcription::trapezoidal;
     Q_collocation.transcription = Transcription::trapezoidal;
-    for (const ProblemDefinition& problem : {P, Q, P_collocation, Q_collocation}) {
+    P_exponential.transcription = Transcription::exponential_dmoc;
+    Q_exponential.transcription = Transcription::exponential_dmoc;
+    for (const ProblemDefinition& problem :
+         {P, Q, P_collocation, Q_collocation, P_exponential, Q_exponential}) {
       SCOPED_TRACE(to_string(problem.transcription));
       TrajectoryNlp nlp(problem);
       const Trajectory x = disturbed_guess(nlp, random);
@@ -144,8 +147,8 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
   }
 }
 
-// The end conditions of Cayley DMOC (the paper's average velocities or exact ones), and
-// trapezoidal collocation.
+// The end conditions of Cayley DMOC (the paper's average velocities or exact ones),
+// exponential-map DMOC (exact ends) and trapezoidal collocation.
 class PlannerHessian : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
@@ -157,6 +160,7 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   P.boundary.exact_initial_velocity = GetParam() != "average";
   P.boundary.exact_final_velocity = GetParam() != "average";
   if (GetParam() == "trapezoidal") P.transcription = Transcription::trapezoidal;
+  if (GetParam() == "exponential") P.transcription = Transcription::exponential_dmoc;
   P.boundary.Omega_initial = Vector3(0.3, -0.2, 0.5);
   P.boundary.velocity_initial = Vector3(1.0, -0.5, 0.3);
   P.boundary.Omega_final = Vector3(-0.1, 0.4, 0.2);
@@ -207,7 +211,7 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Transcriptions, PlannerHessian,
-                         ::testing::Values("average", "exact", "trapezoidal"),
+                         ::testing::Values("average", "exact", "exponential", "trapezoidal"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(PlannerNlp, TrapezoidEffortPenalizesTheAlternatingMode) {

@@ -264,11 +264,11 @@ TEST(RecedingHorizon, PlansAreCayleyDmocWhateverTheScenariosTranscription) {
   RecedingHorizonPlanner planner(base, options);
   ContinuousState state;
   ASSERT_EQ(planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0).source, PlanSource::new_plan);
-  EXPECT_FALSE(planner.plan().knot_velocities);
+  EXPECT_FALSE(planner.plan().knot_velocities());
   EXPECT_EQ(planner.plan().N, options.full_N);
   const ReplanResult window = planner.replan(state, 0.05);
   EXPECT_EQ(window.source, PlanSource::new_plan);
-  EXPECT_FALSE(planner.plan().knot_velocities);
+  EXPECT_FALSE(planner.plan().knot_velocities());
   EXPECT_LT(window.dynamics_residual, 1e-6);
 }
 

@@ -76,7 +76,8 @@ TEST(ScenarioConfig, ShippedScenariosMatchTheIssue) {
   EXPECT_EQ(collocation.problem.transcription, planner::Transcription::trapezoidal);
   const auto unknown =
       parse_b(replace(text, "  N: 16", "  N: 16\n  transcription: simpson"), collocation);
-  EXPECT_NE(unknown.error.find("scenario.transcription: expected cayley_dmoc or trapezoidal"),
+  EXPECT_NE(unknown.error.find(
+                "scenario.transcription: expected cayley_dmoc, exponential_dmoc or trapezoidal"),
             std::string::npos)
       << unknown.error;
 }

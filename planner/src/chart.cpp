@@ -60,7 +60,7 @@ void Chart::to_trajectory(std::span<const double> coordinates, Trajectory& x) co
   const VariableLayout& v = nlp_.variables();
   const int N = reference_.N;
   x.N = N;
-  x.knot_velocities = v.knot_velocities();
+  x.transcription = nlp_.problem().transcription;
   for (int k = 0; k <= N; ++k) {
     Knot& knot = x.knots[k];
     const double* c = coordinates.data();
@@ -69,9 +69,9 @@ void Chart::to_trajectory(std::span<const double> coordinates, Trajectory& x) co
     knot.p = Vector3(c[v.p(k)], c[v.p(k) + 1], c[v.p(k) + 2]);
     knot.u = Vector2(c[v.u(k)], c[v.u(k) + 1]);
     knot.alpha = Vector2(c[v.alpha(k)], c[v.alpha(k) + 1]);
-    if (k < N || x.knot_velocities)
+    if (k < N || x.knot_velocities())
       x.Omega[k] = Vector3(c[v.Omega(k)], c[v.Omega(k) + 1], c[v.Omega(k) + 2]);
-    if (x.knot_velocities) x.v[k] = Vector3(c[v.v(k)], c[v.v(k) + 1], c[v.v(k) + 2]);
+    if (x.knot_velocities()) x.v[k] = Vector3(c[v.v(k)], c[v.v(k) + 1], c[v.v(k) + 2]);
   }
   x.h = coordinates[v.h()];
 }

@@ -81,7 +81,7 @@ RowSignature row_signature(const ProblemDefinition& P) {
   RowSignature s;
   s.N = P.N;
   s.transcription = P.transcription;
-  const bool dmoc = P.transcription == Transcription::cayley_dmoc;
+  const bool dmoc = P.transcription != Transcription::trapezoidal;
   auto set = [&](RowFamily family, int rows) { s.rows[index_of(family)] = rows; };
   const BoundaryConditions& bc = P.boundary;
   set(RowFamily::initial_rotation, 3);
@@ -118,7 +118,7 @@ void ConstraintRows::append(RowFamily family, int index) {
   if (!signature_.has(family)) return;
   int size = signature_.rows_of(family);
   if (family == RowFamily::dynamics && index == 0 &&
-      signature_.transcription == Transcription::cayley_dmoc)
+      signature_.transcription != Transcription::trapezoidal)
     size = 3;  // no stage at knot 0
   const bool inequality = is_inequality(family);
   int& count = inequality ? inequality_count_ : equality_count_;

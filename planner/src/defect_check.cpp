@@ -81,23 +81,19 @@ DefectCheckResult check_collocation_defects(const HelicopterParameters& vehicle,
 
 }  // namespace
 
-DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
-                                const DefectCheckOptions& options) {
+namespace {
+
+template <class Map>
+DefectCheckResult dmoc_defects(const HelicopterParameters& vehicle, const Trajectory& x,
+                               const DefectCheckOptions& options, int substeps, double dt) {
   DefectCheckResult result;
-  if (x.N < 1 || x.N > x.capacity() || !(x.h > 0.0) || !std::isfinite(x.h) || !(options.dt > 0.0)) {
-    result.status = Status::invalid_size;
-    return result;
-  }
-  const int substeps = std::max(1, static_cast<int>(std::ceil(x.h / options.dt - 1e-9)));
-  const double dt = x.h / substeps;
-  if (x.knot_velocities) return check_collocation_defects(vehicle, x, options, substeps, dt);
   // A knot's velocities are those its segments carry into it: from the segment before
   // (the start's from segment 0), compared at the end with the segment after (the last
   // knot's with the last segment). On the discrete equations (16), (17) the two agree, so
   // a segment's defect is how far the continuous motion leaves the discrete one; a knot
   // off those equations shows as a defect of the segments on both sides.
   SegmentVelocities current =
-      segment_velocities<Cayley>(vehicle, x.knots[0], x.knots[1], x.Omega[0], x.h);
+      segment_velocities<Map>(vehicle, x.knots[0], x.knots[1], x.Omega[0], x.h);
   Vector3 v_start = current.v_start, Omega_start = current.Omega_start;
   for (int k = 0; k < x.N; ++k) {
     const Knot& a = x.knots[k];
@@ -105,7 +101,7 @@ DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Traje
     Vector3 v_end = current.v_end, Omega_end = current.Omega_end;
     SegmentVelocities next;
     if (k + 1 < x.N) {
-      next = segment_velocities<Cayley>(vehicle, b, x.knots[k + 2], x.Omega[k + 1], x.h);
+      next = segment_velocities<Map>(vehicle, b, x.knots[k + 2], x.Omega[k + 1], x.h);
       v_end = next.v_start;
       Omega_end = next.Omega_start;
     }
@@ -119,6 +115,23 @@ DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Traje
   result.ok = result.max_position <= options.position_tolerance &&
               result.max_attitude <= options.attitude_tolerance;
   return result;
+}
+
+}  // namespace
+
+DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
+                                const DefectCheckOptions& options) {
+  DefectCheckResult result;
+  if (x.N < 1 || x.N > x.capacity() || !(x.h > 0.0) || !std::isfinite(x.h) || !(options.dt > 0.0)) {
+    result.status = Status::invalid_size;
+    return result;
+  }
+  const int substeps = std::max(1, static_cast<int>(std::ceil(x.h / options.dt - 1e-9)));
+  const double dt = x.h / substeps;
+  if (x.knot_velocities()) return check_collocation_defects(vehicle, x, options, substeps, dt);
+  if (x.transcription == Transcription::exponential_dmoc)
+    return dmoc_defects<Exponential>(vehicle, x, options, substeps, dt);
+  return dmoc_defects<Cayley>(vehicle, x, options, substeps, dt);
 }
 
 ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Trajectory& x,
@@ -147,7 +160,7 @@ ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Traject
   if (flown) {
     flown->N = x.N;
     flown->h = x.h;
-    flown->knot_velocities = true;
+    flown->transcription = Transcription::trapezoidal;  // velocities at the knots
   }
   record(0);
   for (int k = 0; k < x.N; ++k) {

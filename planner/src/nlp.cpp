@@ -64,11 +64,11 @@ void Trajectory::assign(const Trajectory& other) {
   h = other.h;
   for (int k = 0; k <= N; ++k)
     knots[k] = other.knots[k];
-  knot_velocities = other.knot_velocities;
-  const int rates = knot_velocities ? N + 1 : N;
+  transcription = other.transcription;
+  const int rates = knot_velocities() ? N + 1 : N;
   for (int k = 0; k < rates; ++k)
     Omega[k] = other.Omega[k];
-  if (knot_velocities) {
+  if (knot_velocities()) {
     for (int k = 0; k <= N; ++k)
       v[k] = other.v[k];
   }
@@ -78,6 +78,8 @@ const char* to_string(Transcription transcription) {
   switch (transcription) {
     case Transcription::cayley_dmoc:
       return "cayley_dmoc";
+    case Transcription::exponential_dmoc:
+      return "exponential_dmoc";
     case Transcription::trapezoidal:
       return "trapezoidal";
   }
@@ -173,7 +175,7 @@ void TrajectoryNlp::retract(const Trajectory& from, std::span<const double> dx, 
   const int N = problem_.N;
   const bool velocities = variables_.knot_velocities();
   to.N = N;
-  to.knot_velocities = velocities;
+  to.transcription = problem_.transcription;
   auto segment3 = [&](int offset) { return Vector3(dx[offset], dx[offset + 1], dx[offset + 2]); };
   auto segment2 = [&](int offset) { return Vector2(dx[offset], dx[offset + 1]); };
   for (int k = 0; k <= N; ++k) {
@@ -218,18 +220,18 @@ Status TrajectoryNlp::evaluate_initial_rows(const Trajectory& x, std::span<doubl
 }
 
 // (10), (16), h (17) at every segment (constraint_rows.hpp, kDynamics*).
+template <class Map>
 Status TrajectoryNlp::write_dmoc_values(const Trajectory& x, std::span<double> c) const {
   const ProblemDefinition& P = problem_;
   const double h = x.h;
   Vector3 residual;
-  Status status =
-      reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
+  Status status = reconstruction_residual<Map>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual);
   if (status != Status::ok) return status;
   detail::put3(c, rows_.row(RowFamily::dynamics, 0) + kDynamicsReconstruction, residual);
   StageResiduals stage;
   for (int k = 1; k < P.N; ++k) {
-    status = evaluate_stage<Cayley>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
-                                    x.Omega[k - 1], x.Omega[k], h, stage);
+    status = evaluate_stage<Map>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
+                                 x.Omega[k - 1], x.Omega[k], h, stage);
     if (status != Status::ok) return status;
     const int row = rows_.row(RowFamily::dynamics, k);
     detail::put3(c, row + kDynamicsReconstruction, stage.reconstruction);
@@ -248,8 +250,17 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
   using detail::put3;
   Status status = evaluate_initial_rows(x, c);
   if (status != Status::ok) return status;
-  status = P.transcription == Transcription::cayley_dmoc ? write_dmoc_values(x, c)
-                                                         : write_collocation_values(x, c);
+  switch (P.transcription) {
+    case Transcription::cayley_dmoc:
+      status = write_dmoc_values<Cayley>(x, c);
+      break;
+    case Transcription::exponential_dmoc:
+      status = write_dmoc_values<Exponential>(x, c);
+      break;
+    case Transcription::trapezoidal:
+      status = write_collocation_values(x, c);
+      break;
+  }
   if (status != Status::ok) return status;
   put3(c, rows_.row(RowFamily::final_position), x.knots[N].p - bc.p_final);
   if (rows_.has(RowFamily::final_velocity_state)) {
@@ -290,6 +301,7 @@ Status TrajectoryNlp::evaluate_jacobian(const Trajectory& x, std::span<double> v
 }
 
 // The Jacobian of (10), (16), h (17): segment 0's reconstruction, then stages 1..N-1.
+template <class Map>
 void TrajectoryNlp::write_dmoc_jacobian(const Trajectory& x, BlockWriter& w, Status& status) const {
   const ProblemDefinition& P = problem_;
   const VariableLayout& v = variables_;
@@ -304,15 +316,15 @@ void TrajectoryNlp::write_dmoc_jacobian(const Trajectory& x, BlockWriter& w, Sta
   };
   Vector3 residual;
   ReconstructionJacobian reconstruction;
-  Status s = reconstruction_residual<Cayley>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual,
-                                             &reconstruction);
+  Status s = reconstruction_residual<Map>(x.knots[0].R, x.knots[1].R, x.Omega[0], h, residual,
+                                          &reconstruction);
   if (s != Status::ok) status = s;
   write_reconstruction(0, reconstruction);
   StageResiduals stage;
   StageJacobians J;
   for (int k = 1; k < N; ++k) {
-    s = evaluate_stage<Cayley>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1],
-                               x.Omega[k - 1], x.Omega[k], h, stage, &J);
+    s = evaluate_stage<Map>(P.vehicle, x.knots[k - 1], x.knots[k], x.knots[k + 1], x.Omega[k - 1],
+                            x.Omega[k], h, stage, &J);
     if (s != Status::ok) status = s;
     write_reconstruction(k, J.reconstruction);
     const int row = rows_.row(RowFamily::dynamics, k);
@@ -359,10 +371,17 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
     w.block(row + 3, v.h(), -bc.velocity_initial);
   }
 
-  if (P.transcription == Transcription::cayley_dmoc)
-    write_dmoc_jacobian(x, w, status);
-  else
-    write_collocation_jacobian(x, w, status);
+  switch (P.transcription) {
+    case Transcription::cayley_dmoc:
+      write_dmoc_jacobian<Cayley>(x, w, status);
+      break;
+    case Transcription::exponential_dmoc:
+      write_dmoc_jacobian<Exponential>(x, w, status);
+      break;
+    case Transcription::trapezoidal:
+      write_collocation_jacobian(x, w, status);
+      break;
+  }
 
   // Final conditions.
   w.diagonal(rows_.row(RowFamily::final_position), v.p(N), 1.0, 3);
@@ -402,6 +421,7 @@ Status TrajectoryNlp::evaluate_hessian(const Trajectory& x, double sigma, std::s
 }
 
 // The Hessian of the multiplier-weighted (10), (16), h (17).
+template <class Map>
 void TrajectoryNlp::write_dmoc_hessian(const Trajectory& x, std::span<const double> y,
                                        BlockWriter& w) const {
   const ProblemDefinition& P = problem_;
@@ -414,7 +434,7 @@ void TrajectoryNlp::write_dmoc_hessian(const Trajectory& x, std::span<const doub
   for (int k = 0; k < N; ++k) {
     const Vector3 lambda = y3(rows_.row(RowFamily::dynamics, k) + kDynamicsReconstruction);
     const ReconstructionHessian c =
-        reconstruction_hessian(x.knots[k].R.transpose() * x.knots[k + 1].R, lambda);
+        reconstruction_hessian<Map>(x.knots[k].R.transpose() * x.knots[k + 1].R, lambda);
     w.symmetric(v.delta(k), v.delta(k), c.d_aa);
     w.symmetric(v.delta(k), v.delta(k + 1), c.d_ab);
     w.symmetric(v.delta(k + 1), v.delta(k + 1), c.d_bb);
@@ -427,8 +447,8 @@ void TrajectoryNlp::write_dmoc_hessian(const Trajectory& x, std::span<const doub
   for (int k = 1; k < N; ++k) {
     const std::array<const Knot*, 3> knots = {&x.knots[k - 1], &x.knots[k], &x.knots[k + 1]};
     const int row = rows_.row(RowFamily::dynamics, k);
-    rotation_hessian(P.vehicle, knots, x.Omega[k - 1], x.Omega[k], h, y3(row + kDynamicsRotation),
-                     r);
+    rotation_hessian<Map>(P.vehicle, knots, x.Omega[k - 1], x.Omega[k], h,
+                          y3(row + kDynamicsRotation), r);
     const Vector3 lt = y3(row + kDynamicsTranslation);
     translation_hessian(P.vehicle, knots, h, lt, t);
     w.symmetric(v.Omega(k - 1), v.Omega(k - 1), r.d_Omega_previous_Omega_previous);
@@ -463,10 +483,17 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
   if (rows_.has(RowFamily::initial_velocity_exact)) write_end_velocity_hessian(x, false, y, w);
   if (rows_.has(RowFamily::final_velocity_exact)) write_end_velocity_hessian(x, true, y, w);
 
-  if (P.transcription == Transcription::cayley_dmoc)
-    write_dmoc_hessian(x, y, w);
-  else
-    write_collocation_hessian(x, y, w);
+  switch (P.transcription) {
+    case Transcription::cayley_dmoc:
+      write_dmoc_hessian<Cayley>(x, y, w);
+      break;
+    case Transcription::exponential_dmoc:
+      write_dmoc_hessian<Exponential>(x, y, w);
+      break;
+    case Transcription::trapezoidal:
+      write_collocation_hessian(x, y, w);
+      break;
+  }
 
   // Terminal orientation.
   if (bc.terminal_rotation == TerminalRotation::full) {
@@ -531,8 +558,8 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
     x.Omega[k] = Vector3::Zero();
   }
   // Collocation: the knot velocities of the path, the given ones at the ends.
-  x.knot_velocities = variables_.knot_velocities();
-  if (!x.knot_velocities) return;
+  x.transcription = P.transcription;
+  if (!x.knot_velocities()) return;
   for (int k = 1; k < N; ++k)
     x.v[k] = (x.knots[k + 1].p - x.knots[k - 1].p) / (2.0 * x.h);
   x.v[0] = P.boundary.velocity_initial;

@@ -1,4 +1,5 @@
-// Exact end velocities (section IV, "Velocity at the boundary"): instead of taking the
+// Exact end velocities (section IV, "Velocity at the boundary"), for DMOC with tau = cay
+// or exp (dtau^-1 below is the transcription's): instead of taking the
 // first and last segments' average velocities as the given ones, the discrete Legendre
 // transform with the half impulses of the midpoint forces (12), f_0^- at t_0 and
 // f_{N-1}^+ at t_N:
@@ -71,8 +72,13 @@ void TrajectoryNlp::write_end_velocity_values(const Trajectory& x, bool final,
   EndStage s;
   make_stage(P.vehicle, x, final, false, s);
   Vector3 rotation, translation;
-  rotation_residual<Cayley>(P.vehicle.inertia, s.forces, previous_rate(x, s), next_rate(x, s), x.h,
-                            rotation);
+  if (P.transcription == Transcription::exponential_dmoc) {
+    rotation_residual<Exponential>(P.vehicle.inertia, s.forces, previous_rate(x, s),
+                                   next_rate(x, s), x.h, rotation);
+  } else {
+    rotation_residual<Cayley>(P.vehicle.inertia, s.forces, previous_rate(x, s), next_rate(x, s),
+                              x.h, rotation);
+  }
   translation_residual(P.vehicle, s.knots, s.forces, x.h, translation);
   translation += 0.5 * x.h * constant_force(P.vehicle);
   if (final) {
@@ -98,8 +104,13 @@ void TrajectoryNlp::write_end_velocity_jacobian(const Trajectory& x, bool final,
   make_stage(P.vehicle, x, final, true, s);
   Vector3 residual;
   RotationJacobian r;
-  rotation_residual<Cayley>(P.vehicle.inertia, s.forces, previous_rate(x, s), next_rate(x, s), x.h,
-                            residual, &r);
+  if (P.transcription == Transcription::exponential_dmoc) {
+    rotation_residual<Exponential>(P.vehicle.inertia, s.forces, previous_rate(x, s),
+                                   next_rate(x, s), x.h, residual, &r);
+  } else {
+    rotation_residual<Cayley>(P.vehicle.inertia, s.forces, previous_rate(x, s), next_rate(x, s),
+                              x.h, residual, &r);
+  }
   TranslationJacobian t;
   translation_residual(P.vehicle, s.knots, s.forces, x.h, residual, &t);
   const int rotation =
@@ -135,7 +146,11 @@ void TrajectoryNlp::write_end_velocity_hessian(const Trajectory& x, bool final,
   const Vector3 lr(y[rotation], y[rotation + 1], y[rotation + 2]);
   const Vector3 lt(y[translation], y[translation + 1], y[translation + 2]);
   RotationHessian r;
-  rotation_hessian(P.vehicle, s.knots, previous_rate(x, s), next_rate(x, s), x.h, lr, r);
+  if (P.transcription == Transcription::exponential_dmoc)
+    rotation_hessian<Exponential>(P.vehicle, s.knots, previous_rate(x, s), next_rate(x, s), x.h, lr,
+                                  r);
+  else
+    rotation_hessian<Cayley>(P.vehicle, s.knots, previous_rate(x, s), next_rate(x, s), x.h, lr, r);
   TranslationHessian t;
   translation_hessian(P.vehicle, s.knots, x.h, lt, t);
   const int a = s.knot, b = s.knot + 1;

@@ -44,7 +44,7 @@ Knot sample(const Trajectory& x, double t) {
 ContinuousState state_at(const HelicopterParameters& vehicle, const Trajectory& x, double t) {
   const auto [k, s] = locate(x, t);
   const Knot now = sample(x, t);
-  if (x.knot_velocities) {  // collocation: linear between the knots' velocities
+  if (x.knot_velocities()) {  // collocation: linear between the knots' velocities
     ContinuousState state;
     state.R = now.R;
     state.p = now.p;
@@ -53,7 +53,9 @@ ContinuousState state_at(const HelicopterParameters& vehicle, const Trajectory& 
     return state;
   }
   const SegmentVelocities ends =
-      segment_velocities<Cayley>(vehicle, x.knots[k], x.knots[k + 1], x.Omega[k], x.h);
+      x.transcription == Transcription::exponential_dmoc
+          ? segment_velocities<Exponential>(vehicle, x.knots[k], x.knots[k + 1], x.Omega[k], x.h)
+          : segment_velocities<Cayley>(vehicle, x.knots[k], x.knots[k + 1], x.Omega[k], x.h);
   ContinuousState state;
   state.R = now.R;
   state.p = now.p;
@@ -67,8 +69,8 @@ void resample(const Trajectory& x, double t_start, double duration, int N_new, T
   to.h = duration / N_new;
   for (int j = 0; j <= N_new; ++j)
     to.knots[j] = sample(x, t_start + j * to.h);
-  to.knot_velocities = x.knot_velocities;
-  if (x.knot_velocities) {
+  to.transcription = x.transcription;
+  if (x.knot_velocities()) {
     for (int j = 0; j <= N_new; ++j) {
       const auto [k, s] = locate(x, t_start + j * to.h);
       to.Omega[j] = (1.0 - s) * x.Omega[k] + s * x.Omega[k + 1];
@@ -77,7 +79,10 @@ void resample(const Trajectory& x, double t_start, double duration, int N_new, T
     return;
   }
   for (int j = 0; j < N_new; ++j) {
-    to.Omega[j] = so3::cay_inverse(to.knots[j].R.transpose() * to.knots[j + 1].R) / to.h;
+    const Matrix3 Q = to.knots[j].R.transpose() * to.knots[j + 1].R;  // (10) exactly
+    to.Omega[j] =
+        (x.transcription == Transcription::exponential_dmoc ? so3::log(Q) : so3::cay_inverse(Q)) /
+        to.h;
   }
 }
 
@@ -112,7 +117,7 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
       continue;
     }
     if (block.family == RowFamily::dynamics &&
-        b.signature().transcription != Transcription::cayley_dmoc) {
+        b.signature().transcription == Transcription::trapezoidal) {
       // Collocation: every row is the segment's, at its midpoint.
       const double midpoint = (t_start + (block.index + 0.5) * h_new) / h - 0.5;
       for (int part = 0; part < block.size; part += 3)

@@ -58,8 +58,10 @@ int parse(int argc, char** argv, Options& options) {
                       "velocities at both ends: instantaneous, through the discrete Legendre "
                       "transform (exact), or of the end segments as in the paper's (18) (average); "
                       "default: the scenario's (exact unless it says)");
-  command_line.choice("--transcription", options.transcription, {"cayley_dmoc", "trapezoidal"},
-                      "the dynamics' transcription: the paper's DMOC (cayley_dmoc) or trapezoidal "
+  command_line.choice("--transcription", options.transcription,
+                      {"cayley_dmoc", "exponential_dmoc", "trapezoidal"},
+                      "the dynamics' transcription: the paper's DMOC (cayley_dmoc), DMOC with the "
+                      "exponential map (exponential_dmoc) or trapezoidal "
                       "collocation of the continuous equations; default: the scenario's "
                       "(cayley_dmoc unless it says)");
   command_line.option("--refinements", options.refinements,
@@ -227,13 +229,15 @@ int main(int argc, char** argv) {
   }
   if (options.transcription == "trapezoidal") problem.transcription = Transcription::trapezoidal;
   if (options.transcription == "cayley_dmoc") problem.transcription = Transcription::cayley_dmoc;
+  if (options.transcription == "exponential_dmoc")
+    problem.transcription = Transcription::exponential_dmoc;
   if (options.backend == Backend::nlopt && problem.N > 64) {
     std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
     return 2;
   }
 
   // Collocation's end velocities are variables: its end conditions are exact.
-  const bool collocation = problem.transcription != Transcription::cayley_dmoc;
+  const bool collocation = problem.transcription == Transcription::trapezoidal;
   const bool exact = collocation || (problem.boundary.exact_initial_velocity &&
                                      problem.boundary.exact_final_velocity);
   const char* end_conditions = exact                                     ? "exact"

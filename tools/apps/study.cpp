@@ -38,7 +38,7 @@ struct Options {
       "config/scenarios/a_reach.yaml,config/scenarios/b_spheres.yaml,config/scenarios/canyon.yaml";
   std::string N = "8,12,16,24,32,48,64,128";
   int reference_N = 512;
-  std::string variants = "cayley_dmoc,cayley_dmoc_average,trapezoidal";
+  std::string variants = "cayley_dmoc,cayley_dmoc_average,exponential_dmoc,trapezoidal";
   double spin_seconds = 2000.0;
   double spin_h = 0.1;
   std::string json = "out/study/resolution.json";
@@ -56,6 +56,8 @@ bool variant_named(const std::string& name, Variant& variant) {
     variant = {name, Transcription::cayley_dmoc, true};
   else if (name == "cayley_dmoc_average")
     variant = {name, Transcription::cayley_dmoc, false};
+  else if (name == "exponential_dmoc")
+    variant = {name, Transcription::exponential_dmoc, true};
   else if (name == "trapezoidal")
     variant = {name, Transcription::trapezoidal, true};
   else
@@ -264,7 +266,7 @@ int main(int argc, char** argv) {
                       config::kMaxScenarioN);
   command_line.option("--variants", options.variants,
                       "comma-separated: cayley_dmoc (exact ends), cayley_dmoc_average (the "
-                      "paper's ends), trapezoidal");
+                      "paper's ends), exponential_dmoc, trapezoidal");
   command_line.option("--spin-seconds", options.spin_seconds, "length of the torque-free spin", 0.0,
                       1e5);
   command_line.option("--spin-h", options.spin_h, "its step (s)", 1e-4, 1.0);

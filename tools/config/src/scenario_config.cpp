@@ -384,10 +384,13 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     }
     if (const YAML::Node transcription = s["transcription"]) {
       const std::string kind = transcription.IsScalar() ? transcription.as<std::string>() : "";
-      if (kind != "cayley_dmoc" && kind != "trapezoidal")
-        fail(transcription, "scenario.transcription", "expected cayley_dmoc or trapezoidal");
-      P.transcription = kind == "trapezoidal" ? planner::Transcription::trapezoidal
-                                              : planner::Transcription::cayley_dmoc;
+      if (kind != "cayley_dmoc" && kind != "exponential_dmoc" && kind != "trapezoidal") {
+        fail(transcription, "scenario.transcription",
+             "expected cayley_dmoc, exponential_dmoc or trapezoidal");
+      }
+      P.transcription = kind == "trapezoidal"        ? planner::Transcription::trapezoidal
+                        : kind == "exponential_dmoc" ? planner::Transcription::exponential_dmoc
+                                                     : planner::Transcription::cayley_dmoc;
     }
     read_end(required(s, "scenario", "start"), "scenario.start", false, P);
     read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);

@@ -1,8 +1,8 @@
 // Hand-derived second derivatives of the multiplier-weighted residuals lambda . r of
-// eqs. (10), (16) and h (17) for tau = cay, as used by the exact Hessian of the
-// Lagrangian of problem (18). Rotations are perturbed on the right, R cay(delta), and the
-// Hessians are those of the pulled-back functions at delta = 0 (they include the second
-// order term delta^ delta^ / 2 of cay).
+// eqs. (10), (16) and h (17) for tau = cay (and for (10), (16) with tau = exp), as used by the
+// exact Hessian of the Lagrangian of problem (18). Rotations are perturbed on the right, R
+// cay(delta), and the Hessians are those of the pulled-back functions at delta = 0 (they include
+// the second order term delta^ delta^ / 2 of cay).
 #pragma once
 
 #include <array>
@@ -16,13 +16,16 @@ using Vector4 = Eigen::Matrix<double, 4, 1>;
 using Matrix7 = Eigen::Matrix<double, 7, 7>;
 using Vector7 = Eigen::Matrix<double, 7, 1>;
 
-/// Hessian of lambda . cay^-1(cay(-a) Q cay(b)) in (a, b) at 0: the reconstruction (10)
+/// Hessian of lambda . tau^-1(cay(-a) Q cay(b)) in (a, b) at 0: the reconstruction (10)
 /// with a = delta_k, b = delta_{k+1}; also the boundary condition cay^-1(R_ref^T R) (d_bb).
+/// tau = cay (default) or exp (cay and exp agree to second order, so the perturbation
+/// by cay is the same).
 struct ReconstructionHessian {
   Matrix3 d_aa;
   Matrix3 d_ab;  ///< rows a, columns b
   Matrix3 d_bb;
 };
+template <class Map = Cayley>
 ReconstructionHessian reconstruction_hessian(const Matrix3& Q, const Vector3& lambda);
 
 /// Hessian of mu^T cay(delta) v in delta at 0: sym(mu v^T) - (mu . v) I.
@@ -48,6 +51,7 @@ struct RotationHessian {
   std::array<Matrix4, 3> d_control_control;  ///< (u, alpha) x (u, alpha) at knot j
   std::array<Vector4, 3> d_control_h;
 };
+template <class Map = Cayley>
 void rotation_hessian(const HelicopterParameters& parameters,
                       const std::array<const Knot*, 3>& knots, const Vector3& Omega_previous,
                       const Vector3& Omega, double h, const Vector3& lambda,

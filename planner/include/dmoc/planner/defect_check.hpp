@@ -33,7 +33,7 @@ struct DefectCheckResult {
 
 /// The largest one-segment defects of plan x in the vehicle's model (external_force
 /// included). Cayley DMOC: the knots' velocities from the discrete Legendre transform;
-/// collocation (x.knot_velocities): the knots' own.
+/// collocation (x.knot_velocities()): the knots' own.
 DefectCheckResult check_defects(const HelicopterParameters& vehicle, const Trajectory& x,
                                 const DefectCheckOptions& options = {});
 
@@ -51,7 +51,8 @@ struct ReplayResult {
 /// rest), compared with the knots: how far a vehicle that applies the plan's controls
 /// ends from the plan. Errors accumulate over segments, unlike check_defects. flown
 /// (optional, capacity >= x.N): the flown path at the knot times, with the plan's
-/// controls and the vehicle's velocities (knot_velocities), e.g. for its clearance.
+/// controls and the vehicle's velocities at the knots (as a collocation trajectory), e.g.
+/// for its clearance.
 ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Trajectory& x,
                               const ContinuousState& initial, double dt = 1e-3,
                               Trajectory* flown = nullptr);

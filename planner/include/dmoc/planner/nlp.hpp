@@ -125,10 +125,13 @@ class TrajectoryNlp {
 
  private:
   void write_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
-  // The dynamics rows of each transcription: Cayley DMOC (nlp.cpp), collocation
+  // The dynamics rows of each transcription: DMOC with tau = Map (nlp.cpp), collocation
   // (nlp_collocation.cpp).
+  template <class Map>
   Status write_dmoc_values(const Trajectory& x, std::span<double> c) const;
+  template <class Map>
   void write_dmoc_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
+  template <class Map>
   void write_dmoc_hessian(const Trajectory& x, std::span<const double> y,
                           BlockWriter& writer) const;
   Status write_collocation_values(const Trajectory& x, std::span<double> c) const;

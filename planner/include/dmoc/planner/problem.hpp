@@ -17,6 +17,8 @@ namespace dmoc::planner {
 enum class Transcription {
   /// The discrete LDAP equations with tau = cay, (10), (16), (17): the paper's DMOC.
   cayley_dmoc,
+  /// The discrete LDAP equations with tau = exp, (10), (12)/(13), (17).
+  exponential_dmoc,
   /// Trapezoidal direct collocation of the continuous equations (3)-(8), on the group:
   /// R_{k+1} = R_k cay(h (Omega_k + Omega_{k+1}) / 2), and the trapezoid rule on p, v and
   /// I Omega. The velocities Omega_k, v_k are variables at every knot.
@@ -169,20 +171,22 @@ struct ProblemDefinition {
 /// 0 < h_min <= h_max.
 bool is_valid(const ProblemDefinition& problem);
 
-/// The iterate: knots 0..N, Omega, h. Storage is sized for N_max once. DMOC: Omega_k is
-/// segment k's body rate (k < N) and v is unused; collocation: Omega_k and v_k are the
-/// continuous velocities at knot k (k <= N), and knot_velocities is true.
+/// The iterate: knots 0..N, Omega, h, and the transcription it belongs to. Storage is
+/// sized for N_max once. DMOC: Omega_k is segment k's body rate (k < N) and v is unused;
+/// collocation: Omega_k and v_k are the continuous velocities at knot k (k <= N).
 struct Trajectory {
   std::vector<Knot> knots;
   std::vector<Vector3> Omega;
   std::vector<Vector3> v;
   double h = 0.1;
   int N = 0;
-  bool knot_velocities = false;
+  Transcription transcription = Transcription::cayley_dmoc;
 
   Trajectory() = default;
   explicit Trajectory(int N_max) : knots(N_max + 1), Omega(N_max + 1), v(N_max + 1) {}
   int capacity() const { return static_cast<int>(knots.size()) - 1; }
+  /// Omega and v are the velocities at the knots (collocation).
+  bool knot_velocities() const { return transcription == Transcription::trapezoidal; }
   /// Copies the first N + 1 knots without reallocating (capacity must suffice).
   void assign(const Trajectory& other);
   double duration() const { return N * h; }
@@ -198,7 +202,7 @@ struct VariableLayout {
   int stride = 13;     ///< 13: knot + Omega (DMOC); 16: knot + Omega + v (collocation)
   int last_knot = 10;  ///< variables of knot N: 10 (DMOC) or 16
   static VariableLayout of(Transcription transcription, int N) {
-    const bool velocities = transcription != Transcription::cayley_dmoc;
+    const bool velocities = transcription == Transcription::trapezoidal;
     return {N, velocities ? 16 : 13, velocities ? 16 : 10};
   }
   bool knot_velocities() const { return stride == 16; }
