@@ -91,8 +91,10 @@ struct Solve {
   Trajectory x;
   SolveSummary summary;
 };
-Solve solve(const ProblemDefinition& P, const Trajectory* from) {
-  InteriorPointSolver solver(P);
+Solve solve(const ProblemDefinition& P, const Trajectory* from, int max_iterations = 0) {
+  SolverOptions options;
+  if (max_iterations > 0) options.max_iterations = max_iterations;
+  InteriorPointSolver solver(P, options);
   Solve s{Trajectory(P.N), {}};
   if (from)
     resample(*from, 0.0, from->duration(), P.N, s.x);
@@ -106,10 +108,11 @@ Solve solve(const ProblemDefinition& P, const Trajectory* from) {
 // up to reference_N.
 Solve reference(const ProblemDefinition& base, const Variant& v, int reference_N) {
   int N = std::min(64, reference_N);
-  Solve s = solve(with_variant(base, v, N), nullptr);
+  constexpr int kReferenceIterations = 1000;  // fine references may need more than the default
+  Solve s = solve(with_variant(base, v, N), nullptr, kReferenceIterations);
   while (N < reference_N && s.summary.status == SolveStatus::converged) {
     N = std::min(2 * N, reference_N);
-    s = solve(with_variant(base, v, N), &s.x);
+    s = solve(with_variant(base, v, N), &s.x, kReferenceIterations);
   }
   return s;
 }
