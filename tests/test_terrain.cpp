@@ -167,6 +167,35 @@ TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
   EXPECT_NE(error.find("truncated"), std::string::npos) << error;
 }
 
+TEST(Terrain, BinaryMapsAreWrittenAsOctoMapWritesThemAndQuietly) {
+  terrain::HeightGrid grid;
+  ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);
+  auto ours = terrain::build_octree(grid, terrain::OctreeOptions{});
+  auto theirs = terrain::build_octree(grid, terrain::OctreeOptions{});
+  const std::string dir = ::testing::TempDir();
+  ::testing::internal::CaptureStderr();
+  ASSERT_TRUE(terrain::write_binary_octree(*ours, dir + "/ours.bt"));
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  ::testing::internal::CaptureStderr();
+  ASSERT_TRUE(theirs->writeBinary(dir + "/theirs.bt"));
+  ::testing::internal::GetCapturedStderr();  // OctoMap's "Writing ... done."
+  // The same bytes after the header; OctoMap reads ours as its own.
+  auto data = [](const std::string& path) {
+    std::ifstream file(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(file)),
+                            std::istreambuf_iterator<char>());
+    return bytes.substr(bytes.find("\ndata\n") + 6);
+  };
+  EXPECT_EQ(data(dir + "/ours.bt"), data(dir + "/theirs.bt"));
+  octomap::OcTree read_back(0.1);
+  ::testing::internal::CaptureStderr();
+  ASSERT_TRUE(read_back.readBinary(dir + "/ours.bt"));
+  ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(read_back.getResolution(), ours->getResolution());
+  EXPECT_EQ(read_back.getNumLeafNodes(), ours->getNumLeafNodes());
+  EXPECT_FALSE(terrain::write_binary_octree(*ours, dir + "/no/such/dir/map.bt"));
+}
+
 TEST(Terrain, OctreeDataThatWouldRecurseWithoutEndIsRefused) {
   // OctoMap's readers recurse on the bytes they are given: every child flag set, cut
   // short, recursed without end (a stack overflow under ASan). Checked first instead.

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
     if (!clipped.empty()) std::fprintf(stderr, "dmoc-terrain: warning: %s\n", clipped.c_str());
     tree = dmoc::terrain::build_octree(grid, options);
   }
-  if (!tree->writeBinary(output)) {
+  if (!dmoc::terrain::write_binary_octree(*tree, output)) {
     std::fprintf(stderr, "dmoc-terrain: cannot write %s\n", output.c_str());
     return 1;
   }

@@ -358,6 +358,19 @@ std::unique_ptr<octomap::OcTree> read_octree_file(const std::string& path, bool 
   return tree;
 }
 
+bool write_binary_octree(octomap::OcTree& tree, const std::string& path) {
+  // As AbstractOccupancyOcTree::writeBinary (maximum likelihood, pruned, the same header),
+  // without the lines it prints.
+  tree.toMaxLikelihood();
+  tree.prune();
+  std::ofstream file(path, std::ios::binary);
+  file << "# Octomap OcTree binary file\n# (written by dmoc-terrain)\n#\nid OcTree\nsize "
+       << tree.size() << "\nres " << tree.getResolution() << "\ndata\n";
+  if (tree.getRoot()) tree.writeBinaryNode(file, tree.getRoot());
+  file.close();
+  return static_cast<bool>(file);
+}
+
 // Walks the nodes in OctoMap's pre-order, with an explicit stack: .ot nodes are a float
 // log-odds and a byte of child flags; .bt nodes are two bytes of 2-bit child codes (3: the
 // child has children, read next). nullptr when the data is whole and at most 16 deep.

@@ -86,6 +86,9 @@ std::unique_ptr<octomap::OcTree> load_octree(const std::string& path, std::strin
 /// print on stderr in Debian's build); nullptr and a reason in error when it is not one.
 std::unique_ptr<octomap::OcTree> read_octree_file(const std::string& path, bool binary,
                                                   std::string& error);
+/// Writes tree as a binary OctoMap (.bt) file as OcTree::writeBinary does (maximum
+/// likelihood, pruned first), without OctoMap's lines on stderr; false when it cannot.
+bool write_binary_octree(octomap::OcTree& tree, const std::string& path);
 /// The node data after an OcTree file's header checked as OctoMap would read it: nullptr
 /// when whole, else what is wrong ("truncated", "deeper than an OcTree can be").
 const char* check_octree_data(const std::string& bytes, bool binary);
