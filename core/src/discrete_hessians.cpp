@@ -124,7 +124,8 @@ MapTerm map_term(Cayley, const MomentumTerms& m, double h) {
   return {0.25 * h * h * m.b_hess, 0.5 * h * m.b_grad, 0.5 * m.b};
 }
 
-// D(t), D'(t), D''(t): the series sum_n |B_2n|/(2n)! t^(n-1) below t = 1, closed forms above.
+// D(t), D'(t), D''(t): the series sum_n |B_2n|/(2n)! t^(n-1) below t = 1 (where D''s closed
+// form cancels), closed forms above.
 struct SeriesD {
   double D, D1, D2;
 };
@@ -150,12 +151,13 @@ SeriesD exp_inverse_d(double t) {
     }
     return d;
   }
+  // D and 2 D' as so3::dexp_inverse and the Jacobians have them; D'' from de/dtheta:
+  // D'' = (de/dt) / 2 = (de/dtheta) / (4 theta).
+  const so3::detail::ExpInverseCoefficients k = so3::detail::exp_inverse_coefficients(t);
+  d.D = k.d;
+  d.D1 = 0.5 * k.e;
   const double theta = std::sqrt(t), half = 0.5 * theta;
   const double s = std::sin(half), co = std::cos(half), cot = co / s;
-  d.D = 1.0 / t - cot / (2.0 * theta);
-  const double e = -2.0 / (t * t) + 1.0 / (4.0 * t * s * s) + cot / (2.0 * t * theta);  // 2 D'
-  d.D1 = 0.5 * e;
-  // de/dtheta, then D'' = (de/dt) / 2 = (de/dtheta) / (4 theta).
   const double de = 8.0 / (t * t * theta) - 0.75 / (t * theta * s * s) -
                     0.25 * co / (t * s * s * s) - 1.5 * cot / (t * t);
   d.D2 = de / (4.0 * theta);
