@@ -13,6 +13,7 @@ add_library(dmoc_planner
   src/nlp_boundary.cpp
   src/nlp_cost.cpp
   src/nlp_collocation.cpp
+  src/nlp_hermite_simpson.cpp
   src/plan_shape.cpp
   src/kkt.cpp
   src/solver.cpp

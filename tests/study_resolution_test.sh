@@ -13,7 +13,8 @@ import json, sys
 d = json.load(open(sys.argv[1]))
 (a,) = d["scenarios"]
 variants = {v["name"]: v for v in a["variants"]}
-assert set(variants) == {"cayley_dmoc", "cayley_dmoc_average", "exponential_dmoc", "trapezoidal"}, variants.keys()
+assert set(variants) == {"cayley_dmoc", "cayley_dmoc_average", "exponential_dmoc", "trapezoidal",
+                         "hermite_simpson"}, variants.keys()
 for v in variants.values():
     assert v["reference"]["status"] == "converged" and v["reference"]["N"] == 128, v["reference"]
     assert all(r["status"] == "converged" for r in v["rows"]), [r["status"] for r in v["rows"]]
@@ -28,6 +29,12 @@ def ratio(name):
 assert ratio("cayley_dmoc") > 3.0 and ratio("trapezoidal") > 3.0, (ratio("cayley_dmoc"), ratio("trapezoidal"))
 assert ratio("exponential_dmoc") > 3.0, ratio("exponential_dmoc")
 assert ratio("cayley_dmoc_average") < 2.5, ratio("cayley_dmoc_average")
+# Hermite-Simpson: fourth order (x19.9 measured) and below the trapezoid at both N.
+assert ratio("hermite_simpson") > 8.0, ratio("hermite_simpson")
+for N in (16, 32):
+    rows = {name: {r["N"]: r["replay"]["end_position_m"] for r in variants[name]["rows"]}
+            for name in ("hermite_simpson", "trapezoidal")}
+    assert rows["hermite_simpson"][N] < rows["trapezoidal"][N], (N, rows)
 # The spin: DMOC conserves the discrete momentum to round-off and its energy error does not
 # grow; RK4's momentum drifts (its error over the run well above its first tenth's).
 spin = d["spin"]
@@ -36,5 +43,6 @@ for name in ("cayley_dmoc", "exponential_dmoc"):
     assert spin[name]["energy_error"] <= 1.01 * spin[name]["energy_error_first_tenth"], spin[name]
 rk4 = spin["rk4"]
 assert rk4["momentum_error"] > 1e-6 and rk4["momentum_error"] > 3 * rk4["momentum_error_first_tenth"], rk4
-print("study: ratios", ratio("cayley_dmoc"), ratio("trapezoidal"), ratio("cayley_dmoc_average"))
+print("study: ratios", ratio("cayley_dmoc"), ratio("trapezoidal"), ratio("cayley_dmoc_average"),
+      ratio("hermite_simpson"))
 PY

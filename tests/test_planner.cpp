@@ -121,12 +121,15 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
     Q.duration = 3.0;
     Q.hold_duration = true;
     ProblemDefinition P_collocation = P, Q_collocation = Q, P_exponential = P, Q_exponential = Q;
+    ProblemDefinition P_simpson = P, Q_simpson = Q;
     P_collocation.transcription = Transcription::trapezoidal;
     Q_collocation.transcription = Transcription::trapezoidal;
     P_exponential.transcription = Transcription::exponential_dmoc;
     Q_exponential.transcription = Transcription::exponential_dmoc;
+    P_simpson.transcription = Transcription::hermite_simpson;
+    Q_simpson.transcription = Transcription::hermite_simpson;
     for (const ProblemDefinition& problem :
-         {P, Q, P_collocation, Q_collocation, P_exponential, Q_exponential}) {
+         {P, Q, P_collocation, Q_collocation, P_exponential, Q_exponential, P_simpson, Q_simpson}) {
       SCOPED_TRACE(to_string(problem.transcription));
       TrajectoryNlp nlp(problem);
       const Trajectory x = disturbed_guess(nlp, random);
@@ -148,7 +151,7 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
 }
 
 // The end conditions of Cayley DMOC (the paper's average velocities or exact ones),
-// exponential-map DMOC (exact ends) and trapezoidal collocation.
+// exponential-map DMOC (exact ends), trapezoidal and Hermite-Simpson collocation.
 class PlannerHessian : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
@@ -161,6 +164,7 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   P.boundary.exact_final_velocity = GetParam() != "average";
   if (GetParam() == "trapezoidal") P.transcription = Transcription::trapezoidal;
   if (GetParam() == "exponential") P.transcription = Transcription::exponential_dmoc;
+  if (GetParam() == "hermite_simpson") P.transcription = Transcription::hermite_simpson;
   P.boundary.Omega_initial = Vector3(0.3, -0.2, 0.5);
   P.boundary.velocity_initial = Vector3(1.0, -0.5, 0.3);
   P.boundary.Omega_final = Vector3(-0.1, 0.4, 0.2);
@@ -211,7 +215,8 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Transcriptions, PlannerHessian,
-                         ::testing::Values("average", "exact", "exponential", "trapezoidal"),
+                         ::testing::Values("average", "exact", "exponential", "trapezoidal",
+                                           "hermite_simpson"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(PlannerNlp, TrapezoidEffortPenalizesTheAlternatingMode) {

@@ -76,10 +76,19 @@ TEST(ScenarioConfig, ShippedScenariosMatchTheIssue) {
   EXPECT_EQ(collocation.problem.transcription, planner::Transcription::trapezoidal);
   const auto unknown =
       parse_b(replace(text, "  N: 16", "  N: 16\n  transcription: simpson"), collocation);
-  EXPECT_NE(unknown.error.find(
-                "scenario.transcription: expected cayley_dmoc, exponential_dmoc or trapezoidal"),
+  EXPECT_NE(unknown.error.find("scenario.transcription: expected cayley_dmoc, exponential_dmoc, "
+                               "trapezoidal or hermite_simpson"),
             std::string::npos)
       << unknown.error;
+  // Hermite-Simpson pairs the knots: N must be even.
+  config::Scenario simpson;
+  ASSERT_TRUE(
+      parse_b(replace(text, "  N: 16", "  N: 16\n  transcription: hermite_simpson"), simpson).ok);
+  EXPECT_EQ(simpson.problem.transcription, planner::Transcription::hermite_simpson);
+  const auto odd =
+      parse_b(replace(text, "  N: 16", "  N: 15\n  transcription: hermite_simpson"), simpson);
+  EXPECT_NE(odd.error.find("N = 15 is odd; hermite_simpson needs N even"), std::string::npos)
+      << odd.error;
 }
 
 TEST(ScenarioConfig, MalformedFilesNameTheKey) {

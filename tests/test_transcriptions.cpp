@@ -1,11 +1,15 @@
 // Transcriptions of problem (18) on the same SQP (problem.hpp, Transcription): trapezoidal
-// collocation against IPOPT on the same NLP, against Cayley DMOC at fine N, and the
-// consumers of its knot velocities (defect check, state_at, resampling, coarse-to-fine).
+// and Hermite-Simpson collocation and exponential DMOC against IPOPT on the same NLP,
+// against Cayley DMOC at fine N, the collocations' orders on a flown path, and the
+// consumers of their knot velocities (defect check, state_at, resampling, coarse-to-fine).
 // Its derivatives are checked with the others in test_planner (PlannerNlp, PlannerHessian).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 
+#include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/core/so3.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
 #include "dmoc/planner/defect_check.hpp"
@@ -42,9 +46,15 @@ ProblemDefinition exponential(ProblemDefinition P) {
   return P;
 }
 
+ProblemDefinition hermite_simpson(ProblemDefinition P) {
+  P.transcription = Transcription::hermite_simpson;
+  return P;
+}
+
 TEST(Transcriptions, EachTranscriptionIsTheSameNlpForIpoptAndTheSqp) {
   for (const ProblemDefinition& P :
-       {trapezoidal(dmoc::testing::scenario_a(24)), exponential(dmoc::testing::scenario_a(24))}) {
+       {trapezoidal(dmoc::testing::scenario_a(24)), exponential(dmoc::testing::scenario_a(24)),
+        hermite_simpson(dmoc::testing::scenario_a(24))}) {
     SCOPED_TRACE(to_string(P.transcription));
     const Solved sqp = solve(P);
     ASSERT_EQ(sqp.summary.status, SolveStatus::converged);
@@ -56,7 +66,7 @@ TEST(Transcriptions, EachTranscriptionIsTheSameNlpForIpoptAndTheSqp) {
     ASSERT_EQ(ipopt.status, SolveStatus::converged);
     EXPECT_NEAR(ipopt.cost, sqp.summary.cost, 1e-6 * sqp.summary.cost);
     EXPECT_NEAR(x.h, sqp.x.h, 1e-6);
-    const bool velocities = P.transcription == Transcription::trapezoidal;
+    const bool velocities = has_knot_velocities(P.transcription);
     for (int k = 0; k < (velocities ? P.N + 1 : P.N); ++k) {
       if (velocities) {
         EXPECT_LT((x.v[k] - sqp.x.v[k]).norm(), 1e-4) << k;
@@ -137,18 +147,90 @@ TEST(Transcriptions, CollocationKnotVelocitiesAreWhatTheConsumersRead) {
 }
 
 TEST(Transcriptions, CollocationCoarseToFineFindsTheColdOptimum) {
-  const ProblemDefinition P = trapezoidal(dmoc::testing::scenario_b(64));
-  const Solved cold = solve(P);
-  ASSERT_EQ(cold.summary.status, SolveStatus::converged);
-  CoarseToFineSolver solver(P, SolverOptions{}, 16);
-  Trajectory x(P.N);
-  const CoarseToFineSummary& result = solver.solve(x);
-  ASSERT_EQ(result.final.status, SolveStatus::converged);
-  EXPECT_EQ(result.levels, 3);
-  EXPECT_NEAR(result.final.cost, cold.summary.cost, 1e-6 * cold.summary.cost);
-  // The finest level starts from the resampled coarse plan and multipliers: fewer
-  // iterations than the cold solve (15 against 68 measured).
-  EXPECT_LT(result.level_iterations[2], cold.summary.iterations / 2);
+  for (const ProblemDefinition& P : {trapezoidal(dmoc::testing::scenario_b(64)),
+                                     hermite_simpson(dmoc::testing::scenario_b(64))}) {
+    SCOPED_TRACE(to_string(P.transcription));
+    const Solved cold = solve(P);
+    ASSERT_EQ(cold.summary.status, SolveStatus::converged);
+    CoarseToFineSolver solver(P, SolverOptions{}, 16);
+    Trajectory x(P.N);
+    const CoarseToFineSummary& result = solver.solve(x);
+    ASSERT_EQ(result.final.status, SolveStatus::converged);
+    EXPECT_EQ(result.levels, 3);
+    EXPECT_EQ(x.transcription, P.transcription);
+    EXPECT_NEAR(result.final.cost, cold.summary.cost, 1e-6 * cold.summary.cost);
+    // The finest level starts from the resampled coarse plan and multipliers: fewer
+    // iterations than the cold solve (trapezoidal: 15 against 68 measured).
+    EXPECT_LT(result.level_iterations[2], cold.summary.iterations / 2);
+  }
+}
+
+// The largest dynamics row of each kind (k % kinds) on knots sampled from a path flown by
+// RK4 at 1 kHz under smooth controls: the local truncation error of the transcription.
+std::array<double, 2> largest_rows_on_a_flown_path(Transcription transcription, int N) {
+  ProblemDefinition P = dmoc::testing::scenario_a(N);
+  P.transcription = transcription;
+  const double T = 2.0, dt = 1e-3;
+  auto controls = [](double t) {
+    ControlInput c;
+    c.u = Vector2(10.0 + 2.0 * std::sin(2.0 * t), 0.3 * std::cos(3.0 * t));
+    c.alpha = Vector2(0.1 * std::sin(1.5 * t), -0.08 * std::cos(2.5 * t));
+    return c;
+  };
+  ContinuousState state;
+  state.v = Vector3(1.0, -0.5, 0.2);
+  state.Omega = Vector3(0.2, -0.1, 0.4);
+  TrajectoryNlp nlp(P);
+  Trajectory x(N);
+  x.N = N;
+  x.h = T / N;
+  x.transcription = transcription;
+  const int steps = static_cast<int>(std::lround(x.h / dt));
+  for (int k = 0; k <= N; ++k) {
+    const ControlInput c = controls(k * x.h);
+    x.knots[k].R = state.R;
+    x.knots[k].p = state.p;
+    x.knots[k].u = c.u;
+    x.knots[k].alpha = c.alpha;
+    x.v[k] = state.v;
+    x.Omega[k] = state.Omega;
+    for (int i = 0; i < steps && k < N; ++i) {
+      const double t = k * x.h + i * dt;
+      EXPECT_EQ(rk4_step(P.vehicle, state, controls(t), controls(t + 0.5 * dt), controls(t + dt),
+                         dt, true, state),
+                Status::ok);
+    }
+  }
+  std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
+  EXPECT_EQ(nlp.evaluate_constraints(x, c, g), Status::ok);
+  const int kinds = transcription == Transcription::hermite_simpson ? 2 : 1;
+  std::array<double, 2> largest = {0.0, 0.0};
+  for (int k = 0; k < N; ++k) {
+    const int row = nlp.rows().row(RowFamily::dynamics, k);
+    for (int i = 0; i < 12; ++i)
+      largest[k % kinds] = std::max(largest[k % kinds], std::abs(c[row + i]));
+  }
+  return largest;
+}
+
+TEST(Transcriptions, HermiteSimpsonRowsAreFourthOrderOnAFlownPath) {
+  // Halving h: Simpson's rows (local error h^5) fall about 32x, the Hermite midpoint's
+  // (h^4) 16x, the trapezoid's (h^3) 8x. A wrong chart rate or weight stops this.
+  const auto simpson_coarse = largest_rows_on_a_flown_path(Transcription::hermite_simpson, 10);
+  const auto simpson_fine = largest_rows_on_a_flown_path(Transcription::hermite_simpson, 20);
+  const auto trapezoid_coarse = largest_rows_on_a_flown_path(Transcription::trapezoidal, 10);
+  const auto trapezoid_fine = largest_rows_on_a_flown_path(Transcription::trapezoidal, 20);
+  const double simpson = simpson_coarse[0] / simpson_fine[0];
+  const double midpoint = simpson_coarse[1] / simpson_fine[1];
+  const double trapezoid = trapezoid_coarse[0] / trapezoid_fine[0];
+  std::printf("row ratios: Simpson %.1f, midpoint %.1f, trapezoid %.1f\n", simpson, midpoint,
+              trapezoid);
+  EXPECT_GT(simpson, 24.0);
+  EXPECT_GT(midpoint, 12.0);
+  EXPECT_LT(midpoint, 24.0);
+  EXPECT_GT(trapezoid, 6.0);
+  EXPECT_LT(trapezoid, 12.0);
+  EXPECT_LT(simpson_fine[0], trapezoid_fine[0] / 20.0);
 }
 
 }  // namespace

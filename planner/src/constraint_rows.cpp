@@ -81,7 +81,7 @@ RowSignature row_signature(const ProblemDefinition& P) {
   RowSignature s;
   s.N = P.N;
   s.transcription = P.transcription;
-  const bool dmoc = P.transcription != Transcription::trapezoidal;
+  const bool dmoc = !has_knot_velocities(P.transcription);
   auto set = [&](RowFamily family, int rows) { s.rows[index_of(family)] = rows; };
   const BoundaryConditions& bc = P.boundary;
   set(RowFamily::initial_rotation, 3);
@@ -117,8 +117,7 @@ RowSignature row_signature(const ProblemDefinition& P) {
 void ConstraintRows::append(RowFamily family, int index) {
   if (!signature_.has(family)) return;
   int size = signature_.rows_of(family);
-  if (family == RowFamily::dynamics && index == 0 &&
-      signature_.transcription != Transcription::trapezoidal)
+  if (family == RowFamily::dynamics && index == 0 && !has_knot_velocities(signature_.transcription))
     size = 3;  // no stage at knot 0
   const bool inequality = is_inequality(family);
   int& count = inequality ? inequality_count_ : equality_count_;

@@ -9,21 +9,37 @@ namespace dmoc::planner {
 
 namespace {
 
-// One segment a -> b flown by RK4 in `substeps` steps of dt, with the controls as the
-// vehicle applies them: linear from knot a to knot b (the external force is the model's,
-// in vehicle.external_force).
-Status fly_segment(const HelicopterParameters& vehicle, const Knot& a, const Knot& b, int substeps,
-                   double dt, ContinuousState& state, int& steps) {
-  auto controls = [&](double s) {
-    ControlInput c;
-    c.u = (1.0 - s) * a.u + s * b.u;
-    c.alpha = (1.0 - s) * a.alpha + s * b.alpha;
+// The controls as the vehicle applies them over segment k, at fraction s of it: linear
+// from knot k to knot k + 1; for Hermite-Simpson, the quadratic through the start,
+// midpoint and end of the enclosing segment of 2h.
+ControlInput applied_controls(const Trajectory& x, int k, double s) {
+  ControlInput c;
+  if (x.transcription == Transcription::hermite_simpson) {
+    const int first = k - k % 2;
+    const double t = 0.5 * (k % 2 + s);
+    const double w[3] = {2.0 * (t - 0.5) * (t - 1.0), -4.0 * t * (t - 1.0), 2.0 * t * (t - 0.5)};
+    c.u.setZero();
+    c.alpha.setZero();
+    for (int j = 0; j < 3; ++j) {
+      c.u += w[j] * x.knots[first + j].u;
+      c.alpha += w[j] * x.knots[first + j].alpha;
+    }
     return c;
-  };
+  }
+  c.u = (1.0 - s) * x.knots[k].u + s * x.knots[k + 1].u;
+  c.alpha = (1.0 - s) * x.knots[k].alpha + s * x.knots[k + 1].alpha;
+  return c;
+}
+
+// Segment k flown by RK4 in `substeps` steps of dt with the applied controls (the
+// external force is the model's, in vehicle.external_force).
+Status fly_segment(const HelicopterParameters& vehicle, const Trajectory& x, int k, int substeps,
+                   double dt, ContinuousState& state, int& steps) {
   for (int i = 0; i < substeps; ++i) {
     const double s0 = static_cast<double>(i) / substeps, s1 = static_cast<double>(i + 1) / substeps;
-    const Status stepped = rk4_step(vehicle, state, controls(s0), controls(0.5 * (s0 + s1)),
-                                    controls(s1), dt, true, state);
+    const Status stepped = rk4_step(vehicle, state, applied_controls(x, k, s0),
+                                    applied_controls(x, k, 0.5 * (s0 + s1)),
+                                    applied_controls(x, k, s1), dt, true, state);
     ++steps;
     if (stepped != Status::ok) return stepped;
   }
@@ -32,16 +48,17 @@ Status fly_segment(const HelicopterParameters& vehicle, const Knot& a, const Kno
 
 // Segment k flown from knot a with velocities (v, Omega), compared with knot b and the
 // velocities (v_end, Omega_end) there; false (result.status set) when it cannot be.
-bool record_segment(const HelicopterParameters& vehicle, const Knot& a, const Knot& b,
-                    const Vector3& v, const Vector3& Omega, const Vector3& v_end,
-                    const Vector3& Omega_end, int k, int substeps, double dt,
-                    DefectCheckResult& result) {
+bool record_segment(const HelicopterParameters& vehicle, const Trajectory& x, const Vector3& v,
+                    const Vector3& Omega, const Vector3& v_end, const Vector3& Omega_end, int k,
+                    int substeps, double dt, DefectCheckResult& result) {
+  const Knot& a = x.knots[k];
+  const Knot& b = x.knots[k + 1];
   ContinuousState state;
   state.R = a.R;
   state.p = a.p;
   state.v = v;
   state.Omega = Omega;
-  const Status flown = fly_segment(vehicle, a, b, substeps, dt, state, result.steps);
+  const Status flown = fly_segment(vehicle, x, k, substeps, dt, state, result.steps);
   if (flown != Status::ok) {
     result.status = flown;
     return false;
@@ -70,8 +87,8 @@ DefectCheckResult check_collocation_defects(const HelicopterParameters& vehicle,
                                             int substeps, double dt) {
   DefectCheckResult result;
   for (int k = 0; k < x.N; ++k) {
-    if (!record_segment(vehicle, x.knots[k], x.knots[k + 1], x.v[k], x.Omega[k], x.v[k + 1],
-                        x.Omega[k + 1], k, substeps, dt, result))
+    if (!record_segment(vehicle, x, x.v[k], x.Omega[k], x.v[k + 1], x.Omega[k + 1], k, substeps, dt,
+                        result))
       return result;
   }
   result.ok = result.max_position <= options.position_tolerance &&
@@ -96,7 +113,6 @@ DefectCheckResult dmoc_defects(const HelicopterParameters& vehicle, const Trajec
       segment_velocities<Map>(vehicle, x.knots[0], x.knots[1], x.Omega[0], x.h);
   Vector3 v_start = current.v_start, Omega_start = current.Omega_start;
   for (int k = 0; k < x.N; ++k) {
-    const Knot& a = x.knots[k];
     const Knot& b = x.knots[k + 1];
     Vector3 v_end = current.v_end, Omega_end = current.Omega_end;
     SegmentVelocities next;
@@ -105,7 +121,7 @@ DefectCheckResult dmoc_defects(const HelicopterParameters& vehicle, const Trajec
       v_end = next.v_start;
       Omega_end = next.Omega_start;
     }
-    if (!record_segment(vehicle, a, b, v_start, Omega_start, v_end, Omega_end, k, substeps, dt,
+    if (!record_segment(vehicle, x, v_start, Omega_start, v_end, Omega_end, k, substeps, dt,
                         result))
       return result;
     v_start = current.v_end;  // into knot k + 1, from segment k
@@ -164,9 +180,8 @@ ReplayResult replay_open_loop(const HelicopterParameters& vehicle, const Traject
   }
   record(0);
   for (int k = 0; k < x.N; ++k) {
-    const Knot& a = x.knots[k];
     const Knot& b = x.knots[k + 1];
-    const Status stepped = fly_segment(vehicle, a, b, substeps, step, state, result.steps);
+    const Status stepped = fly_segment(vehicle, x, k, substeps, step, state, result.steps);
     if (stepped != Status::ok) {
       result.status = stepped;
       return result;

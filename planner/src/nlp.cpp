@@ -54,8 +54,9 @@ bool is_valid(const ProblemDefinition& P) {
   finite = finite && std::isfinite(f.amplitude) && std::isfinite(f.frequency_x) &&
            std::isfinite(f.frequency_y) && std::isfinite(f.offset);
   finite = finite && std::isfinite(P.duration) && P.duration >= 0.0;
-  return finite && P.N >= 2 && P.h_min > 0.0 && P.h_min <= P.h_max && std::isfinite(P.h_max) &&
-         P.sphere_count >= 0 && P.sphere_count <= kMaxSphereObstacles &&
+  const bool segments = P.transcription != Transcription::hermite_simpson || P.N % 2 == 0;
+  return finite && segments && P.N >= 2 && P.h_min > 0.0 && P.h_min <= P.h_max &&
+         std::isfinite(P.h_max) && P.sphere_count >= 0 && P.sphere_count <= kMaxSphereObstacles &&
          validate(P.vehicle) == Status::ok;
 }
 
@@ -82,8 +83,21 @@ const char* to_string(Transcription transcription) {
       return "exponential_dmoc";
     case Transcription::trapezoidal:
       return "trapezoidal";
+    case Transcription::hermite_simpson:
+      return "hermite_simpson";
   }
   return "unknown";
+}
+
+bool transcription_named(std::string_view name, Transcription& transcription) {
+  for (Transcription t : {Transcription::cayley_dmoc, Transcription::exponential_dmoc,
+                          Transcription::trapezoidal, Transcription::hermite_simpson}) {
+    if (name == to_string(t)) {
+      transcription = t;
+      return true;
+    }
+  }
+  return false;
 }
 
 TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem)
@@ -260,6 +274,9 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
     case Transcription::trapezoidal:
       status = write_collocation_values(x, c);
       break;
+    case Transcription::hermite_simpson:
+      status = write_hermite_simpson_values(x, c);
+      break;
   }
   if (status != Status::ok) return status;
   put3(c, rows_.row(RowFamily::final_position), x.knots[N].p - bc.p_final);
@@ -381,6 +398,9 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
     case Transcription::trapezoidal:
       write_collocation_jacobian(x, w, status);
       break;
+    case Transcription::hermite_simpson:
+      write_hermite_simpson_jacobian(x, w, status);
+      break;
   }
 
   // Final conditions.
@@ -492,6 +512,9 @@ void TrajectoryNlp::write_hessian(const Trajectory& x, double sigma, std::span<c
       break;
     case Transcription::trapezoidal:
       write_collocation_hessian(x, y, w);
+      break;
+    case Transcription::hermite_simpson:
+      write_hermite_simpson_hessian(x, y, w);
       break;
   }
 

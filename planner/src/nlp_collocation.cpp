@@ -13,14 +13,8 @@
 
 namespace dmoc::planner {
 
-namespace {
-
-// d/dOmega (I Omega x Omega) = hat(I Omega) - hat(Omega) I.
-Matrix3 gyroscopic_jacobian(const Matrix3& I, const Vector3& Omega) {
-  return so3::hat(I * Omega) - so3::hat(Omega) * I;
-}
-
-}  // namespace
+using detail::gyroscopic_hessian;
+using detail::gyroscopic_jacobian;
 
 Status TrajectoryNlp::write_collocation_values(const Trajectory& x, std::span<double> c) const {
   const HelicopterParameters& vehicle = problem_.vehicle;
@@ -138,8 +132,7 @@ void TrajectoryNlp::write_collocation_hessian(const Trajectory& x, std::span<con
     w.symmetric(v.delta(k), v.delta(k), c.d_aa);
     w.symmetric(v.delta(k), v.delta(k + 1), c.d_ab);
     w.symmetric(v.delta(k + 1), v.delta(k + 1), c.d_bb);
-    // The gyroscopic term's Hessian: lambda . (I Omega x Omega) = -Omega^T I hat(lambda) Omega.
-    const Matrix3 gyroscopic = so3::hat(l_rate) * I - I * so3::hat(l_rate);
+    const Matrix3 gyroscopic = gyroscopic_hessian(I, l_rate);
     for (int j = 0; j < 2; ++j) {
       const int knot = k + j;
       const Knot& at = x.knots[knot];

@@ -1,5 +1,6 @@
 // The cost of problem (18) (problem.hpp, CostWeights): value, gradient and Hessian.
-//   effort      h sum_k c_k w_u |u_k|^2 (trapezoid weights c_k)
+//   effort      h sum_k c_k w_u |u_k|^2 (trapezoid weights c_k; Hermite-Simpson: Simpson's
+//               1/3, 4/3, 2/3, ..., 4/3, 1/3, the quadrature of its dynamics)
 //   smoothness  w_alpha sum_k |alpha_{k+1} - alpha_k|^2 / h, w_du sum_k |u_{k+1} - u_k|^2 / h
 //   time        w_T N h
 //   rates       w_Omega h sum_k |Omega_k|^2
@@ -16,7 +17,9 @@ namespace {
 
 const Vector3 kE2 = Vector3::UnitY();
 
-double trapezoid_weight(int k, int N) {
+double quadrature_weight(int k, int N, Transcription transcription) {
+  if (transcription == Transcription::hermite_simpson)
+    return (k == 0 || k == N) ? 1.0 / 3.0 : k % 2 == 1 ? 4.0 / 3.0 : 2.0 / 3.0;
   return (k == 0 || k == N) ? 0.5 : 1.0;
 }
 
@@ -38,7 +41,7 @@ double TrajectoryNlp::cost(const Trajectory& x) const {
   const int N = problem_.N;
   double effort = 0.0, smoothness = 0.0, control_rate = 0.0, rates = 0.0, slip = 0.0;
   for (int k = 0; k <= N; ++k)
-    effort += trapezoid_weight(k, N) * x.knots[k].u.squaredNorm();
+    effort += quadrature_weight(k, N, problem_.transcription) * x.knots[k].u.squaredNorm();
   for (int k = 0; k < N; ++k) {
     smoothness += (x.knots[k + 1].alpha - x.knots[k].alpha).squaredNorm();
     control_rate += (x.knots[k + 1].u - x.knots[k].u).squaredNorm();
@@ -62,7 +65,7 @@ void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradien
   };
   double effort = 0.0, smoothness = 0.0, control_rate = 0.0, rates = 0.0, slip = 0.0;
   for (int k = 0; k <= N; ++k) {
-    const double c = trapezoid_weight(k, N);
+    const double c = quadrature_weight(k, N, problem_.transcription);
     effort += c * x.knots[k].u.squaredNorm();
     add(v.u(k), Vector2(2.0 * h * c * w.w_u * x.knots[k].u));
   }
@@ -100,7 +103,7 @@ void TrajectoryNlp::write_cost_hessian(const Trajectory& x, double sigma, BlockW
   const Eigen::Matrix2d I2 = Eigen::Matrix2d::Identity();
   // Effort h c_k w_u |u_k|^2.
   for (int k = 0; k <= N; ++k) {
-    const double c = trapezoid_weight(k, N);
+    const double c = quadrature_weight(k, N, problem_.transcription);
     w.symmetric(v.u(k), v.u(k), (2.0 * sigma * h * c * weights.w_u) * I2);
     w.symmetric(v.u(k), H, (2.0 * sigma * c * weights.w_u) * x.knots[k].u);
   }

@@ -16,6 +16,15 @@ inline void put3(std::span<double> out, int row, const Vector3& v) {
   out[row + 2] = v[2];
 }
 
+// d/dOmega (I Omega x Omega) = hat(I Omega) - hat(Omega) I.
+inline Matrix3 gyroscopic_jacobian(const Matrix3& I, const Vector3& Omega) {
+  return so3::hat(I * Omega) - so3::hat(Omega) * I;
+}
+// Hessian of lambda . (I Omega x Omega) = -Omega^T I hat(lambda) Omega in Omega.
+inline Matrix3 gyroscopic_hessian(const Matrix3& I, const Vector3& lambda) {
+  return so3::hat(lambda) * I - I * so3::hat(lambda);
+}
+
 // Gradient and Hessian of the floor height a sin(fx x) cos(fy y) + offset.
 struct FloorDerivatives {
   Vector2 gradient;

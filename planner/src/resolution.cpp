@@ -99,13 +99,16 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
   // Rows of the dynamics: linear in time between the two nearest rows of the same kind
   // (piecewise-constant multipliers would put their jumps into the second differences of
   // the p-stationarity and show as a large dual residual).
-  auto interpolate3 = [&](int part, double position, int first, int last, int to_row) {
+  // Block `stride * k + offset` holds the k-th row of a kind (Hermite-Simpson alternates
+  // two kinds).
+  auto interpolate3 = [&](int part, double position, int first, int last, int to_row,
+                          int stride = 1, int offset = 0) {
     const double q = std::clamp(position, static_cast<double>(first), static_cast<double>(last));
     const int k0 = std::min(static_cast<int>(std::floor(q)), last);
     const int k1 = std::min(k0 + 1, last);
     const double s = q - k0;
-    const int row0 = a.row(RowFamily::dynamics, k0) + part;
-    const int row1 = a.row(RowFamily::dynamics, k1) + part;
+    const int row0 = a.row(RowFamily::dynamics, stride * k0 + offset) + part;
+    const int row1 = a.row(RowFamily::dynamics, stride * k1 + offset) + part;
     for (int i = 0; i < 3; ++i)
       to.y[to_row + i] = (1.0 - s) * from.y[row0 + i] + s * from.y[row1 + i];
   };
@@ -114,6 +117,14 @@ void resample_multipliers(const TrajectoryNlp& from_nlp, const Multipliers& from
         a.signature().transcription != b.signature().transcription) {
       for (int i = 0; i < block.size; ++i)
         to.y[block.row + i] = 0.0;
+      continue;
+    }
+    if (block.family == RowFamily::dynamics &&
+        b.signature().transcription == Transcription::hermite_simpson) {
+      // Each kind (Simpson, midpoint) from its own rows, at the segments' centres.
+      const double centre = (t_start + (block.index / 2 * 2 + 1) * h_new) / (2.0 * h) - 0.5;
+      for (int part = 0; part < block.size; part += 3)
+        interpolate3(part, centre, 0, N / 2 - 1, block.row + part, 2, block.index % 2);
       continue;
     }
     if (block.family == RowFamily::dynamics &&

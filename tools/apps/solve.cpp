@@ -59,11 +59,11 @@ int parse(int argc, char** argv, Options& options) {
                       "transform (exact), or of the end segments as in the paper's (18) (average); "
                       "default: the scenario's (exact unless it says)");
   command_line.choice("--transcription", options.transcription,
-                      {"cayley_dmoc", "exponential_dmoc", "trapezoidal"},
+                      {"cayley_dmoc", "exponential_dmoc", "trapezoidal", "hermite_simpson"},
                       "the dynamics' transcription: the paper's DMOC (cayley_dmoc), DMOC with the "
-                      "exponential map (exponential_dmoc) or trapezoidal "
-                      "collocation of the continuous equations; default: the scenario's "
-                      "(cayley_dmoc unless it says)");
+                      "exponential map (exponential_dmoc), or trapezoidal or Hermite-Simpson "
+                      "collocation of the continuous equations (hermite_simpson: N even); "
+                      "default: the scenario's (cayley_dmoc unless it says)");
   command_line.option("--refinements", options.refinements,
                       "a plan whose continuous-time defect is above 5 cm or 2 deg is solved again "
                       "at twice N, at most this many times (sqp; 0: none)",
@@ -227,17 +227,19 @@ int main(int argc, char** argv) {
     problem.boundary.exact_initial_velocity = problem.boundary.exact_final_velocity =
         options.end_conditions == "exact";
   }
-  if (options.transcription == "trapezoidal") problem.transcription = Transcription::trapezoidal;
-  if (options.transcription == "cayley_dmoc") problem.transcription = Transcription::cayley_dmoc;
-  if (options.transcription == "exponential_dmoc")
-    problem.transcription = Transcription::exponential_dmoc;
+  if (!options.transcription.empty())
+    planner::transcription_named(options.transcription, problem.transcription);
+  if (const std::string problem_error = config::check_problem(problem); !problem_error.empty()) {
+    std::fprintf(stderr, "dmoc-solve: %s\n", problem_error.c_str());
+    return 2;
+  }
   if (options.backend == Backend::nlopt && problem.N > 64) {
     std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
     return 2;
   }
 
   // Collocation's end velocities are variables: its end conditions are exact.
-  const bool collocation = problem.transcription == Transcription::trapezoidal;
+  const bool collocation = planner::has_knot_velocities(problem.transcription);
   const bool exact = collocation || (problem.boundary.exact_initial_velocity &&
                                      problem.boundary.exact_final_velocity);
   const char* end_conditions = exact                                     ? "exact"

@@ -38,7 +38,8 @@ struct Options {
       "config/scenarios/a_reach.yaml,config/scenarios/b_spheres.yaml,config/scenarios/canyon.yaml";
   std::string N = "8,12,16,24,32,48,64,128";
   int reference_N = 512;
-  std::string variants = "cayley_dmoc,cayley_dmoc_average,exponential_dmoc,trapezoidal";
+  std::string variants =
+      "cayley_dmoc,cayley_dmoc_average,exponential_dmoc,trapezoidal,hermite_simpson";
   double spin_seconds = 2000.0;
   double spin_h = 0.1;
   std::string json = "out/study/resolution.json";
@@ -60,6 +61,8 @@ bool variant_named(const std::string& name, Variant& variant) {
     variant = {name, Transcription::exponential_dmoc, true};
   else if (name == "trapezoidal")
     variant = {name, Transcription::trapezoidal, true};
+  else if (name == "hermite_simpson")
+    variant = {name, Transcription::hermite_simpson, true};
   else
     return false;
   return true;
@@ -254,6 +257,43 @@ Drift spin_trapezoidal(const Matrix3& I, const Vector3& Omega0, double h, int st
   return drift;
 }
 
+// The Hermite-Simpson rows of Transcription::hermite_simpson for a free body, stepped two
+// knots (H = 2h) at a time by fixed-point iteration: I Omega by Simpson and the Hermite
+// midpoint, then the chart xi_m, xi_b with xi' = dcay^-1(-xi) Omega.
+Drift spin_hermite_simpson(const Matrix3& I, const Vector3& Omega0, double h, int steps) {
+  const Matrix3 I_inverse = I.inverse();
+  const double H = 2.0 * h;
+  Matrix3 R = Matrix3::Identity();
+  Vector3 Omega = Omega0;
+  const Vector3 pi0 = I * Omega0;
+  const double E0 = rotational_energy(I, Omega0);
+  Drift drift;
+  drift.tenth = std::max(1, steps / 10);
+  auto G = [&](const Vector3& w) { return Vector3((I * w).cross(w)); };
+  auto g = [](const Vector3& xi, const Vector3& w) { return Vector3(so3::dcay_inverse(-xi) * w); };
+  for (int k = 0; k + 1 < steps; k += 2) {
+    Vector3 Omega_m = Omega, Omega_b = Omega, xi_m = Vector3::Zero(), xi_b = Vector3::Zero();
+    bool converged = false;
+    for (int i = 0; i < 200 && !converged; ++i) {
+      const Vector3 b = Omega + I_inverse * (H / 6.0 * (G(Omega) + 4.0 * G(Omega_m) + G(Omega_b)));
+      const Vector3 m = 0.5 * (Omega + b) + I_inverse * (H / 8.0 * (G(Omega) - G(b)));
+      const Vector3 x_b = H / 6.0 * (Omega + 4.0 * g(xi_m, m) + g(xi_b, b));
+      const Vector3 x_m = 0.5 * x_b + H / 8.0 * (Omega - g(x_b, b));
+      const double change =
+          (b - Omega_b).norm() + (m - Omega_m).norm() + (x_b - xi_b).norm() + (x_m - xi_m).norm();
+      converged = change < 1e-15 * (1.0 + Omega.norm());
+      Omega_b = b, Omega_m = m, xi_b = x_b, xi_m = x_m;
+    }
+    if (!converged) return failed();
+    const Matrix3 R_m = R * so3::cay(xi_m);
+    R = R * so3::cay(xi_b);
+    drift.add(R_m * I * Omega_m, pi0, rotational_energy(I, Omega_m), E0);
+    drift.add(R * I * Omega_b, pi0, rotational_energy(I, Omega_b), E0);
+    Omega = Omega_b;
+  }
+  return drift;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -269,7 +309,7 @@ int main(int argc, char** argv) {
                       config::kMaxScenarioN);
   command_line.option("--variants", options.variants,
                       "comma-separated: cayley_dmoc (exact ends), cayley_dmoc_average (the "
-                      "paper's ends), exponential_dmoc, trapezoidal");
+                      "paper's ends), exponential_dmoc, trapezoidal, hermite_simpson");
   command_line.option("--spin-seconds", options.spin_seconds, "length of the torque-free spin", 0.0,
                       1e5);
   command_line.option("--spin-h", options.spin_h, "its step (s)", 1e-4, 1.0);
@@ -358,6 +398,7 @@ int main(int argc, char** argv) {
         {"cayley_dmoc", spin_dmoc<Cayley>(I, Omega0, h, steps)},
         {"exponential_dmoc", spin_dmoc<Exponential>(I, Omega0, h, steps)},
         {"trapezoidal", spin_trapezoidal(I, Omega0, h, steps)},
+        {"hermite_simpson", spin_hermite_simpson(I, Omega0, h, steps)},
         {"rk4", spin_rk4(I, Omega0, h, steps)}};
     json spin = {{"seconds", options.spin_seconds},
                  {"h", h},

@@ -39,6 +39,10 @@ std::string check_problem(const ProblemDefinition& P) {
   if (!(P.h_min > 0.0) || !(P.h_min <= P.h_max) || !std::isfinite(P.h_max)) {
     return "h bounds must satisfy 0 < h_min <= h_max < inf";
   }
+  if (P.transcription == planner::Transcription::hermite_simpson && P.N % 2 != 0) {
+    out << "N = " << P.N << " is odd; hermite_simpson needs N even (segments of two knots)";
+    return out.str();
+  }
   if (!planner::is_valid(P)) return "a value is not finite (NaN or inf) or out of range";
   const planner::BoundaryConditions& b = P.boundary;
   for (const auto& [name, p] :
@@ -384,13 +388,9 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     }
     if (const YAML::Node transcription = s["transcription"]) {
       const std::string kind = transcription.IsScalar() ? transcription.as<std::string>() : "";
-      if (kind != "cayley_dmoc" && kind != "exponential_dmoc" && kind != "trapezoidal") {
+      if (!planner::transcription_named(kind, P.transcription))
         fail(transcription, "scenario.transcription",
-             "expected cayley_dmoc, exponential_dmoc or trapezoidal");
-      }
-      P.transcription = kind == "trapezoidal"        ? planner::Transcription::trapezoidal
-                        : kind == "exponential_dmoc" ? planner::Transcription::exponential_dmoc
-                                                     : planner::Transcription::cayley_dmoc;
+             std::string("expected ") + planner::kTranscriptionNames);
     }
     read_end(required(s, "scenario", "start"), "scenario.start", false, P);
     read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);

@@ -125,8 +125,8 @@ class TrajectoryNlp {
 
  private:
   void write_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
-  // The dynamics rows of each transcription: DMOC with tau = Map (nlp.cpp), collocation
-  // (nlp_collocation.cpp).
+  // The dynamics rows of each transcription: DMOC with tau = Map (nlp.cpp), trapezoidal
+  // collocation (nlp_collocation.cpp).
   template <class Map>
   Status write_dmoc_values(const Trajectory& x, std::span<double> c) const;
   template <class Map>
@@ -138,6 +138,12 @@ class TrajectoryNlp {
   void write_collocation_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
   void write_collocation_hessian(const Trajectory& x, std::span<const double> y,
                                  BlockWriter& writer) const;
+  // Hermite-Simpson (nlp_hermite_simpson.cpp).
+  Status write_hermite_simpson_values(const Trajectory& x, std::span<double> c) const;
+  void write_hermite_simpson_jacobian(const Trajectory& x, BlockWriter& writer,
+                                      Status& status) const;
+  void write_hermite_simpson_hessian(const Trajectory& x, std::span<const double> y,
+                                     BlockWriter& writer) const;
   void write_hessian(const Trajectory& x, double sigma, std::span<const double> y,
                      BlockWriter& writer) const;
   // sigma * Hessian(f) (nlp_cost.cpp).

@@ -7,6 +7,7 @@
 #include <array>
 #include <limits>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "dmoc/core/discrete_dynamics.hpp"
@@ -23,8 +24,24 @@ enum class Transcription {
   /// R_{k+1} = R_k cay(h (Omega_k + Omega_{k+1}) / 2), and the trapezoid rule on p, v and
   /// I Omega. The velocities Omega_k, v_k are variables at every knot.
   trapezoidal,
+  /// Hermite-Simpson direct collocation (separated form) of the same equations: knots
+  /// 2s, 2s + 1, 2s + 2 are segment s's start, midpoint and end (N even, segments of 2h),
+  /// with Simpson's rule and the Hermite midpoint on p, v, I Omega, and on the attitude in
+  /// the chart xi_j = cay^-1(R_2s^T R_j) with xi' = dcay^-1(-xi) Omega. Velocities at every
+  /// knot, as trapezoidal; the controls are quadratic over a segment.
+  hermite_simpson,
 };
 const char* to_string(Transcription transcription);
+/// The transcription whose to_string is `name`; false (transcription unchanged) if none.
+bool transcription_named(std::string_view name, Transcription& transcription);
+/// The names of all transcriptions, for messages: "cayley_dmoc, ... or hermite_simpson".
+inline constexpr const char* kTranscriptionNames =
+    "cayley_dmoc, exponential_dmoc, trapezoidal or hermite_simpson";
+/// Omega_k and v_k are variables at every knot (the collocations).
+inline bool has_knot_velocities(Transcription transcription) {
+  return transcription == Transcription::trapezoidal ||
+         transcription == Transcription::hermite_simpson;
+}
 
 /// Terminal orientation condition on R_N.
 enum class TerminalRotation { full, yaw_only, free };
@@ -168,7 +185,7 @@ struct ProblemDefinition {
 };
 
 /// True when every number of the definition that enters the NLP is finite, N >= 2 and
-/// 0 < h_min <= h_max.
+/// 0 < h_min <= h_max (and N even for Hermite-Simpson).
 bool is_valid(const ProblemDefinition& problem);
 
 /// The iterate: knots 0..N, Omega, h, and the transcription it belongs to. Storage is
@@ -186,7 +203,7 @@ struct Trajectory {
   explicit Trajectory(int N_max) : knots(N_max + 1), Omega(N_max + 1), v(N_max + 1) {}
   int capacity() const { return static_cast<int>(knots.size()) - 1; }
   /// Omega and v are the velocities at the knots (collocation).
-  bool knot_velocities() const { return transcription == Transcription::trapezoidal; }
+  bool knot_velocities() const { return has_knot_velocities(transcription); }
   /// Copies the first N + 1 knots without reallocating (capacity must suffice).
   void assign(const Trajectory& other);
   double duration() const { return N * h; }
@@ -202,7 +219,7 @@ struct VariableLayout {
   int stride = 13;     ///< 13: knot + Omega (DMOC); 16: knot + Omega + v (collocation)
   int last_knot = 10;  ///< variables of knot N: 10 (DMOC) or 16
   static VariableLayout of(Transcription transcription, int N) {
-    const bool velocities = transcription == Transcription::trapezoidal;
+    const bool velocities = has_knot_velocities(transcription);
     return {N, velocities ? 16 : 13, velocities ? 16 : 10};
   }
   bool knot_velocities() const { return stride == 16; }
