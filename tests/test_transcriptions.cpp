@@ -165,6 +165,17 @@ TEST(Transcriptions, CollocationCoarseToFineFindsTheColdOptimum) {
   }
 }
 
+TEST(Transcriptions, HermiteSimpsonLevelsAreEven) {
+  // 40, 20, 10 and not 5: a level of odd N has no Hermite-Simpson pairing.
+  CoarseToFineSolver solver(hermite_simpson(dmoc::testing::scenario_a(40)), SolverOptions{}, 4);
+  ASSERT_EQ(solver.level_count(), 3);
+  for (int i = 0; i < solver.level_count(); ++i)
+    EXPECT_EQ(solver.level(i).nlp().problem().N % 2, 0) << i;
+  EXPECT_EQ(solver.level(0).nlp().problem().N, 10);
+  // The other transcriptions go on to 5.
+  EXPECT_EQ(CoarseToFineSolver(dmoc::testing::scenario_a(40), SolverOptions{}, 4).level_count(), 4);
+}
+
 // The largest dynamics row of each kind (k % kinds) on knots sampled from a path flown by
 // RK4 at 1 kHz under smooth controls: the local truncation error of the transcription.
 std::array<double, 2> largest_rows_on_a_flown_path(Transcription transcription, int N) {

@@ -12,6 +12,8 @@ CoarseToFineSolver::CoarseToFineSolver(const ProblemDefinition& problem,
   for (int N = problem.N; N >= 4; N /= 2) {
     sizes.push_back(N);
     if (N < 2 * std::max(coarsest_N, 4)) break;
+    // Hermite-Simpson's levels pair their knots: no odd level.
+    if (problem.transcription == Transcription::hermite_simpson && (N / 2) % 2 != 0) break;
   }
   std::reverse(sizes.begin(), sizes.end());
   for (int N : sizes) {

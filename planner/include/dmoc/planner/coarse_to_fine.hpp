@@ -19,7 +19,8 @@ struct CoarseToFineSummary {
 
 class CoarseToFineSolver {
  public:
-  /// Levels N, N/2, N/4, ... down to the first below 2 * coarsest_N (at least 4).
+  /// Levels N, N/2, N/4, ... down to the first below 2 * coarsest_N (at least 4);
+  /// Hermite-Simpson stops before an odd level.
   /// Refined levels start their barrier at mu_refine: the resampled point is close to
   /// but not on the finer solution, so the warm mu of a re-solve would be too small.
   /// refinement: also a level at 2 N with half the h range (the same durations), solved
@@ -42,6 +43,8 @@ class CoarseToFineSolver {
   int refinement_N() const { return has_refinement() ? refinement_->nlp().problem().N : 0; }
 
   InteriorPointSolver& finest() { return *levels_.back(); }
+  InteriorPointSolver& level(int i) { return *levels_[i]; }
+  int level_count() const { return static_cast<int>(levels_.size()); }
   /// The level whose solution the last solve() or successful refine() delivered (its
   /// multipliers belong to that plan).
   const InteriorPointSolver& plan_solver() const {
