@@ -236,11 +236,12 @@ TEST_P(VehicleControls, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanCheck
   const double d_s = setup.safety_distance;
   // Every plan flown passed the exact check; the path flown clears the terrain.
   EXPECT_GE(f.min_flown_plan_check, d_s);
-  EXPECT_GT(f.min_flown_clearance, 0.8 * d_s);  // measured 0.57 m (d_s = 0.5)
-  EXPECT_GE(f.new_plans, f.replans * 19 / 20);  // measured 518 of 520 (1 rejected)
+  EXPECT_GT(f.min_flown_clearance, 0.8 * d_s);  // measured 0.53-0.56 m (d_s = 0.5)
+  // Windows from the refined full plan (N = 128): measured 515-516 of 520 (4-5 rejected).
+  EXPECT_GE(f.new_plans, f.replans * 19 / 20);
   EXPECT_LE(f.rejected, f.replans / 50);
-  EXPECT_LT(f.final_error, 0.35);              // measured 0.21 m
-  EXPECT_LT(f.max_tracking_error, 3.0);        // from the full plan; measured 2.6 m
+  EXPECT_LT(f.final_error, 0.35);              // measured 0.02-0.06 m
+  EXPECT_LT(f.max_tracking_error, 3.0);        // from the full plan; measured 1.8-2.6 m
   EXPECT_LE(f.worst_dynamics_residual, 1e-6);  // re-integrated: measured ~1e-12
   EXPECT_EQ(median(f.iterations), 1);
   EXPECT_GE(f.prepared, f.new_plans * 9 / 10);
@@ -273,10 +274,12 @@ TEST(RecedingHorizon, PlansAreCayleyDmocWhateverTheScenariosTranscription) {
 }
 
 TEST(RecedingHorizon, AFullPlanAboveTheDefectToleranceIsRefinedAtTwiceN) {
-  // Scenario A's full plan at N = 16 flies ~20 deg off its knots; with refinement it is
-  // solved again at N = 32 and is what the windows are cut from (with its multipliers).
+  // Scenario A's full plan at N = 16 flies ~20 deg off its knots; with refinement (the
+  // default) it is solved again at N = 32 and is what the windows are cut from (with its
+  // multipliers).
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
   options.full_N = 16;
+  options.refine_full_plans = false;
   ContinuousState state;
   ReplanResult plain;
   {

@@ -149,8 +149,9 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
   SolverOptions full_options;
   full_options.deadline_seconds = options.full_deadline;
   full_solver_ = std::make_unique<CoarseToFineSolver>(
-      with_structure(base, options.full_N, options.clearance_margin), full_options, 16, 1e-2,
-      options.refine_full_plans);
+      with_structure(base, options.full_N,
+                     options.clearance_margin + options.reference_clearance_margin),
+      full_options, 16, 1e-2, options.refine_full_plans);
   SolverOptions window_options;
   window_options.deadline_seconds = options.replan_deadline;
   window_options.max_iterations = 50;
@@ -243,7 +244,8 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   goal_ = p;
   goal_yaw_ = yaw;
   goal_correction_.setZero();
-  ProblemDefinition problem = with_structure(base_, options_.full_N, options_.clearance_margin);
+  ProblemDefinition problem = with_structure(
+      base_, options_.full_N, options_.clearance_margin + options_.reference_clearance_margin);
   problem.vehicle.external_force = model_force();
   // Rates damped as in the windows: undamped, minimum effort lets the body rates swing by
   // several rad/s, and windows end on those rates.

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   auto& horizon = options.service.horizon;
   bool no_hold = false;
   double defect_attitude_degrees = horizon.defect.attitude_tolerance * 180.0 / M_PI;
-  bool refine = false;
+  bool no_refine = false;
   std::string window_solver = "real_time", log_level = "info";
   command_line.option("--config", options.config, "scenario YAML");
   command_line.bus(options.url);
@@ -96,13 +96,17 @@ int main(int argc, char** argv) {
   command_line.option("--full-deadline", horizon.full_deadline, "full plan deadline (s)");
   command_line.option("--defect-position", horizon.defect.position_tolerance,
                       "a full plan flying further off its knots (m per segment) is flagged in "
-                      "its status (and refined with --refine)",
+                      "its status and solved again at twice N (unless --no-refine)",
                       0.0, 1e3);
   command_line.option("--defect-attitude", defect_attitude_degrees,
                       "the same for the attitude (deg per segment)", 0.0, 180.0);
-  command_line.flag("--refine", refine,
-                    "solve a full plan above the defect tolerance again at twice N (off: in the "
-                    "canyon its windows fail the exact check more often)");
+  command_line.flag("--no-refine", no_refine,
+                    "fly a full plan above the defect tolerance as it is (flagged in its status) "
+                    "instead of solving it again at twice N");
+  command_line.option("--reference-margin", horizon.reference_clearance_margin,
+                      "extra clearance of full plans over windows (m): windows end on the full "
+                      "plan and need room for their real-time steps",
+                      0.0, 1.0);
   command_line.option("--full-lead-factor", options.service.full_lead_factor,
                       "full plans made ahead by this times the recent solve times (0: none)");
   command_line.option("--full-lead-min", options.service.full_lead_min,
@@ -122,13 +126,21 @@ int main(int argc, char** argv) {
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   if (no_hold) options.service.hold = false;
   horizon.defect.attitude_tolerance = defect_attitude_degrees * M_PI / 180.0;
-  if (refine) horizon.refine_full_plans = true;
+  if (no_refine) horizon.refine_full_plans = false;
   planner::parse_window_mode(window_solver.c_str(), horizon.window_mode);
   logger.set_level(log_level);
+  if (horizon.refine_full_plans && 2 * horizon.full_N > plan_t::MAX_KNOTS - 1 &&
+      horizon.full_N <= plan_t::MAX_KNOTS - 1) {
+    std::fprintf(stderr,
+                 "dmoc-planner: --full-N %d: a refined plan has %d knots, more than a plan "
+                 "carries (%d); use --full-N <= %d or --no-refine\n",
+                 horizon.full_N, 2 * horizon.full_N + 1, plan_t::MAX_KNOTS,
+                 (plan_t::MAX_KNOTS - 1) / 2);
+    return 2;
+  }
   if (!(options.service.rate > 0.0 && options.service.rate <= 1000.0) ||
       options.service.horizon.full_N < 4 || options.service.horizon.horizon_N < 4 ||
-      (horizon.refine_full_plans ? 2 : 1) * options.service.horizon.full_N >
-          plan_t::MAX_KNOTS - 1 ||
+      options.service.horizon.full_N > plan_t::MAX_KNOTS - 1 ||
       options.service.horizon.horizon_N > plan_t::MAX_KNOTS - 1 ||
       !(options.service.horizon.window > 0.0) || !(options.service.full_lead_factor >= 0.0) ||
       !(options.service.full_lead_min >= 0.0) || !(options.service.full_lead_max <= 2.0)) {

@@ -39,12 +39,9 @@ struct RecedingHorizonOptions {
   /// The continuous-time defect check of every full plan (defect_check.hpp); one above
   /// its tolerances is solved again at 2 N (half the h range, the same durations) when
   /// refine_full_plans, within what is left of full_deadline, and replaced when that
-  /// converges. ReplanResult::defect says where the plan flown stands. Off by default:
-  /// in the canyon the refined plan runs closer to the walls and 16-23 of 520 windows cut
-  /// from it failed the exact check, against 1 without (this planner does not check its
-  /// full plans exactly; the daemon does).
+  /// converges. ReplanResult::defect says where the plan flown stands.
   DefectCheckOptions defect{};
-  bool refine_full_plans = false;
+  bool refine_full_plans = true;
   /// Offset-free tracking: a constant world force (wind, mass error) is estimated from
   /// successive measured velocities and the commanded forces, low-pass filtered with this
   /// time constant (s; 0 disables), bounded by disturbance_max * m g, and added to the
@@ -98,6 +95,12 @@ struct RecedingHorizonOptions {
   /// Added to d_s in every solve: the distance field lower-bounds the exact distance only
   /// approximately, and plans are checked exactly against d_s before they are flown.
   double clearance_margin = 0.05;
+  /// Added to d_s in full plans on top of clearance_margin. Windows end on the full plan;
+  /// where it rides its terrain rows, their real-time steps (rows linearized, plans
+  /// re-integrated) come a few cm inside them. In the canyon with refined full plans
+  /// (closer to the walls), 16-23 of 520 windows failed the exact check without it, 2-4
+  /// with it (0-1 unrefined).
+  double reference_clearance_margin = 0.05;
   /// Exact-penalty (L1 + L2) terrain rows in window solves (SolverOptions::elastic_*): a
   /// window near the terrain is never infeasible; the exact check decides what is flown.
   double elastic_penalty = 1e3;

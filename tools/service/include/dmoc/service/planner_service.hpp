@@ -27,7 +27,7 @@ struct ServiceOptions {
   double hold_deceleration = 4.0;
   int check_substeps = 2;  ///< exact-check samples per plan segment
   // Full plans above the continuous-time defect tolerance (horizon.defect) are refined at
-  // 2 N when horizon.refine_full_plans (off by default); one still above it is flown (the
+  // 2 N when horizon.refine_full_plans (the default); one still above it is flown (the
   // windows, cut from it at their own finer h, are what the vehicle tracks) but its status
   // says so, never "ok".
   /// Full plans for a tracking vehicle are made ahead (RecedingHorizonOptions::full_lead)
