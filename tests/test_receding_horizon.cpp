@@ -236,12 +236,12 @@ TEST_P(VehicleControls, FliesTheCanyonInWindWithRealTimeIterationsEveryPlanCheck
   const double d_s = setup.safety_distance;
   // Every plan flown passed the exact check; the path flown clears the terrain.
   EXPECT_GE(f.min_flown_plan_check, d_s);
-  EXPECT_GT(f.min_flown_clearance, 0.8 * d_s);  // measured 0.53-0.56 m (d_s = 0.5)
-  // Windows from the refined full plan (N = 128): measured 515-516 of 520 (4-5 rejected).
+  EXPECT_GT(f.min_flown_clearance, 0.8 * d_s);  // measured 0.54-0.60 m (d_s = 0.5)
+  // Windows from the refined full plan (N = 128): measured 519-520 of 520 (0 rejected).
   EXPECT_GE(f.new_plans, f.replans * 19 / 20);
   EXPECT_LE(f.rejected, f.replans / 50);
   EXPECT_LT(f.final_error, 0.35);              // measured 0.02-0.06 m
-  EXPECT_LT(f.max_tracking_error, 3.0);        // from the full plan; measured 1.8-2.6 m
+  EXPECT_LT(f.max_tracking_error, 3.0);        // from the full plan; measured 2.0-2.6 m
   EXPECT_LE(f.worst_dynamics_residual, 1e-6);  // re-integrated: measured ~1e-12
   EXPECT_EQ(median(f.iterations), 1);
   EXPECT_GE(f.prepared, f.new_plans * 9 / 10);

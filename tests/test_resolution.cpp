@@ -139,6 +139,32 @@ TEST(Resolution, CoarseToFineFindsTheColdOptimum) {
   }
 }
 
+TEST(Resolution, CoarseToFineLevelsShareTheDurationRangeNotTheStep) {
+  // A 67 m flight whose optimum lasts longer than 16 h_max: a 16-knot level with the
+  // target's h range could not reach the goal in time.
+  ProblemDefinition P = dmoc::testing::scenario_a(64);
+  P.boundary.p_final = Vector3(60, 30, 2);
+  P.h_max = 0.2;
+  InteriorPointSolver cold(P);
+  const Trajectory reference = solved(cold);
+  ASSERT_GT(reference.duration(), 16 * P.h_max);
+  CoarseToFineSolver solver(P, SolverOptions{}, 16);
+  ASSERT_EQ(solver.level_count(), 3);
+  for (int i = 0; i < solver.level_count(); ++i) {
+    const ProblemDefinition& level = solver.level(i).nlp().problem();
+    EXPECT_DOUBLE_EQ(level.N * level.h_min, P.N * P.h_min) << i;
+    EXPECT_DOUBLE_EQ(level.N * level.h_max, P.N * P.h_max) << i;
+  }
+  Trajectory x(P.N);
+  const CoarseToFineSummary& summary = solver.solve(x);
+  ASSERT_EQ(summary.final.status, SolveStatus::converged);
+  EXPECT_LE(summary.final.max_violation, 1e-8);
+  // A local optimum of the same problem: these flights have several (here 786.2 against
+  // the cold solve's 776.8, 6.56 s against 6.64).
+  EXPECT_NEAR(summary.final.cost / cold.nlp().cost(reference), 1.0, 0.02);
+  EXPECT_GT(x.duration(), 16 * P.h_max);
+}
+
 TEST(Resolution, RefinementSolvesAPlanAboveTheDefectToleranceAgainAtTwiceN) {
   // Scenario A at N = 16 flies 26 deg off its knots in its worst segment (check_defects);
   // the refinement level (N = 32, half the h range) from it resampled lands on the cold

@@ -17,8 +17,7 @@ CoarseToFineSolver::CoarseToFineSolver(const ProblemDefinition& problem,
   }
   std::reverse(sizes.begin(), sizes.end());
   for (int N : sizes) {
-    ProblemDefinition level = problem;
-    level.N = N;
+    const ProblemDefinition level = level_problem(problem, N);
     SolverOptions level_options = options;
     if (!levels_.empty()) level_options.mu_warm = mu_refine;
     levels_.push_back(std::make_unique<InteriorPointSolver>(level, level_options));
@@ -34,6 +33,16 @@ CoarseToFineSolver::CoarseToFineSolver(const ProblemDefinition& problem,
     refinement_ = std::make_unique<InteriorPointSolver>(level, level_options);
     refined_solution_ = Trajectory(level.N);
   }
+}
+
+ProblemDefinition CoarseToFineSolver::level_problem(ProblemDefinition problem, int N) {
+  // The levels share the target's duration range [N h_min, N h_max], not its h range: a
+  // coarse level with the target's h_max could not last as long as the target may.
+  const double scale = static_cast<double>(problem.N) / N;
+  problem.h_min *= scale;
+  problem.h_max *= scale;
+  problem.N = N;
+  return problem;
 }
 
 ProblemDefinition CoarseToFineSolver::refinement_problem(ProblemDefinition problem) {
@@ -65,9 +74,7 @@ SolveSummary CoarseToFineSolver::refine(Trajectory& x, double deadline_seconds) 
 
 Status CoarseToFineSolver::update_problem(const ProblemDefinition& problem) {
   for (std::size_t l = 0; l < levels_.size(); ++l) {
-    ProblemDefinition level = problem;
-    level.N = summary_.level_N[l];
-    const Status status = levels_[l]->update_problem(level);
+    const Status status = levels_[l]->update_problem(level_problem(problem, summary_.level_N[l]));
     if (status != Status::ok) return status;
   }
   if (refinement_) return refinement_->update_problem(refinement_problem(problem));

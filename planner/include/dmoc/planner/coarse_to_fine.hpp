@@ -20,7 +20,8 @@ struct CoarseToFineSummary {
 class CoarseToFineSolver {
  public:
   /// Levels N, N/2, N/4, ... down to the first below 2 * coarsest_N (at least 4);
-  /// Hermite-Simpson stops before an odd level.
+  /// Hermite-Simpson stops before an odd level. The levels share the duration range
+  /// [N h_min, N h_max] of the target, not its h range.
   /// Refined levels start their barrier at mu_refine: the resampled point is close to
   /// but not on the finer solution, so the warm mu of a re-solve would be too small.
   /// refinement: also a level at 2 N with half the h range (the same durations), solved
@@ -53,6 +54,7 @@ class CoarseToFineSolver {
   void set_iteration_callback(const std::function<void(const IterationInfo&)>& callback);
 
  private:
+  static ProblemDefinition level_problem(ProblemDefinition problem, int N);
   static ProblemDefinition refinement_problem(ProblemDefinition problem);
 
   std::vector<std::unique_ptr<InteriorPointSolver>> levels_;
