@@ -20,6 +20,10 @@ TEST(Canyon, SolvedAtSmallResolutionAndExactlyClear) {
   ASSERT_TRUE(scenario.map && scenario.field);
   planner::ProblemDefinition P = scenario.problem;
   P.N = 24;
+  // The paper's cost (the scenario's shaping off): its plan hugs the walls and falls
+  // short of d_s, which is what the repair is for.
+  P.weights.w_du = P.weights.w_sideslip = 0.0;
+  P.tilt_max = 0.0;
   planner::InteriorPointSolver solver(P);
   planner::Trajectory x(P.N);
   solver.nlp().initial_guess(x);

@@ -3,20 +3,22 @@
 # ceiling below the rim. The paper's cost, minimum effort, with T free (w_T = 0): hover
 # thrust costs effort every second, which is what sets T.
 #
-# N = 64: the flight takes ~9.4 s, so h ~ 0.146 s and knots ~2 m apart at ~14 m/s, well
+# N = 64: the flight takes ~9.3 s, so h ~ 0.145 s and knots ~2 m apart at ~14 m/s, well
 # under the 14 m floor width and the ~9 m horizontal run of the walls; midpoint clearance
 # constraints cover the segments in between.
 #
-# This optimum tilts to 68 deg, flies sideways at up to 15 m/s and holds u_psi at its
-# bound at 83 % of the knots. weights.w_du, weights.w_sideslip and bounds.tilt_max shape
-# it (README, "Plans a pilot would accept"); they are not the default yet, because the
-# real-time windows do not yet fly such plans reliably.
+# Shaped for a pilot (README, "Plans a pilot would accept"): the paper's cost alone tilts
+# to 68 deg, flies sideways at up to 15 m/s and holds u_psi at its bound at 83 % of the
+# knots. w_du (control rate), w_sideslip (nose along the path) and tilt_max (35 deg)
+# give a plan that tilts to 35 deg, slips at most 0.8 m/s and never zig-zags, for 8 %
+# more cost; it is within the defect check (1.7 deg per segment).
 scenario:
   name: canyon
   vehicle: ../vehicle/helicopter.yaml
   N: 64
   h: [0.05, 0.5]
-  weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0}
+  weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0, w_du: 1.0, w_sideslip: 0.1}
+  bounds: {tilt_max: 0.6109}       # 35 deg
   start:
     p: [0.0, 0.0, 3.0]
     rpy: [0.0, 0.0, 0.0]
