@@ -2,6 +2,8 @@
 // check of plans.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <iterator>
 
@@ -78,6 +80,24 @@ TEST(EsriAscii, MalformedFilesGiveTheLineAndTheReason) {
     EXPECT_NE(result.error.find(c.expected), std::string::npos)
         << "error: " << result.error << "\nexpected: " << c.expected;
   }
+}
+
+TEST(Terrain, RidgesAreSeededWithTheirLowestPointAtZero) {
+  terrain::RidgesParameters r;
+  r.length = 400.0;
+  r.width = 60.0;
+  r.cellsize = 4.0;
+  r.seed = 3;
+  const terrain::HeightGrid a = terrain::make_ridges(r), b = terrain::make_ridges(r);
+  r.seed = 4;
+  const terrain::HeightGrid c = terrain::make_ridges(r);
+  ASSERT_EQ(a.columns, 101);
+  ASSERT_EQ(a.rows, 16);
+  EXPECT_EQ(a.z, b.z);  // the same seed, the same country
+  EXPECT_NE(a.z, c.z);
+  EXPECT_DOUBLE_EQ(*std::min_element(a.z.begin(), a.z.end()), 0.0);
+  // Three crests of 14-26 m over valleys of +-8 m: the highest point stands well above.
+  EXPECT_GT(*std::max_element(a.z.begin(), a.z.end()), 25.0);
 }
 
 TEST(Terrain, OctreeHasGroundBelowAndFreeSpaceAbove) {

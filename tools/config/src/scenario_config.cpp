@@ -228,10 +228,11 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
                   const LoadOptions& load_options, Scenario& out) {
   const std::string key = "scenario.terrain";
   check_keys(node, key,
-             {"canyon", "asc", "map", "resolution", "z_range", "field_box", "safety_distance",
-              "midpoints"});
-  const int sources = (node["canyon"] ? 1 : 0) + (node["asc"] ? 1 : 0) + (node["map"] ? 1 : 0);
-  if (sources != 1) fail(node, key, "give exactly one of canyon, asc, map");
+             {"canyon", "ridges", "asc", "map", "resolution", "z_range", "field_box",
+              "safety_distance", "midpoints"});
+  const int sources = (node["canyon"] ? 1 : 0) + (node["ridges"] ? 1 : 0) + (node["asc"] ? 1 : 0) +
+                      (node["map"] ? 1 : 0);
+  if (sources != 1) fail(node, key, "give exactly one of canyon, ridges, asc, map");
   terrain::OctreeOptions options;
   options.resolution = number_or(node, key, "resolution", options.resolution);
   if (const YAML::Node z = node["z_range"]) {
@@ -281,6 +282,39 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
       fail(c, k, "need length, width, depth > 0 and bends >= 0");
     }
     const terrain::HeightGrid grid = terrain::make_canyon(canyon);
+    const std::string clipped =
+        terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
+    if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
+    tree = terrain::build_octree(grid, options);
+  } else if (const YAML::Node r = node["ridges"]) {
+    const std::string k = key + ".ridges";
+    check_keys(r, k,
+               {"length", "width", "ridges", "ridge_height", "ridge_width", "valley_amplitude",
+                "wavelength", "roughness", "seed"});
+    terrain::RidgesParameters ridges;
+    ridges.length = number_or(r, k, "length", ridges.length);
+    ridges.width = number_or(r, k, "width", ridges.width);
+    ridges.ridges = static_cast<int>(number_or(r, k, "ridges", ridges.ridges));
+    ridges.ridge_height = number_or(r, k, "ridge_height", ridges.ridge_height);
+    ridges.ridge_width = number_or(r, k, "ridge_width", ridges.ridge_width);
+    ridges.valley_amplitude = number_or(r, k, "valley_amplitude", ridges.valley_amplitude);
+    ridges.wavelength = number_or(r, k, "wavelength", ridges.wavelength);
+    ridges.roughness = number_or(r, k, "roughness", ridges.roughness);
+    ridges.seed = static_cast<unsigned>(number_or(r, k, "seed", ridges.seed));
+    ridges.cellsize = options.resolution;
+    if (!(ridges.length > 0 && ridges.width > 0 && ridges.ridges >= 0 && ridges.ridge_width > 0 &&
+          ridges.wavelength > 0 && ridges.length <= 1e5 && ridges.width <= 1e5)) {
+      fail(r, k, "need 0 < length, width <= 1e5, ridges >= 0, ridge_width, wavelength > 0");
+    }
+    const double cells =
+        (ridges.length / ridges.cellsize + 1) * (ridges.width / ridges.cellsize + 1);
+    if (cells > 5e7) {
+      fail(r, k,
+           "the height grid would have " + std::to_string(static_cast<long long>(cells)) +
+               " cells at resolution " + std::to_string(ridges.cellsize) +
+               " m (at most 5e7): use a coarser resolution");
+    }
+    const terrain::HeightGrid grid = terrain::make_ridges(ridges);
     const std::string clipped =
         terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
     if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -248,6 +249,48 @@ HeightGrid make_canyon(const CanyonParameters& c) {
       grid.at(i, j) = wall + rough;
     }
   }
+  return grid;
+}
+
+HeightGrid make_ridges(const RidgesParameters& r) {
+  HeightGrid grid;
+  grid.cellsize = r.cellsize;
+  grid.columns = static_cast<int>(std::ceil(r.length / r.cellsize)) + 1;
+  grid.rows = static_cast<int>(std::ceil(r.width / r.cellsize)) + 1;
+  grid.x_center0 = 0.0;
+  grid.y_center0 = -0.5 * r.width;
+  grid.z.assign(static_cast<std::size_t>(grid.columns) * grid.rows, 0.0);
+  std::mt19937 random(r.seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  // Crests spread along x (each within its own share of the length), heights 0.7-1.3 of
+  // the mean, slanted across the flight line.
+  std::vector<double> crest_x(r.ridges), crest_height(r.ridges), crest_slant(r.ridges);
+  for (int i = 0; i < r.ridges; ++i) {
+    crest_x[i] = r.length * (i + 0.25 + 0.5 * uniform(random)) / r.ridges;
+    crest_height[i] = r.ridge_height * (0.7 + 0.6 * uniform(random));
+    crest_slant[i] = 0.6 * (uniform(random) - 0.5);
+  }
+  const double phase = 2.0 * M_PI * uniform(random);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < grid.rows; ++j) {
+    for (int i = 0; i < grid.columns; ++i) {
+      const double x = i * r.cellsize, y = grid.y_center0 + j * r.cellsize;
+      double z = r.valley_amplitude * std::sin(2.0 * M_PI * x / r.wavelength + phase) +
+                 0.5 * r.valley_amplitude * std::sin(2.0 * M_PI * x / (0.37 * r.wavelength)) *
+                     std::cos(2.0 * M_PI * y / (0.7 * r.width));
+      for (int k = 0; k < r.ridges; ++k) {
+        const double along = (x - crest_x[k] - crest_slant[k] * y) / r.ridge_width;
+        z += crest_height[k] * std::exp(-along * along) *
+             (1.0 - 0.3 * std::cos(2.0 * M_PI * y / r.width));
+      }
+      z += r.roughness * noise(random);
+      grid.at(i, j) = z;
+      lowest = std::min(lowest, z);
+    }
+  }
+  for (double& z : grid.z)
+    z -= lowest;
   return grid;
 }
 

@@ -57,6 +57,22 @@ HeightGrid make_canyon(const CanyonParameters& parameters);
 /// Centreline of the canyon floor at x.
 double canyon_centre_y(const CanyonParameters& parameters, double x);
 
+/// Rough country for long flights: rolling valleys along x, ridges across it at random
+/// positions and heights, and value noise; the ground's lowest point is at z = 0.
+struct RidgesParameters {
+  double length = 1300.0;         ///< along x (m)
+  double width = 200.0;           ///< across, centred on y = 0 (m)
+  int ridges = 3;                 ///< across the x axis, at seeded positions
+  double ridge_height = 20.0;     ///< mean crest height above the valleys (m)
+  double ridge_width = 35.0;      ///< crest half-width, Gaussian (m)
+  double valley_amplitude = 8.0;  ///< of the rolling terrain (m)
+  double wavelength = 260.0;      ///< of the rolling terrain (m)
+  double roughness = 1.0;         ///< noise amplitude (m)
+  unsigned seed = 1;
+  double cellsize = 2.0;
+};
+HeightGrid make_ridges(const RidgesParameters& parameters);
+
 struct OctreeOptions {
   double resolution = 0.5;
   double z_min = -5.0;  ///< ground fills down to here

@@ -1,0 +1,31 @@
+# A long flight over rough country: 1.27 km along a procedural strip of rolling valleys
+# and three ridges across the flight line (terrain.ridges, seeded), rest to rest at ~30 m,
+# shaped as the canyon is (README, "Plans a pilot would accept").
+#
+# Why it is here (issue 11, item 5): the flight lasts ~29 s, longer than 16 knots at
+# h_max = 0.5 s can. Coarse-to-fine levels that inherited the target's h range failed on
+# it (numerical failure, the plan through a ridge); levels that share its duration range
+# [N h_min, N h_max] converge (165 iterations over 16, 32, 64, 128). A cold solve from the
+# straight line, which runs into the ridges, stops at its iteration limit.
+scenario:
+  name: ridges_1km
+  vehicle: ../vehicle/helicopter.yaml
+  N: 128
+  h: [0.05, 0.5]
+  weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0, w_du: 1.0, w_sideslip: 0.1}
+  bounds: {tilt_max: 0.6109}       # 35 deg
+  start:
+    p: [10.0, 0.0, 30.0]
+    rpy: [0.0, 0.0, 0.0]
+  goal:
+    p: [1280.0, 0.0, 28.0]
+    orientation: yaw
+    yaw: 0.0
+  ceiling: 42.0                  # 4 m above the highest crest on the line: it must thread
+  terrain:
+    ridges: {length: 1300.0, width: 200.0, ridges: 3, ridge_height: 20.0, roughness: 1.0, seed: 7}
+    resolution: 2.0
+    z_range: [-2.0, 80.0]
+    field_box: [-5.0, -60.0, -2.0, 1295.0, 60.0, 75.0]
+    safety_distance: 0.5
+    midpoints: true

@@ -1,0 +1,48 @@
+// A long flight over rough country (config/scenarios/ridges_1km.yaml): 1.27 km over
+// procedural ridges under a ceiling, ~29 s, longer than 16 knots at the target's h_max can
+// last. Coarse-to-fine with levels that share the duration range converges and is
+// exactly clear; a cold solve from the straight line through the ridges does not.
+#include <gtest/gtest.h>
+
+#include <octomap/OcTree.h>
+
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/exact_check.hpp"
+
+namespace {
+
+using namespace dmoc;
+
+TEST(Ridges, ALongFlightConvergesCoarseToFineAndIsExactlyClear) {
+  config::Scenario scenario;
+  const config::LoadResult loaded =
+      config::load_scenario(std::string(DMOC_SOURCE_DIR) + "/config/scenarios/ridges_1km.yaml",
+                            scenario, config::LoadOptions{DMOC_TEST_MAP_CACHE});
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  ASSERT_TRUE(scenario.map && scenario.field);
+  EXPECT_TRUE(scenario.warnings.empty());
+  const planner::ProblemDefinition& P = scenario.problem;
+  planner::CoarseToFineSolver solver(P);
+  planner::Trajectory x(P.N);
+  const planner::CoarseToFineSummary& summary = solver.solve(x);
+  ASSERT_EQ(summary.final.status, planner::SolveStatus::converged);
+  EXPECT_EQ(summary.levels, 4);
+  EXPECT_LE(summary.final.max_violation, 1e-8);
+  // Longer than a 16-knot level with the target's h range could last (8 s): 29.4 s.
+  EXPECT_GT(x.duration(), 3.0 * 16 * P.h_max);
+  EXPECT_NEAR(x.knots[P.N].p.x(), 1280.0, 1e-6);
+  for (int k = 0; k <= P.N; ++k)
+    EXPECT_LE(x.knots[k].p.z(), P.ceiling + 1e-8) << k;
+  const planner::ExactCheckResult exact =
+      planner::check_plan(x, P.vehicle.body, *scenario.map, P.terrain.safety_distance);
+  EXPECT_TRUE(exact.ok) << exact.min_clearance;  // measured 1.87 m
+#ifdef NDEBUG  // 200 iterations at N = 128: too slow under the sanitizers
+  planner::InteriorPointSolver cold(P);
+  planner::Trajectory straight(P.N);
+  cold.nlp().initial_guess(straight);
+  EXPECT_NE(cold.solve(straight).status, planner::SolveStatus::converged);  // locally_infeasible
+#endif
+}
+
+}  // namespace
