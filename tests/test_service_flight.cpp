@@ -38,9 +38,9 @@ class ServiceFlight : public ::testing::Test {
     start_vehicle();
   }
   // The vehicle at the scenario's start, at rest, in the default weather.
-  void start_vehicle() {
+  void start_vehicle(const Vector3* at = nullptr) {
     ContinuousState initial;
-    initial.p = scenario_->problem.boundary.p_initial;
+    initial.p = at ? *at : scenario_->problem.boundary.p_initial;
     simulator_ = std::make_unique<sim::Simulator>(scenario_->problem.vehicle,
                                                   sim::default_weather(), initial, 1000000);
   }
@@ -71,8 +71,9 @@ class ServiceFlight : public ::testing::Test {
         simulator_->set_plan(made_);
       }
     };
-    output.log = [](int, const char* text) {  // DMOC_TEST_LOG=1: the daemon's log lines
+    output.log = [this](int level, const char* text) {  // DMOC_TEST_LOG=1: print them
       if (std::getenv("DMOC_TEST_LOG")) std::fprintf(stderr, "%s\n", text);
+      if (level == 0) errors_.push_back(text);
     };
     service::ServiceOptions lockstep = service::lockstep_options(options);
     lockstep.full_lead_min = lockstep.full_lead_max = full_lead;
@@ -135,9 +136,10 @@ class ServiceFlight : public ::testing::Test {
   plan_t made_{};  ///< the plan just published
   bool delayed_ = false;
   std::int64_t deliver_at_ = 0;
-  int pending_statuses_ = 0;  ///< cycles that published a plan made ahead again
-  std::string goal_status_;   ///< the status text of the last full plan to a goal
-  int goal_plan_knots_ = 0;   ///< and its knots as published
+  int pending_statuses_ = 0;         ///< cycles that published a plan made ahead again
+  std::string goal_status_;          ///< the status text of the last full plan to a goal
+  std::vector<std::string> errors_;  ///< the daemon's error-level log lines
+  int goal_plan_knots_ = 0;          ///< and its knots as published
 };
 
 config::Scenario* ServiceFlight::scenario_ = nullptr;
@@ -182,6 +184,22 @@ TEST_F(ServiceFlight, AFullPlanAboveTheDefectToleranceIsNeverReportedOk) {
 // started at the measured state every cycle would hide the vehicle's error from that
 // integrator, and it would never unwind: the vehicle stops short. Replanned from the plan's
 // own state while the vehicle tracks it closely (the default), the vehicle arrives.
+TEST_F(ServiceFlight, AVehicleInsideTheTerrainIsToldOnceWithWhereAndWhy) {
+  // Half a metre below the canyon floor: no plan from there passes the exact check.
+  const Vector3 buried(0.0, 0.0, -0.5);
+  start_vehicle(&buried);
+  start_planner(service::ServiceOptions{});
+  fly(0.5);
+  send_goal(scenario_->problem.boundary.p_final, 1);
+  fly(0.5);
+  ASSERT_EQ(errors_.size(), 1u);  // said once, not at every refused plan
+  EXPECT_NE(errors_[0].find("the vehicle is inside the terrain at (0.0, 0.0, -0.5)"),
+            std::string::npos)
+      << errors_[0];
+  EXPECT_NE(errors_[0].find("simulator.initial"), std::string::npos) << errors_[0];
+  EXPECT_EQ(invalid_plans_, 0);
+}
+
 TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsArrivesBecausePlansStartFromThePlan) {
   const Vector3 goal = scenario_->problem.boundary.p_final;
   auto restarted_flight = [&](double plan_start_position_tolerance) {

@@ -438,6 +438,22 @@ void PlannerService::cycle(std::int64_t t_us) {
     }
     min_clearance = exact.min_clearance;
     min_clearance_ = min_clearance;
+    // A hull in occupied space at the plan's start: no plan from there passes the check.
+    const bool inside = exact.start_clearance < 0.0;
+    if (inside != inside_terrain_) {
+      if (inside) {
+        auto tenths = [](double v) { return std::round(10.0 * v) / 10.0 + 0.0; };  // no -0.0
+        log(0,
+            "the vehicle is inside the terrain at (%.1f, %.1f, %.1f): its hull is %.2f m into "
+            "it, so no plan from there passes the exact check (the simulator starts where its "
+            "config's simulator.initial says)",
+            tenths(state_.p.x()), tenths(state_.p.y()), tenths(state_.p.z()),
+            -exact.start_clearance);
+      } else {
+        log(2, "the vehicle is out of the terrain again");
+      }
+      inside_terrain_ = inside;
+    }
     const bool recovering = exact.ok && exact.allowance > 0.0;
     if (recovering != recovering_) {
       if (recovering) {

@@ -150,7 +150,8 @@ class PlannerService {
   long prepare_allocations_ = 0;      // heap allocations during it
   int goal_attempts_ = 0;             // failed full plans for the current goal
   bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
-  bool recovering_ = false;  ///< the last plan started inside d_s (logged on change)
+  bool recovering_ = false;      ///< the last plan started inside d_s (logged on change)
+  bool inside_terrain_ = false;  ///< the vehicle's hull is in the terrain (logged on change)
   double plan_start_ = 0.0;
   double min_clearance_ = -1.0;           // of the plan published last
   double full_solve_seconds_[2][4] = {};  // the last full plans' solve times: holds, goals
