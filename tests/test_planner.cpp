@@ -105,6 +105,7 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
     ProblemDefinition Q = P;
     Q.tilt_max = 0.6;
     Q.Omega_max = 3.0;
+    Q.speed_max = 6.0;
     Q.boundary.terminal_rotation = TerminalRotation::yaw_only;
     Q.boundary.yaw_final = 0.3;
     // ... and exact end velocities (the discrete Legendre transform at t_0 and t_N).
@@ -160,6 +161,7 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   P.weights = {0.7, 1.3, 0.4, 0.6, 0.5, 0.8};
   P.tilt_max = 0.6;
   P.Omega_max = 3.0;
+  P.speed_max = 6.0;
   P.boundary.exact_initial_velocity = GetParam() != "average";
   P.boundary.exact_final_velocity = GetParam() != "average";
   if (GetParam() == "trapezoidal") P.transcription = Transcription::trapezoidal;

@@ -29,19 +29,22 @@ TEST(Ridges, ALongFlightConvergesCoarseToFineAndIsExactlyClear) {
   ASSERT_EQ(summary.final.status, planner::SolveStatus::converged);
   EXPECT_EQ(summary.levels, 4);
   EXPECT_LE(summary.final.max_violation, 1e-8);
-  // Longer than a 16-knot level with the target's h range could last (8 s): 29.4 s.
+  // Longer than a 16-knot level with the target's h range could last (8 s): 35.4 s.
   EXPECT_GT(x.duration(), 3.0 * 16 * P.h_max);
   EXPECT_NEAR(x.knots[P.N].p.x(), 1280.0, 1e-6);
   for (int k = 0; k <= P.N; ++k)
     EXPECT_LE(x.knots[k].p.z(), P.ceiling + 1e-8) << k;
   const planner::ExactCheckResult exact =
       planner::check_plan(x, P.vehicle.body, *scenario.map, P.terrain.safety_distance);
-  EXPECT_TRUE(exact.ok) << exact.min_clearance;  // measured 1.87 m
+  EXPECT_TRUE(exact.ok) << exact.min_clearance;  // measured 0.73 m
+  // The speed bound holds on every segment (45 m/s; the unbounded optimum reaches 68).
+  for (int k = 0; k < P.N; ++k)
+    EXPECT_LE((x.knots[k + 1].p - x.knots[k].p).norm() / x.h, P.speed_max + 1e-6) << k;
 #ifdef NDEBUG  // 200 iterations at N = 128: too slow under the sanitizers
   planner::InteriorPointSolver cold(P);
   planner::Trajectory straight(P.N);
   cold.nlp().initial_guess(straight);
-  EXPECT_NE(cold.solve(straight).status, planner::SolveStatus::converged);  // locally_infeasible
+  EXPECT_NE(cold.solve(straight).status, planner::SolveStatus::converged);  // iteration_limit
 #endif
 }
 

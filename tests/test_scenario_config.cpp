@@ -91,6 +91,19 @@ TEST(ScenarioConfig, ShippedScenariosMatchTheIssue) {
       << odd.error;
 }
 
+TEST(ScenarioConfig, TheStartAloneIsReadWithoutTheRest) {
+  ContinuousState start;
+  start.p = Vector3(9, 9, 9);
+  const auto loaded = config::load_scenario_start(kScenarios + "ridges_1km.yaml", start);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  EXPECT_EQ(start.p, Vector3(10.0, 0.0, 30.0));
+  EXPECT_TRUE(start.R.isApprox(Matrix3::Identity()));
+  EXPECT_EQ(start.v, Vector3::Zero());
+  const auto missing = config::load_scenario_start(kScenarios + "no_such.yaml", start);
+  EXPECT_FALSE(missing.ok);
+  EXPECT_NE(missing.error.find("cannot open file"), std::string::npos) << missing.error;
+}
+
 TEST(ScenarioConfig, MalformedFilesNameTheKey) {
   const std::string good = read(kScenarios + "b_spheres.yaml");
   struct Case {

@@ -2,18 +2,20 @@
 # and three ridges across the flight line (terrain.ridges, seeded), rest to rest at ~30 m,
 # shaped as the canyon is (README, "Plans a pilot would accept").
 #
-# Why it is here (issue 11, item 5): the flight lasts ~29 s, longer than 16 knots at
+# Why it is here (issue 11, item 5): the flight lasts ~35 s, longer than 16 knots at
 # h_max = 0.5 s can. Coarse-to-fine levels that inherited the target's h range failed on
 # it (numerical failure, the plan through a ridge); levels that share its duration range
-# [N h_min, N h_max] converge (165 iterations over 16, 32, 64, 128). A cold solve from the
-# straight line, which runs into the ridges, stops at its iteration limit.
+# [N h_min, N h_max] converge (235 iterations over 16, 32, 64, 128). A cold solve from the
+# straight line, which runs into the ridges, stops at its iteration limit. Unbounded, the
+# optimum peaks at 68 m/s, above what the daemon accepts as a vehicle state (60 m/s):
+# speed_max keeps it at 45.
 scenario:
   name: ridges_1km
   vehicle: ../vehicle/helicopter.yaml
   N: 128
   h: [0.05, 0.5]
   weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0, w_du: 1.0, w_sideslip: 0.1}
-  bounds: {tilt_max: 0.6109}       # 35 deg
+  bounds: {tilt_max: 0.6109, speed_max: 45.0}   # 35 deg; m/s, inside the daemon's 60 m/s envelope
   start:
     p: [10.0, 0.0, 30.0]
     rpy: [0.0, 0.0, 0.0]
@@ -21,6 +23,7 @@ scenario:
     p: [1280.0, 0.0, 28.0]
     orientation: yaw
     yaw: 0.0
+  initial_guess: {duration: 30.0}  # the straight line at ~42 m/s
   ceiling: 42.0                  # 4 m above the highest crest on the line: it must thread
   terrain:
     ridges: {length: 1300.0, width: 200.0, ridges: 3, ridge_height: 20.0, roughness: 1.0, seed: 7}

@@ -19,7 +19,8 @@ constexpr RowFamily kEnd[] = {RowFamily::final_position,       RowFamily::final_
                               RowFamily::held_controls,        RowFamily::held_duration};
 constexpr RowFamily kPerKnot[] = {RowFamily::spheres, RowFamily::floor,   RowFamily::tilt,
                                   RowFamily::terrain, RowFamily::ceiling, RowFamily::corridor};
-constexpr RowFamily kPerSegment[] = {RowFamily::rate, RowFamily::midpoint_terrain};
+constexpr RowFamily kPerSegment[] = {RowFamily::rate, RowFamily::speed,
+                                     RowFamily::midpoint_terrain};
 
 }  // namespace
 
@@ -33,6 +34,7 @@ RowSite site(RowFamily family) {
       return RowSite::start;
     case RowFamily::dynamics:
     case RowFamily::rate:
+    case RowFamily::speed:
     case RowFamily::midpoint_terrain:
       return RowSite::segment;
     case RowFamily::spheres:
@@ -73,6 +75,7 @@ const char* to_string(RowFamily family) {
                                                   "ceiling",
                                                   "corridor",
                                                   "rate",
+                                                  "speed",
                                                   "midpoint_terrain"};
   return names[index_of(family)];
 }
@@ -110,6 +113,7 @@ RowSignature row_signature(const ProblemDefinition& P) {
   if (std::isfinite(P.ceiling)) set(RowFamily::ceiling, 1);
   if (P.corridor.enabled) set(RowFamily::corridor, 4);
   if (P.Omega_max > 0.0) set(RowFamily::rate, 1);
+  if (P.speed_max > 0.0) set(RowFamily::speed, 1);
   if (P.terrain.at_midpoints) set(RowFamily::midpoint_terrain, body);
   return s;
 }

@@ -35,7 +35,7 @@ bool is_valid(const ProblemDefinition& P) {
                 std::isfinite(P.weights.w_alpha) && std::isfinite(P.weights.w_T) &&
                 std::isfinite(P.weights.w_Omega) && std::isfinite(P.weights.w_du) &&
                 std::isfinite(P.weights.w_sideslip) && std::isfinite(P.Omega_max) &&
-                std::isfinite(P.tilt_max);
+                std::isfinite(P.speed_max) && std::isfinite(P.tilt_max);
   for (int j = 0; j < P.sphere_count; ++j) {
     finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
   }

@@ -145,6 +145,27 @@ void rate_row(const RowBlock& b, InequalityPass& e) {
   }
 }
 
+void speed_row(const RowBlock& b, InequalityPass& e) {
+  const int k = b.index;
+  const Vector3 d = e.x.knots[k + 1].p - e.x.knots[k].p;
+  const double v2 = e.P.speed_max * e.P.speed_max;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = v2 * e.x.h * e.x.h - d.squaredNorm();
+  } else if (e.pass == Pass::jacobian) {
+    const int row = e.offset + b.row;
+    e.w->block(row, e.v.p(k + 1), (-2.0 * d).transpose());
+    e.w->block(row, e.v.p(k), (2.0 * d).transpose());
+    e.w->scalar(row, e.v.h(), 2.0 * v2 * e.x.h);
+  } else {
+    const double y = e.multiplier(b.row);
+    const Matrix3 I = Matrix3::Identity();
+    e.w->symmetric(e.v.p(k), e.v.p(k), Matrix3(-2.0 * y * I));
+    e.w->symmetric(e.v.p(k + 1), e.v.p(k + 1), Matrix3(-2.0 * y * I));
+    e.w->symmetric(e.v.p(k), e.v.p(k + 1), Matrix3(2.0 * y * I));
+    e.w->symmetric(e.v.h(), e.v.h(), Eigen::Matrix<double, 1, 1>(2.0 * y * v2));
+  }
+}
+
 void midpoint_terrain_rows(const RowBlock& b, InequalityPass& e) {
   const TerrainClearance& terrain = e.P.terrain;
   const BodyGeometry& body = e.P.vehicle.body;
@@ -205,6 +226,9 @@ void walk(const ConstraintRows& rows, InequalityPass& e) {
         break;
       case RowFamily::rate:
         rate_row(b, e);
+        break;
+      case RowFamily::speed:
+        speed_row(b, e);
         break;
       case RowFamily::midpoint_terrain:
         midpoint_terrain_rows(b, e);

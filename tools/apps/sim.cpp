@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 
+#include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/sim_config.hpp"
 #include "dmoc/messages/safe_bus.hpp"
 #include "dmoc/process/process.hpp"
@@ -26,6 +27,7 @@ struct Options {
   bool lockstep = false;
   double duration = 0.0;  // 0: until stopped
   std::string control;    // overrides the config's simulator.control when set
+  std::string scenario;   // the vehicle starts at its start when set
 };
 
 }  // namespace
@@ -40,6 +42,9 @@ int main(int argc, char** argv) {
   command_line.option("--duration", options.duration, "simulated seconds (0: until stopped)", 0.0);
   command_line.choice("--control", options.control, {"tracking", "open_loop"},
                       "override simulator.control");
+  command_line.option("--scenario", options.scenario,
+                      "start the vehicle at this scenario's start (position, attitude, "
+                      "velocities) instead of simulator.initial");
   command_line.channels(options.channels,
                         process::uses_state | process::uses_plan | process::uses_sim_step);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
@@ -51,6 +56,13 @@ int main(int argc, char** argv) {
   if (!loaded.ok) {
     std::fprintf(stderr, "dmoc-sim: %s\n", loaded.error.c_str());
     return 2;
+  }
+  if (!options.scenario.empty()) {
+    const config::LoadResult start = config::load_scenario_start(options.scenario, initial);
+    if (!start.ok) {
+      std::fprintf(stderr, "dmoc-sim: %s\n", start.error.c_str());
+      return 2;
+    }
   }
   if (!options.control.empty() &&
       !sim::parse_vehicle_control(options.control, sim_options.control)) {

@@ -429,8 +429,9 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     read_end(required(s, "scenario", "start"), "scenario.start", false, P);
     read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);
     if (const YAML::Node b = s["bounds"]) {
-      check_keys(b, "scenario.bounds", {"Omega_max", "tilt_max"});
+      check_keys(b, "scenario.bounds", {"Omega_max", "tilt_max", "speed_max"});
       P.Omega_max = number_or(b, "scenario.bounds", "Omega_max", 0.0);
+      P.speed_max = number_or(b, "scenario.bounds", "speed_max", 0.0);
       P.tilt_max = number_or(b, "scenario.bounds", "tilt_max", 0.0);
     }
     if (const YAML::Node obstacles = s["obstacles"]) read_obstacles(obstacles, P);
@@ -452,6 +453,27 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     scenario = out;
   });
   result.ok = result.error.empty();
+  return result;
+}
+
+LoadResult load_scenario_start(const std::string& path, ContinuousState& start) {
+  std::string text;
+  if (!yaml::read_text_file(path, text)) return {false, path + ": cannot open file"};
+  LoadResult result;
+  ProblemDefinition P;
+  result.error = yaml::located_errors(path, [&] {
+    const YAML::Node root = YAML::Load(text);
+    if (!root.IsMap() || !root["scenario"]) fail(root, "scenario", "missing required key");
+    read_end(required(root["scenario"], "scenario", "start"), "scenario.start", false, P);
+  });
+  result.ok = result.error.empty();
+  if (result.ok) {
+    start = ContinuousState{};
+    start.R = P.boundary.R_initial;
+    start.p = P.boundary.p_initial;
+    start.v = P.boundary.velocity_initial;
+    start.Omega = P.boundary.Omega_initial;
+  }
   return result;
 }
 

@@ -445,8 +445,8 @@ void PlannerService::cycle(std::int64_t t_us) {
         auto tenths = [](double v) { return std::round(10.0 * v) / 10.0 + 0.0; };  // no -0.0
         log(0,
             "the vehicle is inside the terrain at (%.1f, %.1f, %.1f): its hull is %.2f m into "
-            "it, so no plan from there passes the exact check (the simulator starts where its "
-            "config's simulator.initial says)",
+            "it, so no plan from there passes the exact check (a simulator starts at its "
+            "--scenario's start or at its config's simulator.initial)",
             tenths(state_.p.x()), tenths(state_.p.y()), tenths(state_.p.z()),
             -exact.start_clearance);
       } else {

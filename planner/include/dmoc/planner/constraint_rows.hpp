@@ -38,6 +38,7 @@ enum class RowFamily : std::uint8_t {
   ceiling,                   ///< per knot: 1
   corridor,                  ///< per knot: x_min, x_max, y_min, y_max: 4
   rate,                      ///< per segment: Omega_max^2 - |Omega_k|^2: 1
+  speed,                     ///< per segment: speed_max^2 h^2 - |p_{k+1} - p_k|^2: 1
   midpoint_terrain,          ///< per segment, one row per body sphere
 };
 inline constexpr int kRowFamilyCount = static_cast<int>(RowFamily::midpoint_terrain) + 1;

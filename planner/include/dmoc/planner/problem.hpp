@@ -169,6 +169,7 @@ struct ProblemDefinition {
   /// Optional bounds; a value <= 0 disables them.
   double Omega_max = 0.0;  ///< |Omega_k| <= Omega_max (rad/s)
   double tilt_max = 0.0;   ///< angle between body z and world z <= tilt_max (rad)
+  double speed_max = 0.0;  ///< |p_{k+1} - p_k| / h <= speed_max on every segment (m/s)
   std::array<SphereObstacle, kMaxSphereObstacles> spheres{};
   int sphere_count = 0;
   AnalyticFloor floor{};

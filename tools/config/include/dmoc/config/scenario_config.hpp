@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dmoc/config/vehicle_config.hpp"
+#include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/problem.hpp"
 
@@ -48,6 +49,10 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
                           const LoadOptions& options = {});
 LoadResult load_scenario(const std::string& path, Scenario& scenario,
                          const LoadOptions& options = {});
+
+/// Only the scenario's start (position, attitude, velocities), without loading the rest
+/// (no vehicle file, no terrain): where a simulator puts the vehicle for that scenario.
+LoadResult load_scenario_start(const std::string& path, ContinuousState& start);
 
 /// Checks a problem for inputs the planner cannot accept: N, h bounds, and start or
 /// goal inside an obstacle or below the floor. Empty string when fine.
