@@ -7,6 +7,7 @@
 #include <sys/mman.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -86,7 +87,9 @@ int main(int argc, char** argv) {
   command_line.flag("--lockstep", options.lockstep, "replan on the vehicle's clock, not wall time");
   command_line.option("--map-cache", options.load.map_cache, "directory for built OcTrees");
   command_line.flag("--no-hold", no_hold, "publish no hold plan before the first goal");
-  command_line.option("--full-N", horizon.full_N, "knots of a full plan");
+  horizon.full_N = 0;  // the scenario's, once it is loaded
+  command_line.option("--full-N", horizon.full_N,
+                      "knots of a full plan (0: the scenario's N, at most 128 when refining)");
   command_line.option("--horizon-N", horizon.horizon_N, "knots of a window");
   command_line.option("--window", horizon.window, "window length (s)");
   command_line.option("--latency", horizon.latency, "solve latency allowed for (s)");
@@ -129,8 +132,8 @@ int main(int argc, char** argv) {
   if (no_refine) horizon.refine_full_plans = false;
   planner::parse_window_mode(window_solver.c_str(), horizon.window_mode);
   logger.set_level(log_level);
-  if (horizon.refine_full_plans && 2 * horizon.full_N > plan_t::MAX_KNOTS - 1 &&
-      horizon.full_N <= plan_t::MAX_KNOTS - 1) {
+  if (horizon.full_N != 0 && horizon.refine_full_plans &&
+      2 * horizon.full_N > plan_t::MAX_KNOTS - 1 && horizon.full_N <= plan_t::MAX_KNOTS - 1) {
     std::fprintf(stderr,
                  "dmoc-planner: --full-N %d: a refined plan has %d knots, more than a plan "
                  "carries (%d); use --full-N <= %d or --no-refine\n",
@@ -139,7 +142,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!(options.service.rate > 0.0 && options.service.rate <= 1000.0) ||
-      options.service.horizon.full_N < 4 || options.service.horizon.horizon_N < 4 ||
+      (horizon.full_N != 0 && horizon.full_N < 4) || options.service.horizon.horizon_N < 4 ||
       options.service.horizon.full_N > plan_t::MAX_KNOTS - 1 ||
       options.service.horizon.horizon_N > plan_t::MAX_KNOTS - 1 ||
       !(options.service.horizon.window > 0.0) || !(options.service.full_lead_factor >= 0.0) ||
@@ -160,6 +163,10 @@ int main(int argc, char** argv) {
   }
   for (const std::string& warning : scenario.warnings)
     std::fprintf(stderr, "dmoc-planner: warning: %s\n", warning.c_str());
+  if (horizon.full_N == 0) {  // the scenario's N, within what a (refined) plan carries
+    const int most = (plan_t::MAX_KNOTS - 1) / (horizon.refine_full_plans ? 2 : 1);
+    horizon.full_N = std::clamp(scenario.problem.N, 4, most);
+  }
   if (scenario.problem.transcription != planner::Transcription::cayley_dmoc) {
     std::fprintf(stderr,
                  "dmoc-planner: the scenario's transcription %s is for offline solves; the "
