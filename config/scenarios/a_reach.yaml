@@ -8,11 +8,11 @@ scenario:
   start:
     p: [0.0, 0.0, 0.0]
     rpy: [0.0, 0.0, 0.0]          # roll, pitch, yaw (rad): R = Rz(yaw) Ry(pitch) Rx(roll)
-    Omega: [0.0, 0.0, 0.0]        # Omega_0
-    velocity: [0.0, 0.0, 0.0]     # (p_1 - p_0)/h
+    Omega: [0.0, 0.0, 0.0]        # body rate at t_0 (end_conditions: average: Omega_0)
+    velocity: [0.0, 0.0, 0.0]     # velocity at t_0 (end_conditions: average: (p_1 - p_0)/h)
   goal:
     p: [10.0, 5.0, 2.0]
     orientation: full             # full | yaw | free
     rpy: [0.0, 0.0, 0.0]
-    Omega: [0.0, 0.0, 0.0]        # Omega_{N-1}
-    velocity: [0.0, 0.0, 0.0]     # (p_N - p_{N-1})/h
+    Omega: [0.0, 0.0, 0.0]        # at t_N (end_conditions: average: Omega_{N-1})
+    velocity: [0.0, 0.0, 0.0]     # at t_N (end_conditions: average: (p_N - p_{N-1})/h)
