@@ -187,6 +187,35 @@ TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
   EXPECT_NE(error.find("truncated"), std::string::npos) << error;
 }
 
+TEST(Terrain, PruningAsTheSweepGoesBuildsTheSameMap) {
+  // Rough country of 160 x 40 m at 1 m, 0-40 m high: ~270k voxels, pruned every ~1000 (a
+  // strip of 1 column) against only at the end.
+  terrain::RidgesParameters r;
+  r.length = 160.0;
+  r.width = 40.0;
+  r.ridges = 2;
+  r.cellsize = 1.0;
+  const terrain::HeightGrid grid = terrain::make_ridges(r);
+  terrain::OctreeOptions at_the_end, in_strips;
+  at_the_end.resolution = in_strips.resolution = 1.0;
+  at_the_end.z_min = in_strips.z_min = -1.0;
+  at_the_end.z_max = in_strips.z_max = 41.0;
+  at_the_end.prune_strip_voxels = 0.0;
+  in_strips.prune_strip_voxels = 1000.0;
+  const auto a = terrain::build_octree(grid, at_the_end);
+  const auto b = terrain::build_octree(grid, in_strips);
+  const std::string dir = ::testing::TempDir();
+  ASSERT_TRUE(terrain::write_binary_octree(*a, dir + "/at_the_end.bt"));
+  ASSERT_TRUE(terrain::write_binary_octree(*b, dir + "/in_strips.bt"));
+  auto bytes = [](const std::string& path) {
+    std::ifstream file(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_GT(a->getNumLeafNodes(), 1000u);
+  EXPECT_EQ(a->getNumLeafNodes(), b->getNumLeafNodes());
+  EXPECT_EQ(bytes(dir + "/at_the_end.bt"), bytes(dir + "/in_strips.bt"));
+}
+
 TEST(Terrain, BinaryMapsAreWrittenAsOctoMapWritesThemAndQuietly) {
   terrain::HeightGrid grid;
   ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);

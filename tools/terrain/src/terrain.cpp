@@ -329,13 +329,21 @@ std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const Octr
     x_hi = std::min(x_hi, o.x_max);
     y_hi = std::min(y_hi, o.y_max);
   }
-  for (double x = std::floor(x_lo / r) * r + 0.5 * r; x < x_hi; x += r) {
+  const double columns = std::ceil((x_hi - x_lo) / r) + 1;
+  const double column_voxels =
+      (std::ceil((y_hi - y_lo) / r) + 1) * (std::ceil((o.z_max - o.z_min) / r) + 1);
+  const bool strips =
+      o.prune_strip_voxels > 0.0 && columns * column_voxels > 4.0 * o.prune_strip_voxels;
+  const long strip = std::max(1L, std::lround(o.prune_strip_voxels / column_voxels));
+  long column = 0;
+  for (double x = std::floor(x_lo / r) * r + 0.5 * r; x < x_hi; x += r, ++column) {
     for (double y = std::floor(y_lo / r) * r + 0.5 * r; y < y_hi; y += r) {
       const double ground = grid.height(x, y);
       for (double z = std::floor(o.z_min / r) * r + 0.5 * r; z < o.z_max; z += r) {
         tree->updateNode(octomap::point3d(x, y, z), z < ground, true);
       }
     }
+    if (strips && column % strip == strip - 1) tree->prune();  // the sweep's wake collapses
   }
   tree->updateInnerOccupancy();
   tree->prune();

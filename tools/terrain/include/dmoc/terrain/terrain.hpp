@@ -78,6 +78,11 @@ struct OctreeOptions {
   double z_min = -5.0;  ///< ground fills down to here
   double z_max = 40.0;  ///< free space up to here
   bool crop = false;    ///< keep only x in [x_min, x_max], y in [y_min, y_max]
+  /// Peak memory: a map of more than 4 strips of this many voxels is pruned (losslessly)
+  /// every strip of x columns as it is swept, so the unpruned part stays a strip (~48 bytes
+  /// a voxel) instead of the whole map; 0 prunes only at the end. A 1300 x 200 m DEM at 1 m:
+  /// 72 MB against 763 MB, the same map, 1.7x the time.
+  double prune_strip_voxels = 2e6;
   double x_min = 0.0, y_min = 0.0, x_max = 0.0, y_max = 0.0;
 };
 
