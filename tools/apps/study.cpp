@@ -180,6 +180,18 @@ struct Drift {
   }
 };
 
+// The drift of a spin from Omega0 about I over `steps` samples, nothing recorded yet.
+struct SpinStart {
+  Vector3 pi0;
+  double E0;
+  Drift drift;
+};
+SpinStart start_spin(const Matrix3& I, const Vector3& Omega0, int steps) {
+  SpinStart s{I * Omega0, rotational_energy(I, Omega0), {}};
+  s.drift.tenth = std::max(1, steps / 10);
+  return s;
+}
+
 Drift failed() {
   Drift d;
   d.momentum = d.energy = d.momentum_first_tenth = d.energy_first_tenth = NAN;
@@ -200,10 +212,7 @@ Drift spin_dmoc(const Matrix3& I, const Vector3& Omega0, double h, int steps) {
   Omega[0] = first.Omega;
   knots[1].R = first.R_next;
   if (simulate<Map>(body, knots, Omega, h) != Status::ok) return failed();
-  const Vector3 pi0 = I * Omega0;
-  const double E0 = rotational_energy(I, Omega0);
-  Drift drift;
-  drift.tenth = std::max(1, steps / 10);
+  auto [pi0, E0, drift] = start_spin(I, Omega0, steps);
   for (int k = 0; k < steps; ++k) {
     // The continuous velocity at t_k the discrete motion carries (Legendre transform).
     const SegmentVelocities v = segment_velocities<Map>(body, knots[k], knots[k + 1], Omega[k], h);
@@ -218,10 +227,7 @@ Drift spin_rk4(const Matrix3& I, const Vector3& Omega0, double h, int steps) {
   body.g = 0.0;
   ContinuousState state;
   state.Omega = Omega0;
-  const Vector3 pi0 = I * Omega0;
-  const double E0 = rotational_energy(I, Omega0);
-  Drift drift;
-  drift.tenth = std::max(1, steps / 10);
+  auto [pi0, E0, drift] = start_spin(I, Omega0, steps);
   const ControlInput none;
   for (int k = 0; k < steps; ++k) {
     if (rk4_step(body, state, none, none, none, h, true, state) != Status::ok) return failed();
@@ -236,10 +242,7 @@ Drift spin_rk4(const Matrix3& I, const Vector3& Omega0, double h, int steps) {
 Drift spin_trapezoidal(const Matrix3& I, const Vector3& Omega0, double h, int steps) {
   Matrix3 R = Matrix3::Identity();
   Vector3 Omega = Omega0;
-  const Vector3 pi0 = I * Omega0;
-  const double E0 = rotational_energy(I, Omega0);
-  Drift drift;
-  drift.tenth = std::max(1, steps / 10);
+  auto [pi0, E0, drift] = start_spin(I, Omega0, steps);
   auto G = [&](const Vector3& w) { return Vector3((I * w).cross(w)); };
   for (int k = 0; k < steps; ++k) {
     const Vector3 known = I * Omega + 0.5 * h * G(Omega);
@@ -265,10 +268,7 @@ Drift spin_hermite_simpson(const Matrix3& I, const Vector3& Omega0, double h, in
   const double H = 2.0 * h;
   Matrix3 R = Matrix3::Identity();
   Vector3 Omega = Omega0;
-  const Vector3 pi0 = I * Omega0;
-  const double E0 = rotational_energy(I, Omega0);
-  Drift drift;
-  drift.tenth = std::max(1, steps / 10);
+  auto [pi0, E0, drift] = start_spin(I, Omega0, steps);
   auto G = [&](const Vector3& w) { return Vector3((I * w).cross(w)); };
   auto g = [](const Vector3& xi, const Vector3& w) { return Vector3(so3::dcay_inverse(-xi) * w); };
   for (int k = 0; k + 1 < steps; k += 2) {

@@ -247,6 +247,13 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     std::filesystem::path p = path;
     return (p.is_relative() ? std::filesystem::path(directory) / p : p).string();
   };
+  // A height grid's map, with a warning where the z range cuts it.
+  auto build = [&](const terrain::HeightGrid& grid) {
+    const std::string clipped =
+        terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
+    if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
+    return terrain::build_octree(grid, options);
+  };
   const auto start = Clock::now();
   std::unique_ptr<octomap::OcTree> tree;
   std::string cached;  // the cache file, for a built terrain with a cache directory
@@ -282,10 +289,7 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
       fail(c, k, "need length, width, depth > 0 and bends >= 0");
     }
     const terrain::HeightGrid grid = terrain::make_canyon(canyon);
-    const std::string clipped =
-        terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
-    if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
-    tree = terrain::build_octree(grid, options);
+    tree = build(grid);
   } else if (const YAML::Node r = node["ridges"]) {
     const std::string k = key + ".ridges";
     check_keys(r, k,
@@ -315,19 +319,13 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
                " m (at most 5e7): use a coarser resolution");
     }
     const terrain::HeightGrid grid = terrain::make_ridges(ridges);
-    const std::string clipped =
-        terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
-    if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
-    tree = terrain::build_octree(grid, options);
+    tree = build(grid);
   } else if (const YAML::Node asc = node["asc"]) {
     terrain::HeightGrid grid;
     const terrain::ParseResult parsed =
         terrain::load_esri_ascii(resolve(asc.as<std::string>()), grid);
     if (!parsed.ok) fail(asc, key + ".asc", parsed.error);
-    const std::string clipped =
-        terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
-    if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
-    tree = terrain::build_octree(grid, options);
+    tree = build(grid);
   } else {
     std::string error;
     tree = terrain::load_octree(resolve(node["map"].as<std::string>()), error);
