@@ -221,6 +221,48 @@ INSTANTIATE_TEST_SUITE_P(Transcriptions, PlannerHessian,
                                            "hermite_simpson"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
+TEST(PlannerNlp, ARestToRestGuessAcceleratesCruisesAndBrakesAlongItsPath) {
+  // InitialGuess::acceleration > 0: arc length a t^2 / 2, then cruise, then the mirror,
+  // over T = N h, on the polyline start -> waypoint -> goal.
+  ProblemDefinition P = scenario_a(40);
+  P.guess.waypoint_count = 1;
+  P.guess.waypoints[0] = 0.5 * (P.boundary.p_initial + P.boundary.p_final) + Vector3(0, 0, 2);
+  P.guess.duration = 8.0;
+  P.guess.acceleration = 1.0;
+  const Vector3 corner = P.guess.waypoints[0];
+  const double L = (corner - P.boundary.p_initial).norm() + (P.boundary.p_final - corner).norm();
+  TrajectoryNlp nlp(P);
+  Trajectory x(P.N);
+  nlp.initial_guess(x);
+  const double T = x.duration();
+  ASSERT_NEAR(T, 8.0, 1e-12);
+  ASSERT_GT(T * T, 4.0 * L);  // long enough to cruise at a = 1
+  const double cruise = 0.5 * (T - std::sqrt(T * T - 4.0 * L));
+  const double first = (corner - P.boundary.p_initial).norm();
+  auto at = [&](double s) {  // the point s along the polyline
+    return s <= first
+               ? Vector3(P.boundary.p_initial + (s / first) * (corner - P.boundary.p_initial))
+               : Vector3(corner + ((s - first) / (L - first)) * (P.boundary.p_final - corner));
+  };
+  for (int k = 0; k <= P.N; ++k) {
+    const double t = k * x.h;
+    const double s = t <= cruise       ? 0.5 * t * t
+                     : t >= T - cruise ? L - 0.5 * (T - t) * (T - t)
+                                       : 0.5 * cruise * cruise + cruise * (t - cruise);
+    EXPECT_NEAR((x.knots[k].p - at(s)).norm(), 0.0, 1e-9) << k;
+  }
+  // At rest at both ends: the first segment is a h^2 / 2 long.
+  EXPECT_NEAR((x.knots[1].p - x.knots[0].p).norm(), 0.5 * x.h * x.h, 1e-12);
+  // Too short for a = 1: triangular, at the acceleration that gets there (4 L / T^2):
+  // half way at T / 2, an eighth of the way at T / 4.
+  P.guess.duration = 2.0;
+  TrajectoryNlp(P).initial_guess(x);
+  ASSERT_NEAR(x.duration(), 2.0, 1e-12);
+  ASSERT_LT(4.0, 4.0 * L);
+  EXPECT_NEAR((x.knots[P.N / 2].p - at(0.5 * L)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((x.knots[P.N / 4].p - at(0.125 * L)).norm(), 0.0, 1e-9);
+}
+
 TEST(PlannerNlp, TrapezoidEffortPenalizesTheAlternatingMode) {
   // u_k = u + (-1)^k b: invisible to the forces h/4 (u_{k-1} + 2 u_k + u_{k+1}) and to the
   // midpoint average, but not to the trapezoid effort.

@@ -256,6 +256,41 @@ INSTANTIATE_TEST_SUITE_P(RecedingHorizon, VehicleControls,
                                                                                   : "tracking";
                          });
 
+TEST(RecedingHorizon, FliesThroughTheWallsGapOnTheGuidesRouteAndNotWithoutIt) {
+  // wall_gap.yaml gives no route: the full plan starts from the global guide's.
+  config::Scenario scenario;
+  const config::LoadResult loaded =
+      config::load_scenario(std::string(DMOC_SOURCE_DIR) + "/config/scenarios/wall_gap.yaml",
+                            scenario, config::LoadOptions{DMOC_TEST_MAP_CACHE});
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  FlightSetup setup;
+  setup.base = scenario.problem;
+  setup.initial.p = scenario.problem.boundary.p_initial;
+  setup.goal = scenario.problem.boundary.p_final;
+  setup.seconds = 16.0;
+  setup.map = scenario.map.get();
+  setup.safety_distance = scenario.problem.terrain.safety_distance;
+  const Flight f = fly(sim::default_weather(), setup);
+  EXPECT_GE(f.min_flown_plan_check, setup.safety_distance);
+  EXPECT_GT(f.min_flown_clearance, 0.8 * setup.safety_distance);
+  EXPECT_GE(f.new_plans, f.replans * 19 / 20);
+  EXPECT_LT(f.final_error, 0.35);
+  // Without the guide the same goal gets no plan (from the straight line into the wall).
+  RecedingHorizonOptions options = setup.options;
+  options.full_deadline = 1e3;
+  ContinuousState start;
+  start.p = setup.initial.p;
+  RecedingHorizonPlanner guided(setup.base, options);
+  const ReplanResult with_guide = guided.set_goal(setup.goal, 0.0, start, 0.0);
+  EXPECT_EQ(with_guide.guide.status, GuideStatus::routed);
+  EXPECT_EQ(with_guide.source, PlanSource::new_plan);
+  options.use_guide = false;
+  RecedingHorizonPlanner unguided(setup.base, options);
+  const ReplanResult without = unguided.set_goal(setup.goal, 0.0, start, 0.0);
+  EXPECT_EQ(without.guide.status, GuideStatus::not_run);
+  EXPECT_NE(without.source, PlanSource::new_plan);
+}
+
 TEST(RecedingHorizon, PlansAreCayleyDmocWhateverTheScenariosTranscription) {
   // The real-time steps re-integrate the discrete equations: a base that asks for
   // collocation still gets DMOC plans (knot velocities are not the plan's), which fly.

@@ -1,7 +1,8 @@
 // A long flight over rough country (config/scenarios/ridges_1km.yaml): 1.27 km over
-// procedural ridges under a ceiling, ~29 s, longer than 16 knots at the target's h_max can
-// last. Coarse-to-fine with levels that share the duration range converges and is
-// exactly clear; a cold solve from the straight line through the ridges does not.
+// procedural ridges under a ceiling, ~35 s, longer than 16 knots at the target's h_max can
+// last. Coarse-to-fine from the global guide's route, with levels that share the duration
+// range, converges and is exactly clear; from the straight line through the ridges, neither
+// coarse-to-fine nor a cold solve does.
 #include <gtest/gtest.h>
 
 #include <octomap/OcTree.h>
@@ -9,12 +10,14 @@
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
 #include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/global_guide.hpp"
+#include "straight_line.hpp"
 
 namespace {
 
 using namespace dmoc;
 
-TEST(Ridges, ALongFlightConvergesCoarseToFineAndIsExactlyClear) {
+TEST(Ridges, ALongFlightConvergesCoarseToFineFromTheGuidesRouteAndIsExactlyClear) {
   config::Scenario scenario;
   const config::LoadResult loaded =
       config::load_scenario(std::string(DMOC_SOURCE_DIR) + "/config/scenarios/ridges_1km.yaml",
@@ -22,7 +25,10 @@ TEST(Ridges, ALongFlightConvergesCoarseToFineAndIsExactlyClear) {
   ASSERT_TRUE(loaded.ok) << loaded.error;
   ASSERT_TRUE(scenario.map && scenario.field);
   EXPECT_TRUE(scenario.warnings.empty());
-  const planner::ProblemDefinition& P = scenario.problem;
+  ASSERT_EQ(scenario.problem.guess.waypoint_count, 0);
+  planner::ProblemDefinition P = scenario.problem;
+  const planner::GuideResult guide = planner::plan_guide(P, scenario.guide);
+  ASSERT_EQ(guide.status, planner::GuideStatus::routed);
   planner::CoarseToFineSolver solver(P);
   planner::Trajectory x(P.N);
   const planner::CoarseToFineSummary& summary = solver.solve(x);
@@ -41,10 +47,9 @@ TEST(Ridges, ALongFlightConvergesCoarseToFineAndIsExactlyClear) {
   for (int k = 0; k < P.N; ++k)
     EXPECT_LE((x.knots[k + 1].p - x.knots[k].p).norm() / x.h, P.speed_max + 1e-6) << k;
 #ifdef NDEBUG  // 200 iterations at N = 128: too slow under the sanitizers
-  planner::InteriorPointSolver cold(P);
-  planner::Trajectory straight(P.N);
-  cold.nlp().initial_guess(straight);
-  EXPECT_NE(cold.solve(straight).status, planner::SolveStatus::converged);  // iteration_limit
+  // From the straight line (timed 5 s): numerical failure, iteration limit.
+  EXPECT_FALSE(dmoc::testing::converges_from_the_straight_line(scenario.problem, true));
+  EXPECT_FALSE(dmoc::testing::converges_from_the_straight_line(scenario.problem, false));
 #endif
 }
 

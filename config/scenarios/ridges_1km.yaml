@@ -5,10 +5,14 @@
 # Why it is here (issue 11, item 5): the flight lasts ~35 s, longer than 16 knots at
 # h_max = 0.5 s can. Coarse-to-fine levels that inherited the target's h range failed on
 # it (numerical failure, the plan through a ridge); levels that share its duration range
-# [N h_min, N h_max] converge (235 iterations over 16, 32, 64, 128). A cold solve from the
-# straight line, which runs into the ridges, stops at its iteration limit. Unbounded, the
-# optimum peaks at 68 m/s, above what the daemon accepts as a vehicle state (60 m/s):
-# speed_max keeps it at 45.
+# [N h_min, N h_max] converge. Unbounded, the optimum peaks at 68 m/s, above what the
+# daemon accepts as a vehicle state (60 m/s): speed_max keeps it at 45.
+#
+# Why it needs the global guide (issue 12): it gives no route, and the straight line runs
+# into two ridges; from it (timed 5 s, the default) the cold solve stops at its iteration
+# limit and coarse-to-fine ends in numerical failure through a ridge. The guide's route,
+# timed rest to rest at 0.7 speed_max (58.8 s), converges over 16, 32, 64, 128 knots
+# (tests/test_ridges.cpp).
 scenario:
   name: ridges_1km
   vehicle: ../vehicle/helicopter.yaml
@@ -23,7 +27,6 @@ scenario:
     p: [1280.0, 0.0, 28.0]
     orientation: yaw
     yaw: 0.0
-  initial_guess: {duration: 30.0}  # the straight line at ~42 m/s
   ceiling: 42.0                  # 4 m above the highest crest on the line: it must thread
   terrain:
     ridges: {length: 1300.0, width: 200.0, ridges: 3, ridge_height: 20.0, roughness: 1.0, seed: 7}

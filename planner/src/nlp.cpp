@@ -42,7 +42,8 @@ bool is_valid(const ProblemDefinition& P) {
   for (int i = 0; i < P.guess.waypoint_count; ++i)
     finite = finite && P.guess.waypoints[i].allFinite();
   finite = finite && P.guess.waypoint_count >= 0 && P.guess.waypoint_count <= kMaxGuessWaypoints &&
-           P.guess.duration > 0.0 && std::isfinite(P.guess.duration);
+           P.guess.duration > 0.0 && std::isfinite(P.guess.duration) &&
+           P.guess.acceleration >= 0.0 && std::isfinite(P.guess.acceleration);
   const auto& c = P.corridor;
   finite = finite && (!c.enabled ||
                       (std::isfinite(c.x_min) && std::isfinite(c.x_max) && std::isfinite(c.y_min) &&
@@ -558,11 +559,28 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
   double length = 0.0;
   for (int i = 1; i < points; ++i)
     length += (point(i) - point(i - 1)).norm();
+  // Arc length at knot k: even spacing, or the rest-to-rest trapezoid over T = N h.
+  const double T = N * x.h;
+  double a = P.guess.acceleration;
+  double cruise = 0.0;
+  if (a > 0.0) {
+    if (a * T * T < 4.0 * length) a = 4.0 * length / (T * T);  // triangular
+    cruise = 0.5 * (a * T - std::sqrt(std::max(0.0, a * a * T * T - 4.0 * a * length)));
+  }
+  auto arc_length = [&](int k) {
+    if (!(a > 0.0)) {
+      // p_0 = p_1 and p_{N-1} = p_N: the interior knots share the path.
+      const int j = std::clamp(k, 1, N - 1);
+      return length * (N > 2 ? static_cast<double>(j - 1) / (N - 2) : (k == 0 ? 0.0 : 1.0));
+    }
+    const double t = static_cast<double>(k) / N * T;
+    const double ramp = cruise / a;
+    if (t <= ramp) return 0.5 * a * t * t;
+    if (t >= T - ramp) return length - 0.5 * a * (T - t) * (T - t);
+    return 0.5 * a * ramp * ramp + cruise * (t - ramp);
+  };
   for (int k = 0; k <= N; ++k) {
-    // p_0 = p_1 and p_{N-1} = p_N: the interior knots share the path.
-    const int j = std::clamp(k, 1, N - 1);
-    const double s = N > 2 ? static_cast<double>(j - 1) / (N - 2) : (k == 0 ? 0.0 : 1.0);
-    double remaining = s * length;
+    double remaining = std::clamp(arc_length(k), 0.0, length);
     Vector3 p = point(points - 1);
     for (int i = 1; i < points; ++i) {
       const double segment = (point(i) - point(i - 1)).norm();

@@ -267,9 +267,12 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   }
   const double start = t + (made_ahead ? lead : options_.latency);
   // The scenario's route guess belongs to the scenario's goal; other goals start from the
-  // straight line, timed at a moderate speed.
-  if ((p - base_.boundary.p_final).norm() > 1.0) {
+  // guide's route, or from the straight line timed at a moderate speed.
+  const bool scenario_route =
+      (p - base_.boundary.p_final).norm() <= 1.0 && base_.guess.waypoint_count > 0;
+  if (!scenario_route) {
     problem.guess.waypoint_count = 0;
+    problem.guess.acceleration = 0.0;
     problem.guess.duration = std::max(2.0, (p - problem.boundary.p_initial).norm() / 4.0);
   }
   problem.boundary.p_final = p;
@@ -278,6 +281,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   problem.boundary.velocity_final.setZero();
   admit_initial_position(problem);
   admit_initial_clearance(problem);
+  if (!scenario_route && options_.use_guide) result.guide = plan_guide(problem, options_.guide);
   // The arrival counts from t; the plan starts later.
   const double duration = arrival > 0.0 ? arrival - (start - t - options_.latency) : 0.0;
   problem.duration = duration;

@@ -37,6 +37,7 @@ struct Options {
   int refinements = 3;         // defect refinements (N doubled each), sqp only
   std::string json;
   bool quiet = false;
+  bool no_guide = false;
 };
 
 /// The command line; -1 to go on, else the exit code.
@@ -68,6 +69,9 @@ int parse(int argc, char** argv, Options& options) {
                       "a plan whose continuous-time defect is above 5 cm or 2 deg is solved again "
                       "at twice N, at most this many times (sqp; 0: none)",
                       0, 10);
+  command_line.flag("--no-guide", options.no_guide,
+                    "without waypoints in the scenario, start from the straight line instead of "
+                    "the global guide's route");
   command_line.option("--json", options.json, "write the result here");
   command_line.flag("--quiet", options.quiet, "no iteration table");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
@@ -236,6 +240,21 @@ int main(int argc, char** argv) {
   if (options.backend == Backend::nlopt && problem.N > 64) {
     std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
     return 2;
+  }
+
+  // The global guide's route when the scenario gives none (issue 12).
+  if (problem.guess.waypoint_count == 0 && scenario.use_guide && !options.no_guide) {
+    const GuideResult guide = plan_guide(problem, scenario.guide);
+    if (guide.ok()) {
+      std::printf(
+          "guide          %s: %d waypoints, %.1f m, timed %.2f s, clearance %.2f m beyond the "
+          "rows, %d samples, %.1f ms\n",
+          to_string(guide.status), guide.waypoints, guide.length, guide.duration, guide.clearance,
+          guide.samples, guide.milliseconds);
+    } else {
+      std::printf("guide          %s after %d samples, %.1f ms: from the straight line\n",
+                  to_string(guide.status), guide.samples, guide.milliseconds);
+    }
   }
 
   // Collocation's end velocities are variables: its end conditions are exact.

@@ -14,10 +14,12 @@
 #include "dmoc/planner/reference_solvers.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
+#include "median.hpp"
 
 namespace {
 
 using namespace dmoc;
+using bench::median;
 using namespace dmoc::planner;
 
 struct Cell {
@@ -28,12 +30,6 @@ struct Cell {
   double cost = 0.0, violation = 0.0;
   std::string status;
 };
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 double now_ms() {
   return std::chrono::duration<double, std::milli>(

@@ -17,16 +17,13 @@
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/process/process.hpp"
 #include "dmoc/terrain/terrain.hpp"
+#include "median.hpp"
 
 namespace {
 
 using namespace dmoc;
+using bench::median;
 using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();

@@ -181,6 +181,32 @@ void read_guess(const YAML::Node& node, ProblemDefinition& P) {
   }
 }
 
+void read_guide(const YAML::Node& node, Scenario& scenario) {
+  const std::string key = "scenario.guide";
+  check_keys(node, key,
+             {"enabled", "margin", "max_samples", "time_limit", "seed", "cruise_speed",
+              "acceleration", "lift_max", "range"});
+  planner::GuideOptions& g = scenario.guide;
+  if (const YAML::Node enabled = node["enabled"]) {
+    if (!enabled.IsScalar() || (enabled.Scalar() != "true" && enabled.Scalar() != "false"))
+      fail(enabled, key + ".enabled", "expected true or false");
+    scenario.use_guide = enabled.Scalar() == "true";
+  }
+  g.margin = number_or(node, key, "margin", g.margin);
+  g.max_samples = static_cast<int>(number_or(node, key, "max_samples", g.max_samples));
+  g.time_limit = number_or(node, key, "time_limit", g.time_limit);
+  g.seed = static_cast<std::uint32_t>(number_or(node, key, "seed", g.seed));
+  g.cruise_speed = number_or(node, key, "cruise_speed", g.cruise_speed);
+  g.acceleration = number_or(node, key, "acceleration", g.acceleration);
+  g.lift_max = number_or(node, key, "lift_max", g.lift_max);
+  g.range = number_or(node, key, "range", g.range);
+  if (!(g.margin >= 0.0)) fail(node, key + ".margin", "must be >= 0");
+  if (!(g.max_samples > 0)) fail(node, key + ".max_samples", "must be positive");
+  if (!(g.time_limit > 0.0)) fail(node, key + ".time_limit", "must be positive");
+  if (!(g.cruise_speed >= 0.0 && g.acceleration >= 0.0 && g.lift_max >= 0.0 && g.range >= 0.0))
+    fail(node, key, "cruise_speed, acceleration, lift_max and range must be >= 0");
+}
+
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -228,11 +254,11 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
                   const LoadOptions& load_options, Scenario& out) {
   const std::string key = "scenario.terrain";
   check_keys(node, key,
-             {"canyon", "ridges", "asc", "map", "resolution", "z_range", "field_box",
+             {"canyon", "ridges", "wall", "asc", "map", "resolution", "z_range", "field_box",
               "safety_distance", "midpoints"});
-  const int sources = (node["canyon"] ? 1 : 0) + (node["ridges"] ? 1 : 0) + (node["asc"] ? 1 : 0) +
-                      (node["map"] ? 1 : 0);
-  if (sources != 1) fail(node, key, "give exactly one of canyon, ridges, asc, map");
+  const int sources = (node["canyon"] ? 1 : 0) + (node["ridges"] ? 1 : 0) + (node["wall"] ? 1 : 0) +
+                      (node["asc"] ? 1 : 0) + (node["map"] ? 1 : 0);
+  if (sources != 1) fail(node, key, "give exactly one of canyon, ridges, wall, asc, map");
   terrain::OctreeOptions options;
   options.resolution = number_or(node, key, "resolution", options.resolution);
   if (const YAML::Node z = node["z_range"]) {
@@ -290,6 +316,26 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     }
     const terrain::HeightGrid grid = terrain::make_canyon(canyon);
     tree = build(grid);
+  } else if (const YAML::Node w = node["wall"]) {
+    const std::string k = key + ".wall";
+    check_keys(
+        w, k,
+        {"length", "width", "wall_x", "height", "thickness", "slope_run", "gap_y", "gap_width"});
+    terrain::WallParameters wall;
+    wall.length = number_or(w, k, "length", wall.length);
+    wall.width = number_or(w, k, "width", wall.width);
+    wall.wall_x = number_or(w, k, "wall_x", wall.wall_x);
+    wall.height = number_or(w, k, "height", wall.height);
+    wall.thickness = number_or(w, k, "thickness", wall.thickness);
+    wall.slope_run = number_or(w, k, "slope_run", wall.slope_run);
+    wall.gap_y = number_or(w, k, "gap_y", wall.gap_y);
+    wall.gap_width = number_or(w, k, "gap_width", wall.gap_width);
+    wall.cellsize = options.resolution;
+    if (!(wall.length > 0 && wall.width > 0 && wall.height > 0 && wall.thickness >= 0 &&
+          wall.slope_run > 0 && wall.gap_width >= 0)) {
+      fail(w, k, "need length, width, height, slope_run > 0 and thickness, gap_width >= 0");
+    }
+    tree = build(terrain::make_wall(wall));
   } else if (const YAML::Node r = node["ridges"]) {
     const std::string k = key + ".ridges";
     check_keys(r, k,
@@ -375,7 +421,7 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     check_keys(
         s, "scenario",
         {"name", "vehicle", "N", "h", "weights", "start", "goal", "bounds", "obstacles", "terrain",
-         "ceiling", "corridor", "initial_guess", "end_conditions", "transcription"});
+         "ceiling", "corridor", "initial_guess", "guide", "end_conditions", "transcription"});
     Scenario out;
     out.name = s["name"] ? s["name"].as<std::string>() : source;
     ProblemDefinition& P = out.problem;
@@ -434,6 +480,7 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     }
     if (const YAML::Node obstacles = s["obstacles"]) read_obstacles(obstacles, P);
     if (const YAML::Node guess = s["initial_guess"]) read_guess(guess, P);
+    if (const YAML::Node guide = s["guide"]) read_guide(guide, out);
     if (const YAML::Node ceiling = s["ceiling"]) P.ceiling = number(ceiling, "scenario.ceiling");
     if (const YAML::Node corridor = s["corridor"]) {
       check_keys(corridor, "scenario.corridor", {"x", "y"});

@@ -38,6 +38,21 @@ void PlannerService::log(int level, const char* format, ...) const {
   output_.log(level, text);
 }
 
+void PlannerService::log_guide(const planner::GuideResult& guide) const {
+  using planner::GuideStatus;
+  if (guide.status == GuideStatus::routed) {
+    log(2, "goal %lld: the guide's route, %d waypoints over %.0f m (%d samples, %.1f ms)",
+        static_cast<long long>(goal_id_), guide.waypoints, guide.length, guide.samples,
+        guide.milliseconds);
+  } else if (guide.status != GuideStatus::direct && guide.status != GuideStatus::not_run) {
+    log(1,
+        "goal %lld: the guide found no route (%s after %d samples, %.1f ms): from the straight "
+        "line",
+        static_cast<long long>(goal_id_), planner::to_string(guide.status), guide.samples,
+        guide.milliseconds);
+  }
+}
+
 void PlannerService::on_state(const void* data, int size) {
   vehicle_state_t message;
   messages::Check reason;
@@ -384,6 +399,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     planner_->set_full_lead(full_lead(kind));
     status.kind = planner_status_t::KIND_FULL;
     result = planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
+    log_guide(result.guide);
     full_solve_seconds_[kind][full_solves_[kind]++ % 4] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     goal_pending_ = false;

@@ -252,14 +252,24 @@ HeightGrid make_canyon(const CanyonParameters& c) {
   return grid;
 }
 
-HeightGrid make_ridges(const RidgesParameters& r) {
+namespace {
+
+// Flat ground over x in [0, length], y in [-width / 2, width / 2].
+HeightGrid flat_strip(double length, double width, double cellsize) {
   HeightGrid grid;
-  grid.cellsize = r.cellsize;
-  grid.columns = static_cast<int>(std::ceil(r.length / r.cellsize)) + 1;
-  grid.rows = static_cast<int>(std::ceil(r.width / r.cellsize)) + 1;
+  grid.cellsize = cellsize;
+  grid.columns = static_cast<int>(std::ceil(length / cellsize)) + 1;
+  grid.rows = static_cast<int>(std::ceil(width / cellsize)) + 1;
   grid.x_center0 = 0.0;
-  grid.y_center0 = -0.5 * r.width;
+  grid.y_center0 = -0.5 * width;
   grid.z.assign(static_cast<std::size_t>(grid.columns) * grid.rows, 0.0);
+  return grid;
+}
+
+}  // namespace
+
+HeightGrid make_ridges(const RidgesParameters& r) {
+  HeightGrid grid = flat_strip(r.length, r.width, r.cellsize);
   std::mt19937 random(r.seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   // Crests spread along x (each within its own share of the length), heights 0.7-1.3 of
@@ -291,6 +301,23 @@ HeightGrid make_ridges(const RidgesParameters& r) {
   }
   for (double& z : grid.z)
     z -= lowest;
+  return grid;
+}
+
+HeightGrid make_wall(const WallParameters& w) {
+  HeightGrid grid = flat_strip(w.length, w.width, w.cellsize);
+  // 1 on the wall's top, falling linearly to 0 over slope_run; the gap the same across y.
+  auto ramp = [&](double distance, double half) {
+    return std::clamp((half + w.slope_run - distance) / w.slope_run, 0.0, 1.0);
+  };
+  for (int j = 0; j < grid.rows; ++j) {
+    for (int i = 0; i < grid.columns; ++i) {
+      const double x = i * w.cellsize, y = grid.y_center0 + j * w.cellsize;
+      const double wall = ramp(std::abs(x - w.wall_x), 0.5 * w.thickness);
+      const double gap = ramp(std::abs(y - w.gap_y), 0.5 * w.gap_width);
+      grid.at(i, j) = w.height * wall * (1.0 - gap);
+    }
+  }
   return grid;
 }
 

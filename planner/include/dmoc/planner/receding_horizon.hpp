@@ -12,6 +12,7 @@
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
 #include "dmoc/planner/defect_check.hpp"
+#include "dmoc/planner/global_guide.hpp"
 
 namespace dmoc::planner {
 
@@ -112,6 +113,11 @@ struct RecedingHorizonOptions {
   /// A re-integrated real-time plan must end within this of the window's terminal
   /// position (m), or it is not flown.
   double terminal_tolerance = 2.0;
+  /// Full plans to goals other than the scenario's (or to it, when the scenario gives no
+  /// route) start from the global guide's route (global_guide.hpp); when it finds none,
+  /// or use_guide is false, from the straight line at ~4 m/s.
+  bool use_guide = true;
+  GuideOptions guide{};
 };
 
 enum class PlanSource { new_plan, previous_shifted, hover, none };
@@ -136,6 +142,8 @@ struct ReplanResult {
   /// refinement at 2 N (summary: the totals over both solves).
   DefectCheckResult defect{};
   bool refined = false;
+  /// Full plans: the guide's route (not_run for the scenario's own route).
+  GuideResult guide{};
   double start_time = 0.0;  ///< time (s) of the plan's first knot
   const char* reason = "";  ///< why a fallback was used
 };

@@ -10,6 +10,7 @@
 #include "dmoc/config/vehicle_config.hpp"
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/planner/distance_field.hpp"
+#include "dmoc/planner/global_guide.hpp"
 #include "dmoc/planner/problem.hpp"
 
 namespace octomap {
@@ -30,6 +31,10 @@ struct Scenario {
   double map_build_seconds = 0.0;
   double field_build_seconds = 0.0;
   bool map_from_cache = false;  ///< the map was read from LoadOptions::map_cache
+  /// The global guide (`guide:`): used by the tools when the scenario gives no waypoints
+  /// (`guide: {enabled: false}` keeps the straight line).
+  planner::GuideOptions guide;
+  bool use_guide = true;
   /// What loaded but may not be what was meant, e.g. a z range that cuts the terrain
   /// (given when the map is built, not when it is read from the cache). Tools print them.
   std::vector<std::string> warnings;

@@ -122,6 +122,8 @@ class PlannerService {
   Vector3 clear_of_terrain(const Vector3& p) const;
   Vector3 stopping_point(const Vector3& p, const Vector3& v) const;
   void log(int level, const char* format, ...) const;
+  /// What the guide did for a full plan, when there is something to say.
+  void log_guide(const planner::GuideResult& guide) const;
   void publish_status(planner_status_t& status, std::int32_t code, const char* text);
   void prepare_next(double t);
   /// The lead of the next full plan, to a goal or a hold (ServiceOptions::full_lead_*).

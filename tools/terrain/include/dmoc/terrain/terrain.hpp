@@ -73,6 +73,21 @@ struct RidgesParameters {
 };
 HeightGrid make_ridges(const RidgesParameters& parameters);
 
+/// A wall across flat ground with one gap: the straight line from one side to the other
+/// meets the wall, and the way through is off to the side (global guide scenarios).
+struct WallParameters {
+  double length = 100.0;   ///< ground along x, from 0 (m)
+  double width = 80.0;     ///< across, centred on y = 0 (m)
+  double wall_x = 50.0;    ///< the wall's centre line (m)
+  double height = 30.0;    ///< (m)
+  double thickness = 4.0;  ///< at the top (m)
+  double slope_run = 2.0;  ///< horizontal run of its faces and of the gap's sides (m)
+  double gap_y = 25.0;     ///< the gap's centre (m)
+  double gap_width = 8.0;  ///< at the bottom (m)
+  double cellsize = 0.5;
+};
+HeightGrid make_wall(const WallParameters& parameters);
+
 struct OctreeOptions {
   double resolution = 0.5;
   double z_min = -5.0;  ///< ground fills down to here
