@@ -11,6 +11,7 @@
 
 #include <random>
 
+#include "dmoc/planner/distance_field.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/terrain/terrain.hpp"
 
@@ -214,6 +215,72 @@ TEST(Terrain, PruningAsTheSweepGoesBuildsTheSameMap) {
   EXPECT_GT(a->getNumLeafNodes(), 1000u);
   EXPECT_EQ(a->getNumLeafNodes(), b->getNumLeafNodes());
   EXPECT_EQ(bytes(dir + "/at_the_end.bt"), bytes(dir + "/in_strips.bt"));
+}
+
+TEST(Terrain, TheSurfaceShellGivesTheVolumesFieldAndExactClearance) {
+  // Rough country with steep flanks, 120 x 40 m at 0.5 m, 0-30 m high: the shell (2 m
+  // deep, watertight on slopes) against the whole volume.
+  terrain::RidgesParameters r;
+  r.length = 120.0;
+  r.width = 40.0;
+  r.ridges = 2;
+  r.ridge_width = 6.0;
+  r.cellsize = 0.5;
+  const terrain::HeightGrid grid = terrain::make_ridges(r);
+  terrain::OctreeOptions volume, shell;
+  volume.resolution = shell.resolution = 0.5;
+  volume.z_min = shell.z_min = -1.0;
+  volume.z_max = shell.z_max = 40.0;
+  shell.shell_depth = 2.0;
+  const auto full = terrain::build_octree(grid, volume);
+  const auto surface = terrain::build_octree(grid, shell);
+  // The shell stores no free space, and only ground the volume has.
+  std::size_t shell_voxels = 0;
+  for (auto it = surface->begin_leafs(), end = surface->end_leafs(); it != end; ++it) {
+    ASSERT_TRUE(surface->isNodeOccupied(*it));
+    const octomap::OcTreeNode* node = full->search(it.getCoordinate());
+    ASSERT_TRUE(node && full->isNodeOccupied(node));
+    shell_voxels += static_cast<std::size_t>(std::lround(std::pow(it.getSize() / 0.5, 3)));
+  }
+  std::size_t volume_voxels = 0;
+  for (auto it = full->begin_leafs(), end = full->end_leafs(); it != end; ++it)
+    volume_voxels += static_cast<std::size_t>(std::lround(std::pow(it.getSize() / 0.5, 3)));
+  EXPECT_LT(5 * shell_voxels, volume_voxels);
+  // The field with its columns filled is the volume's, sample for sample, the box's top
+  // below the highest crest included.
+  for (double top : {40.0, 12.0}) {
+    const Vector3 low(0.0, -20.0, -1.0), high(120.0, 20.0, top);
+    const auto a = planner::SignedDistanceField::from_octree(*full, low, high);
+    const auto b = planner::SignedDistanceField::from_octree(*surface, low, high, 0.0, false, true);
+    ASSERT_EQ(a.samples().size(), b.samples().size());
+    EXPECT_TRUE(a.samples() == b.samples()) << top;
+    // Without the fill the ground under the shell reads as free.
+    const auto hollow = planner::SignedDistanceField::from_octree(*surface, low, high);
+    EXPECT_FALSE(a.samples() == hollow.samples());
+  }
+  // The exact clearance of a hull near the ground (within 3 m, above and 1 m into it) is
+  // the same on both maps. Crests above z_max (cut flat there) included.
+  BodyGeometry body;
+  body.hull_vertex_count = 8;
+  for (int v = 0; v < 8; ++v)
+    body.hull_vertices[v] = Vector3(v & 1 ? 0.4 : -0.3, v & 2 ? 0.2 : -0.2, v & 4 ? 0.15 : -0.15);
+  planner::ExactCheckOptions within;
+  within.search_radius = 3.0;
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> along(5.0, 115.0), across(-15.0, 15.0), up(-1.0, 3.0);
+  for (int i = 0; i < 200; ++i) {
+    const double x = along(random), y = across(random);
+    const Vector3 p(x, y, grid.height(x, y) + up(random));
+    const double a = planner::hull_clearance(*full, body, Matrix3::Identity(), p, within);
+    const double b = planner::hull_clearance(*surface, body, Matrix3::Identity(), p, within);
+    // libccd's tolerance on other voxel boxes (the volume's are pruned into larger cubes);
+    // a penetration's depth depends on the boxes, its sign does not.
+    if (a > 0.0) {
+      EXPECT_NEAR(a, b, 1e-3) << p.transpose();
+    } else {
+      EXPECT_LE(b, 0.0) << p.transpose();
+    }
+  }
 }
 
 TEST(Terrain, BinaryMapsAreWrittenAsOctoMapWritesThemAndQuietly) {

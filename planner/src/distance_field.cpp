@@ -164,9 +164,22 @@ SignedDistanceField SignedDistanceField::from_occupancy(const GridGeometry& grid
   return field;
 }
 
+namespace {
+
+// The cells (first..last along one axis) whose centres fall inside a leaf [centre - half,
+// centre + half].
+void cells_within(double centre, double half, double origin, double r, int n, int& first,
+                  int& last) {
+  first = std::max(0, static_cast<int>(std::ceil((centre - half - origin) / r - 1e-9)));
+  last = std::min(n - 1, static_cast<int>(std::floor((centre + half - origin) / r - 1e-9)));
+}
+
+}  // namespace
+
 SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree,
                                                      const Vector3& minimum, const Vector3& maximum,
-                                                     double resolution, bool unknown_is_occupied) {
+                                                     double resolution, bool unknown_is_occupied,
+                                                     bool fill_below_surface) {
   GridGeometry grid;
   grid.resolution = resolution > 0.0 ? resolution : tree.getResolution();
   const Vector3 extent = maximum - minimum;
@@ -182,19 +195,47 @@ SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree
     const std::uint8_t value = tree.isNodeOccupied(*it) ? 1 : 0;
     const double half = 0.5 * it.getSize();
     const octomap::point3d c = it.getCoordinate();
-    // Cells whose centres fall inside this leaf.
-    auto range = [&](double centre, double origin, int n, int& first, int& last) {
-      first = std::max(0, static_cast<int>(std::ceil((centre - half - origin) / r - 1e-9)));
-      last = std::min(n - 1, static_cast<int>(std::floor((centre + half - origin) / r - 1e-9)));
-    };
     int i0, i1, j0, j1, k0, k1;
-    range(c.x(), grid.origin.x(), grid.nx, i0, i1);
-    range(c.y(), grid.origin.y(), grid.ny, j0, j1);
-    range(c.z(), grid.origin.z(), grid.nz, k0, k1);
+    cells_within(c.x(), half, grid.origin.x(), r, grid.nx, i0, i1);
+    cells_within(c.y(), half, grid.origin.y(), r, grid.ny, j0, j1);
+    cells_within(c.z(), half, grid.origin.z(), r, grid.nz, k0, k1);
     for (int k = k0; k <= k1; ++k)
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i)
           occupied[grid.index(i, j, k)] = value;
+  }
+  if (fill_below_surface) {
+    // Columns with ground above the box are ground all through it.
+    std::vector<std::uint8_t> above(static_cast<std::size_t>(grid.nx) * grid.ny, 0);
+    double x0, y0, z0, x1, y1, z1;
+    tree.getMetricMin(x0, y0, z0);
+    tree.getMetricMax(x1, y1, z1);
+    if (z1 > maximum.z()) {
+      const octomap::point3d top(maximum.x(), maximum.y(), z1);
+      const octomap::point3d bottom(minimum.x(), minimum.y(), maximum.z());
+      for (auto it = tree.begin_leafs_bbx(bottom, top), end = tree.end_leafs_bbx(); it != end;
+           ++it) {
+        if (!tree.isNodeOccupied(*it)) continue;
+        const double half = 0.5 * it.getSize();
+        const octomap::point3d c = it.getCoordinate();
+        if (c.z() + half <= maximum.z()) continue;
+        int i0, i1, j0, j1;
+        cells_within(c.x(), half, grid.origin.x(), r, grid.nx, i0, i1);
+        cells_within(c.y(), half, grid.origin.y(), r, grid.ny, j0, j1);
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i)
+            above[static_cast<std::size_t>(j) * grid.nx + i] = 1;
+      }
+    }
+    for (int j = 0; j < grid.ny; ++j)
+      for (int i = 0; i < grid.nx; ++i) {
+        int k = grid.nz - 1;
+        while (k >= 0 && !above[static_cast<std::size_t>(j) * grid.nx + i] &&
+               !occupied[grid.index(i, j, k)])
+          --k;
+        for (; k >= 0; --k)
+          occupied[grid.index(i, j, k)] = 1;
+      }
   }
   return from_occupancy(grid, occupied);
 }

@@ -27,6 +27,11 @@ int main(int argc, char** argv) {
   command_line.option("--z-min", options.z_min, "lowest z kept (m)");
   command_line.option("--z-max", options.z_max, "highest z kept (m)");
   command_line.option("--crop", crop, "xmin,ymin,xmax,ymax");
+  command_line.option("--shell-depth", options.shell_depth,
+                      "store only the surface shell this deep (m; a DEM's map, ~10x faster; "
+                      "scenarios reading it give the same terrain.shell_depth so that the "
+                      "ground below is filled in); 0: the whole volume, free space included",
+                      0.0);
   command_line.option("--length", parameters.length, "canyon length (m)");
   command_line.option("--width", parameters.width, "canyon width (m)");
   command_line.option("--depth", parameters.depth, "canyon depth (m)");

@@ -225,7 +225,7 @@ std::uint64_t fnv1a(const std::string& bytes, std::uint64_t hash = 1469598103934
 // DEM's bytes, and a format version.
 std::string cache_path(const std::string& directory, const YAML::Node& node,
                        const std::string& dem_bytes) {
-  std::uint64_t key = fnv1a("dmoc map cache v1\n");
+  std::uint64_t key = fnv1a("dmoc map cache v2\n");
   key = fnv1a(YAML::Dump(node), key);
   key = fnv1a(dem_bytes, key);
   char name[40];
@@ -254,8 +254,8 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
                   const LoadOptions& load_options, Scenario& out) {
   const std::string key = "scenario.terrain";
   check_keys(node, key,
-             {"canyon", "ridges", "wall", "asc", "map", "resolution", "z_range", "field_box",
-              "safety_distance", "midpoints"});
+             {"canyon", "ridges", "wall", "asc", "map", "resolution", "shell_depth", "z_range",
+              "field_box", "safety_distance", "midpoints"});
   const int sources = (node["canyon"] ? 1 : 0) + (node["ridges"] ? 1 : 0) + (node["wall"] ? 1 : 0) +
                       (node["asc"] ? 1 : 0) + (node["map"] ? 1 : 0);
   if (sources != 1) fail(node, key, "give exactly one of canyon, ridges, wall, asc, map");
@@ -269,6 +269,13 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
   if (!(options.resolution > 0.0) || !(options.z_min < options.z_max)) {
     fail(node, key, "need resolution > 0 and z_range [min, max] with min < max");
   }
+  // Maps built from height grids store the surface shell only (OctreeOptions::shell_depth, 2 m
+  // unless given); a `map:` is a volume unless shell_depth says it is a shell.
+  options.shell_depth = number_or(node, key, "shell_depth", node["map"] ? 0.0 : 2.0);
+  if (!(options.shell_depth >= 0.0))
+    fail(node, key + ".shell_depth", "must be >= 0 (0: the volume)");
+  const bool shell = options.shell_depth > 0.0;
+  out.map_is_shell = shell;
   auto resolve = [&](const std::string& path) {
     std::filesystem::path p = path;
     return (p.is_relative() ? std::filesystem::path(directory) / p : p).string();
@@ -385,6 +392,10 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
   tree->getMetricMin(x0, y0, z0);
   tree->getMetricMax(x1, y1, z1);
   Vector3 low(x0, y0, std::max(z0, options.z_min)), high(x1, y1, std::min(z1, options.z_max));
+  if (shell) {  // the shell's tree ends at the highest ground; the flight space is above
+    low.z() = options.z_min;
+    high.z() = options.z_max;
+  }
   if (const YAML::Node box = node["field_box"]) {
     if (!box.IsSequence() || box.size() != 6)
       fail(box, key + ".field_box", "expected [xmin, ymin, zmin, xmax, ymax, zmax]");
@@ -395,8 +406,9 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     if (!(low.array() < high.array()).all()) fail(box, key + ".field_box", "need min < max");
   }
   const auto field_start = Clock::now();
-  out.field = std::make_shared<planner::SignedDistanceField>(
-      planner::SignedDistanceField::from_octree(*tree, low, high, options.resolution));
+  out.field =
+      std::make_shared<planner::SignedDistanceField>(planner::SignedDistanceField::from_octree(
+          *tree, low, high, options.resolution, false, shell));
   out.field_build_seconds = seconds_since(field_start);
   out.map = std::move(tree);
   ProblemDefinition& P = out.problem;

@@ -238,7 +238,8 @@ void PlannerService::on_map(const void* data, int size) {
   const GridGeometry& g = scenario_.field->grid();
   const Vector3 low = g.origin - Vector3::Constant(0.5 * g.resolution);
   const Vector3 high = low + g.resolution * Vector3(g.nx, g.ny, g.nz);
-  *scenario_.field = SignedDistanceField::from_octree(*tree, low, high, g.resolution);
+  *scenario_.field = SignedDistanceField::from_octree(*tree, low, high, g.resolution, false,
+                                                      scenario_.map_is_shell);
   scenario_.map = tree;
   planner_ = std::make_unique<RecedingHorizonPlanner>(scenario_.problem, options_.horizon);
   goal_pending_ = has_goal_;  // the full plan is redone on the new map

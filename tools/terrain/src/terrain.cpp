@@ -357,20 +357,37 @@ std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const Octr
     y_hi = std::min(y_hi, o.y_max);
   }
   const double columns = std::ceil((x_hi - x_lo) / r) + 1;
+  const double rows = std::ceil((y_hi - y_lo) / r) + 1;
+  const double z_first = std::floor(o.z_min / r) * r + 0.5 * r;
+  // Voxels the sweep adds: the whole volume, or (shell) an estimate from its depth.
   const double column_voxels =
-      (std::ceil((y_hi - y_lo) / r) + 1) * (std::ceil((o.z_max - o.z_min) / r) + 1);
+      o.shell_depth > 0.0 ? o.shell_depth / r + 2.0 : std::ceil((o.z_max - o.z_min) / r) + 1;
   const bool strips =
-      o.prune_strip_voxels > 0.0 && columns * column_voxels > 4.0 * o.prune_strip_voxels;
-  const long strip = std::max(1L, std::lround(o.prune_strip_voxels / column_voxels));
-  long column = 0;
-  for (double x = std::floor(x_lo / r) * r + 0.5 * r; x < x_hi; x += r, ++column) {
+      o.prune_strip_voxels > 0.0 && columns * rows * column_voxels > 4.0 * o.prune_strip_voxels;
+  double added = 0.0;  // voxels since the last prune
+  for (double x = std::floor(x_lo / r) * r + 0.5 * r; x < x_hi; x += r) {
     for (double y = std::floor(y_lo / r) * r + 0.5 * r; y < y_hi; y += r) {
       const double ground = grid.height(x, y);
-      for (double z = std::floor(o.z_min / r) * r + 0.5 * r; z < o.z_max; z += r) {
-        tree->updateNode(octomap::point3d(x, y, z), z < ground, true);
+      if (o.shell_depth > 0.0) {
+        const double lowest = std::min({ground, grid.height(x - r, y), grid.height(x + r, y),
+                                        grid.height(x, y - r), grid.height(x, y + r)});
+        const double bottom = std::min(lowest, o.z_max) - o.shell_depth;  // cut flat at z_max
+        for (double z = z_first; z < o.z_max && z < ground; z += r) {
+          if (z + 0.5 * r < bottom) continue;
+          tree->updateNode(octomap::point3d(x, y, z), true, true);
+          ++added;
+        }
+      } else {
+        for (double z = z_first; z < o.z_max; z += r) {
+          tree->updateNode(octomap::point3d(x, y, z), z < ground, true);
+          ++added;
+        }
       }
     }
-    if (strips && column % strip == strip - 1) tree->prune();  // the sweep's wake collapses
+    if (strips && added >= o.prune_strip_voxels) {  // the sweep's wake collapses
+      tree->prune();
+      added = 0.0;
+    }
   }
   tree->updateInnerOccupancy();
   tree->prune();

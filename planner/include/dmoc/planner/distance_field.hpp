@@ -40,10 +40,13 @@ class SignedDistanceField {
                                             const std::vector<std::uint8_t>& occupied);
 
   /// Samples an OcTree over [minimum, maximum] at the given resolution (the tree's own by
-  /// default). Unknown space counts as occupied when unknown_is_occupied.
+  /// default). Unknown space counts as occupied when unknown_is_occupied. With
+  /// fill_below_surface (a map of a DEM's surface shell), every cell below a column's
+  /// highest occupied cell is occupied: ground all the way down.
   static SignedDistanceField from_octree(const octomap::OcTree& tree, const Vector3& minimum,
                                          const Vector3& maximum, double resolution = 0.0,
-                                         bool unknown_is_occupied = false);
+                                         bool unknown_is_occupied = false,
+                                         bool fill_below_surface = false);
 
   bool empty() const { return coefficients_.empty(); }
   const GridGeometry& grid() const { return grid_; }

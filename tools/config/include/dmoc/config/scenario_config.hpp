@@ -28,6 +28,10 @@ struct Scenario {
   /// into `field`, so keep the Scenario alive while solving).
   std::shared_ptr<octomap::OcTree> map;
   std::shared_ptr<planner::SignedDistanceField> field;
+  /// The map stores the terrain's surface shell only (terrain.shell_depth > 0, the default
+  /// for height grids): its distance field fills the ground below the surface, and so do
+  /// the fields of maps that replace it.
+  bool map_is_shell = false;
   double map_build_seconds = 0.0;
   double field_build_seconds = 0.0;
   bool map_from_cache = false;  ///< the map was read from LoadOptions::map_cache

@@ -94,14 +94,23 @@ struct OctreeOptions {
   double z_max = 40.0;  ///< free space up to here
   bool crop = false;    ///< keep only x in [x_min, x_max], y in [y_min, y_max]
   /// Peak memory: a map of more than 4 strips of this many voxels is pruned (losslessly)
-  /// every strip of x columns as it is swept, so the unpruned part stays a strip (~48 bytes
-  /// a voxel) instead of the whole map; 0 prunes only at the end. A 1300 x 200 m DEM at 1 m:
-  /// 72 MB against 763 MB, the same map, 1.7x the time.
+  /// each time the sweep has added a strip's worth, so the unpruned part stays a strip
+  /// (~48 bytes a voxel) instead of the whole map; 0 prunes only at the end. A 1300 x 200 m
+  /// DEM at 1 m, full volume: 124 MB against 763 MB, the same map, 1.6x the time.
   double prune_strip_voxels = 2e6;
+  /// 0: the whole volume, ground occupied and the space above it free, z_min to z_max.
+  /// > 0: the surface shell only: each column occupied from its ground down to its lowest
+  /// 4-neighbour's ground less shell_depth (m; watertight on slopes), nothing stored above
+  /// (unknown: free to the exact check). The ground deeper down is implied, not stored:
+  /// build the distance field with its columns filled below the surface
+  /// (SignedDistanceField::from_octree, fill_below_surface). A hull entirely deeper than
+  /// the shell is not seen by the exact check; the distance field still keeps plans out.
+  double shell_depth = 0.0;
   double x_min = 0.0, y_min = 0.0, x_max = 0.0, y_max = 0.0;
 };
 
-/// Ground below the surface occupied, space above it free, over the vertical extent.
+/// Ground below the surface occupied, space above it free, over the vertical extent; or
+/// the surface shell only (OctreeOptions::shell_depth).
 std::unique_ptr<octomap::OcTree> build_octree(const HeightGrid& grid, const OctreeOptions& options);
 
 /// How a height grid fits the vertical extent of a build: cells whose ground lies above
