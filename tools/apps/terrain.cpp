@@ -21,6 +21,20 @@ int main(int argc, char** argv) {
       "(--canyon) or an existing .bt/.ot map (--map), exactly one, optionally cropped.");
   command_line.option("--asc", asc, "ESRI ASCII grid (.asc)");
   command_line.flag("--canyon", canyon, "the procedural canyon");
+  bool ridges = false;
+  dmoc::terrain::RidgesParameters rough;
+  std::string asc_output;
+  command_line.flag("--ridges", ridges,
+                    "procedural rough country along x (terrain.ridges: valleys, seeded ridges)");
+  command_line.option("--ridges-length", rough.length, "ridges: along x (m)", 1.0, 1e5);
+  command_line.option("--ridges-width", rough.width, "ridges: across, centred on y = 0 (m)", 1.0,
+                      1e5);
+  command_line.option("--ridges-count", rough.ridges, "ridges: how many", 0, 1000);
+  command_line.option("--ridges-height", rough.ridge_height, "ridges: mean crest height (m)");
+  command_line.option("--ridges-seed", rough.seed, "ridges: seed");
+  command_line.option("--asc-output", asc_output,
+                      "also (or only) write the height grid as an ESRI ASCII grid (.asc; "
+                      "--canyon or --ridges)");
   command_line.option("--map", map, "an existing map (.bt or .ot)");
   command_line.option("--output", output, "the map to write (.bt)");
   command_line.option("--resolution", options.resolution, "voxel size (m)", 1e-3);
@@ -40,9 +54,11 @@ int main(int argc, char** argv) {
   command_line.option("--roughness", parameters.roughness, "wall roughness (m)");
   command_line.option("--seed", parameters.seed, "roughness seed");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
-  if ((!asc.empty()) + (!map.empty()) + canyon != 1 || output.empty()) {
+  if ((!asc.empty()) + (!map.empty()) + canyon + ridges != 1 ||
+      (output.empty() && asc_output.empty()) || (!asc_output.empty() && !canyon && !ridges)) {
     std::fprintf(stderr,
-                 "dmoc-terrain: give exactly one of --asc, --canyon, --map, and --output\n");
+                 "dmoc-terrain: give exactly one of --asc, --canyon, --ridges, --map, and --output "
+                 "(or --asc-output with --canyon or --ridges)\n");
     return 2;
   }
   if (!crop.empty()) {
@@ -82,8 +98,18 @@ int main(int argc, char** argv) {
     }
   } else {
     dmoc::terrain::HeightGrid grid;
-    if (canyon) {
-      grid = dmoc::terrain::make_canyon(parameters);
+    if (canyon || ridges) {
+      parameters.cellsize = rough.cellsize = options.resolution;
+      grid = canyon ? dmoc::terrain::make_canyon(parameters) : dmoc::terrain::make_ridges(rough);
+      if (!asc_output.empty()) {
+        if (!dmoc::terrain::write_esri_ascii(grid, asc_output)) {
+          std::fprintf(stderr, "dmoc-terrain: cannot write %s\n", asc_output.c_str());
+          return 1;
+        }
+        std::printf("wrote %s: %d x %d cells of %.3f m\n", asc_output.c_str(), grid.columns,
+                    grid.rows, grid.cellsize);
+        if (output.empty()) return 0;
+      }
     } else {
       const dmoc::terrain::ParseResult parsed = dmoc::terrain::load_esri_ascii(asc, grid);
       if (!parsed.ok) {

@@ -194,6 +194,24 @@ ParseResult parse_esri_ascii(const std::string& text, const std::string& source,
   return result;
 }
 
+bool write_esri_ascii(const HeightGrid& grid, const std::string& path) {
+  std::ofstream file(path);
+  if (!file) return false;
+  char line[160];
+  std::snprintf(line, sizeof line,
+                "ncols %d\nnrows %d\nxllcenter %.6f\nyllcenter %.6f\ncellsize %.6f\n", grid.columns,
+                grid.rows, grid.x_center0, grid.y_center0, grid.cellsize);
+  file << line;
+  for (int j = grid.rows - 1; j >= 0; --j) {
+    for (int i = 0; i < grid.columns; ++i) {
+      std::snprintf(line, sizeof line, i ? " %.3f" : "%.3f", grid.at(i, j));
+      file << line;
+    }
+    file << '\n';
+  }
+  return static_cast<bool>(file.flush());
+}
+
 ParseResult load_esri_ascii(const std::string& path, HeightGrid& grid) {
   std::ifstream file(path);
   if (!file) return {false, path + ": cannot open file", 0};

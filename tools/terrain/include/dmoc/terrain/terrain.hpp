@@ -38,6 +38,9 @@ struct ParseResult {
 /// cell is an error.
 ParseResult parse_esri_ascii(const std::string& text, const std::string& source, HeightGrid& grid);
 ParseResult load_esri_ascii(const std::string& path, HeightGrid& grid);
+/// Writes grid as an ESRI ASCII grid (xllcenter/yllcenter, heights to the millimetre, north
+/// first), as parse_esri_ascii reads it; false when the file cannot be written.
+bool write_esri_ascii(const HeightGrid& grid, const std::string& path);
 
 /// The paper's "artificial canyon": a corridor along x that bends in y, cut into a
 /// plateau, with rough walls.

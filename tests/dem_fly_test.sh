@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# tools/dmoc fly over a procedural DEM written as ESRI ASCII (dmoc-terrain --ridges
+# --asc-output): every refusal names its cause before anything is built, and a 1.25 km
+# flight over three ridges, run from another directory, plans (the guide's route, exactly
+# clear; from the straight line it fails) and arrives in lockstep over LCM.
+# usage: tests/dem_fly_test.sh BIN_DIR
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bin=$1
+out=$(mktemp -d /tmp/dmoc-dem-fly.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+"$bin/dmoc-terrain" --ridges --ridges-length 1300 --ridges-width 200 --ridges-count 3 \
+  --ridges-seed 7 --resolution 2 --asc-output "$out/ridges.asc" >/dev/null
+
+# Refusals, each with its cause (exit 1, nothing written).
+refused() {  # expected-text, then the arguments
+  local expected=$1
+  shift
+  if "$bin/dmoc-dem-scenario" --dem "$out/ridges.asc" --output "$out/refused.yaml" "$@" \
+    2>"$out/stderr"; then
+    echo "FAIL: accepted $*" >&2
+    exit 1
+  fi
+  grep -q "$expected" "$out/stderr" || { echo "FAIL: '$*' said: $(cat "$out/stderr")" >&2; exit 1; }
+  [[ ! -e "$out/refused.yaml" ]] || { echo "FAIL: '$*' wrote a scenario" >&2; exit 1; }
+}
+refused "the goal (1400.0, 0.0) is off the DEM, which spans x \[0.0, 1300.0\], y \[-100.0, 100.0\]" \
+  --from 20,0 --to 1400,0
+refused "the start (20.0, 0.0, -5.0) is inside the terrain: the ground there is at" \
+  --from 20,0,-5 --to 600,0
+refused "too large for the memory budget" --from 20,0 --to 600,0 --resolution 0.1
+refused "too long for one plan" --from 20,0 --to 1270,0 --speed-max 10
+# Without --resolution, a budget too small for the DEM's cells is met at a coarser one.
+"$bin/dmoc-dem-scenario" --dem "$out/ridges.asc" --output "$out/coarse.yaml" --from 20,0 \
+  --to 600,0 --memory-budget 0.02 2>"$out/stderr" >/dev/null
+grep -q "using 4.00 m" "$out/stderr" || { echo "FAIL: $(cat "$out/stderr")" >&2; exit 1; }
+grep -q "resolution: 4.000" "$out/coarse.yaml"
+
+# The flight, from another directory with relative paths.
+mkdir -p "$out/elsewhere"
+cp "$out/ridges.asc" "$out/elsewhere/my.asc"
+(cd "$out/elsewhere" && "$top/tools/dmoc" fly --dem my.asc --from 20,0 --to 1270,10 \
+  --output flight --lockstep >"$out/fly.log" 2>&1) || {
+  echo "FAIL: tools/dmoc fly"; tail -30 "$out/fly.log"; exit 1; }
+python3 - "$out/elsewhere/flight" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+plan = json.load(open(os.path.join(d, "plan.json")))
+assert plan["status"] == "converged", plan["status"]
+assert plan["clearance_ok"] is True and plan["min_clearance"] >= 0.5, plan["min_clearance"]
+summary = json.load(open(os.path.join(d, "summary.json")))
+assert summary["arrived"] is True, summary
+assert summary["min_clearance"] > 0.4, summary["min_clearance"]
+for figure in ("flight_views.png", "dem_flight_3d.png"):
+    assert os.path.getsize(os.path.join(d, figure)) > 10000, figure
+print("flew %.0f s, min clearance %.2f m, %d of %d replans fell back" % (
+    summary["arrival_time_s"], summary["min_clearance"], summary["fallback_plans"],
+    summary["replans"]))
+PY
+grep -q "^guide          routed" "$out/fly.log" || { echo "FAIL: no guide route"; exit 1; }
+# From the straight line (no guide) the same plan fails: through a ridge.
+if "$bin/dmoc-solve" "$out/elsewhere/flight/scenario.yaml" --coarse-to-fine --quiet --no-guide \
+  >"$out/unguided.log" 2>&1; then
+  echo "FAIL: converged without the guide"; exit 1
+fi
+grep -q "^status         \(numerical_failure\|iteration_limit\|locally_infeasible\|clearance_violation\)" \
+  "$out/unguided.log" || { echo "FAIL: $(grep status "$out/unguided.log")"; exit 1; }
+echo "dem fly: refusals named, flight arrived"

@@ -1,0 +1,186 @@
+// dmoc-dem-scenario: a scenario for a flight over a user's own DEM (ESRI ASCII), from and
+// to points given in the DEM's coordinates at an altitude above the ground. Everything that
+// would fail later is said first, with its cause: a point off the DEM or inside the
+// terrain, a map over the memory budget (estimated before anything is built), a flight too
+// long for one plan. tools/dmoc fly runs it, then the plan and the flight.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "dmoc/process/process.hpp"
+#include "dmoc/terrain/terrain.hpp"
+
+namespace {
+
+struct Point {
+  double x = 0.0, y = 0.0, z = std::nan("");  // z: NaN = the altitude above the ground
+};
+
+bool parse_point(const std::string& text, Point& point) {
+  char extra = 0;
+  const int n = std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &point.x, &point.y, &point.z, &extra);
+  if (n == 2) point.z = std::nan("");
+  return (n == 2 || n == 3) && std::isfinite(point.x) && std::isfinite(point.y) &&
+         (n == 2 || std::isfinite(point.z));
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "dmoc-dem-scenario: %s\n", message.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dem, from_text, to_text, output, vehicle;
+  double altitude = 10.0, resolution = 0.0, speed_max = 30.0, memory_budget_gb = 2.0;
+  double margin = 80.0;
+  dmoc::process::CommandLine command_line(
+      "dmoc-dem-scenario",
+      "A scenario YAML for a flight over your own DEM (ESRI ASCII): start and goal at an altitude "
+      "above the ground, the map, its distance field around the flight, bounds for a full plan.");
+  command_line.option("--dem", dem, "the DEM (.asc)");
+  command_line.option("--from", from_text, "start x,y (the DEM's metres) or x,y,z");
+  command_line.option("--to", to_text, "goal x,y or x,y,z");
+  command_line.option("--output", output, "the scenario to write (.yaml)");
+  command_line.option("--altitude", altitude, "above the ground at start and goal (m)", 0.0);
+  command_line.option("--resolution", resolution, "map voxel (m; 0: the DEM's cell size)", 0.0);
+  command_line.option("--speed-max", speed_max, "speed bound of the plans (m/s)", 1.0, 60.0);
+  command_line.option("--memory-budget", memory_budget_gb, "map and field (GB)", 0.01);
+  command_line.option("--margin", margin,
+                      "the distance field's box around start and goal, for the route (m)", 0.0);
+  command_line.option("--vehicle", vehicle, "vehicle YAML (default: the clone's helicopter)");
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  Point from, to;
+  if (dem.empty() || output.empty() || !parse_point(from_text, from) || !parse_point(to_text, to))
+    return fail("need --dem FILE, --from x,y[,z], --to x,y[,z] and --output FILE");
+  if (vehicle.empty()) {
+    // This binary sits in build/<config>/tools/ of the clone.
+    std::error_code error;
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+    vehicle = (self.parent_path() / "../../../config/vehicle/helicopter.yaml").lexically_normal();
+  }
+  vehicle = std::filesystem::absolute(vehicle).lexically_normal().string();
+  if (!std::filesystem::exists(vehicle)) return fail("no vehicle file " + vehicle);
+
+  dmoc::terrain::HeightGrid grid;
+  const dmoc::terrain::ParseResult parsed = dmoc::terrain::load_esri_ascii(dem, grid);
+  if (!parsed.ok) return fail(parsed.error);
+  const double x0 = grid.x_center0, y0 = grid.y_center0;
+  const double x1 = x0 + (grid.columns - 1) * grid.cellsize,
+               y1 = y0 + (grid.rows - 1) * grid.cellsize;
+  char text[512];
+  for (const auto& [name, p] : {std::pair<const char*, Point&>{"start", from}, {"goal", to}}) {
+    if (p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1) {
+      std::snprintf(text, sizeof text,
+                    "the %s (%.1f, %.1f) is off the DEM, which spans x [%.1f, %.1f], y [%.1f, "
+                    "%.1f]",
+                    name, p.x, p.y, x0, x1, y0, y1);
+      return fail(text);
+    }
+  }
+  double lowest = grid.z.front(), highest = grid.z.front();
+  for (double z : grid.z) {
+    lowest = std::min(lowest, z);
+    highest = std::max(highest, z);
+  }
+  // The vehicle needs its body (0.8 m) and d_s (0.5 m) of clearance, plus room.
+  constexpr double kNeeded = 2.0;
+  for (const auto& [name, p] : {std::pair<const char*, Point&>{"start", from}, {"goal", to}}) {
+    const double ground = grid.height(p.x, p.y);
+    if (std::isnan(p.z)) p.z = ground + altitude;
+    if (p.z - ground < kNeeded) {
+      std::snprintf(text, sizeof text,
+                    "the %s (%.1f, %.1f, %.1f) is %s the terrain: the ground there is at %.1f m, "
+                    "and the vehicle needs %.1f m above it (--altitude, or a higher z)",
+                    name, p.x, p.y, p.z, p.z < ground ? "inside" : "too close to", ground, kNeeded);
+      return fail(text);
+    }
+  }
+  const double top = std::max({from.z, to.z, highest}) + 20.0;
+  const double bottom = lowest - 2.0;
+
+  // Memory, estimated before anything is built: the shell map (~60 bytes a voxel before
+  // pruning, a column 2 m deep plus its slope) and the field (8 bytes a cell) over the box
+  // around start and goal. Without --resolution, the DEM's cell size, coarsened until both
+  // fit.
+  const double area = (x1 - x0 + grid.cellsize) * (y1 - y0 + grid.cellsize);
+  const double bx0 = std::max(x0, std::min(from.x, to.x) - margin),
+               bx1 = std::min(x1, std::max(from.x, to.x) + margin),
+               by0 = std::max(y0, std::min(from.y, to.y) - margin),
+               by1 = std::min(y1, std::max(from.y, to.y) + margin);
+  auto map_gb = [&](double r) { return area / (r * r) * (2.0 / r + 3.0) * 60.0 / 1e9; };
+  auto field_gb = [&](double r) {
+    return (bx1 - bx0) / r * (by1 - by0) / r * (top - bottom) / r * 8.0 / 1e9;
+  };
+  const bool chosen = resolution > 0.0;
+  if (!chosen) resolution = grid.cellsize;
+  const double asked = resolution;
+  while (!chosen && map_gb(resolution) + field_gb(resolution) > memory_budget_gb &&
+         resolution < 16.0 * asked)
+    resolution *= 2.0;
+  if (map_gb(resolution) + field_gb(resolution) > memory_budget_gb) {
+    std::snprintf(text, sizeof text,
+                  "the DEM is too large for the memory budget: %.0f x %.0f m at %.2f m needs ~%.2f "
+                  "GB for the map and ~%.2f GB for the distance field over the flight, over "
+                  "--memory-budget %.2f GB (use a coarser --resolution, a smaller --margin, or "
+                  "crop the DEM)",
+                  x1 - x0, y1 - y0, resolution, map_gb(resolution), field_gb(resolution),
+                  memory_budget_gb);
+    return fail(text);
+  }
+  if (resolution != asked) {
+    std::fprintf(stderr,
+                 "dmoc-dem-scenario: at the DEM's %.2f m the map and field would need ~%.2f GB "
+                 "(over --memory-budget %.2f): using %.2f m\n",
+                 asked, map_gb(asked) + field_gb(asked), memory_budget_gb, resolution);
+  }
+
+  // One full plan: N knots of at most 0.5 s for 1.25 times the fastest rest-to-rest flight
+  // at speed_max (tilt 35 deg), N <= 128 (the daemon refines at 2 N).
+  const double distance = std::hypot(to.x - from.x, to.y - from.y, to.z - from.z);
+  const double fastest = distance / speed_max + speed_max / (9.81 * std::tan(0.6109));
+  const int N = std::max(32, 16 * static_cast<int>(std::ceil(1.25 * fastest / 0.5 / 16.0)));
+  if (N > 128) {
+    std::snprintf(text, sizeof text,
+                  "the flight is too long for one plan: %.0f m at up to %.0f m/s takes at least "
+                  "~%.0f s, and a plan has at most 128 knots of at most 0.5 s (raise "
+                  "--speed-max, or fly it in legs)",
+                  distance, speed_max, fastest);
+    return fail(text);
+  }
+
+  std::ofstream file(output);
+  if (!file) return fail("cannot write " + output);
+  const std::string dem_path = std::filesystem::absolute(dem).lexically_normal().string();
+  std::snprintf(text, sizeof text,
+                "# Written by dmoc-dem-scenario: a flight over %s, %.0f m from (%.1f, %.1f) to "
+                "(%.1f, %.1f) at %.1f m above the ground.\n",
+                dem_path.c_str(), distance, from.x, from.y, to.x, to.y, altitude);
+  file << text;
+  file << "scenario:\n  name: dem_flight\n  vehicle: " << vehicle << "\n";
+  std::snprintf(text, sizeof text,
+                "  N: %d\n  h: [0.05, 0.5]\n"
+                "  weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0, w_du: 1.0, w_sideslip: 0.1}\n"
+                "  bounds: {tilt_max: 0.6109, speed_max: %.1f}\n"
+                "  start:\n    p: [%.3f, %.3f, %.3f]\n    rpy: [0.0, 0.0, 0.0]\n"
+                "  goal:\n    p: [%.3f, %.3f, %.3f]\n    orientation: yaw\n    yaw: 0.0\n",
+                N, speed_max, from.x, from.y, from.z, to.x, to.y, to.z);
+  file << text;
+  std::snprintf(text, sizeof text,
+                "  terrain:\n    asc: %s\n    resolution: %.3f\n    z_range: [%.1f, %.1f]\n"
+                "    field_box: [%.1f, %.1f, %.1f, %.1f, %.1f, %.1f]\n"
+                "    safety_distance: 0.5\n    midpoints: true\n",
+                dem_path.c_str(), resolution, bottom, top, bx0, by0, bottom, bx1, by1, top);
+  file << text;
+  file.close();
+  std::printf(
+      "wrote %s: %.0f m from (%.1f, %.1f, %.1f) to (%.1f, %.1f, %.1f), N = %d; map %.0f x %.0f m "
+      "at %.2f m (~%.2f GB), field over [%.0f, %.0f] x [%.0f, %.0f] (~%.2f GB)\n",
+      output.c_str(), distance, from.x, from.y, from.z, to.x, to.y, to.z, N, x1 - x0, y1 - y0,
+      resolution, map_gb(resolution), bx0, bx1, by0, by1, field_gb(resolution));
+  return 0;
+}
