@@ -171,6 +171,15 @@ TEST(Guide, ABuriedStartAndAWallWithoutAGapAreSaidAndLeaveTheGuess) {
   EXPECT_GE(guide.samples, options.max_samples);  // stopped by the cap, not the clock
   EXPECT_EQ(P.guess.waypoint_count, 0);
   EXPECT_FALSE(guide.ok());
+  // A goal a billion metres off (no corridor): bounded work (sphere tracing caps its steps,
+  // the search its samples), no route, the guess left.
+  P = scenario.problem;
+  P.corridor.enabled = false;
+  P.boundary.p_final = Vector3(1e9, 0.0, 3.0);
+  options.time_limit = 0.5;
+  guide = planner::plan_guide(P, options);
+  EXPECT_FALSE(guide.ok()) << planner::to_string(guide.status);
+  EXPECT_EQ(P.guess.waypoint_count, 0);
   // Bad options are refused.
   options.margin = std::nan("");
   EXPECT_EQ(planner::plan_guide(P, options).status, GuideStatus::invalid_input);

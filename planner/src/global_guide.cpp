@@ -73,11 +73,14 @@ struct Clearance {
 };
 
 // Sphere tracing from a to b: clear when every point keeps `needed`; the least clearance.
+// Bounded work: a segment that takes more than kMaxTraceSteps steps (absurdly long for the
+// map: 12.5 km grazing obstacles at a 0.5 m field) counts as not clear.
+constexpr int kMaxTraceSteps = 100000;
 bool segment_clear(const Clearance& clearance, const Vector3& a, const Vector3& b, double needed,
                    double min_step, double* least = nullptr) {
   const double length = (b - a).norm();
   double t = 0.0;
-  while (true) {
+  for (int step = 0; step < kMaxTraceSteps; ++step) {
     const Vector3 p = length > 0.0 ? Vector3(a + (t / length) * (b - a)) : a;
     const double c = clearance(p);
     const double slack = c - needed;
@@ -86,6 +89,7 @@ bool segment_clear(const Clearance& clearance, const Vector3& a, const Vector3& 
     if (t >= length) return true;
     t = std::min(length, t + std::max(min_step, 0.9 * slack));
   }
+  return false;
 }
 
 // Uniform samples of the clear space (rejection, at most 64 draws a sample) from the

@@ -65,7 +65,9 @@ struct Flight {
 Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
   Flight f;
   f.mode = mode;
-  RecedingHorizonOptions options;  // the daemon's defaults: full N 64, window N 40 over 3 s
+  RecedingHorizonOptions options;  // the daemon's defaults: window N 40 over 3 s
+  // As dmoc-planner: the full plan at the scenario's N, at most 128 (refined to 256).
+  options.full_N = std::clamp(scenario.problem.N, 4, 128);
   options.window_mode = mode;
   options.replan_deadline = 1e3;
   options.first_window_deadline = 1e3;
@@ -240,7 +242,7 @@ int main(int argc, char** argv) {
                  loaded.ok ? "the scenario has no terrain map" : loaded.error.c_str());
     return 2;
   }
-  std::printf("window replans over the canyon flight (window N = 40 over 3.0 s, terrain, 20 Hz)\n");
+  std::printf("window replans over %s (window N = 40 over 3.0 s, 20 Hz)\n", scenario.name.c_str());
   std::vector<Flight> flights;
   for (WindowMode mode : run) {
     flights.push_back(fly(scenario, mode, seconds));
