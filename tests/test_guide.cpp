@@ -150,6 +150,13 @@ TEST(Guide, ATakeOffFromTheGroundIsLiftedClearFirst) {
   EXPECT_NEAR(lifted.z() - 0.8, guide.lift, 1e-12);
   EXPECT_GE(planner::guide_clearance(P, lifted), scenario.guide.margin);
   EXPECT_GE(least_clearance(P, polyline(P), 1), 0.9 * scenario.guide.margin);
+  // A hold there (the goal where the vehicle is) is its own route: no climb and back.
+  P = scenario.problem;
+  P.boundary.p_initial = P.boundary.p_final = Vector3(5.0, 0.0, 0.8);
+  const GuideResult hold = planner::plan_guide(P, scenario.guide);
+  EXPECT_EQ(hold.status, GuideStatus::direct);
+  EXPECT_EQ(hold.lift, 0.0);
+  EXPECT_EQ(P.guess.waypoint_count, 0);
 }
 
 TEST(Guide, ABuriedStartAndAWallWithoutAGapAreSaidAndLeaveTheGuess) {

@@ -306,16 +306,19 @@ GuideResult plan_guide(ProblemDefinition& problem, const GuideOptions& options) 
       problem.terrain.enabled() ? problem.terrain.field->grid().resolution : 0.2;
   const double min_step = 0.25 * resolution;
 
-  // Start and goal, lifted clear when they sit within the margin (a take-off, a landing).
-  Vector3 route_start, route_goal;
-  if (!lift_clear(clearance, start, needed, 0.5 * resolution, options.lift_max, route_start))
+  // Start and goal, lifted clear when they sit within the margin (a take-off, a landing);
+  // a goal within a metre of the start (a hold) is its own route.
+  Vector3 route_start = start, route_goal = goal;
+  const bool hold = (goal - start).norm() < 1.0;
+  if (!hold &&
+      !lift_clear(clearance, start, needed, 0.5 * resolution, options.lift_max, route_start))
     return finish(GuideStatus::start_blocked);
-  if (!lift_clear(clearance, goal, needed, 0.5 * resolution, options.lift_max, route_goal))
+  if (!hold && !lift_clear(clearance, goal, needed, 0.5 * resolution, options.lift_max, route_goal))
     return finish(GuideStatus::goal_blocked);
   result.lift = (route_start - start).norm() + (route_goal - goal).norm();
 
   std::vector<Vector3> route;
-  if (segment_clear(clearance, route_start, route_goal, needed, min_step)) {
+  if (hold || segment_clear(clearance, route_start, route_goal, needed, min_step)) {
     route = {route_start, route_goal};
     result.status = GuideStatus::direct;
   } else {

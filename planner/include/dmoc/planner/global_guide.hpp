@@ -45,7 +45,7 @@ struct GuideOptions {
 };
 
 enum class GuideStatus {
-  direct,         ///< the straight line is clear: no waypoints
+  direct,         ///< the straight line is clear (or the goal within 1 m): no waypoints
   routed,         ///< a route around what blocks the straight line
   start_blocked,  ///< no clear point within lift_max above the start
   goal_blocked,   ///< no clear point within lift_max above the goal
