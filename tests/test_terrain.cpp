@@ -73,6 +73,9 @@ TEST(EsriAscii, MalformedFilesGiveTheLineAndTheReason) {
        "cellsize must be positive"},
       {"ncols 1\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value 5\n5\n",
        "every cell is NODATA"},
+      // A header of 10^18 cells over one value: refused, nothing allocated.
+      {"ncols 1000000000\nnrows 1000000000\nxllcorner 0\nyllcorner 0\ncellsize 1\n5\n",
+       "possible values (truncated, or a wrong header)"},
   };
   for (const Case& c : cases) {
     terrain::HeightGrid grid;

@@ -297,7 +297,8 @@ GuideResult plan_guide(ProblemDefinition& problem, const GuideOptions& options) 
   if (!start.allFinite() || !goal.allFinite() || !(options.margin >= 0.0) ||
       !(options.max_samples > 0) || !(options.time_limit > 0.0) || !(options.lift_max >= 0.0) ||
       !std::isfinite(options.cruise_speed) || !std::isfinite(options.acceleration) ||
-      !(options.box_margin >= 0.0) || !(options.range >= 0.0) || problem.N < 2)
+      !(options.box_margin >= 0.0) || !(options.range >= 0.0) || problem.N < 2 ||
+      !(problem.h_min > 0.0 && problem.h_min <= problem.h_max))
     return finish(GuideStatus::invalid_input);
 
   const Clearance clearance(problem);

@@ -100,6 +100,18 @@ ParseResult parse_esri_ascii(const std::string& text, const std::string& source,
   if (!std::isfinite(x)) return fail(data_line, "header: xllcorner or xllcenter is missing");
   if (!std::isfinite(y)) return fail(data_line, "header: yllcorner or yllcenter is missing");
   if (!(cellsize > 0.0)) return fail(data_line, "header: cellsize must be positive");
+  // Each value takes at least two characters: a header asking for (millions) more cells
+  // than the data can hold is refused before anything is allocated for them.
+  const double room =
+      0.5 * static_cast<double>(text.size() - static_cast<std::size_t>(data_start)) + 1.0;
+  if (ncols * nrows > std::max(room, 1e6)) {
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "header: ncols x nrows = %.3g cells, more than the file's %.0f possible values "
+                  "(truncated, or a wrong header)",
+                  ncols * nrows, room);
+    return fail(data_line, why);
+  }
 
   HeightGrid out;
   out.columns = static_cast<int>(ncols);
