@@ -341,6 +341,34 @@ TEST(RecedingHorizon, AFullPlanAboveTheDefectToleranceIsRefinedAtTwiceN) {
   }
 }
 
+TEST(RecedingHorizon, WindowsMayOutrunTheSpeedBoundAndAFasterVehicleStillGetsPlans) {
+  // Nominal plans keep speed_max; windows get speed_margin more (to catch up with a plan at
+  // its bound), and a vehicle measured faster than that gets a plan that slows it down.
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::converged).options;
+  ProblemDefinition base = dmoc::testing::scenario_a(16);
+  base.speed_max = 4.0;
+  RecedingHorizonPlanner planner(base, options);
+  ContinuousState state;
+  const ReplanResult full = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
+  ASSERT_EQ(full.source, PlanSource::new_plan) << full.reason;
+  const Trajectory& plan = planner.plan();
+  double fastest = 0.0;
+  for (int k = 0; k < plan.N; ++k)
+    fastest = std::max(fastest, (plan.knots[k + 1].p - plan.knots[k].p).norm() / plan.h);
+  EXPECT_LE(fastest, 4.0 + 1e-6);
+  EXPECT_GT(fastest, 3.9);  // at its bound: the window rows below are what lets it catch up
+  ASSERT_EQ(planner.replan(state, 0.05).source, PlanSource::new_plan);
+  EXPECT_NEAR(planner.window_solver().nlp().problem().speed_max, 4.0 * (1.0 + options.speed_margin),
+              1e-12);
+  // Measured at 6 m/s along the route (faster than any bound): a plan, not a refusal.
+  ContinuousState fast = state;
+  fast.p = Vector3(2.0, 1.0, 0.4);
+  fast.v = 6.0 * Vector3(10, 5, 2).normalized();
+  const ReplanResult window = planner.replan(fast, 0.10);
+  EXPECT_EQ(window.source, PlanSource::new_plan) << window.reason;
+  EXPECT_GE(planner.window_solver().nlp().problem().speed_max, 6.0);
+}
+
 TEST(RecedingHorizon, AHugeVelocityIsForgottenNotLatchedInTheDisturbanceEstimate) {
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
   RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);

@@ -68,11 +68,13 @@ ProblemDefinition window_structure(const ProblemDefinition& base,
   window.hold_duration = true;
   window.weights.w_Omega = options.rate_weight;
   if (window.tilt_max > 0.0) window.tilt_max += options.tilt_margin;
+  if (window.speed_max > 0.0) window.speed_max *= 1.0 + options.speed_margin;
   return window;
 }
 
 // The initial knot is fixed by the measurement: a vehicle that drifted above the ceiling
-// or out of the corridor, or tilted past the tilt bound (those rows hold at every knot),
+// or out of the corridor, or tilted past the tilt bound, or flies faster than the speed
+// bound (those rows hold at every knot or segment),
 // would make every problem infeasible. They are widened to contain it, with a margin, for
 // this solve; the terrain, checked exactly before anything is flown, is what keeps the
 // vehicle safe.
@@ -87,6 +89,10 @@ void admit_initial_position(ProblemDefinition& problem) {
       problem.tilt_max = std::min(tilt + tilt_margin, M_PI - 1e-3);
   }
   if (!p.allFinite()) return;
+  // A vehicle faster than the speed bound slows down over the first segments.
+  const double speed = problem.boundary.velocity_initial.norm();
+  if (problem.speed_max > 0.0 && std::isfinite(speed) && speed > 0.95 * problem.speed_max)
+    problem.speed_max = 1.05 * speed + 0.5;
   if (std::isfinite(problem.ceiling)) problem.ceiling = std::max(problem.ceiling, p.z() + margin);
   auto& c = problem.corridor;
   if (c.enabled) {
@@ -264,6 +270,8 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
     boundary_from_state(state, options_.latency, problem.boundary);
     // From a moving measured state (not from rest): the windows' tilt bound.
     if (problem.tilt_max > 0.0 && state.v.norm() > 1.0) problem.tilt_max += options_.tilt_margin;
+    if (problem.speed_max > 0.0 && state.v.norm() > 1.0)
+      problem.speed_max *= 1.0 + options_.speed_margin;
   }
   const double start = t + (made_ahead ? lead : options_.latency);
   // The scenario's route guess belongs to the scenario's goal; other goals start from the

@@ -82,6 +82,11 @@ struct RecedingHorizonOptions {
   /// the plan flown. A nominal plan at its bound in a bend leaves a disturbed vehicle no
   /// room to correct; a vehicle that braked on its own at speed may need more to stop.
   double tilt_margin = 0.175;
+  /// The same for the speed bound (when the scenario sets one), as a fraction: windows may
+  /// fly this much faster than the nominal plans. A nominal plan at speed_max leaves a
+  /// vehicle that lags it no way to catch up with the window's end on it: at 45 m/s over
+  /// ridges_1km, windows failed in runs of 10 (see README, "Your own DEM in one command").
+  double speed_margin = 0.1;
   /// Window termination (scaled, as SolverOptions): the dynamics stay at the solver's
   /// primal tolerance (1e-8); optimality is relaxed to IPOPT's acceptable levels, since the
   /// next replan refines it 50 ms later (saves ~3 of 13 iterations on the canyon).
