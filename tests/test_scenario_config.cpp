@@ -190,6 +190,21 @@ TEST(ScenarioConfig, AZRangeThatCutsTheTerrainIsAWarning) {
       << cut.warnings[0];
 }
 
+TEST(ScenarioConfig, AProceduralTerrainTooLargeIsRefusedBeforeItIsMade) {
+  // A hostile length would allocate without end: the height grid is bounded first.
+  const std::string wall = read(kScenarios + "wall_gap.yaml");
+  const std::string canyon = read(kScenarios + "canyon.yaml");
+  const std::string texts[] = {
+      replace(wall, "length: 100.0, width: 80.0", "length: 1.0e9, width: 80.0"),
+      replace(canyon, "length: 120.0, width: 14.0", "length: 1.0e9, width: 14.0")};
+  for (const std::string& text : texts) {
+    config::Scenario huge;
+    const auto loaded = config::parse_scenario(text, "huge.yaml", kScenarios, huge);
+    EXPECT_FALSE(loaded.ok);
+    EXPECT_NE(loaded.error.find("the height grid would have"), std::string::npos) << loaded.error;
+  }
+}
+
 TEST(ScenarioConfig, AGivenMapsDistanceFieldIsOnTheMapsOwnGrid) {
   // A map at 0.3 m (a floor of occupied voxels): without a `resolution` the field takes
   // the map's; with one, the scenario's.

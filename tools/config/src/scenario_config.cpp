@@ -276,6 +276,18 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     fail(node, key + ".shell_depth", "must be >= 0 (0: the volume)");
   const bool shell = options.shell_depth > 0.0;
   out.map_is_shell = shell;
+  // A procedural height grid is bounded before it is made (a hostile length would allocate
+  // without end).
+  auto check_cells = [&](const YAML::Node& source, const std::string& k, double length,
+                         double width) {
+    const double cells = (length / options.resolution + 1) * (width / options.resolution + 1);
+    if (!(cells <= 5e7)) {
+      fail(source, k,
+           "the height grid would have " + std::to_string(static_cast<long long>(cells)) +
+               " cells at resolution " + std::to_string(options.resolution) +
+               " m (at most 5e7): use a coarser resolution");
+    }
+  };
   auto resolve = [&](const std::string& path) {
     std::filesystem::path p = path;
     return (p.is_relative() ? std::filesystem::path(directory) / p : p).string();
@@ -321,6 +333,9 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     if (!(canyon.length > 0 && canyon.width > 0 && canyon.depth > 0 && canyon.bends >= 0)) {
       fail(c, k, "need length, width, depth > 0 and bends >= 0");
     }
+    check_cells(c, k, canyon.length + 2.0 * canyon.margin,
+                canyon.width + 2.0 * (std::abs(canyon.bend_amplitude) + canyon.margin +
+                                      canyon.wall_slope * canyon.depth));
     const terrain::HeightGrid grid = terrain::make_canyon(canyon);
     tree = build(grid);
   } else if (const YAML::Node w = node["wall"]) {
@@ -342,6 +357,7 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
           wall.slope_run > 0 && wall.gap_width >= 0)) {
       fail(w, k, "need length, width, height, slope_run > 0 and thickness, gap_width >= 0");
     }
+    check_cells(w, k, wall.length, wall.width);
     tree = build(terrain::make_wall(wall));
   } else if (const YAML::Node r = node["ridges"]) {
     const std::string k = key + ".ridges";
@@ -363,14 +379,7 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
           ridges.wavelength > 0 && ridges.length <= 1e5 && ridges.width <= 1e5)) {
       fail(r, k, "need 0 < length, width <= 1e5, ridges >= 0, ridge_width, wavelength > 0");
     }
-    const double cells =
-        (ridges.length / ridges.cellsize + 1) * (ridges.width / ridges.cellsize + 1);
-    if (cells > 5e7) {
-      fail(r, k,
-           "the height grid would have " + std::to_string(static_cast<long long>(cells)) +
-               " cells at resolution " + std::to_string(ridges.cellsize) +
-               " m (at most 5e7): use a coarser resolution");
-    }
+    check_cells(r, k, ridges.length, ridges.width);
     const terrain::HeightGrid grid = terrain::make_ridges(ridges);
     tree = build(grid);
   } else if (const YAML::Node asc = node["asc"]) {
