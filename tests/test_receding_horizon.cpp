@@ -3,20 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
-#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "closed_loop_flight.hpp"
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/diagnostics/allocation_counter.hpp"
-#include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/receding_horizon.hpp"
-#include "dmoc/planner/resolution.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
 
