@@ -69,14 +69,16 @@ TEST(DistanceField, SphereObstacleDistances) {
   }
 }
 
-TEST(DistanceField, GradientAndHessianMatchFiniteDifferences) {
-  // A rough field: random occupancy blobs.
+// A rough field (random occupancy blobs) on a grid turned by yaw: the gradient and Hessian
+// against central differences of the value and gradient.
+void expect_derivatives_match_finite_differences(double yaw) {
   GridGeometry g;
   g.resolution = 0.2;
   g.nx = 20;
   g.ny = 16;
   g.nz = 12;
   g.origin = Vector3(-2.0, -1.5, -1.0);
+  g.yaw = yaw;
   std::mt19937 random(5);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::vector<std::uint8_t> occupied(g.size());
@@ -85,11 +87,13 @@ TEST(DistanceField, GradientAndHessianMatchFiniteDifferences) {
   const SignedDistanceField field = SignedDistanceField::from_occupancy(g, occupied);
   const double e = 1e-5;
   for (int trial = 0; trial < 200; ++trial) {
-    const Vector3 p = g.origin + Vector3(uniform(random) * 3.6 + 0.1, uniform(random) * 2.8 + 0.1,
-                                         uniform(random) * 2.0 + 0.1);
+    const Vector3 p =
+        g.to_world(g.origin + Vector3(uniform(random) * 3.6 + 0.1, uniform(random) * 2.8 + 0.1,
+                                      uniform(random) * 2.0 + 0.1));
     Vector3 gradient;
     Matrix3 hessian;
     field.distance(p, &gradient, &hessian);
+    EXPECT_LT((hessian - hessian.transpose()).norm(), 1e-9);
     for (int a = 0; a < 3; ++a) {
       const Vector3 step = e * Vector3::Unit(a);
       Vector3 g_plus, g_minus;
@@ -100,6 +104,14 @@ TEST(DistanceField, GradientAndHessianMatchFiniteDifferences) {
                 1e-5 * std::max(1.0, hessian.norm()));
     }
   }
+}
+
+TEST(DistanceField, GradientAndHessianMatchFiniteDifferences) {
+  expect_derivatives_match_finite_differences(0.0);
+}
+
+TEST(DistanceField, OnATurnedGridGradientAndHessianMatchFiniteDifferences) {
+  expect_derivatives_match_finite_differences(0.7);
 }
 
 // Evaluates the midpoint clearance at z = (delta, p_k, p_next, Omega, h) around a base.

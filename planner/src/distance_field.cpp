@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace dmoc::planner {
 
@@ -42,12 +43,14 @@ void distance_transform_1d(std::vector<double>& f, std::vector<double>& d, std::
     f[q] = d[q];
 }
 
-// Squared Euclidean distance (in voxels) from every cell to the nearest feature cell.
-std::vector<double> squared_distance(const GridGeometry& g,
-                                     const std::vector<std::uint8_t>& feature) {
-  std::vector<double> grid(g.size());
+// Squared Euclidean distance (in voxels) from every cell to the nearest feature cell. Held
+// in float: integer squared distances are exact in it up to 2^24 (4096 voxels).
+// The features: the occupied cells, or the free ones.
+std::vector<float> squared_distance(const GridGeometry& g,
+                                    const std::vector<std::uint8_t>& occupied, bool to_occupied) {
+  std::vector<float> grid(g.size());
   for (std::size_t i = 0; i < grid.size(); ++i)
-    grid[i] = feature[i] ? 0.0 : kFar;
+    grid[i] = (occupied[i] != 0) == to_occupied ? 0.0f : static_cast<float>(kFar);
   const int longest = std::max({g.nx, g.ny, g.nz});
   std::vector<double> f(longest), d(longest), z(longest + 1);
   std::vector<int> v(longest);
@@ -56,7 +59,7 @@ std::vector<double> squared_distance(const GridGeometry& g,
       f[q] = grid[at(q)];
     distance_transform_1d(f, d, v, z, n);
     for (int q = 0; q < n; ++q)
-      grid[at(q)] = f[q];
+      grid[at(q)] = static_cast<float>(f[q]);
   };
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
@@ -125,20 +128,27 @@ SignedDistanceField SignedDistanceField::from_occupancy(const GridGeometry& grid
                                                         const std::vector<std::uint8_t>& occupied) {
   SignedDistanceField field;
   field.grid_ = grid;
+  field.cos_yaw_ = std::cos(grid.yaw);
+  field.sin_yaw_ = std::sin(grid.yaw);
   const std::size_t size = grid.size();
-  std::vector<std::uint8_t> free_cells(size);
-  for (std::size_t i = 0; i < size; ++i)
-    free_cells[i] = occupied[i] ? 0 : 1;
-  const std::vector<double> to_occupied = squared_distance(grid, occupied);
-  const std::vector<double> to_free = squared_distance(grid, free_cells);
-  // Distances between voxel centres, less half a voxel: the surface lies between them.
+  // Distances between voxel centres, less half a voxel: the surface lies between them. One
+  // phase at a time, so that one squared-distance grid is held at once.
   const double cap =
       std::sqrt(double(grid.nx) * grid.nx + double(grid.ny) * grid.ny + double(grid.nz) * grid.nz);
   field.samples_.resize(size);
-  for (std::size_t i = 0; i < size; ++i) {
-    const double d = occupied[i] ? -(std::min(std::sqrt(to_free[i]), cap) - 0.5)
-                                 : std::min(std::sqrt(to_occupied[i]), cap) - 0.5;
-    field.samples_[i] = static_cast<float>(d * grid.resolution);
+  {
+    const std::vector<float> to_occupied = squared_distance(grid, occupied, true);
+    for (std::size_t i = 0; i < size; ++i)
+      if (!occupied[i])
+        field.samples_[i] = static_cast<float>(
+            (std::min(std::sqrt(double(to_occupied[i])), cap) - 0.5) * grid.resolution);
+  }
+  {
+    const std::vector<float> to_free = squared_distance(grid, occupied, false);
+    for (std::size_t i = 0; i < size; ++i)
+      if (occupied[i])
+        field.samples_[i] = static_cast<float>(
+            -(std::min(std::sqrt(double(to_free[i])), cap) - 0.5) * grid.resolution);
   }
   // Separable prefilter, in double, then stored as float.
   std::vector<double> coefficients(field.samples_.begin(), field.samples_.end());
@@ -176,33 +186,57 @@ void cells_within(double centre, double half, double origin, double r, int n, in
 
 }  // namespace
 
-SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree,
-                                                     const Vector3& minimum, const Vector3& maximum,
-                                                     double resolution, bool unknown_is_occupied,
-                                                     bool fill_below_surface) {
-  GridGeometry grid;
-  grid.resolution = resolution > 0.0 ? resolution : tree.getResolution();
-  const Vector3 extent = maximum - minimum;
-  grid.nx = std::max(1, static_cast<int>(std::ceil(extent.x() / grid.resolution)));
-  grid.ny = std::max(1, static_cast<int>(std::ceil(extent.y() / grid.resolution)));
-  grid.nz = std::max(1, static_cast<int>(std::ceil(extent.z() / grid.resolution)));
-  grid.origin = minimum + Vector3::Constant(0.5 * grid.resolution);
+namespace {
+
+// Occupancy of a grid's voxel centres from the tree's leaves in the given world boxes (a
+// turned grid's strips; they may overlap: a leaf met twice writes the same cells).
+std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridGeometry& grid,
+                                        const std::vector<std::pair<Vector3, Vector3>>& boxes,
+                                        bool unknown_is_occupied, bool fill_below_surface) {
   std::vector<std::uint8_t> occupied(grid.size(), unknown_is_occupied ? 1 : 0);
-  const octomap::point3d low(minimum.x(), minimum.y(), minimum.z());
-  const octomap::point3d high(maximum.x(), maximum.y(), maximum.z());
   const double r = grid.resolution;
-  for (auto it = tree.begin_leafs_bbx(low, high), end = tree.end_leafs_bbx(); it != end; ++it) {
-    const std::uint8_t value = tree.isNodeOccupied(*it) ? 1 : 0;
-    const double half = 0.5 * it.getSize();
-    const octomap::point3d c = it.getCoordinate();
-    int i0, i1, j0, j1, k0, k1;
-    cells_within(c.x(), half, grid.origin.x(), r, grid.nx, i0, i1);
-    cells_within(c.y(), half, grid.origin.y(), r, grid.ny, j0, j1);
-    cells_within(c.z(), half, grid.origin.z(), r, grid.nz, k0, k1);
-    for (int k = k0; k <= k1; ++k)
+  const bool turned = grid.yaw != 0.0;
+  const double c = std::cos(grid.yaw), s = std::sin(grid.yaw);
+  // Calls column(i, j) for every column whose centre lies in the leaf's square (xy).
+  auto leaf_columns = [&](const octomap::point3d& centre, double half, auto&& column) {
+    int i0, i1, j0, j1;
+    if (!turned) {
+      cells_within(centre.x(), half, grid.origin.x(), r, grid.nx, i0, i1);
+      cells_within(centre.y(), half, grid.origin.y(), r, grid.ny, j0, j1);
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i)
+          column(i, j);
+      return;
+    }
+    // The square turned into the grid's frame lies within its circumscribed circle.
+    const double qx = c * centre.x() + s * centre.y(), qy = -s * centre.x() + c * centre.y();
+    const double reach = half * std::sqrt(2.0);
+    cells_within(qx, reach, grid.origin.x(), r, grid.nx, i0, i1);
+    cells_within(qy, reach, grid.origin.y(), r, grid.ny, j0, j1);
+    const double tolerance = 1e-9 * r;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double gx = grid.origin.x() + i * r, gy = grid.origin.y() + j * r;
+        const double x = c * gx - s * gy, y = s * gx + c * gy;
+        if (x - (centre.x() - half) >= -tolerance && (centre.x() + half) - x > tolerance &&
+            y - (centre.y() - half) >= -tolerance && (centre.y() + half) - y > tolerance)
+          column(i, j);
+      }
+  };
+  for (const auto& [minimum, maximum] : boxes) {
+    const octomap::point3d low(minimum.x(), minimum.y(), minimum.z());
+    const octomap::point3d high(maximum.x(), maximum.y(), maximum.z());
+    for (auto it = tree.begin_leafs_bbx(low, high), end = tree.end_leafs_bbx(); it != end; ++it) {
+      const std::uint8_t value = tree.isNodeOccupied(*it) ? 1 : 0;
+      const double half = 0.5 * it.getSize();
+      const octomap::point3d centre = it.getCoordinate();
+      int k0, k1;
+      cells_within(centre.z(), half, grid.origin.z(), r, grid.nz, k0, k1);
+      leaf_columns(centre, half, [&](int i, int j) {
+        for (int k = k0; k <= k1; ++k)
           occupied[grid.index(i, j, k)] = value;
+      });
+    }
   }
   if (fill_below_surface) {
     // Columns with ground above the box are ground all through it.
@@ -210,21 +244,18 @@ SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree
     double x0, y0, z0, x1, y1, z1;
     tree.getMetricMin(x0, y0, z0);
     tree.getMetricMax(x1, y1, z1);
-    if (z1 > maximum.z()) {
+    for (const auto& [minimum, maximum] : boxes) {
+      if (!(z1 > maximum.z())) continue;
       const octomap::point3d top(maximum.x(), maximum.y(), z1);
       const octomap::point3d bottom(minimum.x(), minimum.y(), maximum.z());
       for (auto it = tree.begin_leafs_bbx(bottom, top), end = tree.end_leafs_bbx(); it != end;
            ++it) {
         if (!tree.isNodeOccupied(*it)) continue;
         const double half = 0.5 * it.getSize();
-        const octomap::point3d c = it.getCoordinate();
-        if (c.z() + half <= maximum.z()) continue;
-        int i0, i1, j0, j1;
-        cells_within(c.x(), half, grid.origin.x(), r, grid.nx, i0, i1);
-        cells_within(c.y(), half, grid.origin.y(), r, grid.ny, j0, j1);
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i)
-            above[static_cast<std::size_t>(j) * grid.nx + i] = 1;
+        const octomap::point3d centre = it.getCoordinate();
+        if (centre.z() + half <= maximum.z()) continue;
+        leaf_columns(centre, half,
+                     [&](int i, int j) { above[static_cast<std::size_t>(j) * grid.nx + i] = 1; });
       }
     }
     for (int j = 0; j < grid.ny; ++j)
@@ -237,10 +268,118 @@ SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree
           occupied[grid.index(i, j, k)] = 1;
       }
   }
-  return from_occupancy(grid, occupied);
+  return occupied;
+}
+
+}  // namespace
+
+SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree,
+                                                     const Vector3& minimum, const Vector3& maximum,
+                                                     double resolution, bool unknown_is_occupied,
+                                                     bool fill_below_surface) {
+  GridGeometry grid;
+  grid.resolution = resolution > 0.0 ? resolution : tree.getResolution();
+  const Vector3 extent = maximum - minimum;
+  grid.nx = std::max(1, static_cast<int>(std::ceil(extent.x() / grid.resolution)));
+  grid.ny = std::max(1, static_cast<int>(std::ceil(extent.y() / grid.resolution)));
+  grid.nz = std::max(1, static_cast<int>(std::ceil(extent.z() / grid.resolution)));
+  grid.origin = minimum + Vector3::Constant(0.5 * grid.resolution);
+  return from_occupancy(grid, sample_octree(tree, grid, {{minimum, maximum}}, unknown_is_occupied,
+                                            fill_below_surface));
+}
+
+SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree,
+                                                     const GridGeometry& grid,
+                                                     bool unknown_is_occupied,
+                                                     bool fill_below_surface) {
+  // A turned grid's leaves are looked up strip by strip along its x axis, each strip's world
+  // box about as long as the grid is wide: the boxes hold little beyond the grid.
+  const double r = grid.resolution;
+  const Vector3 low = grid.first() - Vector3::Constant(0.5 * r);
+  const Vector3 high = grid.last() + Vector3::Constant(0.5 * r);
+  std::vector<std::pair<Vector3, Vector3>> boxes;
+  const int strip = grid.yaw == 0.0 ? grid.nx : std::max(16, grid.ny);
+  for (int i = 0; i < grid.nx; i += strip) {
+    const double x0 = low.x() + i * r, x1 = std::min(high.x(), x0 + strip * r);
+    Vector3 box_low = Vector3::Constant(std::numeric_limits<double>::infinity());
+    Vector3 box_high = -box_low;
+    for (double x : {x0, x1})
+      for (double y : {low.y(), high.y()})
+        for (double z : {low.z(), high.z()}) {
+          const Vector3 corner = grid.to_world(Vector3(x, y, z));
+          box_low = box_low.cwiseMin(corner);
+          box_high = box_high.cwiseMax(corner);
+        }
+    boxes.emplace_back(box_low, box_high);
+  }
+  return from_occupancy(grid,
+                        sample_octree(tree, grid, boxes, unknown_is_occupied, fill_below_surface));
+}
+
+Vector3 GridGeometry::to_grid(const Vector3& p) const {
+  if (yaw == 0.0) return p;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return Vector3(c * p.x() + s * p.y(), -s * p.x() + c * p.y(), p.z());
+}
+
+Vector3 GridGeometry::to_world(const Vector3& q) const {
+  if (yaw == 0.0) return q;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return Vector3(c * q.x() - s * q.y(), s * q.x() + c * q.y(), q.z());
+}
+
+bool GridGeometry::contains(const Vector3& p, double margin) const {
+  const Vector3 q = to_grid(p);
+  return (q.array() >= first().array() - margin).all() &&
+         (q.array() <= last().array() + margin).all();
+}
+
+void GridGeometry::world_bounds(Vector3& low, Vector3& high) const {
+  low = Vector3::Constant(std::numeric_limits<double>::infinity());
+  high = -low;
+  const Vector3 a = first(), b = last();
+  for (double x : {a.x(), b.x()})
+    for (double y : {a.y(), b.y()})
+      for (double z : {a.z(), b.z()}) {
+        const Vector3 corner = to_world(Vector3(x, y, z));
+        low = low.cwiseMin(corner);
+        high = high.cwiseMax(corner);
+      }
+}
+
+GridGeometry SignedDistanceField::corridor(const Vector2& a, const Vector2& b, double width,
+                                           double z_min, double z_max, double resolution) {
+  GridGeometry grid;
+  grid.resolution = resolution;
+  const Vector2 along = b - a;
+  grid.yaw = along.norm() > 0.0 ? std::atan2(along.y(), along.x()) : 0.0;
+  const Vector3 qa = grid.to_grid(Vector3(a.x(), a.y(), z_min));
+  const Vector3 qb = grid.to_grid(Vector3(b.x(), b.y(), z_min));
+  const double half = 0.5 * width;
+  const Vector3 low(std::min(qa.x(), qb.x()) - half, qa.y() - half, z_min);
+  const Vector3 high(std::max(qa.x(), qb.x()) + half, qa.y() + half, z_max);
+  grid.nx = std::max(1, static_cast<int>(std::ceil((high.x() - low.x()) / resolution)));
+  grid.ny = std::max(1, static_cast<int>(std::ceil((high.y() - low.y()) / resolution)));
+  grid.nz = std::max(1, static_cast<int>(std::ceil((high.z() - low.z()) / resolution)));
+  grid.origin = low + Vector3::Constant(0.5 * resolution);
+  return grid;
 }
 
 double SignedDistanceField::distance(const Vector3& p, Vector3* gradient, Matrix3* hessian) const {
+  if (grid_.yaw == 0.0) return distance_in_grid(p, gradient, hessian);
+  // p_grid = R^T p; the gradient and Hessian back to the world: R g, R H R^T.
+  const double c = cos_yaw_, s = sin_yaw_;
+  const double value = distance_in_grid(
+      Vector3(c * p.x() + s * p.y(), -s * p.x() + c * p.y(), p.z()), gradient, hessian);
+  Matrix3 R;
+  R << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  if (gradient) *gradient = R * *gradient;
+  if (hessian) *hessian = R * *hessian * R.transpose();
+  return value;
+}
+
+double SignedDistanceField::distance_in_grid(const Vector3& p, Vector3* gradient,
+                                             Matrix3* hessian) const {
   const GridGeometry& g = grid_;
   const int n[3] = {g.nx, g.ny, g.nz};
   int base[3];

@@ -8,6 +8,10 @@
 // (coefficients prefiltered so that the spline interpolates them), which is C2: the
 // value, gradient and Hessian are continuous, as the SQP with an exact Hessian needs.
 // Queries outside the box are clamped to its boundary. Queries allocate nothing.
+//
+// The box may be turned about z (GridGeometry::yaw): a corridor along a long diagonal
+// flight, fine near it, without the whole map's axis-aligned box. Queries then rotate p into
+// the grid's frame and the gradient and Hessian back (g = R g_grid, H = R H_grid R^T).
 #pragma once
 
 #include <cstdint>
@@ -22,13 +26,30 @@ class OcTree;
 namespace dmoc::planner {
 
 struct GridGeometry {
-  Vector3 origin = Vector3::Zero();  ///< centre of voxel (0, 0, 0)
+  Vector3 origin = Vector3::Zero();  ///< centre of voxel (0, 0, 0), in the grid's frame
   double resolution = 1.0;           ///< voxel edge (m)
   int nx = 0, ny = 0, nz = 0;
+  /// The grid's axes are the world's turned by yaw about z (through the world's origin):
+  /// p_world = Rz(yaw) p_grid. 0: axis-aligned.
+  double yaw = 0.0;
   std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
   std::size_t index(int i, int j, int k) const {
     return (static_cast<std::size_t>(k) * ny + j) * nx + i;
   }
+  /// A world point in the grid's frame, and back.
+  Vector3 to_grid(const Vector3& p) const;
+  Vector3 to_world(const Vector3& q) const;
+  /// The centre of voxel (i, j, k) in the world.
+  Vector3 centre(int i, int j, int k) const {
+    return to_world(origin + resolution * Vector3(i, j, k));
+  }
+  /// The first and last voxel centres, in the grid's frame.
+  Vector3 first() const { return origin; }
+  Vector3 last() const { return origin + resolution * Vector3(nx - 1, ny - 1, nz - 1); }
+  /// Whether a world point lies within margin of the box of voxel centres.
+  bool contains(const Vector3& p, double margin = 0.0) const;
+  /// The world's axis-aligned box around the grid's box of voxel centres.
+  void world_bounds(Vector3& low, Vector3& high) const;
 };
 
 class SignedDistanceField {
@@ -47,6 +68,16 @@ class SignedDistanceField {
                                          const Vector3& maximum, double resolution = 0.0,
                                          bool unknown_is_occupied = false,
                                          bool fill_below_surface = false);
+  /// The same on a given grid, which may be turned (a voxel is occupied when its centre lies
+  /// in an occupied leaf).
+  static SignedDistanceField from_octree(const octomap::OcTree& tree, const GridGeometry& grid,
+                                         bool unknown_is_occupied = false,
+                                         bool fill_below_surface = false);
+
+  /// A grid turned along the segment from a to b (xy), covering it and width / 2 on every
+  /// side of it, over z in [z_min, z_max], at the resolution.
+  static GridGeometry corridor(const Vector2& a, const Vector2& b, double width, double z_min,
+                               double z_max, double resolution);
 
   bool empty() const { return coefficients_.empty(); }
   const GridGeometry& grid() const { return grid_; }
@@ -60,7 +91,10 @@ class SignedDistanceField {
   double distance(const Vector3& p, Vector3* gradient = nullptr, Matrix3* hessian = nullptr) const;
 
  private:
+  double distance_in_grid(const Vector3& p, Vector3* gradient, Matrix3* hessian) const;
+
   GridGeometry grid_;
+  double cos_yaw_ = 1.0, sin_yaw_ = 0.0;
   std::vector<float> samples_;
   std::vector<float> coefficients_;  // prefiltered B-spline coefficients
 };
