@@ -112,9 +112,10 @@ TEST(TurnedField, AnyTurnGivesTheSpheresDistanceToWithinAVoxel) {
     const Vector3 p = Vector3(40.0, 30.0, 0.0) + r * direction;
     Vector3 gradient;
     const double d = field.distance(p, &gradient);
-    // The tree's voxels (0.1 m) and the field's samples (0.1 m), each off by up to
-    // half a diagonal at worst.
-    EXPECT_NEAR(d, r - 1.0, 0.15) << r;
+    // The field's voxels are turned from the tree's and count as the sphere where they meet
+    // it: its distance is the sphere's less up to ~2 voxels, more by interpolation only.
+    EXPECT_LT(d, r - 1.0 + 0.1) << r;
+    EXPECT_GT(d, r - 1.0 - 0.25) << r;
     if (r > 1.5) {  // away from the voxels' steps, the gradient points away from the centre
       EXPECT_GT(gradient.dot(direction), 0.9) << r;
     }

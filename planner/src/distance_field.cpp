@@ -188,8 +188,8 @@ void cells_within(double centre, double half, double origin, double r, int n, in
 
 namespace {
 
-// Occupancy of a grid's voxel centres from the tree's leaves in the given world boxes (a
-// turned grid's strips; they may overlap: a leaf met twice writes the same cells).
+// Occupancy of a grid's voxels from the tree's leaves in the given world boxes (a turned
+// grid's strips; they may overlap: a leaf met twice writes the same cells).
 std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridGeometry& grid,
                                         const std::vector<std::pair<Vector3, Vector3>>& boxes,
                                         bool unknown_is_occupied, bool fill_below_surface) {
@@ -197,8 +197,11 @@ std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridG
   const double r = grid.resolution;
   const bool turned = grid.yaw != 0.0;
   const double c = std::cos(grid.yaw), s = std::sin(grid.yaw);
-  // Calls column(i, j) for every column whose centre lies in the leaf's square (xy).
-  auto leaf_columns = [&](const octomap::point3d& centre, double half, auto&& column) {
+  // Calls column(i, j) for every column whose centre lies in the leaf's square (xy); on a
+  // turned grid with `meets`, for every column whose square meets the leaf's: conservative
+  // for occupied leaves, as turned centres sample the tree's axis-aligned voxels unevenly
+  // (separating axes: the grid's and the world's).
+  auto leaf_columns = [&](const octomap::point3d& centre, double half, bool meets, auto&& column) {
     int i0, i1, j0, j1;
     if (!turned) {
       cells_within(centre.x(), half, grid.origin.x(), r, grid.nx, i0, i1);
@@ -208,35 +211,46 @@ std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridG
           column(i, j);
       return;
     }
-    // The square turned into the grid's frame lies within its circumscribed circle.
     const double qx = c * centre.x() + s * centre.y(), qy = -s * centre.x() + c * centre.y();
-    const double reach = half * std::sqrt(2.0);
-    cells_within(qx, reach, grid.origin.x(), r, grid.nx, i0, i1);
-    cells_within(qy, reach, grid.origin.y(), r, grid.ny, j0, j1);
+    const double spread = std::abs(c) + std::abs(s);
+    const double cell = meets ? 0.5 * r : 0.0;
+    const double on_grid_axes = cell + half * spread, on_world_axes = half + cell * spread;
+    cells_within(qx, on_grid_axes, grid.origin.x(), r, grid.nx, i0, i1);
+    cells_within(qy, on_grid_axes, grid.origin.y(), r, grid.ny, j0, j1);
     const double tolerance = 1e-9 * r;
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const double gx = grid.origin.x() + i * r, gy = grid.origin.y() + j * r;
         const double x = c * gx - s * gy, y = s * gx + c * gy;
-        if (x - (centre.x() - half) >= -tolerance && (centre.x() + half) - x > tolerance &&
-            y - (centre.y() - half) >= -tolerance && (centre.y() + half) - y > tolerance)
+        if (std::abs(x - centre.x()) < on_world_axes - tolerance &&
+            std::abs(y - centre.y()) < on_world_axes - tolerance &&
+            (!meets || (std::abs(gx - qx) < on_grid_axes - tolerance &&
+                        std::abs(gy - qy) < on_grid_axes - tolerance)))
           column(i, j);
       }
   };
+  // On a turned grid an occupied leaf marks 2, which a free leaf's cells do not clear.
+  const std::uint8_t mark = turned ? 2 : 1;
   for (const auto& [minimum, maximum] : boxes) {
     const octomap::point3d low(minimum.x(), minimum.y(), minimum.z());
     const octomap::point3d high(maximum.x(), maximum.y(), maximum.z());
     for (auto it = tree.begin_leafs_bbx(low, high), end = tree.end_leafs_bbx(); it != end; ++it) {
-      const std::uint8_t value = tree.isNodeOccupied(*it) ? 1 : 0;
+      const bool leaf_occupied = tree.isNodeOccupied(*it);
       const double half = 0.5 * it.getSize();
       const octomap::point3d centre = it.getCoordinate();
       int k0, k1;
       cells_within(centre.z(), half, grid.origin.z(), r, grid.nz, k0, k1);
-      leaf_columns(centre, half, [&](int i, int j) {
-        for (int k = k0; k <= k1; ++k)
-          occupied[grid.index(i, j, k)] = value;
+      leaf_columns(centre, half, leaf_occupied, [&](int i, int j) {
+        for (int k = k0; k <= k1; ++k) {
+          std::uint8_t& cell = occupied[grid.index(i, j, k)];
+          cell = leaf_occupied ? mark : (cell == 2 ? 2 : 0);
+        }
       });
     }
+  }
+  if (turned) {
+    for (std::uint8_t& cell : occupied)
+      cell = cell != 0 ? 1 : 0;
   }
   if (fill_below_surface) {
     // Columns with ground above the box are ground all through it.
@@ -254,7 +268,7 @@ std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridG
         const double half = 0.5 * it.getSize();
         const octomap::point3d centre = it.getCoordinate();
         if (centre.z() + half <= maximum.z()) continue;
-        leaf_columns(centre, half,
+        leaf_columns(centre, half, true,
                      [&](int i, int j) { above[static_cast<std::size_t>(j) * grid.nx + i] = 1; });
       }
     }
@@ -291,7 +305,7 @@ SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree
 SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree,
                                                      const GridGeometry& grid,
                                                      bool unknown_is_occupied,
-                                                     bool fill_below_surface) {
+                                                     bool fill_below_surface, bool sides_occupied) {
   // A turned grid's leaves are looked up strip by strip along its x axis, each strip's world
   // box about as long as the grid is wide: the boxes hold little beyond the grid.
   const double r = grid.resolution;
@@ -301,19 +315,24 @@ SignedDistanceField SignedDistanceField::from_octree(const octomap::OcTree& tree
   const int strip = grid.yaw == 0.0 ? grid.nx : std::max(16, grid.ny);
   for (int i = 0; i < grid.nx; i += strip) {
     const double x0 = low.x() + i * r, x1 = std::min(high.x(), x0 + strip * r);
-    Vector3 box_low = Vector3::Constant(std::numeric_limits<double>::infinity());
-    Vector3 box_high = -box_low;
-    for (double x : {x0, x1})
-      for (double y : {low.y(), high.y()})
-        for (double z : {low.z(), high.z()}) {
-          const Vector3 corner = grid.to_world(Vector3(x, y, z));
-          box_low = box_low.cwiseMin(corner);
-          box_high = box_high.cwiseMax(corner);
-        }
+    Vector3 box_low, box_high;
+    grid.world_box(Vector3(x0, low.y(), low.z()), Vector3(x1, high.y(), high.z()), box_low,
+                   box_high);
     boxes.emplace_back(box_low, box_high);
   }
-  return from_occupancy(grid,
-                        sample_octree(tree, grid, boxes, unknown_is_occupied, fill_below_surface));
+  std::vector<std::uint8_t> occupied =
+      sample_octree(tree, grid, boxes, unknown_is_occupied, fill_below_surface);
+  if (sides_occupied) {
+    for (int k = 0; k < grid.nz; ++k) {
+      for (int i = 0; i < grid.nx; ++i)
+        occupied[grid.index(i, 0, k)] = occupied[grid.index(i, grid.ny - 1, k)] = 1;
+      for (int j = 0; j < grid.ny; ++j)
+        occupied[grid.index(0, j, k)] = occupied[grid.index(grid.nx - 1, j, k)] = 1;
+    }
+  }
+  SignedDistanceField field = from_occupancy(grid, occupied);
+  field.sides_occupied_ = sides_occupied;
+  return field;
 }
 
 Vector3 GridGeometry::to_grid(const Vector3& p) const {
@@ -334,17 +353,21 @@ bool GridGeometry::contains(const Vector3& p, double margin) const {
          (q.array() <= last().array() + margin).all();
 }
 
-void GridGeometry::world_bounds(Vector3& low, Vector3& high) const {
-  low = Vector3::Constant(std::numeric_limits<double>::infinity());
-  high = -low;
-  const Vector3 a = first(), b = last();
-  for (double x : {a.x(), b.x()})
-    for (double y : {a.y(), b.y()})
-      for (double z : {a.z(), b.z()}) {
+void GridGeometry::world_box(const Vector3& low, const Vector3& high, Vector3& world_low,
+                             Vector3& world_high) const {
+  world_low = Vector3::Constant(std::numeric_limits<double>::infinity());
+  world_high = -world_low;
+  for (double x : {low.x(), high.x()})
+    for (double y : {low.y(), high.y()})
+      for (double z : {low.z(), high.z()}) {
         const Vector3 corner = to_world(Vector3(x, y, z));
-        low = low.cwiseMin(corner);
-        high = high.cwiseMax(corner);
+        world_low = world_low.cwiseMin(corner);
+        world_high = world_high.cwiseMax(corner);
       }
+}
+
+void GridGeometry::world_bounds(Vector3& low, Vector3& high) const {
+  world_box(first(), last(), low, high);
 }
 
 GridGeometry SignedDistanceField::corridor(const Vector2& a, const Vector2& b, double width,

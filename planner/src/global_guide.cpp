@@ -59,7 +59,14 @@ struct Clearance {
   double operator()(const Vector3& p) const {
     const ProblemDefinition& P = problem;
     double c = std::numeric_limits<double>::infinity();
-    if (P.terrain.enabled()) c = P.terrain.field->distance(p) - reach;
+    if (P.terrain.enabled()) {
+      c = P.terrain.field->distance(p) - reach;
+      const GridGeometry& g = P.terrain.field->grid();
+      if (g.yaw != 0.0) {  // a corridor's field: the route stays in it
+        const Vector3 q = g.to_grid(p), low = g.first(), high = g.last();
+        c = std::min({c, q.x() - low.x(), high.x() - q.x(), q.y() - low.y(), high.y() - q.y()});
+      }
+    }
     for (int j = 0; j < P.sphere_count; ++j)
       c = std::min(c, (p - P.spheres[j].center).norm() - P.spheres[j].radius);
     if (P.floor.enabled) c = std::min(c, (p.z() - P.floor.height(p.x(), p.y())) / floor_slope);
@@ -94,25 +101,35 @@ bool segment_clear(const Clearance& clearance, const Vector3& a, const Vector3& 
 
 // Uniform samples of the clear space (rejection, at most 64 draws a sample) from the
 // guide's own generator (OMPL's are seeded process-wide). Clear samples only: the free
-// space over terrain under a ceiling is a thin slab that uniform samples seldom hit.
+// space over terrain under a ceiling is a thin slab that uniform samples seldom hit. Drawn
+// in a box of the sampling frame: the world's, or a corridor field's turned grid.
+struct SamplingBox {
+  Vector3 low, high;             // in the frame
+  const GridGeometry* turned{};  // the frame's grid, or null: the world
+  Vector3 to_world(const Vector3& q) const { return turned ? turned->to_world(q) : q; }
+};
+
 class SeededSampler : public ob::StateSampler {
  public:
   SeededSampler(const ob::StateSpace* space, std::uint32_t seed, const Clearance& clearance,
-                double needed, int& count)
+                double needed, const SamplingBox& box, int& count)
       : ob::StateSampler(space),
         generator_(seed),
         clearance_(clearance),
         needed_(needed),
+        box_(box),
         count_(count) {}
   void sampleUniform(ob::State* state) override {
-    const auto& bounds = space_->as<ob::RealVectorStateSpace>()->getBounds();
     auto* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
     for (int draw = 0; draw < 64; ++draw) {
       ++count_;
+      Vector3 q;
       for (int i = 0; i < 3; ++i)
-        values[i] =
-            std::uniform_real_distribution<double>(bounds.low[i], bounds.high[i])(generator_);
-      if (clearance_(Vector3(values[0], values[1], values[2])) >= needed_) return;
+        q[i] = std::uniform_real_distribution<double>(box_.low[i], box_.high[i])(generator_);
+      const Vector3 p = box_.to_world(q);
+      for (int i = 0; i < 3; ++i)
+        values[i] = p[i];
+      if (clearance_(p) >= needed_) return;
     }
   }
   void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
@@ -135,6 +152,7 @@ class SeededSampler : public ob::StateSampler {
   std::mt19937 generator_;
   const Clearance& clearance_;
   double needed_;
+  SamplingBox box_;
   int& count_;
 };
 
@@ -323,40 +341,54 @@ GuideResult plan_guide(ProblemDefinition& problem, const GuideOptions& options) 
     route = {route_start, route_goal};
     result.status = GuideStatus::direct;
   } else {
-    // The sampling box: the field's, else around start and goal; within corridor and
-    // ceiling; holding start and goal.
-    Vector3 low, high;
+    // The sampling box: the field's (in its grid's frame when turned), else around start
+    // and goal; within corridor and ceiling. OMPL's bounds: its world box, holding start and
+    // goal.
+    SamplingBox box;
+    Vector3& low = box.low;
+    Vector3& high = box.high;
     if (problem.terrain.enabled()) {
       const GridGeometry& g = problem.terrain.field->grid();
-      low = g.origin;
-      high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
+      low = g.first();
+      high = g.last();
+      if (g.yaw != 0.0) box.turned = &g;
     } else {
       const double grow = std::max(options.box_margin, 0.5 * (goal - start).norm());
       low = start.cwiseMin(goal) - Vector3::Constant(grow);
       high = start.cwiseMax(goal) + Vector3::Constant(grow);
     }
-    if (problem.corridor.enabled) {
+    if (problem.corridor.enabled && !box.turned) {
       low.x() = std::max(low.x(), problem.corridor.x_min);
       high.x() = std::min(high.x(), problem.corridor.x_max);
       low.y() = std::max(low.y(), problem.corridor.y_min);
       high.y() = std::min(high.y(), problem.corridor.y_max);
     }
     if (std::isfinite(problem.ceiling)) high.z() = std::min(high.z(), problem.ceiling);
-    low = low.cwiseMin(route_start).cwiseMin(route_goal);
-    high = high.cwiseMax(route_start).cwiseMax(route_goal);
+    Vector3 world_low, world_high;
+    if (box.turned) {
+      box.turned->world_box(low, high, world_low, world_high);
+    } else {
+      low = low.cwiseMin(route_start).cwiseMin(route_goal);
+      high = high.cwiseMax(route_start).cwiseMax(route_goal);
+      world_low = low;
+      world_high = high;
+    }
+    world_low = world_low.cwiseMin(route_start).cwiseMin(route_goal);
+    world_high = world_high.cwiseMax(route_start).cwiseMax(route_goal);
+    world_high = world_high.cwiseMax(world_low + Vector3::Constant(1e-3));
     high = high.cwiseMax(low + Vector3::Constant(1e-3));
 
     const SilenceOmpl silence;
     auto space = std::make_shared<ob::RealVectorStateSpace>(3);
     ob::RealVectorBounds bounds(3);
     for (int i = 0; i < 3; ++i) {
-      bounds.setLow(i, low[i]);
-      bounds.setHigh(i, high[i]);
+      bounds.setLow(i, world_low[i]);
+      bounds.setHigh(i, world_high[i]);
     }
     space->setBounds(bounds);
     int samples = 0;
     space->setStateSamplerAllocator([&](const ob::StateSpace* s) {
-      return std::make_shared<SeededSampler>(s, options.seed, clearance, needed, samples);
+      return std::make_shared<SeededSampler>(s, options.seed, clearance, needed, box, samples);
     });
     auto si = std::make_shared<ob::SpaceInformation>(space);
     si->setStateValidityChecker(

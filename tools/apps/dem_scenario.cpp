@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
   command_line.option("--speed-max", speed_max, "speed bound of the plans (m/s)", 1.0, 60.0);
   command_line.option("--memory-budget", memory_budget_gb, "map and field (GB)", 0.01);
   command_line.option("--margin", margin,
-                      "the distance field's box around start and goal, for the route (m)", 0.0);
+                      "the distance field's corridor: this far on every side of the line from "
+                      "start to goal, for the route (m)",
+                      1.0);
   command_line.option("--vehicle", vehicle, "vehicle YAML (default: the clone's helicopter)");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   Point from, to;
@@ -104,17 +106,15 @@ int main(int argc, char** argv) {
   const double bottom = lowest - 2.0;
 
   // Memory, estimated before anything is built: the shell map (~60 bytes a voxel before
-  // pruning, a column 2 m deep plus its slope) and the field (8 bytes a cell) over the box
-  // around start and goal. Without --resolution, the DEM's cell size, coarsened until both
-  // fit.
+  // pruning, a column 2 m deep plus its slope) and the field (~18 bytes a cell while it is
+  // built) in a corridor turned along the flight, --margin on every side of it (fine along
+  // a diagonal flight without the whole map's box). Without --resolution, the DEM's cell
+  // size, coarsened until both fit.
   const double area = (x1 - x0 + grid.cellsize) * (y1 - y0 + grid.cellsize);
-  const double bx0 = std::max(x0, std::min(from.x, to.x) - margin),
-               bx1 = std::min(x1, std::max(from.x, to.x) + margin),
-               by0 = std::max(y0, std::min(from.y, to.y) - margin),
-               by1 = std::min(y1, std::max(from.y, to.y) + margin);
+  const double line = std::hypot(to.x - from.x, to.y - from.y);
   auto map_gb = [&](double r) { return area / (r * r) * (2.0 / r + 3.0) * 60.0 / 1e9; };
   auto field_gb = [&](double r) {
-    return (bx1 - bx0) / r * (by1 - by0) / r * (top - bottom) / r * 8.0 / 1e9;
+    return (line + 2.0 * margin) / r * (2.0 * margin) / r * (top - bottom) / r * 18.0 / 1e9;
   };
   const bool chosen = resolution > 0.0;
   if (!chosen) resolution = grid.cellsize;
@@ -172,15 +172,16 @@ int main(int argc, char** argv) {
   file << text;
   std::snprintf(text, sizeof text,
                 "  terrain:\n    asc: %s\n    resolution: %.3f\n    z_range: [%.1f, %.1f]\n"
-                "    field_box: [%.1f, %.1f, %.1f, %.1f, %.1f, %.1f]\n"
+                "    field_corridor: {from: [%.3f, %.3f], to: [%.3f, %.3f], width: %.1f}\n"
                 "    safety_distance: 0.5\n    midpoints: true\n",
-                dem_path.c_str(), resolution, bottom, top, bx0, by0, bottom, bx1, by1, top);
+                dem_path.c_str(), resolution, bottom, top, from.x, from.y, to.x, to.y,
+                2.0 * margin);
   file << text;
   file.close();
   std::printf(
       "wrote %s: %.0f m from (%.1f, %.1f, %.1f) to (%.1f, %.1f, %.1f), N = %d; map %.0f x %.0f m "
-      "at %.2f m (~%.2f GB), field over [%.0f, %.0f] x [%.0f, %.0f] (~%.2f GB)\n",
+      "at %.2f m (~%.2f GB), field in a corridor %.0f m wide along the flight (~%.2f GB)\n",
       output.c_str(), distance, from.x, from.y, from.z, to.x, to.y, to.z, N, x1 - x0, y1 - y0,
-      resolution, map_gb(resolution), bx0, bx1, by0, by1, field_gb(resolution));
+      resolution, map_gb(resolution), 2.0 * margin, field_gb(resolution));
   return 0;
 }

@@ -106,19 +106,24 @@ struct Clearance {
 // Surface heights over the distance field's box for plots: on a grid of twice the field's
 // resolution (at least 0.5 m), the highest zero crossing of the field along z, found by
 // descending in half-voxel steps and interpolating linearly between the last free and the
-// first occupied sample (a smooth surface, not voxel steps).
+// first occupied sample (a smooth surface, not voxel steps). A corridor's field: over its
+// world box, null outside the corridor.
 nlohmann::json heightmap(const SignedDistanceField& field) {
   const GridGeometry& g = field.grid();
   const double step = std::max(0.5, 2.0 * g.resolution);
-  const Vector3 low = g.origin,
-                high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
+  Vector3 low, high;
+  g.world_bounds(low, high);
   const int nx = static_cast<int>((high.x() - low.x()) / step) + 1;
   const int ny = static_cast<int>((high.y() - low.y()) / step) + 1;
   nlohmann::json rows = nlohmann::json::array();
   for (int j = 0; j < ny; ++j) {
-    std::vector<double> row;
+    nlohmann::json row = nlohmann::json::array();
     for (int i = 0; i < nx; ++i) {
       const double x = low.x() + i * step, y = low.y() + j * step;
+      if (!g.contains(Vector3(x, y, low.z()))) {
+        row.push_back(nullptr);
+        continue;
+      }
       double z = low.z();
       double above = high.z(), d_above = field.distance(Vector3(x, y, above));
       if (d_above <= 0.0) z = above;  // occupied to the top of the box

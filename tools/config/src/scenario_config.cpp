@@ -250,12 +250,23 @@ void write_cached(const std::string& path, const octomap::OcTree& tree) {
   std::filesystem::remove(temporary, error);
 }
 
+// A distance field's cells are bounded before it is built (~18 bytes a cell while building).
+constexpr double kMaxFieldCells = 2.5e8;
+std::string field_too_large(double cells, double resolution) {
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "the distance field would have %.3g cells at resolution %g m (at most 2.5e8, "
+                "~4.5 GB to build): use a coarser resolution or a smaller box",
+                cells, resolution);
+  return text;
+}
+
 void read_terrain(const YAML::Node& node, const std::string& directory,
                   const LoadOptions& load_options, Scenario& out) {
   const std::string key = "scenario.terrain";
   check_keys(node, key,
              {"canyon", "ridges", "wall", "asc", "map", "resolution", "shell_depth", "z_range",
-              "field_box", "safety_distance", "midpoints"});
+              "field_box", "field_corridor", "safety_distance", "midpoints"});
   const int sources = (node["canyon"] ? 1 : 0) + (node["ridges"] ? 1 : 0) + (node["wall"] ? 1 : 0) +
                       (node["asc"] ? 1 : 0) + (node["map"] ? 1 : 0);
   if (sources != 1) fail(node, key, "give exactly one of canyon, ridges, wall, asc, map");
@@ -414,10 +425,43 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     }
     if (!(low.array() < high.array()).all()) fail(box, key + ".field_box", "need min < max");
   }
+  // The field's grid: the box, or a corridor turned along a segment (start to goal unless
+  // given) over the box's z, its sides occupied (the map beyond them is not the field's).
+  const double r = options.resolution;
+  planner::GridGeometry grid;
+  grid.resolution = r;
+  grid.nx = std::max(1, static_cast<int>(std::ceil((high.x() - low.x()) / r)));
+  grid.ny = std::max(1, static_cast<int>(std::ceil((high.y() - low.y()) / r)));
+  grid.nz = std::max(1, static_cast<int>(std::ceil((high.z() - low.z()) / r)));
+  grid.origin = low + Vector3::Constant(0.5 * r);
+  const YAML::Node corridor = node["field_corridor"];
+  if (corridor) {
+    const std::string k = key + ".field_corridor";
+    if (node["field_box"]) fail(corridor, k, "give field_box or field_corridor, not both");
+    if (!corridor.IsMap()) fail(corridor, k, "expected {width: W} with optional from: and to:");
+    check_keys(corridor, k, {"from", "to", "width"});
+    const ProblemDefinition& P = out.problem;
+    const Vector2 from = corridor["from"] ? vector<2>(corridor["from"], k + ".from")
+                                          : Vector2(P.boundary.p_initial.head<2>());
+    const Vector2 to = corridor["to"] ? vector<2>(corridor["to"], k + ".to")
+                                      : Vector2(P.boundary.p_final.head<2>());
+    const double width = number(required(corridor, k, "width"), k + ".width");
+    if (!(width > 0.0) || !from.allFinite() || !to.allFinite())
+      fail(corridor, k, "need width > 0 and finite from and to");
+    const double cells =
+        ((to - from).norm() + width) / r * (width / r) * ((high.z() - low.z()) / r);
+    if (!(cells <= kMaxFieldCells)) fail(corridor, k, field_too_large(cells, r));
+    grid = planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), r);
+  } else if (!(static_cast<double>(grid.nx) * grid.ny * grid.nz <= kMaxFieldCells)) {
+    fail(node, key,
+         field_too_large(static_cast<double>(grid.nx) * grid.ny * grid.nz, r) +
+             " (or a field_corridor along the flight)");
+  }
   const auto field_start = Clock::now();
-  out.field =
-      std::make_shared<planner::SignedDistanceField>(planner::SignedDistanceField::from_octree(
-          *tree, low, high, options.resolution, false, shell));
+  out.field = std::make_shared<planner::SignedDistanceField>(
+      corridor ? planner::SignedDistanceField::from_octree(*tree, grid, false, shell, true)
+               : planner::SignedDistanceField::from_octree(*tree, low, high, options.resolution,
+                                                           false, shell));
   out.field_build_seconds = seconds_since(field_start);
   out.map = std::move(tree);
   ProblemDefinition& P = out.problem;

@@ -79,14 +79,9 @@ std::string PlannerService::outside_envelope(const ContinuousState& state,
                                              const vehicle_state_t& message) const {
   const ServiceOptions::Envelope& e = options_.envelope;
   char text[160];
-  Vector3 low = Vector3::Constant(-e.position_limit), high = Vector3::Constant(e.position_limit);
-  if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
-    const GridGeometry& g = field->grid();
-    low = g.origin - Vector3::Constant(e.position_margin);
-    high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1) +
-           Vector3::Constant(e.position_margin);
-  }
-  if ((state.p.array() < low.array()).any() || (state.p.array() > high.array()).any()) {
+  const SignedDistanceField* field = scenario_.problem.terrain.field;
+  if (field ? !field->grid().contains(state.p, e.position_margin)
+            : !(state.p.cwiseAbs().maxCoeff() <= e.position_limit)) {
     std::snprintf(text, sizeof text, "position (%.3g, %.3g, %.3g) outside the map box + %.0f m",
                   state.p.x(), state.p.y(), state.p.z(), e.position_margin);
     return text;
@@ -163,9 +158,7 @@ void PlannerService::on_goal(const void* data, int size) {
   }
   const Vector3 p(message.p[0], message.p[1], message.p[2]);
   if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
-    const GridGeometry& g = field->grid();
-    const Vector3 high = g.origin + g.resolution * Vector3(g.nx - 1, g.ny - 1, g.nz - 1);
-    if ((p.array() < g.origin.array()).any() || (p.array() > high.array()).any()) {
+    if (!field->grid().contains(p)) {
       log(1, "rejected goal %lld: outside the map", static_cast<long long>(message.goal_id));
       return;
     }
@@ -235,11 +228,10 @@ void PlannerService::on_map(const void* data, int size) {
     log(1, "rejected map %lld: not a binary OctoMap", static_cast<long long>(message.map_id));
     return;
   }
-  const GridGeometry& g = scenario_.field->grid();
-  const Vector3 low = g.origin - Vector3::Constant(0.5 * g.resolution);
-  const Vector3 high = low + g.resolution * Vector3(g.nx, g.ny, g.nz);
-  *scenario_.field = SignedDistanceField::from_octree(*tree, low, high, g.resolution, false,
-                                                      scenario_.map_is_shell);
+  // The same grid (box or corridor) on the new map.
+  *scenario_.field =
+      SignedDistanceField::from_octree(*tree, scenario_.field->grid(), false,
+                                       scenario_.map_is_shell, scenario_.field->sides_occupied());
   scenario_.map = tree;
   planner_ = std::make_unique<RecedingHorizonPlanner>(scenario_.problem, options_.horizon);
   goal_pending_ = has_goal_;  // the full plan is redone on the new map

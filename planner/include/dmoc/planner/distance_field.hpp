@@ -48,7 +48,10 @@ struct GridGeometry {
   Vector3 last() const { return origin + resolution * Vector3(nx - 1, ny - 1, nz - 1); }
   /// Whether a world point lies within margin of the box of voxel centres.
   bool contains(const Vector3& p, double margin = 0.0) const;
-  /// The world's axis-aligned box around the grid's box of voxel centres.
+  /// The world's axis-aligned box around a box [low, high] of the grid's frame, and around
+  /// the grid's box of voxel centres.
+  void world_box(const Vector3& low, const Vector3& high, Vector3& world_low,
+                 Vector3& world_high) const;
   void world_bounds(Vector3& low, Vector3& high) const;
 };
 
@@ -69,10 +72,15 @@ class SignedDistanceField {
                                          bool unknown_is_occupied = false,
                                          bool fill_below_surface = false);
   /// The same on a given grid, which may be turned (a voxel is occupied when its centre lies
-  /// in an occupied leaf).
+  /// in an occupied leaf). With sides_occupied (a corridor), the voxels on the box's four
+  /// vertical faces are occupied: beyond them the map is not known, and plans keep off them
+  /// as off the ground (the field is then the least of the distance to the ground within the
+  /// box and to its sides, which it is beyond the box too).
   static SignedDistanceField from_octree(const octomap::OcTree& tree, const GridGeometry& grid,
                                          bool unknown_is_occupied = false,
-                                         bool fill_below_surface = false);
+                                         bool fill_below_surface = false,
+                                         bool sides_occupied = false);
+  bool sides_occupied() const { return sides_occupied_; }
 
   /// A grid turned along the segment from a to b (xy), covering it and width / 2 on every
   /// side of it, over z in [z_min, z_max], at the resolution.
@@ -95,6 +103,7 @@ class SignedDistanceField {
 
   GridGeometry grid_;
   double cos_yaw_ = 1.0, sin_yaw_ = 0.0;
+  bool sides_occupied_ = false;
   std::vector<float> samples_;
   std::vector<float> coefficients_;  // prefiltered B-spline coefficients
 };

@@ -1,0 +1,151 @@
+// A distance field in a corridor along a diagonal flight (terrain.field_corridor, issue 12
+// item 3): the same distances as the axis-aligned box's field where both are, in a
+// fraction of its memory; its bad values refused; and the guide's route kept in it, from
+// which the full plan converges exactly clear.
+#include <gtest/gtest.h>
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <string>
+
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/global_guide.hpp"
+
+namespace {
+
+using namespace dmoc;
+
+const std::string kScenarios = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/";
+
+// Ridges across x on a 400 m square at 1 m; a diagonal flight over them, 453 m, with the
+// field given by `field` (a field_box or field_corridor line).
+std::string diagonal(const std::string& field) {
+  return "scenario:\n"
+         "  name: diagonal\n"
+         "  vehicle: ../vehicle/helicopter.yaml\n"
+         "  N: 64\n"
+         "  h: [0.05, 0.5]\n"
+         "  weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0, w_du: 1.0, w_sideslip: 0.1}\n"
+         "  bounds: {tilt_max: 0.6109, speed_max: 35.0}\n"
+         "  start: {p: [40.0, -160.0, 32.0], rpy: [0.0, 0.0, 0.0]}\n"
+         "  goal: {p: [360.0, 160.0, 32.0], orientation: yaw, yaw: 0.0}\n"
+         "  terrain:\n"
+         "    ridges: {length: 400.0, width: 400.0, ridges: 2, ridge_height: 26.0, seed: 3}\n"
+         "    resolution: 1.0\n"
+         "    z_range: [-12.0, 90.0]\n" +
+         field +
+         "    safety_distance: 0.5\n"
+         "    midpoints: true\n";
+}
+
+config::LoadResult parse(const std::string& text, config::Scenario& scenario) {
+  return config::parse_scenario(text, "diagonal.yaml", kScenarios, scenario,
+                                config::LoadOptions{DMOC_TEST_MAP_CACHE});
+}
+
+TEST(FieldCorridor, ItsFieldIsTheBoxsWhereBothAreInAQuarterOfTheMemory) {
+  config::Scenario box, corridor;
+  ASSERT_TRUE(parse(diagonal("    field_box: [0.0, -200.0, -12.0, 400.0, 200.0, 90.0]\n"), box).ok);
+  const config::LoadResult loaded =
+      parse(diagonal("    field_corridor: {width: 60.0}\n"), corridor);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  const planner::GridGeometry& g = corridor.field->grid();
+  EXPECT_NEAR(g.yaw, std::atan2(320.0, 320.0), 1e-12);
+  EXPECT_EQ(g.ny, 60);
+  EXPECT_EQ(g.nx, static_cast<int>(std::ceil(std::hypot(320.0, 320.0) + 60.0)));
+  EXPECT_LT(corridor.field->memory_bytes(), box.field->memory_bytes() / 4);
+  // Points along and across the corridor, at heights from inside the ridges to above them.
+  // In free space the corridor's field is the least of the distance to the ground and to its
+  // sides (the voxels on its faces, surfaces half a voxel beyond their centres). Its voxels
+  // are turned from the tree's and count as ground where they meet it: so its distances are
+  // at most the box's (bar interpolation: 0.3 voxel) and less by at most ~1.5 voxels.
+  EXPECT_TRUE(corridor.field->sides_occupied());
+  const Vector3 a(40.0, -160.0, 0.0), b(360.0, 160.0, 0.0);
+  const Vector3 across = Vector3(-1.0, 1.0, 0.0).normalized();
+  int compared = 0, by_sides = 0, inside = 0;
+  double most_over = -1e9, most_under = -1e9;
+  for (double t = 0.0; t <= 1.0; t += 0.01)
+    for (double side : {-25.0, -10.0, 0.0, 10.0, 25.0})
+      for (double z = -8.0; z <= 60.0; z += 3.7) {
+        const Vector3 p = a + t * (b - a) + side * across + Vector3(0.0, 0.0, z);
+        ASSERT_TRUE(g.contains(p));
+        const Vector3 q = g.to_grid(p);
+        const double sides = std::min({q.x() - g.first().x(), g.last().x() - q.x(),
+                                       q.y() - g.first().y(), g.last().y() - q.y()}) -
+                             0.5 * g.resolution;
+        const double d_box = box.field->distance(p), d_corridor = corridor.field->distance(p);
+        if (d_box < -1.0) {  // in the ground: in it in both
+          EXPECT_LT(d_corridor, 0.0) << p.transpose();
+          ++inside;
+          continue;
+        }
+        if (d_box < 0.0) continue;
+        const double expected = std::min(d_box, sides);
+        most_over = std::max(most_over, d_corridor - expected);
+        most_under = std::max(most_under, expected - d_corridor);
+        by_sides += sides < d_box;
+        ++compared;
+      }
+  // Measured: over by 0.20 m (where two samplings interpolate differently), under by 1.51 m.
+  EXPECT_LT(most_over, 0.3);
+  EXPECT_LT(most_under, 1.6);
+  EXPECT_GT(compared, 1000);
+  EXPECT_GT(inside, 500);              // the comparison reaches into the ground
+  EXPECT_GT(by_sides, compared / 10);  // and far enough above it that the sides are nearer
+  // Outside the corridor but inside the box's: not the field's.
+  EXPECT_FALSE(g.contains(Vector3(360.0, -160.0, 30.0)));
+}
+
+TEST(FieldCorridor, BadCorridorsAreRefusedWithTheirCause) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"    field_corridor: {width: 0.0}\n", "need width > 0"},
+      {"    field_corridor: {width: 60.0, from: [0.0, 1e300]}\n", "would have inf cells"},
+      {"    field_corridor: {width: 60.0, to: [.nan, 0.0]}\n", "finite from and to"},
+      {"    field_corridor: {length: 60.0}\n", "length"},
+      {"    field_corridor: 60.0\n", "expected {width: W}"},
+      {"    field_corridor: {width: 60.0}\n    field_box: [0, 0, 0, 1, 1, 1]\n", "not both"},
+      {"    field_corridor: {width: 1e7}\n", "the distance field would have"},
+      {"    field_box: [-1e6, -1e6, -12.0, 1e6, 1e6, 90.0]\n", "the distance field would have"},
+  };
+  for (const auto& [field, cause] : cases) {
+    config::Scenario scenario;
+    const config::LoadResult loaded = parse(diagonal(field), scenario);
+    EXPECT_FALSE(loaded.ok) << field;
+    EXPECT_NE(loaded.error.find(cause), std::string::npos) << field << ": " << loaded.error;
+  }
+}
+
+TEST(FieldCorridor, TheGuidesRouteStaysInItAndThePlanFromItConvergesExactlyClear) {
+  config::Scenario scenario;
+  ASSERT_TRUE(parse(diagonal("    field_corridor: {width: 60.0}\n"), scenario).ok);
+  const planner::GridGeometry& g = scenario.field->grid();
+  planner::ProblemDefinition P = scenario.problem;
+  const planner::GuideResult guide = planner::plan_guide(P, scenario.guide);
+  ASSERT_EQ(guide.status, planner::GuideStatus::routed);  // the line meets a ridge
+  EXPECT_GT(guide.clearance, 0.0);
+  ASSERT_GE(P.guess.waypoint_count, 1);
+  for (int i = 0; i < P.guess.waypoint_count; ++i) {
+    EXPECT_TRUE(g.contains(P.guess.waypoints[i])) << P.guess.waypoints[i].transpose();
+  }
+  planner::CoarseToFineSolver solver(P);
+  planner::Trajectory x(P.N);
+  const planner::CoarseToFineSummary& summary = solver.solve(x);
+  ASSERT_EQ(summary.final.status, planner::SolveStatus::converged);
+  EXPECT_LE(summary.final.max_violation, 1e-8);
+  EXPECT_LT((x.knots[P.N].p - P.boundary.p_final).norm(), 1e-6);
+  // Checked exactly and repaired as dmoc-solve does (the field approximates the voxels;
+  // measured: 0.30 m against d_s = 0.5 before the repair; 0.18 m with the box's field).
+  const planner::RepairResult repaired =
+      planner::enforce_exact_clearance(solver.finest(), x, summary.final, *scenario.map);
+  EXPECT_EQ(repaired.summary.status, planner::SolveStatus::converged);
+  EXPECT_TRUE(repaired.check.ok) << repaired.check.min_clearance;
+  EXPECT_LE(repaired.repairs, 2);
+  for (int k = 0; k <= P.N; ++k) {
+    EXPECT_TRUE(g.contains(x.knots[k].p)) << k;
+  }
+}
+
+}  // namespace
