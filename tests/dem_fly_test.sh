@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # tools/dmoc fly over a procedural DEM written as ESRI ASCII (dmoc-terrain --ridges
-# --asc-output): every refusal names its cause before anything is built, and a 1.25 km
-# flight over three ridges, run from another directory, plans (the guide's route, exactly
-# clear; from the straight line it fails) and arrives in lockstep over LCM.
+# --asc-output): every refusal names its cause before anything is built, and a 1.13 km
+# diagonal flight over three ridges, run from another directory, plans in a distance field
+# turned along it (the guide's route, exactly clear; from the straight line it fails) and
+# arrives in lockstep over LCM.
 # usage: tests/dem_fly_test.sh BIN_DIR
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin=$1
 out=$(mktemp -d /tmp/dmoc-dem-fly.XXXXXX)
 trap 'rm -rf "$out"' EXIT
-"$bin/dmoc-terrain" --ridges --ridges-length 1300 --ridges-width 200 --ridges-count 3 \
+"$bin/dmoc-terrain" --ridges --ridges-length 1000 --ridges-width 1000 --ridges-count 3 \
   --ridges-seed 7 --resolution 2 --asc-output "$out/ridges.asc" >/dev/null
 
 # Refusals, each with its cause (exit 1, nothing written).
@@ -24,12 +25,12 @@ refused() {  # expected-text, then the arguments
   grep -q "$expected" "$out/stderr" || { echo "FAIL: '$*' said: $(cat "$out/stderr")" >&2; exit 1; }
   [[ ! -e "$out/refused.yaml" ]] || { echo "FAIL: '$*' wrote a scenario" >&2; exit 1; }
 }
-refused "the goal (1400.0, 0.0) is off the DEM, which spans x \[0.0, 1300.0\], y \[-100.0, 100.0\]" \
+refused "the goal (1400.0, 0.0) is off the DEM, which spans x \[0.0, 1000.0\], y \[-500.0, 500.0\]" \
   --from 20,0 --to 1400,0
-refused "the start (20.0, 0.0, -5.0) is inside the terrain: the ground there is at" \
-  --from 20,0,-5 --to 600,0
+refused "the start (20.0, 0.0, -50.0) is inside the terrain: the ground there is at" \
+  --from 20,0,-50 --to 600,0
 refused "too large for the memory budget" --from 20,0 --to 600,0 --resolution 0.1
-refused "too long for one plan" --from 20,0 --to 1270,0 --speed-max 10
+refused "too long for one plan" --from 20,-480 --to 990,480 --speed-max 10
 # Without --resolution, a budget too small for the DEM's cells is met at a coarser one.
 "$bin/dmoc-dem-scenario" --dem "$out/ridges.asc" --output "$out/coarse.yaml" --from 20,0 \
   --to 600,0 --memory-budget 0.02 2>"$out/stderr" >/dev/null
@@ -39,7 +40,7 @@ grep -q "resolution: 4.000" "$out/coarse.yaml"
 # The flight, from another directory with relative paths.
 mkdir -p "$out/elsewhere"
 cp "$out/ridges.asc" "$out/elsewhere/my.asc"
-(cd "$out/elsewhere" && "$top/tools/dmoc" fly --dem my.asc --from 20,0 --to 1270,10 \
+(cd "$out/elsewhere" && "$top/tools/dmoc" fly --dem my.asc --from 100,-400 --to 900,400 \
   --output flight --lockstep >"$out/fly.log" 2>&1) || {
   echo "FAIL: tools/dmoc fly"; tail -30 "$out/fly.log"; exit 1; }
 python3 - "$out/elsewhere/flight" <<'PY'
@@ -58,6 +59,12 @@ print("flew %.0f s, min clearance %.2f m, %d of %d replans fell back" % (
     summary["replans"]))
 PY
 grep -q "^guide          routed" "$out/fly.log" || { echo "FAIL: no guide route"; exit 1; }
+# The field is a corridor 160 m wide (80 voxels at 2 m) along the flight, not the box
+# around it (~480 x 480 voxels).
+grep -q "field_corridor: {from: \[100.000, -400.000\], to: \[900.000, 400.000\], width: 160.0}" \
+  "$out/elsewhere/flight/scenario.yaml" || { echo "FAIL: no corridor"; exit 1; }
+grep -q "^map .*distance field [0-9]* x 80 x [0-9]*," "$out/fly.log" ||
+  { echo "FAIL: $(grep "^map" "$out/fly.log")"; exit 1; }
 # From the straight line (no guide) the same plan fails: through a ridge.
 if "$bin/dmoc-solve" "$out/elsewhere/flight/scenario.yaml" --coarse-to-fine --quiet --no-guide \
   >"$out/unguided.log" 2>&1; then

@@ -7,12 +7,15 @@
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/global_guide.hpp"
+#include "dmoc/service/planner_service.hpp"
 
 namespace {
 
@@ -146,6 +149,60 @@ TEST(FieldCorridor, TheGuidesRouteStaysInItAndThePlanFromItConvergesExactlyClear
   for (int k = 0; k <= P.N; ++k) {
     EXPECT_TRUE(g.contains(x.knots[k].p)) << k;
   }
+}
+
+TEST(FieldCorridor, TheDaemonKeepsGoalsAndStatesInItAndRebuildsItOnANewMap) {
+  config::Scenario scenario;
+  ASSERT_TRUE(parse(diagonal("    field_corridor: {width: 60.0}\n"), scenario).ok);
+  std::vector<std::string> warnings, logs;
+  service::ServiceOutput output;
+  output.plan = [](const plan_t&) {};
+  output.status = [](const planner_status_t&) {};
+  output.log = [&](int level, const char* text) { (level <= 1 ? warnings : logs).push_back(text); };
+  service::PlannerService service(service::lockstep_options(service::ServiceOptions{}), scenario,
+                                  output);
+  // A goal inside the map and clear of the ground, but off the corridor: not the field's.
+  const Vector3 off(360.0, -160.0, 45.0);
+  ASSERT_FALSE(scenario.field->grid().contains(off));
+  goal_t goal{};
+  goal.utime = 5;
+  goal.goal_id = 9;
+  for (int a = 0; a < 3; ++a)
+    goal.p[a] = off[a];
+  const auto goal_bytes = messages::encode(goal);
+  service.on_goal(goal_bytes.data(), static_cast<int>(goal_bytes.size()));
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_NE(warnings.back().find("goal 9: outside the map"), std::string::npos) << warnings.back();
+  // A vehicle state there: outside the envelope (the field's box and its margin).
+  ContinuousState state;
+  state.p = off;
+  ControlInput hover;
+  hover.u = Vector2(scenario.problem.vehicle.m * scenario.problem.vehicle.g, 0.0);
+  vehicle_state_t message;
+  messages::from_state(state, hover, 1000, message, vehicle_state_t::MODE_TRACKING);
+  const auto state_bytes = messages::encode(message);
+  service.on_state(state_bytes.data(), static_cast<int>(state_bytes.size()));
+  EXPECT_NE(warnings.back().find("outside the map box"), std::string::npos) << warnings.back();
+  // The same map sent as an update: the field rebuilt on the same turned grid, its sides
+  // occupied, sample for sample the one built from the scenario.
+  const std::vector<float> before = scenario.field->samples();
+  const planner::GridGeometry grid = scenario.field->grid();
+  std::ostringstream blob;
+  ASSERT_TRUE(scenario.map->writeBinary(blob));
+  const std::string data = blob.str();
+  map_update_t update{};
+  update.utime = 2000;
+  update.map_id = 4;
+  update.data.assign(data.begin(), data.end());
+  update.size = static_cast<int>(update.data.size());
+  const auto map_bytes = messages::encode(update);
+  service.on_map(map_bytes.data(), static_cast<int>(map_bytes.size()));
+  ASSERT_FALSE(logs.empty());
+  EXPECT_NE(logs.back().find("map 4 loaded"), std::string::npos) << logs.back();
+  EXPECT_EQ(scenario.field->grid().yaw, grid.yaw);
+  EXPECT_EQ(scenario.field->grid().nx, grid.nx);
+  EXPECT_TRUE(scenario.field->sides_occupied());
+  EXPECT_TRUE(scenario.field->samples() == before);
 }
 
 }  // namespace
