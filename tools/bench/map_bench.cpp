@@ -1,8 +1,9 @@
 // dmoc-bench-map: terrain maps against area and resolution. For square procedural DEMs
 // (terrain::make_ridges), the OcTree build as a surface shell (2 m, the scenarios'
-// default) and as the whole volume, and the distance field over the whole map: wall-clock
-// and peak resident memory, each case in its own child process (getrusage's peak is per
-// process), one run each.
+// default) and as the whole volume, and the distance field over the whole map; then, for
+// diagonal flights over a 2 km map at 1 m, the field in the box around the flight against
+// the field in a corridor turned along it: wall-clock and peak resident memory, each case in
+// its own child process (getrusage's peak is per process), one run each.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -77,6 +78,69 @@ int run(const Case& c) {
   return 0;
 }
 
+// A distance field for a flight from a to b over a square ridges map (shell, 2 m): in the
+// axis-aligned box around the flight (margin on every side) or in a corridor of width 2
+// margin turned along it.
+struct FieldCase {
+  double side = 2000.0, resolution = 1.0;
+  Vector2 a, b;
+  double margin = 80.0;
+  bool corridor = false;
+};
+
+int run_field(const FieldCase& c) {
+  terrain::RidgesParameters r;
+  r.length = r.width = c.side;
+  r.ridges = std::max(1, static_cast<int>(c.side / 400.0));
+  r.cellsize = c.resolution;
+  const terrain::HeightGrid grid = terrain::make_ridges(r);
+  terrain::OctreeOptions options;
+  options.resolution = c.resolution;
+  options.z_min = -2.0;
+  options.z_max = 60.0;
+  options.shell_depth = 2.0;
+  const auto tree = terrain::build_octree(grid, options);
+  const double after_map = peak_mb();
+  const auto start = Clock::now();
+  planner::SignedDistanceField field;
+  if (c.corridor) {
+    const planner::GridGeometry g = planner::SignedDistanceField::corridor(
+        c.a, c.b, 2.0 * c.margin, options.z_min, options.z_max, c.resolution);
+    field = planner::SignedDistanceField::from_octree(*tree, g, false, true, true);
+  } else {
+    const Vector2 low = c.a.cwiseMin(c.b) - Vector2::Constant(c.margin),
+                  high = c.a.cwiseMax(c.b) + Vector2::Constant(c.margin);
+    field = planner::SignedDistanceField::from_octree(
+        *tree, Vector3(low.x(), low.y(), options.z_min), Vector3(high.x(), high.y(), options.z_max),
+        c.resolution, false, true);
+  }
+  const double build = seconds_since(start);
+  const planner::GridGeometry& g = field.grid();
+  std::printf("| %.0f m, (%.0f, %.0f) to (%.0f, %.0f) | %s | %d x %d x %d | %.2f s | %.0f MB | %.0f "
+              "MB | %.0f MB |\n",
+              (c.b - c.a).norm(), c.a.x(), c.a.y(), c.b.x(), c.b.y(),
+              c.corridor ? "corridor, 160 m wide" : "box, 80 m around", g.nx, g.ny, g.nz, build,
+              field.memory_bytes() / 1e6, after_map, peak_mb());
+  return 0;
+}
+
+// Runs work in a child process; a failed child is said in the table.
+template <typename Work>
+void in_child(Work work, const char* name) {
+  std::fflush(stdout);
+  const pid_t child = fork();
+  if (child == 0) {
+    const int code = work();
+    std::fflush(stdout);
+    _exit(code);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    std::printf("| %s | failed (status %d) |\n", name, status);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,7 +149,9 @@ int main(int argc, char** argv) {
       "dmoc-bench-map",
       "Terrain map build time and peak memory against area and resolution (shell and volume), "
       "and the distance field over the map; each case in its own process.");
+  bool flights_only = false;
   command_line.flag("--quick", quick, "up to 1 km only");
+  command_line.flag("--flights", flights_only, "only the fields for flights (box or corridor)");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   std::vector<Case> cases = {
       {250, 0.5, 2.0, 0.0},  {250, 0.5, 0.0, 0.0},  {500, 1.0, 2.0, 0.0},  {500, 1.0, 0.0, 0.0},
@@ -100,19 +166,22 @@ int main(int argc, char** argv) {
       "| DEM | voxel | map | build | peak RSS | OcTree | leaves | distance field over the map "
       "|\n|---|---:|---|---:|---:|---:|---:|---|\n");
   std::fflush(stdout);
-  for (const Case& c : cases) {
-    const pid_t child = fork();
-    if (child == 0) {
-      const int code = run(c);
-      std::fflush(stdout);
-      _exit(code);
-    }
-    int status = 0;
-    waitpid(child, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      std::printf("| %.0f m at %.1f m | failed (status %d) |\n", c.side, c.resolution, status);
-    }
-    std::fflush(stdout);
+  for (const Case& c : flights_only ? std::vector<Case>{} : cases) {
+    char name[64];
+    std::snprintf(name, sizeof name, "%.0f m at %.1f m", c.side, c.resolution);
+    in_child([&] { return run(c); }, name);
   }
+  if (quick) return 0;
+  std::printf(
+      "\n| flight over a 2 km x 2 km map at 1 m | distance field at 1 m | voxels | build | "
+      "field | peak RSS, map | peak RSS, map + field |\n|---|---|---:|---:|---:|---:|---:|\n");
+  const FieldCase flights[] = {
+      {2000.0, 1.0, Vector2(200.0, -800.0), Vector2(1050.0, 50.0), 80.0, false},
+      {2000.0, 1.0, Vector2(200.0, -800.0), Vector2(1050.0, 50.0), 80.0, true},
+      {2000.0, 1.0, Vector2(100.0, -900.0), Vector2(1900.0, 900.0), 80.0, false},
+      {2000.0, 1.0, Vector2(100.0, -900.0), Vector2(1900.0, 900.0), 80.0, true},
+  };
+  for (const FieldCase& c : flights)
+    in_child([&] { return run_field(c); }, "field");
   return 0;
 }
