@@ -116,11 +116,12 @@ int run_field(const FieldCase& c) {
   }
   const double build = seconds_since(start);
   const planner::GridGeometry& g = field.grid();
-  std::printf("| %.0f m, (%.0f, %.0f) to (%.0f, %.0f) | %s | %d x %d x %d | %.2f s | %.0f MB | %.0f "
-              "MB | %.0f MB |\n",
-              (c.b - c.a).norm(), c.a.x(), c.a.y(), c.b.x(), c.b.y(),
-              c.corridor ? "corridor, 160 m wide" : "box, 80 m around", g.nx, g.ny, g.nz, build,
-              field.memory_bytes() / 1e6, after_map, peak_mb());
+  std::printf(
+      "| %.0f m, (%.0f, %.0f) to (%.0f, %.0f) | %s | %d x %d x %d | %.2f s | %.0f MB | %.0f "
+      "MB | %.0f MB |\n",
+      (c.b - c.a).norm(), c.a.x(), c.a.y(), c.b.x(), c.b.y(),
+      c.corridor ? "corridor, 160 m wide" : "box, 80 m around", g.nx, g.ny, g.nz, build,
+      field.memory_bytes() / 1e6, after_map, peak_mb());
   return 0;
 }
 
