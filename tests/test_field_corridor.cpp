@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dmoc/config/scenario_config.hpp"
+#include "dmoc/config/yaml_reader.hpp"
 #include "dmoc/planner/coarse_to_fine.hpp"
 #include "dmoc/planner/exact_check.hpp"
 #include "dmoc/planner/global_guide.hpp"
@@ -105,7 +106,7 @@ TEST(FieldCorridor, ItsFieldIsTheBoxsWhereBothAreInAQuarterOfTheMemory) {
 TEST(FieldCorridor, BadCorridorsAreRefusedWithTheirCause) {
   const std::pair<std::string, std::string> cases[] = {
       {"    field_corridor: {width: 0.0}\n", "need width > 0"},
-      {"    field_corridor: {width: 60.0, from: [0.0, 1e300]}\n", "would have inf cells"},
+      {"    field_corridor: {width: 60.0, from: [0.0, 1e300]}\n", "the distance field would have"},
       {"    field_corridor: {width: 60.0, to: [.nan, 0.0]}\n", "finite from and to"},
       {"    field_corridor: {length: 60.0}\n", "length"},
       {"    field_corridor: 60.0\n", "expected {width: W}"},
@@ -149,6 +150,56 @@ TEST(FieldCorridor, TheGuidesRouteStaysInItAndThePlanFromItConvergesExactlyClear
   for (int k = 0; k <= P.N; ++k) {
     EXPECT_TRUE(g.contains(x.knots[k].p)) << k;
   }
+}
+
+// The wall with one gap, 25 m off the line (wall_gap.yaml), its field in a corridor 30 m
+// wide: along the line the gap lies outside it; fitted around the guide's route in a
+// coarse field, it holds the gap.
+std::string wall_corridor(const std::string& corridor) {
+  std::string text;
+  EXPECT_TRUE(config::yaml::read_text_file(kScenarios + "wall_gap.yaml", text));
+  const std::string box = "    field_box: [-2.0, -40.0, -3.0, 102.0, 40.0, 24.0]\n";
+  const std::size_t at = text.find(box);
+  EXPECT_NE(at, std::string::npos);
+  return text.replace(at, box.size(), corridor);
+}
+
+TEST(FieldCorridor, FittedAroundTheGuidesRouteItHoldsTheWallsGapAndTheLinesDoesNot) {
+  config::Scenario line, fitted;
+  ASSERT_TRUE(parse(wall_corridor("    field_corridor: {width: 30.0}\n"), line).ok);
+  const config::LoadResult loaded =
+      parse(wall_corridor("    field_corridor: {width: 30.0, route_resolution: 2.0}\n"), fitted);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  EXPECT_EQ(line.corridor_route.status, planner::GuideStatus::not_run);
+  ASSERT_EQ(fitted.corridor_route.status, planner::GuideStatus::routed);
+  const Vector3 gap(50.0, 25.0, 3.0);  // in the gap (the wall at x 48..52)
+  EXPECT_FALSE(line.field->grid().contains(gap));
+  EXPECT_TRUE(fitted.field->grid().contains(gap));
+  EXPECT_EQ(line.field->grid().ny, 60);  // 30 m at 0.5 m
+  // The route passes the gap within 4 m of its centre (y = 25): the corridor holds 15 m
+  // beyond it.
+  EXPECT_GE(fitted.field->grid().last().y(), 25.0 - 4.0 + 15.0 - 0.5);
+  EXPECT_LE(fitted.field->grid().first().y(), -15.0 + 0.25);  // voxel centres
+  EXPECT_GT(fitted.field->distance(gap), 1.5);
+  // In the line's corridor there is no way round; in the fitted one the guide finds one, and
+  // the full plan converges through the gap.
+  planner::ProblemDefinition along = line.problem, around = fitted.problem;
+  EXPECT_EQ(planner::plan_guide(along, line.guide).status, planner::GuideStatus::no_route);
+  ASSERT_EQ(planner::plan_guide(around, fitted.guide).status, planner::GuideStatus::routed);
+  planner::CoarseToFineSolver solver(around);
+  planner::Trajectory x(around.N);
+  const planner::CoarseToFineSummary& summary = solver.solve(x);
+  ASSERT_EQ(summary.final.status, planner::SolveStatus::converged);
+  const planner::RepairResult repaired =
+      planner::enforce_exact_clearance(solver.finest(), x, summary.final, *fitted.map);
+  EXPECT_TRUE(repaired.check.ok) << repaired.check.min_clearance;
+  bool through_the_gap = false;
+  for (int k = 0; k < around.N; ++k) {
+    const Vector3 a = x.knots[k].p, b = x.knots[k + 1].p;
+    if ((a.x() - 50.0) * (b.x() - 50.0) <= 0.0)
+      through_the_gap = std::abs(0.5 * (a.y() + b.y()) - 25.0) < 4.0;
+  }
+  EXPECT_TRUE(through_the_gap);
 }
 
 TEST(FieldCorridor, TheDaemonKeepsGoalsAndStatesInItAndRebuildsItOnANewMap) {

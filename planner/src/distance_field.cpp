@@ -371,19 +371,32 @@ void GridGeometry::world_bounds(Vector3& low, Vector3& high) const {
 }
 
 GridGeometry SignedDistanceField::corridor(const Vector2& a, const Vector2& b, double width,
-                                           double z_min, double z_max, double resolution) {
+                                           double z_min, double z_max, double resolution,
+                                           const std::vector<Vector2>& through) {
   GridGeometry grid;
   grid.resolution = resolution;
   const Vector2 along = b - a;
   grid.yaw = along.norm() > 0.0 ? std::atan2(along.y(), along.x()) : 0.0;
-  const Vector3 qa = grid.to_grid(Vector3(a.x(), a.y(), z_min));
-  const Vector3 qb = grid.to_grid(Vector3(b.x(), b.y(), z_min));
+  Vector3 low = Vector3::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  auto cover = [&](const Vector2& point) {
+    const Vector3 q = grid.to_grid(Vector3(point.x(), point.y(), 0.0));
+    low = low.cwiseMin(q);
+    high = high.cwiseMax(q);
+  };
+  cover(a);
+  cover(b);
+  for (const Vector2& point : through)
+    cover(point);
   const double half = 0.5 * width;
-  const Vector3 low(std::min(qa.x(), qb.x()) - half, qa.y() - half, z_min);
-  const Vector3 high(std::max(qa.x(), qb.x()) + half, qa.y() + half, z_max);
-  grid.nx = std::max(1, static_cast<int>(std::ceil((high.x() - low.x()) / resolution)));
-  grid.ny = std::max(1, static_cast<int>(std::ceil((high.y() - low.y()) / resolution)));
-  grid.nz = std::max(1, static_cast<int>(std::ceil((high.z() - low.z()) / resolution)));
+  low = Vector3(low.x() - half, low.y() - half, z_min);
+  high = Vector3(high.x() + half, high.y() + half, z_max);
+  // Counts capped (a hostile width would overflow an int): callers bound size() first.
+  auto count = [&](double extent) {
+    return static_cast<int>(std::clamp(std::ceil(extent / resolution - 1e-9), 1.0, 1073741824.0));
+  };
+  grid.nx = count(high.x() - low.x());
+  grid.ny = count(high.y() - low.y());
+  grid.nz = count(high.z() - low.z());
   grid.origin = low + Vector3::Constant(0.5 * resolution);
   return grid;
 }

@@ -403,6 +403,17 @@ int main(int argc, char** argv) {
         scenario.map_build_seconds, scenario.field->grid().nx, scenario.field->grid().ny,
         scenario.field->grid().nz, scenario.field->memory_bytes() / 1e6,
         scenario.field_build_seconds);
+    const planner::GridGeometry& g = scenario.field->grid();
+    if (scenario.field->sides_occupied()) {
+      std::printf("field          a corridor %.0f m long, %.0f m wide, turned %.1f deg",
+                  g.nx * g.resolution, g.ny * g.resolution, g.yaw * 180.0 / M_PI);
+      if (scenario.corridor_route.status != planner::GuideStatus::not_run) {
+        std::printf("; around the guide's route in the coarse field (%s, waypoints %d, %.2f s)",
+                    planner::to_string(scenario.corridor_route.status),
+                    scenario.corridor_route.waypoints, scenario.corridor_route_seconds);
+      }
+      std::printf("\n");
+    }
   }
   if (!options.json.empty()) {
     if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,

@@ -15,6 +15,7 @@
 #include <octomap/OcTree.h>
 
 #include "dmoc/config/yaml_reader.hpp"
+#include "dmoc/planner/global_guide.hpp"
 #include "dmoc/terrain/terrain.hpp"
 
 namespace dmoc::config::detail {
@@ -257,7 +258,7 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     const std::string k = key + ".field_corridor";
     if (node["field_box"]) fail(corridor, k, "give field_box or field_corridor, not both");
     if (!corridor.IsMap()) fail(corridor, k, "expected {width: W} with optional from: and to:");
-    check_keys(corridor, k, {"from", "to", "width"});
+    check_keys(corridor, k, {"from", "to", "width", "route_resolution"});
     const ProblemDefinition& P = out.problem;
     const Vector2 from = corridor["from"] ? vector<2>(corridor["from"], k + ".from")
                                           : Vector2(P.boundary.p_initial.head<2>());
@@ -266,10 +267,33 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     const double width = number(required(corridor, k, "width"), k + ".width");
     if (!(width > 0.0) || !from.allFinite() || !to.allFinite())
       fail(corridor, k, "need width > 0 and finite from and to");
-    const double cells =
-        ((to - from).norm() + width) / r * (width / r) * ((high.z() - low.z()) / r);
-    if (!(cells <= kMaxFieldCells)) fail(corridor, k, field_too_large(cells, r));
-    grid = planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), r);
+    // Around the route: the scenario's waypoints, and with route_resolution the guide's (it
+    // plans first in a coarse field over the map's box); a route that bends off the line
+    // widens the corridor.
+    std::vector<Vector2> through;
+    for (int i = 0; i < P.guess.waypoint_count; ++i)  // a given route
+      through.push_back(P.guess.waypoints[i].head<2>());
+    const double coarse = number_or(corridor, k, "route_resolution", 0.0);
+    if (!(coarse >= 0.0)) fail(corridor, k + ".route_resolution", "must be >= 0 (0: the line)");
+    if (coarse > 0.0) {
+      const auto route_start = Clock::now();
+      const Vector3 cells = ((high - low) / coarse).array().ceil();
+      if (!(cells.prod() <= kMaxFieldCells))
+        fail(corridor, k + ".route_resolution", field_too_large(cells.prod(), coarse));
+      const planner::SignedDistanceField field =
+          planner::SignedDistanceField::from_octree(*tree, low, high, coarse, false, shell);
+      ProblemDefinition routed = P;
+      routed.terrain.field = &field;
+      routed.terrain.safety_distance = number_or(node, key, "safety_distance", 0.5);
+      const planner::GuideResult guide = planner::plan_guide(routed, out.guide);
+      for (int i = 0; i < routed.guess.waypoint_count; ++i)
+        through.push_back(routed.guess.waypoints[i].head<2>());
+      out.corridor_route = guide;
+      out.corridor_route_seconds = seconds_since(route_start);
+    }
+    grid = planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), r, through);
+    const double size = static_cast<double>(grid.nx) * grid.ny * grid.nz;
+    if (!(size <= kMaxFieldCells)) fail(corridor, k, field_too_large(size, r));
   } else if (!(static_cast<double>(grid.nx) * grid.ny * grid.nz <= kMaxFieldCells)) {
     fail(node, key,
          field_too_large(static_cast<double>(grid.nx) * grid.ny * grid.nz, r) +

@@ -82,10 +82,12 @@ class SignedDistanceField {
                                          bool sides_occupied = false);
   bool sides_occupied() const { return sides_occupied_; }
 
-  /// A grid turned along the segment from a to b (xy), covering it and width / 2 on every
-  /// side of it, over z in [z_min, z_max], at the resolution.
+  /// A grid turned along the segment from a to b (xy), covering it (and every point of
+  /// `through`, e.g. a route's waypoints) and width / 2 on every side, over z in
+  /// [z_min, z_max], at the resolution. Counts are capped at 2^30 each: check size().
   static GridGeometry corridor(const Vector2& a, const Vector2& b, double width, double z_min,
-                               double z_max, double resolution);
+                               double z_max, double resolution,
+                               const std::vector<Vector2>& through = {});
 
   bool empty() const { return coefficients_.empty(); }
   const GridGeometry& grid() const { return grid_; }
