@@ -59,12 +59,14 @@ print("flew %.0f s, min clearance %.2f m, %d of %d replans fell back" % (
     summary["replans"]))
 PY
 grep -q "^guide          routed" "$out/fly.log" || { echo "FAIL: no guide route"; exit 1; }
-# The field is a corridor 160 m wide (80 voxels at 2 m) along the flight, not the box
-# around it (~480 x 480 voxels).
-grep -q "field_corridor: {from: \[100.000, -400.000\], to: \[900.000, 400.000\], width: 160.0}" \
+# The field is a corridor 160 m wide along the flight (80 voxels at 2 m: the guide found a
+# route in it in a coarse field), not the box around it (~480 x 480 voxels).
+grep -q "field_corridor: {from: \[100.000, -400.000\], to: \[900.000, 400.000\], width: 160.0, route_resolution: 8.0}" \
   "$out/elsewhere/flight/scenario.yaml" || { echo "FAIL: no corridor"; exit 1; }
-grep -q "^map .*distance field [0-9]* x 80 x [0-9]*," "$out/fly.log" ||
-  { echo "FAIL: $(grep "^map" "$out/fly.log")"; exit 1; }
+grep -q "^field          a corridor .* turned 45.0 deg; the guide in a coarse field found a route in it (routed" \
+  "$out/fly.log" || { echo "FAIL: $(grep "^field\|^map" "$out/fly.log")"; exit 1; }
+ny=$(sed -n 's/^map .*distance field [0-9]* x \([0-9]*\) x [0-9]*,.*/\1/p' "$out/fly.log")
+(( ny == 80 )) || { echo "FAIL: the corridor is $ny voxels wide"; exit 1; }
 # From the straight line (no guide) the same plan fails: through a ridge.
 if "$bin/dmoc-solve" "$out/elsewhere/flight/scenario.yaml" --coarse-to-fine --quiet --no-guide \
   >"$out/unguided.log" 2>&1; then

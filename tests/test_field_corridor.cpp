@@ -103,6 +103,16 @@ TEST(FieldCorridor, ItsFieldIsTheBoxsWhereBothAreInAQuarterOfTheMemory) {
   EXPECT_FALSE(g.contains(Vector3(360.0, -160.0, 30.0)));
 }
 
+TEST(FieldCorridor, WithARouteInTheLinesCorridorItIsNotWidened) {
+  config::Scenario scenario;
+  const config::LoadResult loaded =
+      parse(diagonal("    field_corridor: {width: 60.0, route_resolution: 4.0}\n"), scenario);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  EXPECT_TRUE(scenario.corridor_route.ok());  // over the ridges, in the corridor
+  EXPECT_FALSE(scenario.corridor_widened);
+  EXPECT_EQ(scenario.field->grid().ny, 60);
+}
+
 TEST(FieldCorridor, BadCorridorsAreRefusedWithTheirCause) {
   const std::pair<std::string, std::string> cases[] = {
       {"    field_corridor: {width: 0.0}\n", "need width > 0"},
@@ -172,7 +182,8 @@ TEST(FieldCorridor, FittedAroundTheGuidesRouteItHoldsTheWallsGapAndTheLinesDoesN
   ASSERT_TRUE(loaded.ok) << loaded.error;
   EXPECT_EQ(line.corridor_route.status, planner::GuideStatus::not_run);
   ASSERT_EQ(fitted.corridor_route.status, planner::GuideStatus::routed);
-  const Vector3 gap(50.0, 25.0, 3.0);  // in the gap (the wall at x 48..52)
+  EXPECT_TRUE(fitted.corridor_widened);  // no route in the line's corridor
+  const Vector3 gap(50.0, 25.0, 3.0);    // in the gap (the wall at x 48..52)
   EXPECT_FALSE(line.field->grid().contains(gap));
   EXPECT_TRUE(fitted.field->grid().contains(gap));
   EXPECT_EQ(line.field->grid().ny, 60);  // 30 m at 0.5 m

@@ -113,8 +113,13 @@ int main(int argc, char** argv) {
   const double area = (x1 - x0 + grid.cellsize) * (y1 - y0 + grid.cellsize);
   const double line = std::hypot(to.x - from.x, to.y - from.y);
   auto map_gb = [&](double r) { return area / (r * r) * (2.0 / r + 3.0) * 60.0 / 1e9; };
+  // The guide plans first in a coarse field over the whole DEM (4 map voxels, at least 4 m),
+  // and the corridor is fitted around its route (terrain.field_corridor.route_resolution).
   auto field_gb = [&](double r) {
-    return (line + 2.0 * margin) / r * (2.0 * margin) / r * (top - bottom) / r * 18.0 / 1e9;
+    const double coarse = std::max(4.0, 4.0 * r);
+    return ((line + 2.0 * margin) / r * (2.0 * margin) / r * (top - bottom) / r +
+            area / (coarse * coarse) * (top - bottom) / coarse) *
+           18.0 / 1e9;
   };
   const bool chosen = resolution > 0.0;
   if (!chosen) resolution = grid.cellsize;
@@ -172,15 +177,16 @@ int main(int argc, char** argv) {
   file << text;
   std::snprintf(text, sizeof text,
                 "  terrain:\n    asc: %s\n    resolution: %.3f\n    z_range: [%.1f, %.1f]\n"
-                "    field_corridor: {from: [%.3f, %.3f], to: [%.3f, %.3f], width: %.1f}\n"
+                "    field_corridor: {from: [%.3f, %.3f], to: [%.3f, %.3f], width: %.1f, "
+                "route_resolution: %.1f}\n"
                 "    safety_distance: 0.5\n    midpoints: true\n",
-                dem_path.c_str(), resolution, bottom, top, from.x, from.y, to.x, to.y,
-                2.0 * margin);
+                dem_path.c_str(), resolution, bottom, top, from.x, from.y, to.x, to.y, 2.0 * margin,
+                std::max(4.0, 4.0 * resolution));
   file << text;
   file.close();
   std::printf(
       "wrote %s: %.0f m from (%.1f, %.1f, %.1f) to (%.1f, %.1f, %.1f), N = %d; map %.0f x %.0f m "
-      "at %.2f m (~%.2f GB), field in a corridor %.0f m wide along the flight (~%.2f GB)\n",
+      "at %.2f m (~%.2f GB), field in a corridor %.0f m wide around the route (~%.2f GB)\n",
       output.c_str(), distance, from.x, from.y, from.z, to.x, to.y, to.z, N, x1 - x0, y1 - y0,
       resolution, map_gb(resolution), 2.0 * margin, field_gb(resolution));
   return 0;

@@ -408,7 +408,10 @@ int main(int argc, char** argv) {
       std::printf("field          a corridor %.0f m long, %.0f m wide, turned %.1f deg",
                   g.nx * g.resolution, g.ny * g.resolution, g.yaw * 180.0 / M_PI);
       if (scenario.corridor_route.status != planner::GuideStatus::not_run) {
-        std::printf("; around the guide's route in the coarse field (%s, waypoints %d, %.2f s)",
+        std::printf("; the guide in a coarse field %s (%s, waypoints %d, %.2f s)",
+                    scenario.corridor_widened ? "found no route in it: widened to the route "
+                                                "over the map"
+                                              : "found a route in it",
                     planner::to_string(scenario.corridor_route.status),
                     scenario.corridor_route.waypoints, scenario.corridor_route_seconds);
       }

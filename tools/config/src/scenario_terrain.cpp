@@ -267,9 +267,10 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     const double width = number(required(corridor, k, "width"), k + ".width");
     if (!(width > 0.0) || !from.allFinite() || !to.allFinite())
       fail(corridor, k, "need width > 0 and finite from and to");
-    // Around the route: the scenario's waypoints, and with route_resolution the guide's (it
-    // plans first in a coarse field over the map's box); a route that bends off the line
-    // widens the corridor.
+    // Around the route: the scenario's waypoints, and with route_resolution the guide's. It
+    // plans first in a coarse field of the line's corridor; only when it finds no route there
+    // does it plan in a coarse field of the map's box, and the corridor is widened to hold
+    // that route (one that bends round a mountain).
     std::vector<Vector2> through;
     for (int i = 0; i < P.guess.waypoint_count; ++i)  // a given route
       through.push_back(P.guess.waypoints[i].head<2>());
@@ -277,18 +278,28 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     if (!(coarse >= 0.0)) fail(corridor, k + ".route_resolution", "must be >= 0 (0: the line)");
     if (coarse > 0.0) {
       const auto route_start = Clock::now();
-      const Vector3 cells = ((high - low) / coarse).array().ceil();
-      if (!(cells.prod() <= kMaxFieldCells))
-        fail(corridor, k + ".route_resolution", field_too_large(cells.prod(), coarse));
-      const planner::SignedDistanceField field =
-          planner::SignedDistanceField::from_octree(*tree, low, high, coarse, false, shell);
       ProblemDefinition routed = P;
-      routed.terrain.field = &field;
       routed.terrain.safety_distance = number_or(node, key, "safety_distance", 0.5);
-      const planner::GuideResult guide = planner::plan_guide(routed, out.guide);
-      for (int i = 0; i < routed.guess.waypoint_count; ++i)
-        through.push_back(routed.guess.waypoints[i].head<2>());
-      out.corridor_route = guide;
+      auto guide_in = [&](const planner::SignedDistanceField& field) {
+        routed.guess = P.guess;
+        routed.terrain.field = &field;
+        return planner::plan_guide(routed, out.guide);
+      };
+      const planner::GridGeometry line =
+          planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), coarse);
+      const Vector3 cells = ((high - low) / coarse).array().ceil();
+      if (!(static_cast<double>(line.nx) * line.ny * line.nz <= kMaxFieldCells &&
+            cells.prod() <= kMaxFieldCells))
+        fail(corridor, k + ".route_resolution", field_too_large(cells.prod(), coarse));
+      out.corridor_route =
+          guide_in(planner::SignedDistanceField::from_octree(*tree, line, false, shell, true));
+      out.corridor_widened = !out.corridor_route.ok();
+      if (out.corridor_widened) {
+        out.corridor_route = guide_in(
+            planner::SignedDistanceField::from_octree(*tree, low, high, coarse, false, shell));
+        for (int i = 0; i < routed.guess.waypoint_count; ++i)
+          through.push_back(routed.guess.waypoints[i].head<2>());
+      }
       out.corridor_route_seconds = seconds_since(route_start);
     }
     grid = planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), r, through);

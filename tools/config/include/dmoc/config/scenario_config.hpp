@@ -34,9 +34,11 @@ struct Scenario {
   bool map_is_shell = false;
   double map_build_seconds = 0.0;
   double field_build_seconds = 0.0;
-  /// With terrain.field_corridor.route_resolution: the guide's route in the coarse field
-  /// that the corridor was fitted around (status not_run otherwise), and its time.
+  /// With terrain.field_corridor.route_resolution: the guide's route in a coarse field, of
+  /// the line's corridor or (corridor_widened: none there) of the map's box, which the
+  /// corridor was then widened to hold; status not_run otherwise. Its time.
   planner::GuideResult corridor_route;
+  bool corridor_widened = false;
   double corridor_route_seconds = 0.0;
   bool map_from_cache = false;  ///< the map was read from LoadOptions::map_cache
   /// The global guide (`guide:`): used by the tools when the scenario gives no waypoints
