@@ -41,18 +41,24 @@ struct Case {
   double field_resolution = 0.0;  // 0: no field
 };
 
-// The child's work: its report on stdout, one table row.
-int run(const Case& c) {
+// A square ridges DEM (one ridge every 400 m) and its map options (z -2..60 m).
+terrain::HeightGrid ridges_map(double side, double resolution, double shell_depth,
+                               terrain::OctreeOptions& options) {
   terrain::RidgesParameters r;
-  r.length = r.width = c.side;
-  r.ridges = std::max(1, static_cast<int>(c.side / 400.0));
-  r.cellsize = c.resolution;
-  const terrain::HeightGrid grid = terrain::make_ridges(r);
-  terrain::OctreeOptions options;
-  options.resolution = c.resolution;
+  r.length = r.width = side;
+  r.ridges = std::max(1, static_cast<int>(side / 400.0));
+  r.cellsize = resolution;
+  options.resolution = resolution;
   options.z_min = -2.0;
   options.z_max = 60.0;
-  options.shell_depth = c.shell_depth;
+  options.shell_depth = shell_depth;
+  return terrain::make_ridges(r);
+}
+
+// The child's work: its report on stdout, one table row.
+int run(const Case& c) {
+  terrain::OctreeOptions options;
+  const terrain::HeightGrid grid = ridges_map(c.side, c.resolution, c.shell_depth, options);
   const auto start = Clock::now();
   const auto tree = terrain::build_octree(grid, options);
   const double build = seconds_since(start);
@@ -89,16 +95,8 @@ struct FieldCase {
 };
 
 int run_field(const FieldCase& c) {
-  terrain::RidgesParameters r;
-  r.length = r.width = c.side;
-  r.ridges = std::max(1, static_cast<int>(c.side / 400.0));
-  r.cellsize = c.resolution;
-  const terrain::HeightGrid grid = terrain::make_ridges(r);
   terrain::OctreeOptions options;
-  options.resolution = c.resolution;
-  options.z_min = -2.0;
-  options.z_max = 60.0;
-  options.shell_depth = 2.0;
+  const terrain::HeightGrid grid = ridges_map(c.side, c.resolution, 2.0, options);
   const auto tree = terrain::build_octree(grid, options);
   const double after_map = peak_mb();
   const auto start = Clock::now();
