@@ -222,12 +222,20 @@ TEST(DistanceField, FromOctreeMatchesTheOccupancy) {
 
 TEST(DistanceField, QueriesAllocateNothing) {
   const SignedDistanceField field = half_space(0.25);
+  GridGeometry turned = field.grid();  // the same samples on a turned grid
+  turned.yaw = 0.4;
+  std::vector<std::uint8_t> occupied(turned.size());
+  for (std::size_t i = 0; i < occupied.size(); ++i)
+    occupied[i] = field.samples()[i] < 0.0f ? 1 : 0;
+  const SignedDistanceField turned_field = SignedDistanceField::from_occupancy(turned, occupied);
   Vector3 gradient;
   Matrix3 hessian;
   double sum = 0.0;
   const long before = dmoc::diagnostics::allocation_count();
-  for (int i = 0; i < 1000; ++i)
+  for (int i = 0; i < 1000; ++i) {
     sum += field.distance(Vector3(1.0, 2.0, 0.001 * i), &gradient, &hessian);
+    sum += turned_field.distance(Vector3(0.5, 2.0, 0.001 * i), &gradient, &hessian);
+  }
   EXPECT_EQ(dmoc::diagnostics::allocation_count() - before, 0);
   EXPECT_GT(sum, 0.0);
 }

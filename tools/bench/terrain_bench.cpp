@@ -102,6 +102,24 @@ int main(int argc, char** argv) {
                             d);
     return d.value;
   });
+  // The same samples on a grid turned by 0.3 rad (a corridor's field): the query rotates p
+  // in and the derivatives out.
+  planner::GridGeometry turned = field.grid();
+  turned.yaw = 0.3;
+  std::vector<std::uint8_t> occupied(turned.size());
+  for (std::size_t i = 0; i < occupied.size(); ++i)
+    occupied[i] = field.samples()[i] < 0.0f ? 1 : 0;
+  const planner::SignedDistanceField turned_field =
+      planner::SignedDistanceField::from_occupancy(turned, occupied);
+  std::vector<Vector3> turned_points(points.size());  // the same places in the turned grid
+  for (std::size_t i = 0; i < points.size(); ++i)
+    turned_points[i] = turned.to_world(points[i]);
+  sample = &turned_points;
+  const double turned_hessian_ns = time_queries([&](const Vector3& p) {
+    Vector3 gradient;
+    Matrix3 hessian;
+    return turned_field.distance(p, &gradient, &hessian) + hessian(0, 1);
+  });
   sample = &path_points;
   const double path_gradient_ns = time_queries([&](const Vector3& p) {
     Vector3 gradient;
@@ -115,6 +133,10 @@ int main(int argc, char** argv) {
               path_gradient_ns);
   std::printf("| field query: value + gradient + Hessian (random points) | %.1f ns |\n",
               hessian_ns);
+  std::printf(
+      "| field query on a turned grid (a corridor's): value + gradient + Hessian (random "
+      "points) | %.1f ns |\n",
+      turned_hessian_ns);
   std::printf(
       "| knot clearance constraint per body sphere (value + gradient, random points) | %.1f ns |\n",
       constraint_ns);
