@@ -31,6 +31,18 @@ refused "the start (20.0, 0.0, -50.0) is inside the terrain: the ground there is
   --from 20,0,-50 --to 600,0
 refused "too large for the memory budget" --from 20,0 --to 600,0 --resolution 0.1
 refused "too long for one plan" --from 20,-480 --to 990,480 --speed-max 10
+# A DEM with one absurd height (1e30 m): over the budget, the heights named.
+python3 -c "
+print('ncols 50\nnrows 50\nxllcorner 0\nyllcorner 0\ncellsize 2')
+for r in range(50):
+    print(' '.join('1e30' if r == c == 10 else '1.0' for c in range(50)))" >"$out/spike.asc"
+if "$bin/dmoc-dem-scenario" --dem "$out/spike.asc" --from 10,10 --to 80,80 \
+  --output "$out/refused.yaml" 2>"$out/stderr"; then
+  echo "FAIL: accepted a 1e30 m spike" >&2
+  exit 1
+fi
+grep -q "too large for the memory budget: .* heights 1 to 1e+30 m" "$out/stderr" ||
+  { echo "FAIL: the spike said: $(cat "$out/stderr")" >&2; exit 1; }
 # Without --resolution, a budget too small for the DEM's cells is met at a coarser one.
 "$bin/dmoc-dem-scenario" --dem "$out/ridges.asc" --output "$out/coarse.yaml" --from 20,0 \
   --to 600,0 --memory-budget 0.02 2>"$out/stderr" >/dev/null

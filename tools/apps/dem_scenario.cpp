@@ -129,12 +129,12 @@ int main(int argc, char** argv) {
     resolution *= 2.0;
   if (map_gb(resolution) + field_gb(resolution) > memory_budget_gb) {
     std::snprintf(text, sizeof text,
-                  "the DEM is too large for the memory budget: %.0f x %.0f m at %.2f m needs ~%.2f "
-                  "GB for the map and ~%.2f GB for the distance field over the flight, over "
-                  "--memory-budget %.2f GB (use a coarser --resolution, a smaller --margin, or "
-                  "crop the DEM)",
-                  x1 - x0, y1 - y0, resolution, map_gb(resolution), field_gb(resolution),
-                  memory_budget_gb);
+                  "the DEM is too large for the memory budget: %.0f x %.0f m at %.2f m, heights "
+                  "%.4g to %.4g m, needs ~%.3g GB for the map and ~%.3g GB for the distance "
+                  "field over the flight, over --memory-budget %.2f GB (use a coarser "
+                  "--resolution, a smaller --margin, or crop the DEM)",
+                  x1 - x0, y1 - y0, resolution, lowest, highest, map_gb(resolution),
+                  field_gb(resolution), memory_budget_gb);
     return fail(text);
   }
   if (resolution != asked) {
