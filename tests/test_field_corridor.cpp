@@ -234,7 +234,8 @@ TEST(FieldCorridor, TheDaemonKeepsGoalsAndStatesInItAndRebuildsItOnANewMap) {
   const auto goal_bytes = messages::encode(goal);
   service.on_goal(goal_bytes.data(), static_cast<int>(goal_bytes.size()));
   ASSERT_FALSE(warnings.empty());
-  EXPECT_NE(warnings.back().find("goal 9: outside the map"), std::string::npos) << warnings.back();
+  EXPECT_NE(warnings.back().find("goal 9: outside the map's field corridor"), std::string::npos)
+      << warnings.back();
   // A vehicle state there: outside the envelope (the field's box and its margin).
   ContinuousState state;
   state.p = off;

@@ -159,7 +159,8 @@ void PlannerService::on_goal(const void* data, int size) {
   const Vector3 p(message.p[0], message.p[1], message.p[2]);
   if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
     if (!field->grid().contains(p)) {
-      log(1, "rejected goal %lld: outside the map", static_cast<long long>(message.goal_id));
+      log(1, "rejected goal %lld: outside the map%s", static_cast<long long>(message.goal_id),
+          field->sides_occupied() ? "'s field corridor (terrain.field_corridor)" : "");
       return;
     }
     if (field->distance(p) < scenario_.problem.terrain.safety_distance) {
