@@ -11,32 +11,35 @@ find_path(DMOC_OMPL_INCLUDE_DIR ompl/config.h PATH_SUFFIXES ompl-1.5 REQUIRED)
 find_library(DMOC_OMPL_LIBRARY ompl REQUIRED)
 
 add_library(dmoc_planner
-  src/constraint_rows.cpp
-  src/nlp.cpp
-  src/nlp_inequalities.cpp
-  src/nlp_boundary.cpp
-  src/nlp_cost.cpp
-  src/nlp_collocation.cpp
-  src/nlp_hermite_simpson.cpp
-  src/plan_shape.cpp
-  src/kkt.cpp
-  src/solver.cpp
-  src/solver_steps.cpp
-  src/solver_line_search.cpp
-  src/solver_rti.cpp
-  src/chart.cpp
-  src/resolution.cpp
-  src/coarse_to_fine.cpp
-  src/ipopt_backend.cpp
-  src/nlopt_backend.cpp
-  src/distance_field.cpp
-  src/clearance.cpp
-  src/exact_check.cpp
-  src/defect_check.cpp
-  src/global_guide.cpp
-  src/reintegrate.cpp
-  src/receding_horizon.cpp
-  src/receding_horizon_window.cpp)
+  src/map/distance_field.cpp
+  src/problem/constraint_rows.cpp
+  src/problem/plan_shape.cpp
+  src/problem/problem.cpp
+  src/problem/reintegrate.cpp
+  src/problem/trajectory_sampling.cpp
+  src/transcription/clearance.cpp
+  src/transcription/nlp.cpp
+  src/transcription/nlp_boundary.cpp
+  src/transcription/nlp_collocation.cpp
+  src/transcription/nlp_cost.cpp
+  src/transcription/nlp_hermite_simpson.cpp
+  src/transcription/nlp_inequalities.cpp
+  src/solver/kkt.cpp
+  src/solver/solver.cpp
+  src/solver/solver_line_search.cpp
+  src/solver/solver_rti.cpp
+  src/solver/solver_steps.cpp
+  src/solver/reference/chart.cpp
+  src/solver/reference/ipopt_backend.cpp
+  src/solver/reference/nlopt_backend.cpp
+  src/verify/defect_check.cpp
+  src/verify/exact_check.cpp
+  src/guide/global_guide.cpp
+  src/refine/coarse_to_fine.cpp
+  src/refine/exact_repair.cpp
+  src/refine/multiplier_resampling.cpp
+  src/horizon/receding_horizon.cpp
+  src/horizon/receding_horizon_window.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
 target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:include>)

@@ -60,6 +60,8 @@ dmoc_test(test_receding_horizon test_receding_horizon.cpp)
 target_link_libraries(test_receding_horizon PRIVATE dmoc_sim dmoc_config)
 dmoc_test(test_playback test_playback.cpp)
 target_link_libraries(test_playback PRIVATE dmoc_service dmoc_process)
+dmoc_test(test_options test_options.cpp)
+target_link_libraries(test_options PRIVATE dmoc_service)
 dmoc_test(test_bad_input test_bad_input.cpp)
 target_link_libraries(test_bad_input PRIVATE dmoc_service)
 # Lockstep flights of the daemon's core with the simulated vehicle, ~70 s simulated at 1 kHz
@@ -133,3 +135,9 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
            COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(out_of_tree_consumer PROPERTIES TIMEOUT 300)
 endif()
+
+# Scripts' JSON (tools/stress, tools/flight) and the planner's layers (tools -> planner ->
+# core; inside planner, each layer only on those below it).
+add_test(NAME scripts_write_valid_json COMMAND ${PROJECT_SOURCE_DIR}/tests/scripts_json_test.sh)
+add_test(NAME includes_point_down_the_layers
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/check_layers.py ${PROJECT_SOURCE_DIR})

@@ -12,9 +12,9 @@
 
 #include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/messages/messages.hpp"
-#include "dmoc/planner/exact_check.hpp"
-#include "dmoc/planner/receding_horizon.hpp"
-#include "dmoc/planner/resolution.hpp"
+#include "dmoc/planner/horizon/receding_horizon.hpp"
+#include "dmoc/planner/problem/trajectory_sampling.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
 
@@ -29,7 +29,8 @@ struct Flight {
   double min_flown_plan_check = 1e9;     // exact check of every plan flown
   double min_flown_clearance = 1e9;      // exact, along the flown path (10 ms)
   double worst_dynamics_residual = 0.0;  // of every new plan, (10), (16), (17)
-  std::vector<int> iterations;
+  std::vector<int> iterations;           // of every new window plan
+  int full_plan_iterations = 0;          // of the first full plan, cold (coarse-to-fine totals)
 };
 
 struct FlightSetup {
@@ -96,6 +97,7 @@ inline Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
   publish(first, plan);
   double last_start = first.start_time;
   Flight f;
+  f.full_plan_iterations = first.summary.iterations;
   const int steps_per_replan = 50;  // 20 Hz at 1 kHz
   const int total = static_cast<int>(setup.seconds / sim_options.dt);
   for (int i = 1; i <= total; ++i) {

@@ -1,7 +1,7 @@
 // The scenarios of the planner issue built in code (the YAML files are tested to match).
 #pragma once
 
-#include "dmoc/planner/problem.hpp"
+#include "dmoc/planner/problem/problem.hpp"
 
 namespace dmoc::testing {
 

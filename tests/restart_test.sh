@@ -26,8 +26,9 @@ wait_for() {  # wait_for FILE PATTERN SECONDS
   exit 1
 }
 start_planner() {  # start_planner LOG
-  "$bin/dmoc-planner" --lcm-url "$url" --config config/scenarios/canyon.yaml \
-    --map-cache "$out/map-cache" --log-level info >"$1" 2>&1 &
+  # No --map-cache: the default cache (under XDG_CACHE_HOME, here in the test's folder).
+  XDG_CACHE_HOME="$out/cache" "$bin/dmoc-planner" --lcm-url "$url" \
+    --config config/scenarios/canyon.yaml --log-level info >"$1" 2>&1 &
   planner=$!
   pids+=("$planner")
   wait_for "$1" "ready" 60

@@ -2,7 +2,7 @@
 // scenario fails from (test_guide, test_ridges).
 #pragma once
 
-#include "dmoc/planner/coarse_to_fine.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
 
 namespace dmoc::testing {
 

@@ -1,7 +1,7 @@
 // The SQP, IPOPT and NLopt backends on the same NLP: agreement on scenario A.
 #include <gtest/gtest.h>
 
-#include "dmoc/planner/reference_solvers.hpp"
+#include "dmoc/planner/solver/reference/reference_solvers.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

@@ -12,7 +12,7 @@
 
 #include <sstream>
 
-#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/service/planner_service.hpp"
 
 namespace {

@@ -6,7 +6,8 @@
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/yaml_reader.hpp"
-#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/refine/exact_repair.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 
 namespace {
 

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <set>
 
-#include "dmoc/planner/distance_field.hpp"
-#include "dmoc/planner/resolution.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/refine/multiplier_resampling.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "dmoc/core/forward_simulation.hpp"
-#include "dmoc/planner/defect_check.hpp"
-#include "dmoc/planner/plan_shape.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/problem/plan_shape.hpp"
+#include "dmoc/planner/solver/solver.hpp"
+#include "dmoc/planner/verify/defect_check.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

@@ -7,8 +7,8 @@
 #include <random>
 
 #include "dmoc/diagnostics/allocation_counter.hpp"
-#include "dmoc/planner/clearance.hpp"
-#include "dmoc/planner/distance_field.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/transcription/clearance.hpp"
 
 namespace {
 

@@ -13,9 +13,10 @@
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/yaml_reader.hpp"
-#include "dmoc/planner/coarse_to_fine.hpp"
-#include "dmoc/planner/exact_check.hpp"
-#include "dmoc/planner/global_guide.hpp"
+#include "dmoc/planner/guide/global_guide.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
+#include "dmoc/planner/refine/exact_repair.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/service/planner_service.hpp"
 
 namespace {

@@ -11,7 +11,7 @@
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/messages/messages.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 #include "dmoc/process/process.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
@@ -126,6 +126,23 @@ TEST(Messages, UndecodableBytesAndLyingLengthsAreRejected) {
   EXPECT_TRUE(
       messages::decode(plan_bytes.data(), static_cast<int>(plan_bytes.size()), reserved, reason));
   EXPECT_EQ(diagnostics::allocation_count() - before, 0);
+}
+
+TEST(CommandLine, NumbersAreFiniteCommaSeparatedAndCounted) {
+  std::vector<double> values{9.0};
+  EXPECT_TRUE(process::parse_numbers("1.5,-2,3e2", values, 3, 3));
+  EXPECT_EQ(values, (std::vector<double>{1.5, -2.0, 300.0}));
+  EXPECT_TRUE(process::parse_numbers("4 5", values, 2, 3));
+  EXPECT_EQ(values, (std::vector<double>{4.0, 5.0}));
+  EXPECT_TRUE(process::parse_numbers(" 1, 2 ,3 ", values, 3, 4));
+  EXPECT_EQ(values.size(), 3u);
+  // Each refusal leaves the values as they were.
+  const std::vector<double> kept = values;
+  for (const char* bad : {"", "1", "1,2,3,4,5", "1,,2", "1,2,", "1,x", "1,2abc", "nan,1", "1e999,2",
+                          "inf,0", ",1,2"}) {
+    EXPECT_FALSE(process::parse_numbers(bad, values, 2, 4)) << bad;
+    EXPECT_EQ(values, kept) << bad;
+  }
 }
 
 TEST(Messages, MemqTransportCarriesAPlan) {

@@ -9,8 +9,8 @@
 
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/diagnostics/allocation_counter.hpp"
-#include "dmoc/planner/distance_field.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

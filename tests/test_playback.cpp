@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "dmoc/core/discrete_dynamics.hpp"
-#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
 #include "dmoc/service/planner_service.hpp"
 

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "dmoc/diagnostics/allocation_counter.hpp"
-#include "dmoc/planner/distance_field.hpp"
-#include "dmoc/planner/reintegrate.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/problem/reintegrate.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

@@ -5,12 +5,13 @@
 #include <algorithm>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "closed_loop_flight.hpp"
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/planner/exact_check.hpp"
-#include "dmoc/planner/receding_horizon.hpp"
+#include "dmoc/planner/horizon/receding_horizon.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
 
@@ -39,7 +40,13 @@ TEST_P(WindowModes, ArrivesInClosedLoopWithWarmReplansThatAllocateNothing) {
   RecordProperty("final_error_m", std::to_string(f.final_error));
   RecordProperty("max_tracking_error_m", std::to_string(f.max_tracking_error));
   RecordProperty("new_plans", std::to_string(f.new_plans) + " of " + std::to_string(f.replans));
-  EXPECT_GE(f.replans, 100);
+  RecordProperty("median_iterations", std::to_string(median(f.iterations)) + " against " +
+                                          std::to_string(f.full_plan_iterations) + " cold");
+  // Warm: every window takes a few iterations (measured at most 6, median 1 in real time and
+  // 3 converged) where the cold full plan took 37.
+  ASSERT_FALSE(f.iterations.empty());
+  EXPECT_LE(*std::max_element(f.iterations.begin(), f.iterations.end()), 10);
+  EXPECT_GE(f.full_plan_iterations, 20);
   EXPECT_EQ(f.new_plans, f.replans);  // measured 120 of 120 in both modes
   EXPECT_LT(f.final_error, 0.2);      // measured 0.14 (real time), 0.15 m (converged)
   EXPECT_LE(f.worst_dynamics_residual, 1e-6);
@@ -297,6 +304,32 @@ RecedingHorizonOptions small_converged_options() {
   return options;
 }
 
+TEST(RecedingHorizon, ARefusedGoalLeavesNoGoalForTheWindowsToAimAt) {
+  RecedingHorizonOptions options = small_converged_options();
+  options.full_deadline = 1e3;
+  RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+  ContinuousState state;
+  ASSERT_EQ(planner.set_goal(Vector3(10, 5, 2), 0.3, state, 0.0).source, PlanSource::new_plan);
+  ASSERT_TRUE(planner.has_goal());
+  // Each refusal (an invalid problem, an arrival the h range cannot meet) keeps the flown
+  // plan and the accepted goal, and leaves no goal: windows hover instead of aiming at it.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [goal, arrival, reason] :
+       {std::tuple{Vector3(nan, 5, 2), 0.0, "not finite"},
+        std::tuple{Vector3(3, 1, 2), 0.3, "arrival time outside"}}) {
+    ASSERT_EQ(planner.set_goal(Vector3(10, 5, 2), 0.3, state, 0.0).source, PlanSource::new_plan);
+    const ReplanResult refused = planner.set_goal(goal, -1.0, state, 0.0, arrival);
+    EXPECT_NE(std::string(refused.reason).find(reason), std::string::npos) << refused.reason;
+    EXPECT_EQ(refused.source, PlanSource::previous_shifted) << refused.reason;
+    EXPECT_FALSE(planner.has_goal()) << refused.reason;
+    EXPECT_EQ(planner.goal(), Vector3(10, 5, 2));
+    EXPECT_EQ(planner.goal_yaw(), 0.3);
+    const ReplanResult window = planner.replan(state, 0.05);
+    EXPECT_STREQ(window.reason, "no goal");
+    EXPECT_TRUE(planner.plan().knots[planner.plan().N].p.allFinite());
+  }
+}
+
 // A vehicle that tracks its plan with its own controller is replanned from the plan's
 // state while it is close to it (its controller owns the error); one that is far off, or
 // that flies open loop, from its measured state.
@@ -449,12 +482,12 @@ TEST(RecedingHorizon, AHoverFallbackIsLevelAtTheVehiclesHeading) {
   state.p = Vector3(1, 2, 3);
   state.R = so3::exp(Vector3(0.0, 0.0, 0.7)) * so3::exp(Vector3(0.5, -0.3, 0.0));
   ASSERT_EQ(planner.replan(state, 0.0).source, PlanSource::hover);
-  const double heading = std::atan2(state.R(1, 0), state.R(0, 0));  // of the body x axis
+  const double heading = so3::heading(state.R);  // of the body x axis
   ASSERT_GT(std::abs(heading), 0.5);
   for (int k = 0; k <= planner.plan().N; ++k) {
     const Matrix3& R = planner.plan().knots[k].R;
     EXPECT_NEAR(R(2, 2), 1.0, 1e-12) << k;  // body z up
-    EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)), heading, 1e-12) << k;
+    EXPECT_NEAR(so3::heading(R), heading, 1e-12) << k;
   }
 }
 

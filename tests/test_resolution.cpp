@@ -5,9 +5,9 @@
 #include <string>
 
 #include "dmoc/core/forward_simulation.hpp"
-#include "dmoc/planner/coarse_to_fine.hpp"
-#include "dmoc/planner/defect_check.hpp"
-#include "dmoc/planner/resolution.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
+#include "dmoc/planner/refine/multiplier_resampling.hpp"
+#include "dmoc/planner/verify/defect_check.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

@@ -8,9 +8,9 @@
 #include <octomap/OcTree.h>
 
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/planner/coarse_to_fine.hpp"
-#include "dmoc/planner/exact_check.hpp"
-#include "dmoc/planner/global_guide.hpp"
+#include "dmoc/planner/guide/global_guide.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "straight_line.hpp"
 
 namespace {

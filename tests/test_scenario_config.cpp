@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

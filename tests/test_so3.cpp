@@ -200,4 +200,31 @@ TEST(So3, OptionalJacobianOutputsMatch) {
   EXPECT_LT(max_abs(J - so3::dexp_inverse(x)), 1e-14);
 }
 
+TEST(So3, InterpolateFollowsTheGeodesic) {
+  const Matrix3 R_a = so3::exp(Vector3(0.2, -0.4, 0.9));
+  const Matrix3 R_b = so3::exp(Vector3(-1.1, 0.3, 0.5));
+  const Vector3 relative = so3::log(R_a.transpose() * R_b);
+  EXPECT_LT(max_abs(so3::interpolate(R_a, R_b, 0.0) - R_a), 1e-15);
+  EXPECT_LT(max_abs(so3::interpolate(R_a, R_b, 1.0) - R_b), 1e-14);
+  Vector3 rotation;
+  for (double s : {0.1, 0.37, 0.5, 0.9}) {
+    const Matrix3 R = so3::interpolate(R_a, R_b, s, &rotation);
+    EXPECT_LT((rotation - relative).norm(), 1e-15);
+    // On the geodesic: the angle from R_a is s times the whole angle, to R_b the rest.
+    EXPECT_NEAR(so3::angle_between(R_a, R), s * relative.norm(), 1e-13) << s;
+    EXPECT_NEAR(so3::angle_between(R, R_b), (1.0 - s) * relative.norm(), 1e-13) << s;
+    EXPECT_LT(max_abs(R.transpose() * R - Matrix3::Identity()), 1e-14);
+  }
+}
+
+TEST(So3, HeadingIsTheYawOfTheBodyXAxis) {
+  for (double yaw : {-3.0, -1.2, 0.0, 0.4, 2.9}) {
+    const Matrix3 R_z = so3::exp(Vector3(0.0, 0.0, yaw));
+    EXPECT_NEAR(so3::heading(R_z), yaw, 1e-14) << yaw;
+    // A pitch and roll after the yaw (z-y-x order) leave it unchanged.
+    const Matrix3 R = R_z * so3::exp(Vector3(0.0, 0.3, 0.0)) * so3::exp(Vector3(-0.2, 0.0, 0.0));
+    EXPECT_NEAR(so3::heading(R), yaw, 1e-14) << yaw;
+  }
+}
+
 }  // namespace

@@ -11,8 +11,8 @@
 
 #include <random>
 
-#include "dmoc/planner/distance_field.hpp"
-#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/terrain/terrain.hpp"
 
 namespace {

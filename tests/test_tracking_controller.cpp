@@ -7,7 +7,7 @@
 #include <random>
 
 #include "dmoc/messages/messages.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "dmoc/sim/tracking_controller.hpp"
 #include "planner_scenarios.hpp"
@@ -147,7 +147,7 @@ TEST(TrackingController, HoldsTheLastCommandedPositionWhenThePlanEnds) {
   plan.n = plan.n / 2;
   plan.knots.resize(static_cast<std::size_t>(plan.n));
   const Vector3 last = knot_position(plan.knots[plan.n - 1]);
-  const double yaw = sim::heading(messages::rotation(plan.knots[plan.n - 1].q));
+  const double yaw = so3::heading(messages::rotation(plan.knots[plan.n - 1].q));
   ContinuousState initial;
   initial.p = knot_position(plan.knots[0]);
   initial.R = messages::rotation(plan.knots[0].q);
@@ -168,7 +168,7 @@ TEST(TrackingController, HoldsTheLastCommandedPositionWhenThePlanEnds) {
   EXPECT_EQ(simulator.hold_position(), last);
   RecordProperty("hold_error_m", std::to_string(worst));
   EXPECT_LT(worst, 0.05);  // offset-free in steady wind and mass error, gusts of 0.3 m/s
-  EXPECT_LT(std::abs(std::remainder(sim::heading(simulator.state().R) - yaw, 2 * M_PI)), 0.02);
+  EXPECT_LT(std::abs(std::remainder(so3::heading(simulator.state().R) - yaw, 2 * M_PI)), 0.02);
   vehicle_state_t message;
   simulator.state_message(message);
   EXPECT_EQ(message.mode, kHolding);
@@ -258,7 +258,7 @@ TEST(TrackingController, WithoutAPlanItHoldsWhereItStarted) {
   RecordProperty("excursion_m", std::to_string(worst));
   EXPECT_LT(worst, 1.0);
   EXPECT_LT(worst_late, 0.05);
-  EXPECT_LT(std::abs(std::remainder(sim::heading(simulator.state().R) - 1.2, 2 * M_PI)), 0.02);
+  EXPECT_LT(std::abs(std::remainder(so3::heading(simulator.state().R) - 1.2, 2 * M_PI)), 0.02);
 }
 
 TEST(TrackingController, AStalePlanIsHeldNotFlown) {

@@ -11,11 +11,11 @@
 
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/core/so3.hpp"
-#include "dmoc/planner/coarse_to_fine.hpp"
-#include "dmoc/planner/defect_check.hpp"
-#include "dmoc/planner/reference_solvers.hpp"
-#include "dmoc/planner/resolution.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/problem/trajectory_sampling.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
+#include "dmoc/planner/solver/reference/reference_solvers.hpp"
+#include "dmoc/planner/solver/solver.hpp"
+#include "dmoc/planner/verify/defect_check.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <random>
 
-#include "dmoc/planner/distance_field.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
 
 namespace {
 

@@ -2,8 +2,8 @@
 // the plan exactly, and exits 0 when it converged and the discrete dynamics hold.
 #include <cstdio>
 
-#include "dmoc/planner/reintegrate.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/problem/reintegrate.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 
 int main() {
   dmoc::planner::ProblemDefinition problem;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "dmoc/process/process.hpp"
 #include "dmoc/terrain/terrain.hpp"
@@ -20,11 +21,12 @@ struct Point {
 };
 
 bool parse_point(const std::string& text, Point& point) {
-  char extra = 0;
-  const int n = std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &point.x, &point.y, &point.z, &extra);
-  if (n == 2) point.z = std::nan("");
-  return (n == 2 || n == 3) && std::isfinite(point.x) && std::isfinite(point.y) &&
-         (n == 2 || std::isfinite(point.z));
+  std::vector<double> values;
+  if (!dmoc::process::parse_numbers(text, values, 2, 3)) return false;
+  point.x = values[0];
+  point.y = values[1];
+  point.z = values.size() == 3 ? values[2] : std::nan("");
+  return true;
 }
 
 int fail(const std::string& message) {

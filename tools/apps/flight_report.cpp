@@ -13,7 +13,7 @@
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/messages/messages.hpp"
-#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
 
@@ -106,14 +106,12 @@ int main(int argc, char** argv) {
                  "utime,plan_id,goal_id,iterations,solve_ms,check_ms,allocations,"
                  "status,text\n");
   }
-  Vector3 goal;
-  char extra = 0;
-  if (std::sscanf(goal_text.c_str(), "%lf,%lf,%lf%c", &goal.x(), &goal.y(), &goal.z(), &extra) !=
-          3 ||
-      !goal.allFinite()) {
+  std::vector<double> goal_values;
+  if (!process::parse_numbers(goal_text, goal_values, 3, 3)) {
     std::fprintf(stderr, "dmoc-flight-report: the goal is x,y,z, not '%s'\n", goal_text.c_str());
     return 2;
   }
+  const Vector3 goal(goal_values[0], goal_values[1], goal_values[2]);
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(scenario_path, scenario);
   if (!loaded.ok) {

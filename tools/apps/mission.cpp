@@ -11,6 +11,7 @@
 // settling, 1 transport error, 2 usage.
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -213,14 +214,11 @@ class Mission {
 
 // "x y z [yaw]" (spaces or commas) into a goal.
 bool parse_goal(const std::string& text, std::array<double, 4>& goal) {
-  std::string spaced = text;
-  for (char& c : spaced)
-    if (c == ',') c = ' ';
+  std::vector<double> values;
+  if (!process::parse_numbers(text, values, 3, 4)) return false;
   goal = {0, 0, 0, 0};
-  char extra = 0;
-  const int count = std::sscanf(spaced.c_str(), "%lf %lf %lf %lf %c", &goal[0], &goal[1], &goal[2],
-                                &goal[3], &extra);
-  return (count == 3 || count == 4) && std::isfinite(goal[0] + goal[1] + goal[2] + goal[3]);
+  std::copy(values.begin(), values.end(), goal.begin());
+  return true;
 }
 
 }  // namespace

@@ -85,7 +85,9 @@ int main(int argc, char** argv) {
   command_line.bus(options.url);
   command_line.option("--rate", options.service.rate, "replans per second (Hz)");
   command_line.flag("--lockstep", options.lockstep, "replan on the vehicle's clock, not wall time");
-  command_line.option("--map-cache", options.load.map_cache, "directory for built OcTrees");
+  options.load.map_cache = config::default_map_cache();
+  command_line.option("--map-cache", options.load.map_cache,
+                      "directory for built maps, so a restart reads them back (empty: none)");
   command_line.flag("--no-hold", no_hold, "publish no hold plan before the first goal");
   horizon.full_N = 0;  // the scenario's, once it is loaded
   command_line.option("--full-N", horizon.full_N,
@@ -154,6 +156,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (options.lockstep) options.service = service::lockstep_options(options.service);
+  {
+    service::ServiceOptions checked = options.service;  // --full-N 0: the scenario's N, later
+    if (checked.horizon.full_N == 0) checked.horizon.full_N = 64;
+    if (const std::string error = checked.validate(); !error.empty()) {
+      std::fprintf(stderr, "dmoc-planner: %s\n", error.c_str());
+      return 2;
+    }
+  }
   config::Scenario scenario;
   const auto load_start = std::chrono::steady_clock::now();
   const config::LoadResult loaded = config::load_scenario(options.config, scenario, options.load);

@@ -11,13 +11,14 @@
 #include <Eigen/Geometry>
 
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/planner/coarse_to_fine.hpp"
-#include "dmoc/planner/defect_check.hpp"
-#include "dmoc/planner/distance_field.hpp"
-#include "dmoc/planner/exact_check.hpp"
-#include "dmoc/planner/plan_shape.hpp"
-#include "dmoc/planner/reference_solvers.hpp"
-#include "dmoc/planner/resolution.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/problem/plan_shape.hpp"
+#include "dmoc/planner/problem/trajectory_sampling.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
+#include "dmoc/planner/refine/exact_repair.hpp"
+#include "dmoc/planner/solver/reference/reference_solvers.hpp"
+#include "dmoc/planner/verify/defect_check.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
 
 namespace {
@@ -222,6 +223,12 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
 int main(int argc, char** argv) {
   Options options;
   if (const int code = parse(argc, argv, options); code >= 0) return code;
+  SolverOptions solver_options;
+  solver_options.max_iterations = options.max_iterations;
+  if (const std::string error = solver_options.validate(); !error.empty()) {
+    std::fprintf(stderr, "dmoc-solve: %s\n", error.c_str());
+    return 2;
+  }
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(options.scenario, scenario);
   if (!loaded.ok) {
@@ -280,8 +287,6 @@ int main(int argc, char** argv) {
   }
   const std::function<void(const IterationInfo&)> callback =
       options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
-  SolverOptions solver_options;
-  solver_options.max_iterations = options.max_iterations;
   Trajectory x(problem.N);
   SolveSummary summary;
   Clearance clearance;

@@ -20,10 +20,10 @@
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/core/forward_simulation.hpp"
-#include "dmoc/planner/defect_check.hpp"
-#include "dmoc/planner/exact_check.hpp"
-#include "dmoc/planner/resolution.hpp"
-#include "dmoc/planner/solver.hpp"
+#include "dmoc/planner/problem/trajectory_sampling.hpp"
+#include "dmoc/planner/solver/solver.hpp"
+#include "dmoc/planner/verify/defect_check.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
 
 namespace {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "dmoc/process/process.hpp"
 #include "dmoc/terrain/terrain.hpp"
@@ -62,10 +63,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!crop.empty()) {
-    char extra = 0;
-    if (std::sscanf(crop.c_str(), "%lf,%lf,%lf,%lf%c", &options.x_min, &options.y_min,
-                    &options.x_max, &options.y_max, &extra) != 4 ||
-        !(options.x_min < options.x_max && options.y_min < options.y_max)) {
+    std::vector<double> box;
+    const bool four = dmoc::process::parse_numbers(crop, box, 4, 4);
+    if (four) {
+      options.x_min = box[0];
+      options.y_min = box[1];
+      options.x_max = box[2];
+      options.y_max = box[3];
+    }
+    if (!four || !(options.x_min < options.x_max && options.y_min < options.y_max)) {
       std::fprintf(stderr, "dmoc-terrain: --crop needs xmin,ymin,xmax,ymax with min < max\n");
       return 2;
     }

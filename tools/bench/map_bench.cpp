@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "dmoc/planner/distance_field.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
 #include "dmoc/process/process.hpp"
 #include "dmoc/terrain/terrain.hpp"
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/planner/coarse_to_fine.hpp"
-#include "dmoc/planner/reference_solvers.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
+#include "dmoc/planner/solver/reference/reference_solvers.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
 #include "median.hpp"

@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
   command_line.option("--json", json, "write the report here");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   planner::parse_window_mode(window_solver.c_str(), options.horizon.window_mode);
+  if (const std::string error = options.validate(); !error.empty()) {
+    std::fprintf(stderr, "dmoc-soak: %s\n", error.c_str());
+    return 2;
+  }
   config::Scenario scenario;
   const config::LoadResult loaded = config::load_scenario(path, scenario);
   if (!loaded.ok) {

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/planner/clearance.hpp"
-#include "dmoc/planner/coarse_to_fine.hpp"
-#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/refine/coarse_to_fine.hpp"
+#include "dmoc/planner/transcription/clearance.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
 #include "dmoc/terrain/terrain.hpp"
 #include "median.hpp"

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -320,6 +321,14 @@ LoadResult load_scenario(const std::string& path, Scenario& scenario, const Load
   if (!yaml::read_text_file(path, text)) return {false, path + ": cannot open file"};
   return parse_scenario(text, path, std::filesystem::path(path).parent_path().string(), scenario,
                         options);
+}
+
+std::string default_map_cache() {
+  const char* cache = std::getenv("XDG_CACHE_HOME");
+  if (cache && cache[0] == '/') return std::string(cache) + "/dmoc/maps";
+  const char* home = std::getenv("HOME");
+  if (home && home[0] == '/') return std::string(home) + "/.cache/dmoc/maps";
+  return "";
 }
 
 }  // namespace dmoc::config

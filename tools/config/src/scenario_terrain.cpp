@@ -15,7 +15,7 @@
 #include <octomap/OcTree.h>
 
 #include "dmoc/config/yaml_reader.hpp"
-#include "dmoc/planner/global_guide.hpp"
+#include "dmoc/planner/guide/global_guide.hpp"
 #include "dmoc/terrain/terrain.hpp"
 
 namespace dmoc::config::detail {

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 namespace dmoc::process {
@@ -47,6 +48,23 @@ void CommandLine::option(const std::string& name, long& value, const std::string
                          double max) {
   bounded(app_->add_option(name, value, help), min, max);
 }
+void CommandLine::numbers(const std::string& name, std::vector<double>& values,
+                          const std::string& help, int min_count, int max_count) {
+  const std::string counts = min_count == max_count
+                                 ? std::to_string(min_count)
+                                 : std::to_string(min_count) + " to " + std::to_string(max_count);
+  app_->add_option_function<std::string>(
+          name,
+          [&values, name, counts, min_count, max_count](const std::string& text) {
+            if (!parse_numbers(text, values, min_count, max_count))
+              throw CLI::ValidationError(
+                  name,
+                  "needs " + counts + " finite numbers separated by commas, not '" + text + "'");
+          },
+          help + " (" + counts + " numbers, x,y,...)")
+      ->type_name("x,y,...");
+}
+
 void CommandLine::option(const std::string& name, unsigned& value, const std::string& help) {
   app_->add_option(name, value, help)->capture_default_str();
 }
@@ -112,6 +130,33 @@ int CommandLine::parse(int argc, char** argv) {
     return 2;
   }
   return -1;
+}
+
+bool parse_numbers(const std::string& text, std::vector<double>& values, int min_count,
+                   int max_count) {
+  std::vector<double> parsed;
+  const char* cursor = text.c_str();
+  while (true) {
+    while (*cursor == ' ')
+      ++cursor;
+    if (*cursor == '\0') break;
+    if (!parsed.empty()) {
+      if (*cursor == ',') ++cursor;
+      while (*cursor == ' ')
+        ++cursor;
+      if (*cursor == '\0') return false;  // a trailing comma
+    }
+    char* end = nullptr;
+    const double value = std::strtod(cursor, &end);
+    if (end == cursor || !std::isfinite(value)) return false;
+    parsed.push_back(value);
+    cursor = end;
+    if (*cursor != '\0' && *cursor != ',' && *cursor != ' ') return false;
+  }
+  if (static_cast<int>(parsed.size()) < min_count || static_cast<int>(parsed.size()) > max_count)
+    return false;
+  values = std::move(parsed);
+  return true;
 }
 
 std::int64_t wall_utime() {

@@ -11,17 +11,46 @@
 #include <sstream>
 #include <string>
 
+#include "dmoc/core/option_check.hpp"
 #include "dmoc/diagnostics/allocation_counter.hpp"
-#include "dmoc/planner/defect_check.hpp"
-#include "dmoc/planner/exact_check.hpp"
+#include "dmoc/planner/verify/defect_check.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 
 namespace dmoc::service {
 
 using namespace dmoc::planner;
 
+std::string ServiceOptions::validate() const {
+  constexpr double inf = OptionCheck::infinity;
+  return OptionCheck("ServiceOptions")
+      .nested("horizon", horizon.validate())
+      .range("rate", rate, 0.1, 1000.0)
+      .above("far_from_plan", far_from_plan, 0.0, inf)
+      .above("hold_deceleration", hold_deceleration, 0.0)
+      .range("check_substeps", check_substeps, 1, 100)
+      .range("full_lead_factor", full_lead_factor, 0.0, 100.0)
+      .range("full_lead_min", full_lead_min, 0.0, 60.0)
+      .range("full_lead_max", full_lead_max, full_lead_min, 60.0)
+      .range("failures_before_converged", failures_before_converged, 1, 1e6)
+      .range("failures_before_scratch", failures_before_scratch, failures_before_converged, 1e6)
+      .range("failures_before_full_plan", failures_before_full_plan, failures_before_scratch, 1e6)
+      .range("goal_attempts", goal_attempts, 1, 1000)
+      .above("max_state_jump", max_state_jump, 0.0)
+      .range("clock_reset_states", clock_reset_states, 1, 1000)
+      .above("max_state_age", max_state_age, 0.0, inf)
+      .above("max_goal_offset", max_goal_offset, 0.0, inf)
+      .range("envelope.position_margin", envelope.position_margin, 0.0)
+      .above("envelope.position_limit", envelope.position_limit, 0.0)
+      .above("envelope.max_speed", envelope.max_speed, 0.0)
+      .above("envelope.max_rate", envelope.max_rate, 0.0)
+      .range("envelope.control_margin", envelope.control_margin, 0.0, 10.0)
+      .message();
+}
+
 PlannerService::PlannerService(const ServiceOptions& options, config::Scenario& scenario,
                                ServiceOutput output)
     : options_(options),
+      options_error_(options.validate()),
       scenario_(scenario),
       output_(std::move(output)),
       planner_(std::make_unique<RecedingHorizonPlanner>(scenario.problem, options.horizon)) {
@@ -318,6 +347,10 @@ void PlannerService::cycle(std::int64_t t_us) {
   status = planner_status_t{};
   status.utime = t_us;
   status.allocations = -1;
+  if (!options_error_.empty()) {
+    publish_status(status, 0, options_error_.c_str());
+    return;
+  }
   if (!has_state_) {
     publish_status(status, 0, "waiting for a vehicle state");
     return;
@@ -342,7 +375,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     const Vector3 stop = clear_of_terrain(stopping_point(state_.p, state_.v));
     const bool near_last = has_hold_ && (stop - hold_).norm() < 2.0;
     goal_ = near_last ? hold_ : stop;
-    goal_yaw_ = near_last ? hold_yaw_ : std::atan2(state_.R(1, 0), state_.R(0, 0));
+    goal_yaw_ = near_last ? hold_yaw_ : so3::heading(state_.R);
     hold_ = goal_;
     hold_yaw_ = goal_yaw_;
     has_hold_ = true;
@@ -377,7 +410,7 @@ void PlannerService::cycle(std::int64_t t_us) {
     has_goal_ = false;
     goal_id_ = 0;
     goal_ = state_.p;
-    goal_yaw_ = std::atan2(state_.R(1, 0), state_.R(0, 0));
+    goal_yaw_ = so3::heading(state_.R);
     goal_arrival_ = 0.0;
   }
   if (goal_pending_) {

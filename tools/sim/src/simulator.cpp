@@ -18,7 +18,7 @@ Simulator::Simulator(const HelicopterParameters& vehicle, const SimulatorOptions
                                                         : vehicle_state_t::MODE_OPEN_LOOP_HOVER),
       controller_(vehicle, options.gains),
       hold_position_(initial.p),
-      hold_yaw_(heading(initial.R)) {
+      hold_yaw_(so3::heading(initial.R)) {
   messages::reserve(plan_);  // set_plan copies into this capacity
   messages::reserve(pending_);
   true_vehicle_.m *= options.mass_scale;
@@ -107,7 +107,7 @@ ControlInput Simulator::tracking_controls() {
     const double tau = brake_from_ + e - 0.5 * e * e / brake_duration_;
     const TrackingReference along = plan_reference(nominal_vehicle_, plan_, tau);
     hold_position_ = along.p;
-    hold_yaw_ = heading(along.R);
+    hold_yaw_ = so3::heading(along.R);
     // The reference's acceleration, d/dt (rate v(tau)) = -v / T + rate^2 dv/dtau, as the
     // feedforward (the plan's own attitude and thrust are for its full speed).
     Vector3 acceleration = Vector3::Zero();
@@ -128,13 +128,13 @@ ControlInput Simulator::tracking_controls() {
   if (has_plan_ && t <= end) {
     reference = plan_reference(nominal_vehicle_, plan_, t);
     hold_position_ = reference.p;  // the last commanded position and heading
-    hold_yaw_ = heading(reference.R);
+    hold_yaw_ = so3::heading(reference.R);
     flying_plan_ = true;
   } else {
     if (flying_plan_) {  // the plan just ended: its last knot is the last commanded
       const plan_knot_t& last = plan_.knots[plan_.n - 1];
       hold_position_ = Vector3(last.p[0], last.p[1], last.p[2]);
-      hold_yaw_ = heading(messages::rotation(last.q));
+      hold_yaw_ = so3::heading(messages::rotation(last.q));
       flying_plan_ = false;
     }
     // Past the plan's end (its last knot's controls belong to the boundary condition, not

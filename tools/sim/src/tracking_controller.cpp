@@ -46,10 +46,6 @@ Vector3 knot_velocity(const HelicopterParameters& nominal, const plan_t& plan, i
 
 }  // namespace
 
-double heading(const Matrix3& R) {
-  return std::atan2(R(1, 0), R(0, 0));
-}
-
 TrackingReference plan_reference(const HelicopterParameters& nominal, const plan_t& plan,
                                  double t) {
   TrackingReference r;
@@ -75,8 +71,8 @@ TrackingReference plan_reference(const HelicopterParameters& nominal, const plan
   const double h = b.t - a.t;
   const double s = std::clamp((t - a.t) / h, 0.0, 1.0);
   const Matrix3 R_a = messages::rotation(a.q);
-  const Vector3 rotation = so3::log(R_a.transpose() * messages::rotation(b.q));
-  r.R = R_a * so3::exp(s * rotation);
+  Vector3 rotation;
+  r.R = so3::interpolate(R_a, messages::rotation(b.q), s, &rotation);
   r.Omega = rotation / h;
   // Cubic Hermite in position: the basis and its derivative at s.
   const Vector3 p_a = position(k), p_b = position(k + 1);

@@ -177,5 +177,20 @@ inline double angle_between(const Matrix3& A, const Matrix3& B) {
   return log(A.transpose() * B).norm();
 }
 
+/// The geodesic from R_a (s = 0) to R_b (s = 1): R_a exp(s log(R_a^T R_b)). The relative
+/// rotation log(R_a^T R_b), when asked for, goes to *rotation (e.g. Omega = rotation / h).
+inline Matrix3 interpolate(const Matrix3& R_a, const Matrix3& R_b, double s,
+                           Vector3* rotation = nullptr) {
+  const Vector3 relative = log(R_a.transpose() * R_b);
+  if (rotation) *rotation = relative;
+  return R_a * exp(s * relative);
+}
+
+/// Heading of R: the angle about z of the body x axis's horizontal projection,
+/// atan2(R(1,0), R(0,0)), in (-pi, pi].
+inline double heading(const Matrix3& R) {
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
 }  // namespace so3
 }  // namespace dmoc

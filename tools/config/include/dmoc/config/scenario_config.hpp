@@ -9,9 +9,9 @@
 
 #include "dmoc/config/vehicle_config.hpp"
 #include "dmoc/core/continuous_dynamics.hpp"
-#include "dmoc/planner/distance_field.hpp"
-#include "dmoc/planner/global_guide.hpp"
-#include "dmoc/planner/problem.hpp"
+#include "dmoc/planner/guide/global_guide.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/problem/problem.hpp"
 
 namespace octomap {
 class OcTree;
@@ -57,6 +57,10 @@ struct LoadOptions {
   /// mid-flight plans again sooner with it (the canyon: ~0.9 s to build, ~0.1 s to read).
   std::string map_cache;
 };
+
+/// Where a user's built maps are cached by default: $XDG_CACHE_HOME/dmoc/maps, else
+/// $HOME/.cache/dmoc/maps; empty when neither variable is set (no cache).
+std::string default_map_cache();
 
 /// directory: where relative paths (the vehicle file) are resolved.
 LoadResult parse_scenario(const std::string& yaml_text, const std::string& source,

@@ -11,7 +11,7 @@
 #include "dmoc/goal_t.hpp"
 #include "dmoc/map_update_t.hpp"
 #include "dmoc/plan_t.hpp"
-#include "dmoc/planner/problem.hpp"
+#include "dmoc/planner/problem/problem.hpp"
 #include "dmoc/planner_status_t.hpp"
 #include "dmoc/vehicle_state_t.hpp"
 

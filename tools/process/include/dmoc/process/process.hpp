@@ -77,6 +77,11 @@ class CommandLine {
   void positionals(const std::string& name, std::vector<double>& values, const std::string& help,
                    int min, int max);
 
+  /// --name x,y[,z...]: min_count..max_count finite numbers (commas or spaces); anything
+  /// else is a usage error. `values` keeps its contents when the option is absent.
+  void numbers(const std::string& name, std::vector<double>& values, const std::string& help,
+               int min_count, int max_count);
+
   /// --lcm-url URL (empty: LCM's default, or $LCM_DEFAULT_URL).
   void bus(std::string& url);
   /// --state-channel, --goal-channel, ... for the channels in `which`.
@@ -89,6 +94,11 @@ class CommandLine {
  private:
   std::unique_ptr<CLI::App> app_;
 };
+
+/// A vector written "x,y,z" (commas or spaces): true when `text` holds min_count..max_count
+/// finite numbers and nothing else, which then fill `values`.
+bool parse_numbers(const std::string& text, std::vector<double>& values, int min_count,
+                   int max_count);
 
 /// LCM's utime: microseconds since the epoch, on the system clock.
 std::int64_t wall_utime();

@@ -11,7 +11,7 @@
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/messages/messages.hpp"
-#include "dmoc/planner/receding_horizon.hpp"
+#include "dmoc/planner/horizon/receding_horizon.hpp"
 
 namespace dmoc::service {
 
@@ -74,6 +74,11 @@ struct ServiceOptions {
     /// Reported controls may exceed the vehicle's bounds by this fraction of each range.
     double control_margin = 0.1;
   } envelope;
+
+  /// Empty when every field (the horizon's included) is in range; else the first that is
+  /// not, with its range. PlannerService checks it: with options that fail it, every cycle
+  /// publishes a status with the message and no plan.
+  std::string validate() const;
 };
 
 /// The options dmoc-planner --lockstep runs with: no wall-clock deadlines (iteration caps
@@ -135,6 +140,7 @@ class PlannerService {
   std::string outside_envelope(const ContinuousState& state, const vehicle_state_t& message) const;
 
   ServiceOptions options_;
+  std::string options_error_;
   config::Scenario& scenario_;
   ServiceOutput output_;
   std::unique_ptr<planner::RecedingHorizonPlanner> planner_;

@@ -33,9 +33,6 @@ TrackingReference plan_reference(const HelicopterParameters& nominal, const plan
 TrackingReference hold_reference(const HelicopterParameters& nominal, const Vector3& p, double yaw,
                                  const Vector3& disturbance);
 
-/// Heading of R: the yaw of its body x axis in the world x-y plane.
-double heading(const Matrix3& R);
-
 /// Blade angles and tail thrust that give the body torque tau at collective u_c > 0: the
 /// inverse of F_Omega of section III-A, each value clamped to its bound. Returns false
 /// (alpha zero, u_psi from the yaw torque) when u_c is too small to make roll or pitch

@@ -1,0 +1,647 @@
+#include "dmoc/planner/horizon/receding_horizon.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <Eigen/Geometry>
+
+#include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/core/option_check.hpp"
+#include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/problem/reintegrate.hpp"
+#include "receding_horizon_detail.hpp"
+
+namespace dmoc::planner {
+
+const char* to_string(PlanSource source) {
+  switch (source) {
+    case PlanSource::new_plan:
+      return "new plan";
+    case PlanSource::previous_shifted:
+      return "previous plan, shifted";
+    case PlanSource::hover:
+      return "hover";
+    case PlanSource::none:
+      return "none";
+  }
+  return "unknown";
+}
+
+const char* to_string(WindowMode mode) {
+  return mode == WindowMode::real_time ? "real_time" : "converged";
+}
+
+bool parse_window_mode(const char* text, WindowMode& mode) {
+  if (std::strcmp(text, "real_time") == 0 || std::strcmp(text, "rti") == 0) {
+    mode = WindowMode::real_time;
+    return true;
+  }
+  if (std::strcmp(text, "converged") == 0) {
+    mode = WindowMode::converged;
+    return true;
+  }
+  return false;
+}
+
+namespace detail {
+
+ProblemDefinition with_structure(ProblemDefinition base, int N, double clearance_margin) {
+  base.N = N;
+  // Cayley DMOC whatever the scenario says: the real-time steps re-integrate (10)-(17).
+  base.transcription = Transcription::cayley_dmoc;
+  base.terrain.safety_distance += clearance_margin;
+  base.boundary.terminal_rotation = TerminalRotation::yaw_only;
+  base.boundary.exact_initial_velocity = true;  // the measured state's velocities
+  base.boundary.exact_final_velocity = true;    // the full plan's, where a window ends
+  return base;
+}
+
+// A window: a fixed duration held by an equality row (a fixed-time problem, well posed at
+// any distance to go), the initial controls held at those applied, rates damped.
+ProblemDefinition window_structure(const ProblemDefinition& base,
+                                   const RecedingHorizonOptions& options) {
+  ProblemDefinition window = with_structure(base, options.horizon_N, options.clearance_margin);
+  window.boundary.fix_initial_controls = true;
+  window.duration = options.window;
+  window.hold_duration = true;
+  window.weights.w_Omega = options.rate_weight;
+  if (window.tilt_max > 0.0) window.tilt_max += options.tilt_margin;
+  if (window.speed_max > 0.0) window.speed_max *= 1.0 + options.speed_margin;
+  return window;
+}
+
+// The initial knot is fixed by the measurement: a vehicle that drifted above the ceiling
+// or out of the corridor, or tilted past the tilt bound, or flies faster than the speed
+// bound (those rows hold at every knot or segment),
+// would make every problem infeasible. They are widened to contain it, with a margin, for
+// this solve; the terrain, checked exactly before anything is flown, is what keeps the
+// vehicle safe.
+void admit_initial_position(ProblemDefinition& problem) {
+  const Vector3& p = problem.boundary.p_initial;
+  constexpr double margin = 0.5;
+  const Matrix3& R = problem.boundary.R_initial;
+  if (problem.tilt_max > 0.0 && R.allFinite()) {
+    constexpr double tilt_margin = 0.05;  // rad
+    const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
+    if (tilt > problem.tilt_max - tilt_margin)
+      problem.tilt_max = std::min(tilt + tilt_margin, M_PI - 1e-3);
+  }
+  if (!p.allFinite()) return;
+  // A vehicle faster than the speed bound slows down over the first segments.
+  const double speed = problem.boundary.velocity_initial.norm();
+  if (problem.speed_max > 0.0 && std::isfinite(speed) && speed > 0.95 * problem.speed_max)
+    problem.speed_max = 1.05 * speed + 0.5;
+  if (std::isfinite(problem.ceiling)) problem.ceiling = std::max(problem.ceiling, p.z() + margin);
+  auto& c = problem.corridor;
+  if (c.enabled) {
+    c.x_min = std::min(c.x_min, p.x() - margin);
+    c.x_max = std::max(c.x_max, p.x() + margin);
+    c.y_min = std::min(c.y_min, p.y() - margin);
+    c.y_max = std::max(c.y_max, p.y() + margin);
+  }
+}
+
+// The same for the terrain: a gust or a tracking error can put the vehicle inside d_s,
+// and the terrain rows at the fixed initial knot are then infeasible. d_s is lowered at
+// knot 0 to the clearance the vehicle has, less a slack for the measurement to come and
+// for stopping a motion towards the terrain (at most 0.4 of that clearance), and ramps
+// back over the first quarter of the knots: each plan regains d_s.
+void admit_initial_clearance(ProblemDefinition& problem) {
+  TerrainClearance& terrain = problem.terrain;
+  terrain.shortfall = 0.0;
+  const BoundaryConditions& b = problem.boundary;
+  if (!terrain.enabled() || !b.p_initial.allFinite() || !b.R_initial.allFinite() ||
+      !b.velocity_initial.allFinite()) {
+    return;
+  }
+  const BodyGeometry& body = problem.vehicle.body;
+  double clearance = std::numeric_limits<double>::infinity(), approach = 0.0;
+  for (int j = 0; j < body.sphere_count; ++j) {
+    const Vector3 centre = b.p_initial + b.R_initial * body.spheres[j].center;
+    Vector3 gradient;
+    const double c = terrain.field->distance(centre, &gradient) - body.spheres[j].radius;
+    if (c < clearance) {
+      clearance = c;
+      approach = std::max(0.0, -gradient.dot(b.velocity_initial));  // m/s towards the terrain
+    }
+  }
+  if (!std::isfinite(clearance) || clearance >= terrain.safety_distance) return;
+  constexpr double braking = 2.0;  // m/s^2 the plan may take to stop the approach
+  const double slack =
+      std::min(0.05 + approach * approach / (2.0 * braking), 0.4 * std::max(clearance, 0.0));
+  terrain.shortfall = terrain.safety_distance - (clearance - slack);
+}
+
+}  // namespace detail
+
+using namespace detail;
+
+std::string RecedingHorizonStructure::validate() const {
+  return OptionCheck("RecedingHorizonOptions")
+      .range("full_N", full_N, 2, 4096)
+      .range("horizon_N", horizon_N, 2, 4096)
+      .above("window", window, 0.0, 1e4)
+      .message();
+}
+
+std::string RecedingHorizonTuning::validate() const {
+  constexpr double inf = OptionCheck::infinity;
+  return OptionCheck("RecedingHorizonOptions")
+      .range("latency", latency, 0.0, 10.0)
+      .above("replan_deadline", replan_deadline, 0.0, inf)
+      .above("first_window_deadline", first_window_deadline, 0.0, inf)
+      .above("full_deadline", full_deadline, 0.0, inf)
+      .nested("defect", defect.validate())
+      .range("disturbance_time_constant", disturbance_time_constant, 0.0)
+      .range("disturbance_max", disturbance_max, 0.0, 10.0)
+      .range("plan_start_position_tolerance", plan_start_position_tolerance, 0.0)
+      .range("plan_start_velocity_tolerance", plan_start_velocity_tolerance, 0.0)
+      .range("full_lead", full_lead, 0.0, 60.0)
+      .range("goal_integral_gain", goal_integral_gain, 0.0)
+      .range("goal_integral_radius", goal_integral_radius, 0.0)
+      .range("goal_integral_speed", goal_integral_speed, 0.0)
+      .range("goal_integral_limit", goal_integral_limit, 0.0)
+      .range("rate_weight", rate_weight, 0.0)
+      .range("tilt_margin", tilt_margin, 0.0, 1.5)
+      .range("speed_margin", speed_margin, 0.0, 10.0)
+      .above("window_dual_tolerance", window_dual_tolerance, 0.0)
+      .above("window_mu", window_mu, 0.0)
+      .above("refine_mu", refine_mu, 0.0)
+      .above("real_time_mu", real_time_mu, 0.0)
+      .above("window_complementarity_tolerance", window_complementarity_tolerance, 0.0)
+      .range("clearance_margin", clearance_margin, 0.0, 100.0)
+      .range("reference_clearance_margin", reference_clearance_margin, 0.0, 100.0)
+      .range("elastic_penalty", elastic_penalty, -inf)
+      .range("elastic_quadratic", elastic_quadratic, 0.0)
+      .range("prepared_time_tolerance", prepared_time_tolerance, 0.0)
+      .above("terminal_tolerance", terminal_tolerance, 0.0, inf)
+      .nested("guide", guide.validate())
+      .message();
+}
+
+std::string RecedingHorizonOptions::validate() const {
+  const std::string structure = RecedingHorizonStructure::validate();
+  return structure.empty() ? RecedingHorizonTuning::validate() : structure;
+}
+
+RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
+                                               const RecedingHorizonOptions& options)
+    : base_(base),
+      options_error_(options.validate()),
+      options_(options_error_.empty() ? options : RecedingHorizonOptions{}),
+      full_(options_.refine_full_plans ? 2 * options_.full_N : options_.full_N),
+      plan_(std::max(full_.capacity(), options_.horizon_N)),
+      candidate_(options_.horizon_N),
+      previous_(std::max(full_.capacity(), options_.horizon_N)),
+      iterate_(options_.horizon_N),
+      next_iterate_(options_.horizon_N) {
+  SolverOptions full_options;
+  full_options.deadline_seconds = options_.full_deadline;
+  full_solver_ = std::make_unique<CoarseToFineSolver>(
+      with_structure(base, options_.full_N,
+                     options_.clearance_margin + options_.reference_clearance_margin),
+      full_options, 16, 1e-2, options_.refine_full_plans);
+  SolverOptions window_options;
+  window_options.deadline_seconds = options_.replan_deadline;
+  window_options.max_iterations = 50;
+  window_options.mu_warm = options_.window_mu;
+  window_options.dual_tolerance = options_.window_dual_tolerance;
+  window_options.complementarity_tolerance = options_.window_complementarity_tolerance;
+  window_options.elastic_penalty = options_.elastic_penalty;
+  window_options.elastic_quadratic = options_.elastic_quadratic;
+  window_problem_ = window_structure(base, options_);
+  window_solver_ = std::make_unique<InteriorPointSolver>(window_problem_, window_options);
+  window_good_.resize(window_solver_->nlp().variable_count(),
+                      window_solver_->nlp().equality_count(),
+                      window_solver_->nlp().inequality_count());
+}
+
+void RecedingHorizonPlanner::boundary_from_state(const ContinuousState& state, double dt,
+                                                 BoundaryConditions& b) const {
+  // Advance by dt (the latency) along the current velocities: the plan starts when it lands.
+  b.R_initial = state.R * so3::exp(dt * state.Omega);
+  b.p_initial = state.p + dt * state.v;
+  b.Omega_initial = state.Omega;
+  b.velocity_initial = state.v;
+}
+
+void RecedingHorizonPlanner::set_applied_controls(const Vector2& u, const Vector2& alpha,
+                                                  bool tracking) {
+  applied_u_ = u;
+  applied_alpha_ = alpha;
+  has_applied_ = u.allFinite() && alpha.allFinite();
+  applied_tracking_ = tracking;
+}
+
+Vector3 RecedingHorizonPlanner::model_force() const {
+  // Both parts are bounded; their sum is what every solve's model adds to gravity.
+  return disturbance_;
+}
+
+void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
+  // m (v - v_last) / dt = mean applied force + f_g + disturbance (translation only), the
+  // applied force being what the vehicle reports, or else the plan's at that time.
+  const HelicopterParameters& vehicle = base_.vehicle;
+  const bool reported = has_applied_;
+  has_applied_ = false;                                      // belongs to this state only
+  if (!state.v.allFinite() || !state.R.allFinite()) return;  // forgotten, not stored
+  Vector3 force;
+  const double dt = t - last_time_;
+  const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
+  if (reported) {
+    force = state.R * (F_V(applied_alpha_) * applied_u_);
+  } else if (has_plan_) {
+    const Knot commanded = sample(plan_, t - plan_start_);
+    force = state.R * (F_V(commanded.alpha) * commanded.u);
+  } else {
+    force = state.R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
+  }
+  const double tau = options_.disturbance_time_constant;
+  // Integral action at the goal, from the second measurement on. A tracking vehicle needs
+  // it too: it tracks the window exactly, and a window at rest at the goal puts off the
+  // last few decimetres to its end, cycle after cycle (0.22 m held below the goal without).
+  const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
+                        (state.p - goal_).norm() < options_.goal_integral_radius &&
+                        state.v.norm() < options_.goal_integral_speed;
+  if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
+    goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);
+    const double norm = goal_correction_.norm();
+    if (norm > options_.goal_integral_limit)
+      goal_correction_ *= options_.goal_integral_limit / norm;
+  }
+  if (tau > 0.0 && has_last_ && dt > 0.0 && dt < 0.5) {
+    const Vector3 raw = vehicle.m * (state.v - last_velocity_) / dt - 0.5 * (last_force_ + force) -
+                        gravity_force(vehicle);
+    // A measurement implying more than 10 g of unexplained force is an outlier: it is
+    // forgotten (neither filtered nor kept as the previous one), so the estimate stays
+    // finite and bounded whatever a state says.
+    if (!(raw.norm() <= 10.0 * vehicle.m * vehicle.g)) return;
+    disturbance_ += (dt / (tau + dt)) * (raw - disturbance_);
+    if (disturbance_.norm() > limit) disturbance_ *= limit / disturbance_.norm();
+  }
+  last_velocity_ = state.v;
+  last_force_ = force;
+  last_time_ = t;
+  has_last_ = true;
+}
+
+ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
+                                              const ContinuousState& state, double t,
+                                              double arrival) {
+  ReplanResult result;
+  if (!options_error_.empty()) {
+    result.reason = options_error_.c_str();
+    hover_plan(state, t, result);
+    return result;
+  }
+  observe(state, t);
+  // Nothing of the goal is kept until its plan is: a refused goal leaves no goal at all
+  // (windows aim at none), and goal() the last accepted one.
+  if (!p.allFinite() || !std::isfinite(yaw)) {
+    result.reason = "the goal's position or heading is not finite";
+    has_goal_ = false;
+    fall_back(state, t, result);
+    return result;
+  }
+  ProblemDefinition problem = with_structure(
+      base_, options_.full_N, options_.clearance_margin + options_.reference_clearance_margin);
+  problem.vehicle.external_force = model_force();
+  // Rates damped as in the windows: undamped, minimum effort lets the body rates swing by
+  // several rad/s, and windows end on those rates.
+  problem.weights.w_Omega = options_.rate_weight;
+  // Made ahead for a tracking vehicle close to its plan: it flies that plan while this one
+  // is solved, and this one starts from it, lead later (no jump where it takes over).
+  const double lead = std::max(options_.full_lead, options_.latency);
+  ContinuousState ahead;
+  const bool made_ahead = plan_state(state, t, lead, ahead);
+  if (made_ahead) {
+    problem.boundary.R_initial = ahead.R;
+    problem.boundary.p_initial = ahead.p;
+    problem.boundary.Omega_initial = ahead.Omega;
+    problem.boundary.velocity_initial = ahead.v;
+  } else {
+    boundary_from_state(state, options_.latency, problem.boundary);
+    // From a moving measured state (not from rest): the windows' tilt bound.
+    if (problem.tilt_max > 0.0 && state.v.norm() > 1.0) problem.tilt_max += options_.tilt_margin;
+    if (problem.speed_max > 0.0 && state.v.norm() > 1.0)
+      problem.speed_max *= 1.0 + options_.speed_margin;
+  }
+  const double start = t + (made_ahead ? lead : options_.latency);
+  // The scenario's route guess belongs to the scenario's goal; other goals start from the
+  // guide's route, or from the straight line timed at a moderate speed.
+  const bool scenario_route =
+      (p - base_.boundary.p_final).norm() <= 1.0 && base_.guess.waypoint_count > 0;
+  if (!scenario_route) {
+    problem.guess.waypoint_count = 0;
+    problem.guess.acceleration = 0.0;
+    problem.guess.duration = std::max(2.0, (p - problem.boundary.p_initial).norm() / 4.0);
+  }
+  problem.boundary.p_final = p;
+  problem.boundary.yaw_final = yaw;
+  problem.boundary.Omega_final.setZero();
+  problem.boundary.velocity_final.setZero();
+  admit_initial_position(problem);
+  admit_initial_clearance(problem);
+  if (!scenario_route && options_.use_guide) result.guide = plan_guide(problem, options_.guide);
+  // The arrival counts from t; the plan starts later.
+  const double duration = arrival > 0.0 ? arrival - (start - t - options_.latency) : 0.0;
+  problem.duration = duration;
+  if (arrival > 0.0 &&
+      !(duration / options_.full_N >= base_.h_min && duration / options_.full_N <= base_.h_max)) {
+    result.reason = "arrival time outside what the h range allows";
+    has_goal_ = false;
+    fall_back(state, t, result);
+    return result;
+  }
+  if (full_solver_->update_problem(problem) != Status::ok) {
+    result.reason = "goal problem is invalid or has the wrong structure";
+    has_goal_ = false;
+    fall_back(state, t, result);
+    return result;
+  }
+  const auto solve_start = std::chrono::steady_clock::now();
+  result.summary = full_solver_->solve(full_).final;
+  if (result.summary.status != SolveStatus::converged) {
+    result.reason = "full plan to the goal failed";
+    has_goal_ = false;
+    fall_back(state, t, result);
+    return result;
+  }
+  // The continuous-time defect check (issue 11): a plan that flies off its knots between
+  // them is solved again at 2 N, in what is left of the deadline.
+  result.defect = check_defects(problem.vehicle, full_, options_.defect);
+  if (options_.refine_full_plans && result.defect.status == Status::ok && !result.defect.ok) {
+    const double left =
+        options_.full_deadline -
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+    if (left > 0.0) {
+      const SolveSummary refined = full_solver_->refine(full_, left);
+      result.summary.iterations += refined.iterations;
+      result.summary.solve_ms += refined.solve_ms;
+      result.refined = refined.status == SolveStatus::converged;
+      if (result.refined) {
+        const int iterations = result.summary.iterations;
+        const double milliseconds = result.summary.solve_ms;
+        result.summary = refined;
+        result.summary.iterations = iterations;
+        result.summary.solve_ms = milliseconds;
+        result.defect = check_defects(problem.vehicle, full_, options_.defect);
+      }
+    }
+  }
+  has_goal_ = true;
+  goal_ = p;
+  goal_yaw_ = yaw;
+  goal_correction_.setZero();
+  prepared_ = false;
+  full_start_ = start;
+  keep_previous();
+  plan_.assign(full_);
+  has_iterate_ = false;
+  plan_force_ = problem.vehicle.external_force;
+  plan_start_ = full_start_;
+  has_plan_ = true;
+  origin_ = Origin::full;
+  result.source = PlanSource::new_plan;
+  result.start_time = plan_start_;
+  return result;
+}
+
+ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double t,
+                                            Recovery recovery) {
+  observe(state, t);
+  if (!has_goal_) {
+    ReplanResult result;
+    result.reason = options_error_.empty() ? "no goal" : options_error_.c_str();
+    hover_plan(state, t, result);
+    return result;
+  }
+  const bool scratch = recovery == Recovery::from_full_plan || origin_ == Origin::hover;
+  // A tracking vehicle close to its plan is replanned from the plan (the observation
+  // above is of the measured state).
+  const ContinuousState start = scratch ? state : replan_start(state, t);
+  // Real-time steps continue a window solution. The first window after a full plan (another
+  // resolution) and recovery from scratch are solved to convergence (bounded by the
+  // deadline): one step from there is not a plan worth flying.
+  if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == Origin::window &&
+      recovery == Recovery::none) {
+    return replan_real_time(start, t);
+  }
+  prepared_ = false;
+  // Recovering, the SQP iterate of the failed steps is not trusted: the plan flown is.
+  if (recovery == Recovery::converged) has_iterate_ = false;
+  return replan_converged(start, t, scratch, recovery != Recovery::none);
+}
+
+ContinuousState RecedingHorizonPlanner::replan_start(const ContinuousState& state, double t) const {
+  ContinuousState planned;
+  return plan_state(state, t, 0.0, planned) ? planned : state;
+}
+
+bool RecedingHorizonPlanner::plan_state(const ContinuousState& state, double t, double ahead,
+                                        ContinuousState& planned) const {
+  if (!applied_tracking_ || !has_plan_ || origin_ == Origin::hover) return false;
+  if (!(options_.plan_start_position_tolerance > 0.0)) return false;
+  const double along = t - plan_start_;
+  if (!(along >= 0.0 && along + ahead <= plan_.duration())) return false;
+  HelicopterParameters vehicle = base_.vehicle;
+  vehicle.external_force = plan_force_;
+  const ContinuousState now = state_at(vehicle, plan_, along);
+  const bool close = (now.p - state.p).norm() <= options_.plan_start_position_tolerance &&
+                     (now.v - state.v).norm() <= options_.plan_start_velocity_tolerance;
+  if (!close) return false;
+  planned = ahead > 0.0 ? state_at(vehicle, plan_, along + ahead) : now;
+  return planned.R.allFinite() && planned.p.allFinite() && planned.v.allFinite() &&
+         planned.Omega.allFinite();
+}
+
+bool RecedingHorizonPlanner::plan_pending(double t) const {
+  return has_plan_ && plan_start_ > t + options_.latency + 1e-9;
+}
+
+ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& state, double t,
+                                                      bool scratch, bool recovering) {
+  ReplanResult result;
+  const double start = t + options_.latency;
+  Status status = Status::ok;
+  const double mu = build_window(start, scratch, &state, t, status);
+  if (status != Status::ok) {
+    result.reason = "window problem has the wrong structure";
+    hover_plan(state, t, result);
+    return result;
+  }
+  const bool long_deadline = scratch || recovering || origin_ == Origin::full;
+  result.summary = window_solver_->solve(
+      candidate_, WarmStart{mu, long_deadline ? options_.first_window_deadline : -1.0});
+  // A window stopped by its deadline or cap on a feasible iterate is flown (dynamically
+  // exact, not optimal) rather than a shifted plan the vehicle has already left.
+  if (usable(result.summary, AcceptancePolicy::feasible_when_late)) {
+    if (result.summary.status != SolveStatus::converged &&
+        result.summary.status != SolveStatus::acceptable) {
+      result.reason = "feasible, not optimal (deadline or iteration cap)";
+    }
+    adopt_candidate(start, result);
+    return result;
+  }
+  result.reason = to_string(result.summary.status);
+  fall_back(state, t, result);
+  return result;
+}
+
+SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
+  prepared_ = false;
+  preparation_failure_ = "no real-time window to prepare";
+  if (options_.window_mode != WindowMode::real_time || !has_goal_ || origin_ != Origin::window) {
+    return SolveSummary{};
+  }
+  const double start = t_next + options_.latency;
+  Status status = Status::ok;
+  build_window(start, false, nullptr, t_next, status);
+  preparation_failure_ = "the window could not be built";
+  if (status != Status::ok) return SolveSummary{};
+  const SolveSummary summary = window_solver_->prepare(candidate_, options_.real_time_mu);
+  prepared_ = summary.status == SolveStatus::real_time_step;
+  preparation_failure_ = summary.evaluation_status != Status::ok
+                             ? to_string(summary.evaluation_status)
+                             : to_string(summary.status);
+  prepared_start_ = start;
+  return summary;
+}
+
+ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& state, double t) {
+  ReplanResult result;
+  const double wanted = t + options_.latency;
+  result.prepared = prepared_ && prepared_start_ >= t &&
+                    std::abs(prepared_start_ - wanted) <= options_.prepared_time_tolerance;
+  if (!result.prepared) prepare(t);  // late or unprepared: the preparation joins this replan
+  if (!prepared_) {
+    result.reason = preparation_failure_;  // why the preparation failed
+    fall_back(state, t, result);
+    return result;
+  }
+  const double start = prepared_start_;
+  prepared_ = false;
+  BoundaryConditions measured;
+  boundary_from_state(state, start - t, measured);
+  result.summary = window_solver_->feedback(measured, candidate_);
+  if (!usable(result.summary, AcceptancePolicy::real_time)) {
+    result.reason = to_string(result.summary.status);
+    fall_back(state, t, result);
+    return result;
+  }
+  next_iterate_.assign(candidate_);
+  // The plan flown is the step's controls re-integrated from the measured state: exact.
+  window_problem_.boundary.R_initial = measured.R_initial;
+  window_problem_.boundary.p_initial = measured.p_initial;
+  window_problem_.boundary.Omega_initial = measured.Omega_initial;
+  window_problem_.boundary.velocity_initial = measured.velocity_initial;
+  // The held initial controls exactly (a QP cut by its iteration cap holds its linear rows
+  // only in part): plans stay continuous in the controls.
+  candidate_.knots[0].u = window_problem_.boundary.u_initial;
+  candidate_.knots[0].alpha = window_problem_.boundary.alpha_initial;
+  SimulationReport report;
+  const Status integrated = reintegrate(window_problem_, candidate_, &report);
+  result.dynamics_residual = report.max_newton_residual;
+  result.terminal_miss =
+      (candidate_.knots[candidate_.N].p - window_problem_.boundary.p_final).norm();
+  if (integrated != Status::ok || !(result.terminal_miss <= options_.terminal_tolerance)) {
+    result.reason = integrated != Status::ok ? "re-integration failed"
+                                             : "re-integrated plan misses the window's end";
+    fall_back(state, t, result);
+    return result;
+  }
+  adopt_candidate(start, result, &next_iterate_);
+  return result;
+}
+
+void RecedingHorizonPlanner::adopt_candidate(double start, ReplanResult& result,
+                                             const Trajectory* iterate) {
+  keep_previous();
+  plan_.assign(candidate_);
+  has_iterate_ = iterate != nullptr;
+  if (iterate) iterate_.assign(*iterate);
+  plan_force_ = window_problem_.vehicle.external_force;
+  plan_start_ = start;
+  origin_ = Origin::window;
+  window_good_.copy_from(window_solver_->multipliers());  // same sizes: no allocation
+  result.source = PlanSource::new_plan;
+  result.start_time = plan_start_;
+}
+
+void RecedingHorizonPlanner::fall_back(const ContinuousState& state, double t,
+                                       ReplanResult& result) {
+  const double start = t + options_.latency;
+  if (has_plan_ && start - plan_start_ < plan_.duration()) {
+    result.source = PlanSource::previous_shifted;  // keep flying the last plan in time
+    result.start_time = plan_start_;
+    return;
+  }
+  hover_plan(state, t, result);
+}
+
+void RecedingHorizonPlanner::keep_previous() {
+  has_previous_ = has_plan_;
+  if (!has_plan_) return;
+  previous_.assign(plan_);
+  previous_force_ = plan_force_;
+  previous_start_ = plan_start_;
+  previous_origin_ = origin_;
+}
+
+ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& state, double t,
+                                                     const char* reason) {
+  ReplanResult result;
+  result.reason = reason;
+  prepared_ = false;
+  const double start = t + options_.latency;
+  if (has_previous_ && start - previous_start_ < previous_.duration()) {
+    plan_.assign(previous_);
+    has_iterate_ = false;
+    plan_force_ = previous_force_;
+    plan_start_ = previous_start_;
+    origin_ = previous_origin_;
+    has_previous_ = false;
+    result.source = PlanSource::previous_shifted;
+    result.start_time = plan_start_;
+    return result;
+  }
+  hover_plan(state, t, result);
+  return result;
+}
+
+void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
+                                        ReplanResult& result) {
+  // Hold the current position and heading, level, at hover thrust (the state's own tilt,
+  // held, would accelerate the vehicle sideways: a vehicle braking hard, tracking this,
+  // was flown into the ground); after a hover, within 1 m of it, that hover's point (a
+  // run of fallbacks must not ratchet the vehicle away).
+  const bool keep =
+      origin_ == Origin::hover && has_plan_ && (state.p - plan_.knots[0].p).norm() < 1.0;
+  const Vector3 p = keep ? plan_.knots[0].p : state.p;
+  const Matrix3 R =
+      keep ? plan_.knots[0].R : Matrix3(Eigen::AngleAxisd(so3::heading(state.R), Vector3::UnitZ()));
+  const int N = options_.horizon_N;
+  plan_.N = N;
+  plan_.h = options_.window / N;
+  for (int k = 0; k <= N; ++k) {
+    Knot& knot = plan_.knots[k];
+    knot.R = R;
+    knot.p = p;
+    knot.u = Vector2(base_.vehicle.m * base_.vehicle.g, 0.0);
+    knot.alpha.setZero();
+    if (k < N) plan_.Omega[k].setZero();
+  }
+  plan_start_ = t + options_.latency;
+  plan_force_ = model_force();
+  has_plan_ = true;
+  origin_ = Origin::hover;
+  prepared_ = false;
+  has_iterate_ = false;
+  result.source = PlanSource::hover;
+  result.start_time = plan_start_;
+}
+
+}  // namespace dmoc::planner

@@ -1,0 +1,148 @@
+// The receding-horizon planner's windows (receding_horizon.hpp): the terminal condition
+// on the full plan, the initial guess and the warm start a window is built from.
+#include <algorithm>
+#include <cmath>
+
+#include "dmoc/core/forward_simulation.hpp"
+#include "dmoc/planner/horizon/receding_horizon.hpp"
+#include "dmoc/planner/refine/multiplier_resampling.hpp"
+#include "receding_horizon_detail.hpp"
+
+namespace dmoc::planner {
+
+using namespace detail;
+
+void RecedingHorizonPlanner::window_terminal(double start, ProblemDefinition& problem) const {
+  // A window ends on the full plan or, once the full plan ends inside it, at rest at the
+  // goal: the vehicle arrives and holds there.
+  const double along = start - full_start_;  // time along the full plan
+  const double window = options_.window;
+  if (full_.duration() - along <= window) {
+    problem.boundary.p_final = goal_ + goal_correction_;
+    problem.boundary.yaw_final = goal_yaw_;
+    problem.boundary.Omega_final.setZero();
+    problem.boundary.velocity_final.setZero();
+  } else {
+    // End on the full plan: its position, heading and velocities there.
+    const ContinuousState target = state_at(problem.vehicle, full_, along + window);
+    problem.boundary.p_final = target.p;
+    problem.boundary.yaw_final = so3::heading(target.R);
+    problem.boundary.Omega_final = target.Omega;
+    problem.boundary.velocity_final = target.v;
+  }
+}
+
+const Trajectory& RecedingHorizonPlanner::warm_reference(bool scratch) const {
+  // The real-time iterate is the SQP's own sequence (what contracts); plan_ is its exact
+  // re-integration, flown. They start together at plan_start_.
+  if (scratch) return full_;
+  return has_iterate_ ? iterate_ : plan_;
+}
+
+void RecedingHorizonPlanner::window_guess(double start, bool scratch, const Vector3& p_initial) {
+  // The current plan resampled over the new window. From scratch (or after a hover), the
+  // full plan is the reference instead, offset so that it starts at p_initial, the offset
+  // fading out over the window.
+  const Trajectory& reference = warm_reference(scratch);
+  const double reference_start = scratch ? full_start_ : plan_start_;
+  const double shift = std::max(start - reference_start, 0.0);
+  const int N = options_.horizon_N;
+  candidate_.N = N;
+  candidate_.h = options_.window / N;
+  // Past the end of the reference, the guess continues along the full plan, re-anchored
+  // at that end (a window's end matches the full plan only in p and yaw):
+  // g = g_end * (full(tau_end)^-1 full(tau)), so the last segments keep the full plan's
+  // body velocities.
+  const double end = reference.duration();
+  const Knot reference_end = sample(reference, end);
+  const Knot full_end = sample(full_, reference_start + end - full_start_);
+  const Vector3 offset = p_initial - sample(reference, shift).p;
+  for (int j = 0; j <= N; ++j) {
+    const double tau = shift + j * candidate_.h;  // time along the reference
+    Knot& knot = candidate_.knots[j];
+    if (tau <= end) {
+      knot = sample(reference, tau);
+    } else {
+      const Knot beyond = sample(full_, reference_start + tau - full_start_);
+      knot = beyond;
+      knot.R = reference_end.R * (full_end.R.transpose() * beyond.R);
+      knot.p = reference_end.p + (beyond.p - full_end.p);
+    }
+    if (scratch) knot.p += (1.0 - static_cast<double>(j) / N) * offset;
+  }
+  for (int j = 0; j < N; ++j) {
+    candidate_.Omega[j] =
+        so3::cay_inverse(candidate_.knots[j].R.transpose() * candidate_.knots[j + 1].R) /
+        candidate_.h;
+  }
+  // The knots past the reference's end are simulated with the discrete equations, its
+  // last controls held, so the appended stages hold (16), (17) instead of putting an
+  // impulse jump at the junction that only the last knot's controls could absorb.
+  const int first_beyond = static_cast<int>(std::floor((end - shift) / candidate_.h)) + 1;
+  StepResult step;
+  for (int j = std::max(first_beyond, 2); j <= N; ++j) {
+    Knot& knot = candidate_.knots[j];
+    knot.u = reference_end.u;
+    knot.alpha = reference_end.alpha;
+    if (forward_step<Cayley>(window_problem_.vehicle, candidate_.knots[j - 2],
+                             candidate_.knots[j - 1], knot.u, knot.alpha, candidate_.Omega[j - 2],
+                             candidate_.h, NewtonOptions{}, step) != Status::ok) {
+      break;  // keep the re-anchored guess
+    }
+    candidate_.Omega[j - 1] = step.Omega;
+    knot.R = step.R_next;
+    knot.p = step.p_next;
+  }
+}
+
+double RecedingHorizonPlanner::build_window(double start, bool scratch,
+                                            const ContinuousState* state, double t,
+                                            Status& status) {
+  ProblemDefinition& problem = window_problem_;
+  problem = window_structure(base_, options_);
+  problem.vehicle.external_force = model_force();
+  window_terminal(start, problem);
+  // Continuity: the plan starts with the controls the vehicle applies at its start.
+  const Knot applied = sample(plan_, start - plan_start_);
+  problem.boundary.u_initial = applied.u;
+  problem.boundary.alpha_initial = applied.alpha;
+  if (state) {
+    boundary_from_state(*state, start - t, problem.boundary);
+  } else {
+    // Predicted by the plan being flown (the feedback replaces it with the measurement).
+    HelicopterParameters vehicle = problem.vehicle;
+    vehicle.external_force = plan_force_;  // the model the flown plan was made with
+    const ContinuousState predicted = state_at(vehicle, plan_, std::max(start - plan_start_, 0.0));
+    problem.boundary.R_initial = applied.R;
+    problem.boundary.p_initial = applied.p;
+    problem.boundary.Omega_initial = predicted.Omega;
+    problem.boundary.velocity_initial = predicted.v;
+  }
+  admit_initial_position(problem);
+  admit_initial_clearance(problem);
+  status = window_solver_->update_problem(problem);
+  if (status != Status::ok) return 0.0;
+  window_guess(start, scratch, problem.boundary.p_initial);
+  Knot& first = candidate_.knots[0];
+  first.R = problem.boundary.R_initial;
+  first.p = problem.boundary.p_initial;
+  first.u = problem.boundary.u_initial;
+  first.alpha = problem.boundary.alpha_initial;
+  // Multipliers of whichever solve produced the reference.
+  const Trajectory& reference = warm_reference(scratch);
+  const double shift = std::max(start - (scratch ? full_start_ : plan_start_), 0.0);
+  const Origin reference_origin = scratch ? Origin::full : origin_;
+  if (reference_origin == Origin::window) {
+    resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, options_.window,
+                         window_solver_->nlp(), window_solver_->multipliers());
+  } else {
+    const InteriorPointSolver& full = full_solver_->plan_solver();
+    resample_multipliers(full.nlp(), full.multipliers(), reference, shift, options_.window,
+                         window_solver_->nlp(), window_solver_->multipliers());
+  }
+  // From the full plan (another resolution: close to, not on, the window's solution) the
+  // barrier starts higher, as a refined level of coarse-to-fine does.
+  return reference_origin == Origin::full ? options_.refine_mu : options_.window_mu;
+}
+
+}  // namespace dmoc::planner

@@ -1,0 +1,260 @@
+// The inequality rows of problem (18) (nlp.hpp): one walk over the inequality blocks of
+// the row description (constraint_rows.hpp), each family's value, Jacobian and Hessian
+// written side by side.
+#include <cmath>
+
+#include "dmoc/core/discrete_hessians.hpp"
+#include "dmoc/planner/transcription/clearance.hpp"
+#include "dmoc/planner/transcription/nlp.hpp"
+#include "nlp_detail.hpp"
+
+namespace dmoc::planner {
+
+using detail::floor_derivatives;
+using detail::FloorDerivatives;
+using detail::kE3;
+
+namespace {
+
+enum class Pass { values, jacobian, hessian };
+
+// One pass over the inequality rows: g (values), the Jacobian's rows (offset by the
+// equality count) or the Hessian weighted by their multipliers y (offset likewise).
+struct InequalityPass {
+  Pass pass;
+  const ProblemDefinition& P;
+  const VariableLayout& v;
+  const Trajectory& x;
+  std::span<double> g;
+  BlockWriter* w;
+  std::span<const double> y;
+  int offset;  // equality count
+  double multiplier(int row) const { return y[offset + row]; }
+};
+
+void sphere_rows(const RowBlock& b, InequalityPass& e) {
+  const Vector3& p = e.x.knots[b.index].p;
+  for (int j = 0; j < b.size; ++j) {
+    const SphereObstacle& sphere = e.P.spheres[j];
+    const Vector3 d = p - sphere.center;
+    const int row = b.row + j;
+    if (e.pass == Pass::values) {
+      e.g[row] = d.norm() - sphere.radius;
+    } else if (e.pass == Pass::jacobian) {
+      const double distance = d.norm();
+      e.w->block(e.offset + row, e.v.p(b.index),
+                 (distance > 0.0 ? Vector3(d / distance) : Vector3::UnitZ()).transpose());
+    } else {
+      const double distance = std::max(d.norm(), 1e-12);
+      const Vector3 n = d / distance;
+      e.w->symmetric(e.v.p(b.index), e.v.p(b.index),
+                     (e.multiplier(row) / distance) * (Matrix3::Identity() - n * n.transpose()));
+    }
+  }
+}
+
+void floor_row(const RowBlock& b, InequalityPass& e) {
+  const Vector3& p = e.x.knots[b.index].p;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = p.z() - e.P.floor.height(p.x(), p.y());
+    return;
+  }
+  const FloorDerivatives f = floor_derivatives(e.P.floor, p.x(), p.y());
+  if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.p(b.index),
+               Vector3(-f.gradient[0], -f.gradient[1], 1.0).transpose());
+  } else {
+    e.w->symmetric(e.v.p(b.index), e.v.p(b.index),
+                   Eigen::Matrix2d(-e.multiplier(b.row) * f.hessian));
+  }
+}
+
+void tilt_row(const RowBlock& b, InequalityPass& e) {
+  const Matrix3& R = e.x.knots[b.index].R;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = R(2, 2) - std::cos(e.P.tilt_max);
+    return;
+  }
+  const Vector3 mu = R.transpose() * kE3;
+  if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.delta(b.index), kE3.cross(mu).transpose());
+  } else {
+    e.w->symmetric(e.v.delta(b.index), e.v.delta(b.index),
+                   e.multiplier(b.row) * rotated_vector_hessian(mu, kE3));
+  }
+}
+
+void terrain_rows(const RowBlock& b, InequalityPass& e) {
+  const TerrainClearance& terrain = e.P.terrain;
+  const BodyGeometry& body = e.P.vehicle.body;
+  const Knot& knot = e.x.knots[b.index];
+  const int k = b.index;
+  ClearanceDerivatives clearance;
+  for (int j = 0; j < b.size; ++j) {
+    const int row = b.row + j;
+    knot_clearance(*terrain.field, knot.R, knot.p, body.spheres[j].center, body.spheres[j].radius,
+                   terrain.safety_at(k, e.P.N), e.pass == Pass::hessian, clearance);
+    if (e.pass == Pass::values) {
+      e.g[row] = clearance.value;
+    } else if (e.pass == Pass::jacobian) {
+      e.w->block(e.offset + row, e.v.delta(k), clearance.gradient.segment<3>(0).transpose());
+      e.w->block(e.offset + row, e.v.p(k), clearance.gradient.segment<3>(3).transpose());
+    } else {
+      const auto weighted = (e.multiplier(row) * clearance.hessian.topLeftCorner<6, 6>()).eval();
+      e.w->symmetric(e.v.delta(k), e.v.delta(k), weighted.topLeftCorner<3, 3>());
+      e.w->symmetric(e.v.delta(k), e.v.p(k), weighted.topRightCorner<3, 3>());
+      e.w->symmetric(e.v.p(k), e.v.p(k), weighted.bottomRightCorner<3, 3>());
+    }
+  }
+}
+
+void ceiling_row(const RowBlock& b, InequalityPass& e) {
+  if (e.pass == Pass::values) {
+    e.g[b.row] = e.P.ceiling - e.x.knots[b.index].p.z();
+  } else if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.p(b.index), Vector3(0.0, 0.0, -1.0).transpose());
+  }  // linear: no Hessian
+}
+
+void corridor_rows(const RowBlock& b, InequalityPass& e) {
+  const auto& c = e.P.corridor;
+  const Vector3& p = e.x.knots[b.index].p;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = p.x() - c.x_min;
+    e.g[b.row + 1] = c.x_max - p.x();
+    e.g[b.row + 2] = p.y() - c.y_min;
+    e.g[b.row + 3] = c.y_max - p.y();
+  } else if (e.pass == Pass::jacobian) {
+    const int row = e.offset + b.row, column = e.v.p(b.index);
+    e.w->scalar(row, column, 1.0);
+    e.w->scalar(row + 1, column, -1.0);
+    e.w->scalar(row + 2, column + 1, 1.0);
+    e.w->scalar(row + 3, column + 1, -1.0);
+  }  // linear: no Hessian
+}
+
+void rate_row(const RowBlock& b, InequalityPass& e) {
+  const Vector3& Omega = e.x.Omega[b.index];
+  if (e.pass == Pass::values) {
+    e.g[b.row] = e.P.Omega_max * e.P.Omega_max - Omega.squaredNorm();
+  } else if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.Omega(b.index), (-2.0 * Omega).transpose());
+  } else {
+    e.w->symmetric(e.v.Omega(b.index), e.v.Omega(b.index),
+                   (-2.0 * e.multiplier(b.row)) * Matrix3::Identity());
+  }
+}
+
+void speed_row(const RowBlock& b, InequalityPass& e) {
+  const int k = b.index;
+  const Vector3 d = e.x.knots[k + 1].p - e.x.knots[k].p;
+  const double v2 = e.P.speed_max * e.P.speed_max;
+  if (e.pass == Pass::values) {
+    e.g[b.row] = v2 * e.x.h * e.x.h - d.squaredNorm();
+  } else if (e.pass == Pass::jacobian) {
+    const int row = e.offset + b.row;
+    e.w->block(row, e.v.p(k + 1), (-2.0 * d).transpose());
+    e.w->block(row, e.v.p(k), (2.0 * d).transpose());
+    e.w->scalar(row, e.v.h(), 2.0 * v2 * e.x.h);
+  } else {
+    const double y = e.multiplier(b.row);
+    const Matrix3 I = Matrix3::Identity();
+    e.w->symmetric(e.v.p(k), e.v.p(k), Matrix3(-2.0 * y * I));
+    e.w->symmetric(e.v.p(k + 1), e.v.p(k + 1), Matrix3(-2.0 * y * I));
+    e.w->symmetric(e.v.p(k), e.v.p(k + 1), Matrix3(2.0 * y * I));
+    e.w->symmetric(e.v.h(), e.v.h(), Eigen::Matrix<double, 1, 1>(2.0 * y * v2));
+  }
+}
+
+void midpoint_terrain_rows(const RowBlock& b, InequalityPass& e) {
+  const TerrainClearance& terrain = e.P.terrain;
+  const BodyGeometry& body = e.P.vehicle.body;
+  const VariableLayout& v = e.v;
+  const int k = b.index;
+  const Knot& a = e.x.knots[k];
+  const Knot& next = e.x.knots[k + 1];
+  ClearanceDerivatives clearance;
+  for (int j = 0; j < b.size; ++j) {
+    const int row = b.row + j;
+    midpoint_clearance(*terrain.field, a.R, a.p, next.p, e.x.Omega[k], e.x.h,
+                       body.spheres[j].center, body.spheres[j].radius,
+                       terrain.safety_at(k + 0.5, e.P.N), e.pass == Pass::hessian, clearance);
+    if (e.pass == Pass::values) {
+      e.g[row] = clearance.value;
+    } else if (e.pass == Pass::jacobian) {
+      const auto& gradient = clearance.gradient;
+      const int r = e.offset + row;
+      e.w->block(r, v.delta(k), gradient.segment<3>(0).transpose());
+      e.w->block(r, v.p(k), gradient.segment<3>(3).transpose());
+      e.w->block(r, v.p(k + 1), gradient.segment<3>(6).transpose());
+      e.w->block(r, v.Omega(k), gradient.segment<3>(9).transpose());
+      e.w->scalar(r, v.h(), gradient[12]);
+    } else {
+      const std::array<int, 5> offset = {v.delta(k), v.p(k), v.p(k + 1), v.Omega(k), v.h()};
+      const std::array<int, 5> start = {0, 3, 6, 9, 12}, size = {3, 3, 3, 3, 1};
+      const Eigen::Matrix<double, 13, 13> weighted = e.multiplier(row) * clearance.hessian;
+      for (int first = 0; first < 5; ++first) {
+        for (int second = first; second < 5; ++second) {
+          e.w->symmetric(offset[first], offset[second],
+                         weighted.block(start[first], start[second], size[first], size[second]));
+        }
+      }
+    }
+  }
+}
+
+void walk(const ConstraintRows& rows, InequalityPass& e) {
+  for (const RowBlock& b : rows.inequalities()) {
+    switch (b.family) {
+      case RowFamily::spheres:
+        sphere_rows(b, e);
+        break;
+      case RowFamily::floor:
+        floor_row(b, e);
+        break;
+      case RowFamily::tilt:
+        tilt_row(b, e);
+        break;
+      case RowFamily::terrain:
+        terrain_rows(b, e);
+        break;
+      case RowFamily::ceiling:
+        ceiling_row(b, e);
+        break;
+      case RowFamily::corridor:
+        corridor_rows(b, e);
+        break;
+      case RowFamily::rate:
+        rate_row(b, e);
+        break;
+      case RowFamily::speed:
+        speed_row(b, e);
+        break;
+      case RowFamily::midpoint_terrain:
+        midpoint_terrain_rows(b, e);
+        break;
+      default:
+        break;  // equality families are not in this list
+    }
+  }
+}
+
+}  // namespace
+
+void TrajectoryNlp::write_inequality_values(const Trajectory& x, std::span<double> g) const {
+  InequalityPass e{Pass::values, problem_, variables_, x, g, nullptr, {}, 0};
+  walk(rows_, e);
+}
+
+void TrajectoryNlp::write_inequality_jacobian(const Trajectory& x, BlockWriter& w) const {
+  InequalityPass e{Pass::jacobian, problem_, variables_, x, {}, &w, {}, equality_count()};
+  walk(rows_, e);
+}
+
+void TrajectoryNlp::write_inequality_hessian(const Trajectory& x, std::span<const double> y,
+                                             BlockWriter& w) const {
+  InequalityPass e{Pass::hessian, problem_, variables_, x, {}, &w, y, equality_count()};
+  walk(rows_, e);
+}
+
+}  // namespace dmoc::planner
