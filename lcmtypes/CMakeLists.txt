@@ -1,5 +1,5 @@
 # LCM message types (package dmoc), generated at build time: C++ and Python (for
-# tools/goal_client.py) by default, Java with -DDMOC_LCM_JAVA=ON (or `lcm-gen -j` by hand).
+# tools/scripts/goal_client.py) by default, Java with -DDMOC_LCM_JAVA=ON (or `lcm-gen -j` by hand).
 find_program(LCM_GEN lcm-gen REQUIRED)
 option(DMOC_LCM_JAVA "Generate the Java sources of the message types" OFF)
 

@@ -38,7 +38,9 @@ add_library(dmoc_planner
   src/refine/coarse_to_fine.cpp
   src/refine/exact_repair.cpp
   src/refine/multiplier_resampling.cpp
+  src/horizon/disturbance_estimator.cpp
   src/horizon/receding_horizon.cpp
+  src/horizon/receding_horizon_setup.cpp
   src/horizon/receding_horizon_window.cpp)
 add_library(dmoc::dmoc_planner ALIAS dmoc_planner)
 target_include_directories(dmoc_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

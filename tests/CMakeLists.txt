@@ -47,7 +47,7 @@ target_link_libraries(test_ridges PRIVATE dmoc_planner dmoc_config yaml-cpp)
 dmoc_test(test_guide test_guide.cpp)
 target_link_libraries(test_guide PRIVATE dmoc_planner dmoc_config yaml-cpp)
 dmoc_test(test_field_corridor test_field_corridor.cpp)
-target_link_libraries(test_field_corridor PRIVATE dmoc_service dmoc_planner dmoc_config yaml-cpp)
+target_link_libraries(test_field_corridor PRIVATE dmoc_daemon dmoc_planner dmoc_config yaml-cpp)
 dmoc_test(test_messages test_messages.cpp)
 target_link_libraries(test_messages PRIVATE dmoc_sim dmoc_process)
 dmoc_test(test_fuzz test_fuzz.cpp)
@@ -59,19 +59,23 @@ target_link_libraries(test_real_time PRIVATE dmoc_planner)
 dmoc_test(test_receding_horizon test_receding_horizon.cpp)
 target_link_libraries(test_receding_horizon PRIVATE dmoc_sim dmoc_config)
 dmoc_test(test_playback test_playback.cpp)
-target_link_libraries(test_playback PRIVATE dmoc_service dmoc_process)
+target_link_libraries(test_playback PRIVATE dmoc_daemon dmoc_process)
+dmoc_test(test_disturbance_estimator test_disturbance_estimator.cpp)
+target_link_libraries(test_disturbance_estimator PRIVATE dmoc_planner)
+dmoc_test(test_service_mode test_service_mode.cpp)
+target_link_libraries(test_service_mode PRIVATE dmoc_daemon)
 dmoc_test(test_options test_options.cpp)
-target_link_libraries(test_options PRIVATE dmoc_service)
+target_link_libraries(test_options PRIVATE dmoc_daemon)
 dmoc_test(test_bad_input test_bad_input.cpp)
-target_link_libraries(test_bad_input PRIVATE dmoc_service)
+target_link_libraries(test_bad_input PRIVATE dmoc_daemon)
 # Lockstep flights of the daemon's core with the simulated vehicle, ~70 s simulated at 1 kHz
 # (Release only, as the soak: the sanitized build solves ~20x slower).
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   dmoc_test(test_service_flight test_service_flight.cpp)
-  target_link_libraries(test_service_flight PRIVATE dmoc_service dmoc_sim)
+  target_link_libraries(test_service_flight PRIVATE dmoc_daemon dmoc_sim)
 endif()
 
-# Processes over udpm in a private network namespace (tools/flight); serial, since it
+# Processes over udpm in a private network namespace (tools/scripts/flight); serial, since it
 # measures rates in real time.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   # Sanitized builds solve ~20x slower: smaller problems at 5 Hz, with room for them.
@@ -136,7 +140,7 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_tests_properties(out_of_tree_consumer PROPERTIES TIMEOUT 300)
 endif()
 
-# Scripts' JSON (tools/stress, tools/flight) and the planner's layers (tools -> planner ->
+# Scripts' JSON (tools/scripts/stress, tools/scripts/flight) and the planner's layers (tools -> planner ->
 # core; inside planner, each layer only on those below it).
 add_test(NAME scripts_write_valid_json COMMAND ${PROJECT_SOURCE_DIR}/tests/scripts_json_test.sh)
 add_test(NAME includes_point_down_the_layers

@@ -22,7 +22,7 @@ for _ in $(seq 600); do grep -q ready "$out/planner.log" && break; sleep 0.1; do
 sim=$!
 pids+=("$sim")
 sleep 2
-python3 tools/hostile_datagrams.py --count 10000
+python3 tools/scripts/hostile_datagrams.py --count 10000
 sleep 1
 for name in planner sim; do
   pid=${!name}

@@ -1,4 +1,4 @@
-// The scenarios of the planner issue built in code (the YAML files are tested to match).
+// Scenarios A and B built in code (the YAML files are tested to match).
 #pragma once
 
 #include "dmoc/planner/problem/problem.hpp"

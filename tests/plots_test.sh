@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# tools/plot on a canyon plan (terrain and vehicle drawn) and tools/plot_study on a small
+# tools/scripts/plot on a canyon plan (terrain and vehicle drawn) and tools/scripts/plot_study on a small
 # study: each figure is written and is a PNG of a sensible size.
 set -euo pipefail
 bin=$1
@@ -15,10 +15,10 @@ z = d["terrain"]["z"]
 # The heightmap interpolates the zero crossing: heights off the half-voxel grid exist.
 assert any(abs(v * 4 - round(v * 4)) > 1e-3 for row in z for v in row), "heights are voxel steps"
 PY
-"$top/tools/plot" "$out/canyon.json" --output "$out/plots" >/dev/null
+"$top/tools/scripts/plot" "$out/canyon.json" --output "$out/plots" >/dev/null
 "$bin/dmoc-study" resolution --scenarios "$top/config/scenarios/a_reach.yaml" --N 8,16 \
   --reference-N 32 --spin-seconds 0 --json "$out/study.json" >/dev/null
-"$top/tools/plot_study" "$out/study.json" --output "$out/plots/resolution.png" >/dev/null
+"$top/tools/scripts/plot_study" "$out/study.json" --output "$out/plots/resolution.png" >/dev/null
 for f in canyon_3d canyon_views canyon_state canyon_controls resolution; do
   png="$out/plots/$f.png"
   [[ -s "$png" ]] || { echo "missing $png" >&2; exit 1; }

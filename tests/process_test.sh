@@ -15,7 +15,7 @@ fi
 out=$(mktemp -d /tmp/dmoc-process-test.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 status=0
-DMOC_BIN=$bin tools/flight --output "$out" --goal "10 6 3 0" --timeout 6 --settle 1 \
+DMOC_BIN=$bin tools/scripts/flight --output "$out" --goal "10 6 3 0" --timeout 6 --settle 1 \
   --planner-args "$planner_args" || status=$?
 if [[ $status -ne 0 && $status -ne 3 ]]; then  # 3: not arrived in time (allowed here)
   echo "process test: the flight failed ($status)" >&2

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The scripts that write flight and stress summaries write valid JSON: tools/stress's
+# The scripts that write flight and stress summaries write valid JSON: tools/scripts/stress's
 # series summary (with --realtime, with a run that left no summary, and with a run whose
-# summary is truncated) and tools/flight's planner_cpu_percent added to a flight summary.
+# summary is truncated) and tools/scripts/flight's planner_cpu_percent added to a flight summary.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)

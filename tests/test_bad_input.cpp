@@ -12,8 +12,8 @@
 
 #include <sstream>
 
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
-#include "dmoc/service/planner_service.hpp"
 
 namespace {
 
@@ -34,15 +34,15 @@ class BadInput : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(shared_ && shared_->map);
     config::Scenario& scenario_ = *shared_;  // loaded once: terrain and field take a second
-    service::ServiceOutput output;
+    daemon::ServiceOutput output;
     output.plan = [this](const plan_t& plan) { plans_.push_back(plan); };
     output.status = [this](const planner_status_t& status) { statuses_.push_back(status); };
     output.log = [this](int level, const char* text) {
       if (level <= 1) warnings_.push_back(text);
     };
     // Iteration caps, no wall-clock deadlines: the test is deterministic.
-    service_ = std::make_unique<service::PlannerService>(
-        service::lockstep_options(service::ServiceOptions{}), scenario_, output);
+    service_ = std::make_unique<daemon::PlannerService>(
+        daemon::lockstep_options(daemon::ServiceOptions{}), scenario_, output);
     state_.p = scenario_.problem.boundary.p_initial;
     vehicle_ = scenario_.problem.vehicle;
   }
@@ -87,7 +87,7 @@ class BadInput : public ::testing::Test {
 
   static config::Scenario* shared_;
   HelicopterParameters vehicle_;
-  std::unique_ptr<service::PlannerService> service_;
+  std::unique_ptr<daemon::PlannerService> service_;
   std::vector<plan_t> plans_;
   std::vector<planner_status_t> statuses_;
   std::vector<std::string> warnings_;
@@ -334,12 +334,12 @@ TEST(MapUpdate, ANewMapIsLoadedAndTheFullPlanRedoneAroundItsObstacle) {
   std::vector<std::string> logs;
   std::vector<planner_status_t> statuses;
   std::vector<plan_t> plans;
-  service::ServiceOutput output;
+  daemon::ServiceOutput output;
   output.plan = [&](const plan_t& p) { plans.push_back(p); };
   output.status = [&](const planner_status_t& s) { statuses.push_back(s); };
   output.log = [&](int, const char* text) { logs.push_back(text); };
-  service::PlannerService service(service::lockstep_options(service::ServiceOptions{}), scenario,
-                                  output);
+  daemon::PlannerService service(daemon::lockstep_options(daemon::ServiceOptions{}), scenario,
+                                 output);
   ContinuousState state;
   state.p = scenario.problem.boundary.p_initial;
   auto send_state = [&](std::int64_t utime) {

@@ -1,7 +1,7 @@
-// A distance field in a corridor along a diagonal flight (terrain.field_corridor, issue 12
-// item 3): the same distances as the axis-aligned box's field where both are, in a
-// fraction of its memory; its bad values refused; and the guide's route kept in it, from
-// which the full plan converges exactly clear.
+// A distance field in a corridor along a diagonal flight (terrain.field_corridor): the same
+// distances as the axis-aligned box's field where both are, in a fraction of its memory; its bad
+// values refused; and the guide's route kept in it, from which the full plan converges exactly
+// clear.
 #include <gtest/gtest.h>
 
 #include <octomap/OcTree.h>
@@ -13,11 +13,11 @@
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/yaml_reader.hpp"
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/planner/guide/global_guide.hpp"
 #include "dmoc/planner/refine/coarse_to_fine.hpp"
 #include "dmoc/planner/refine/exact_repair.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
-#include "dmoc/service/planner_service.hpp"
 
 namespace {
 
@@ -218,12 +218,12 @@ TEST(FieldCorridor, TheDaemonKeepsGoalsAndStatesInItAndRebuildsItOnANewMap) {
   config::Scenario scenario;
   ASSERT_TRUE(parse(diagonal("    field_corridor: {width: 60.0}\n"), scenario).ok);
   std::vector<std::string> warnings, logs;
-  service::ServiceOutput output;
+  daemon::ServiceOutput output;
   output.plan = [](const plan_t&) {};
   output.status = [](const planner_status_t&) {};
   output.log = [&](int level, const char* text) { (level <= 1 ? warnings : logs).push_back(text); };
-  service::PlannerService service(service::lockstep_options(service::ServiceOptions{}), scenario,
-                                  output);
+  daemon::PlannerService service(daemon::lockstep_options(daemon::ServiceOptions{}), scenario,
+                                 output);
   // A goal inside the map and clear of the ground, but off the corridor: not the field's.
   const Vector3 off(360.0, -160.0, 45.0);
   ASSERT_FALSE(scenario.field->grid().contains(off));

@@ -1,4 +1,4 @@
-// The global guide (global_guide.hpp, issue 12): routes that keep the clearance, through
+// The global guide (guide/global_guide.hpp): routes that keep the clearance, through
 // the one gap of a wall; deterministic with its seed; direct when the line is clear; a
 // start on the ground lifted; blocked and routeless problems said; and the guide's value
 // measured: the wall's full plan converges from its route and not from the straight line.

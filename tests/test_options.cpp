@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/planner/guide/global_guide.hpp"
 #include "dmoc/planner/horizon/receding_horizon.hpp"
 #include "dmoc/planner/solver/solver.hpp"
 #include "dmoc/planner/verify/defect_check.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
-#include "dmoc/service/planner_service.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {
@@ -152,7 +152,7 @@ TEST(Options, RecedingHorizonOptionsNameEachBadFieldStructureAndTuning) {
 }
 
 TEST(Options, ServiceOptionsNameEachBadField) {
-  using O = service::ServiceOptions;
+  using O = daemon::ServiceOptions;
   expect_each_named<O>({
       {"horizon -> RecedingHorizonOptions.latency", [](O& o) { o.horizon.latency = -1.0; }},
       {"rate", [](O& o) { o.rate = 0.0; }},
@@ -176,7 +176,7 @@ TEST(Options, ServiceOptionsNameEachBadField) {
       {"envelope.max_rate", [](O& o) { o.envelope.max_rate = -1.0; }},
       {"envelope.control_margin", [](O& o) { o.envelope.control_margin = nan; }},
   });
-  EXPECT_EQ(service::lockstep_options(service::ServiceOptions{}).validate(), "");
+  EXPECT_EQ(daemon::lockstep_options(daemon::ServiceOptions{}).validate(), "");
 }
 
 TEST(Options, ASolverAndAPlannerWithBadOptionsRefuseToWork) {

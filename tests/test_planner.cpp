@@ -1,4 +1,4 @@
-// The planner's NLP and interior-point SQP on the scenarios of the planner issue.
+// The planner's NLP and interior-point SQP on scenarios A and B.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

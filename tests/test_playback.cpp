@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "dmoc/core/discrete_dynamics.hpp"
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
-#include "dmoc/service/planner_service.hpp"
 
 namespace {
 
@@ -123,10 +123,10 @@ TEST_F(Playback, RecomputedPlansMatchTheRecordingAndAreValid) {
     previous_state = state.utime;
   }
 
-  service::ServiceOutput output;
+  daemon::ServiceOutput output;
   output.plan = [&](const plan_t& plan) { recomputed.push_back(plan); };
-  service::PlannerService planner(service::lockstep_options(service::ServiceOptions{}), *scenario_,
-                                  output);
+  daemon::PlannerService planner(daemon::lockstep_options(daemon::ServiceOptions{}), *scenario_,
+                                 output);
   for (const OwnedEvent& e : *events_) {
     const int size = static_cast<int>(e.data.size());
     if (e.channel == process::channel::state) {

@@ -1,4 +1,4 @@
-// Scenario files: the shipped ones match the definitions; bad files and
+// Scenario files: the shipped ones match scenarios A and B as built in code; bad files and
 // infeasible or oversized problems are rejected with a clear message.
 #include <gtest/gtest.h>
 

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "dmoc/config/scenario_config.hpp"
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/messages/messages.hpp"
-#include "dmoc/service/planner_service.hpp"
 #include "dmoc/sim/simulator.hpp"
 
 namespace {
@@ -47,8 +47,8 @@ class ServiceFlight : public ::testing::Test {
 
   // A planner (re)started, as the daemon starts: no plan, no goal, no estimate. full_lead:
   // every full plan made that far ahead (s; lockstep otherwise makes none ahead).
-  void start_planner(const service::ServiceOptions& options, double full_lead = 0.0) {
-    service::ServiceOutput output;
+  void start_planner(const daemon::ServiceOptions& options, double full_lead = 0.0) {
+    daemon::ServiceOutput output;
     output.plan = [this](const plan_t& plan) {
       if (!messages::check(plan).empty()) ++invalid_plans_;
       made_ = plan;
@@ -75,9 +75,9 @@ class ServiceFlight : public ::testing::Test {
       if (std::getenv("DMOC_TEST_LOG")) std::fprintf(stderr, "%s\n", text);
       if (level == 0) errors_.push_back(text);
     };
-    service::ServiceOptions lockstep = service::lockstep_options(options);
+    daemon::ServiceOptions lockstep = daemon::lockstep_options(options);
     lockstep.full_lead_min = lockstep.full_lead_max = full_lead;
-    planner_ = std::make_unique<service::PlannerService>(lockstep, *scenario_, output);
+    planner_ = std::make_unique<daemon::PlannerService>(lockstep, *scenario_, output);
   }
   void stop_planner() { planner_.reset(); }
 
@@ -123,7 +123,7 @@ class ServiceFlight : public ::testing::Test {
 
   static config::Scenario* scenario_;
   std::unique_ptr<sim::Simulator> simulator_;
-  std::unique_ptr<service::PlannerService> planner_;
+  std::unique_ptr<daemon::PlannerService> planner_;
   int invalid_plans_ = 0;
   double max_tilt_ = 0.0;  ///< rad, over every step flown
   /// The largest change of the vehicle's reference (position m, velocity m/s) in one 1 ms
@@ -160,7 +160,7 @@ TEST_F(ServiceFlight, AFullPlanAboveTheDefectToleranceIsNeverReportedOk) {
   for (const Case& c : {Case{1.0, false, "defect above tolerance: ", 65},
                         Case{45.0, false, "ok", 65}, Case{1.0, true, "ok", 129}}) {
     start_vehicle();
-    service::ServiceOptions options;
+    daemon::ServiceOptions options;
     options.horizon.defect.attitude_tolerance = c.attitude_degrees * M_PI / 180.0;
     options.horizon.refine_full_plans = c.refine;
     goal_status_.clear();
@@ -188,7 +188,7 @@ TEST_F(ServiceFlight, AVehicleInsideTheTerrainIsToldOnceWithWhereAndWhy) {
   // Half a metre below the canyon floor: no plan from there passes the exact check.
   const Vector3 buried(0.0, 0.0, -0.5);
   start_vehicle(&buried);
-  start_planner(service::ServiceOptions{});
+  start_planner(daemon::ServiceOptions{});
   fly(0.5);
   send_goal(scenario_->problem.boundary.p_final, 1);
   fly(0.5);
@@ -204,7 +204,7 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsArrivesBecausePlansSt
   const Vector3 goal = scenario_->problem.boundary.p_final;
   auto restarted_flight = [&](double plan_start_position_tolerance) {
     start_vehicle();
-    service::ServiceOptions options;
+    daemon::ServiceOptions options;
     options.horizon.plan_start_position_tolerance = plan_start_position_tolerance;
     start_planner(options);
     fly(1.0);
@@ -220,7 +220,7 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsArrivesBecausePlansSt
     send_goal(goal, 1);  // the mission resends it
     fly(20.0);
   };
-  restarted_flight(service::ServiceOptions{}.horizon.plan_start_position_tolerance);
+  restarted_flight(daemon::ServiceOptions{}.horizon.plan_start_position_tolerance);
   RecordProperty("final_m_from_goal", std::to_string(distance_to(goal)));
   EXPECT_LT(distance_to(goal), 0.3);  // measured 0.01 m
   EXPECT_LT(simulator_->state().v.norm(), 0.2);
@@ -238,7 +238,7 @@ TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleHoldsArrivesBecausePlansSt
 // and with the goal's plan cut in, the vehicle flipped). It holds where it can stop.
 TEST_F(ServiceFlight, APlannerRestartedWhileTheVehicleBrakesHoldsWhereItCanStop) {
   const Vector3 goal = scenario_->problem.boundary.p_final;
-  service::ServiceOptions options;
+  daemon::ServiceOptions options;
   start_planner(options);
   fly(1.0);
   send_goal(goal, 1);
@@ -276,7 +276,7 @@ TEST_F(ServiceFlight, AFullPlanMadeAheadTakesOverWithoutAJumpOfTheReference) {
     start_vehicle();
     full_solve_delay_ = 0.3;
     pending_statuses_ = 0;
-    start_planner(service::ServiceOptions{}, lead);
+    start_planner(daemon::ServiceOptions{}, lead);
     fly(1.0);
     send_goal(goal, 1);
     fly(1.0);

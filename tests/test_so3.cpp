@@ -13,7 +13,7 @@ using dmoc::Matrix3;
 using dmoc::Vector3;
 namespace so3 = dmoc::so3;
 
-// Edge magnitudes of the issue, each along a few directions, and random vectors.
+// Edge magnitudes (zero, tiny, near pi), each along a few directions, and random vectors.
 std::vector<Vector3> sample_points() {
   std::vector<Vector3> points;
   const double magnitudes[] = {0.0, 1e-12, 1e-6, 1.0, M_PI - 1e-8};

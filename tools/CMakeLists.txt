@@ -1,7 +1,7 @@
 # tools/: libraries in their own folders (include/dmoc/<name>/, namespace dmoc::<name>),
 # the executables in apps/, benchmarks in bench/, and scripts at this level.
 option(DMOC_COUNT_ALLOCATIONS "Link the allocation counter (interposes malloc) into dmoc-planner" OFF)
-# The sanitized CI build (tools/setup debug) skips the executables no test runs: they
+# The sanitized CI build (tools/scripts/setup debug) skips the executables no test runs: they
 # take ~3 of its minutes to compile.
 option(DMOC_ONLY_TESTED_TOOLS "Build only the executables the test suite runs" OFF)
 find_package(nlohmann_json 3 REQUIRED)
@@ -12,7 +12,7 @@ add_subdirectory(terrain)
 add_subdirectory(config)
 add_subdirectory(messages)
 add_subdirectory(sim)
-add_subdirectory(service)
+add_subdirectory(daemon)
 add_subdirectory(fuzz)
 if(DMOC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
@@ -30,13 +30,13 @@ dmoc_tool(dmoc-study study.cpp dmoc_planner dmoc_config nlohmann_json::nlohmann_
 dmoc_tool(dmoc-terrain terrain.cpp dmoc_terrain)
 dmoc_tool(dmoc-dem-scenario dem_scenario.cpp dmoc_terrain)
 dmoc_tool(dmoc-sim sim.cpp dmoc_sim dmoc_config)
-dmoc_tool(dmoc-planner planner.cpp dmoc_service)
+dmoc_tool(dmoc-planner planner.cpp dmoc_daemon)
 if(DMOC_COUNT_ALLOCATIONS)
   target_link_libraries(dmoc-planner PRIVATE dmoc_allocation_counter)
 else()
   target_link_libraries(dmoc-planner PRIVATE dmoc_allocation_counter_off)
 endif()
-# dmoc-send-goal: publishes one goal_t (the demo and tests use it; tools/goal_client.py is
+# dmoc-send-goal: publishes one goal_t (the demo and tests use it; tools/scripts/goal_client.py is
 # the Python equivalent for users with PyPI's lcm).
 dmoc_tool(dmoc-send-goal send_goal.cpp dmoc_messages)
 dmoc_tool(dmoc-flight-report flight_report.cpp dmoc_messages dmoc_config nlohmann_json::nlohmann_json)

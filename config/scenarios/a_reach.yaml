@@ -1,4 +1,4 @@
-# Scenario A of the planner issue: rest at the origin to rest at (10, 5, 2), R = I at both ends.
+# Scenario A: rest at the origin to rest at (10, 5, 2), R = I at both ends.
 scenario:
   name: a_reach
   vehicle: ../vehicle/helicopter.yaml   # relative to this file

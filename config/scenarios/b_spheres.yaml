@@ -1,4 +1,4 @@
-# Scenario B of the planner issue: A plus three spheres of radius 1.5 along the route and an
+# Scenario B: A plus three spheres of radius 1.5 along the route and an
 # analytic floor. With d = p_f - p_i and n = (-d_y, d_x, 0)/|(d_x, d_y)|, the centres are
 # p_i + s d + o n for each (s, o) below; every knot keeps |p_k - c_j| >= min_distance.
 scenario:

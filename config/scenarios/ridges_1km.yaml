@@ -2,13 +2,13 @@
 # and three ridges across the flight line (terrain.ridges, seeded), rest to rest at ~30 m,
 # shaped as the canyon is (README, "Plans a pilot would accept").
 #
-# Why it is here (issue 11, item 5): the flight lasts ~35 s, longer than 16 knots at
+# Why it is here: the flight lasts ~35 s, longer than 16 knots at
 # h_max = 0.5 s can. Coarse-to-fine levels that inherited the target's h range failed on
 # it (numerical failure, the plan through a ridge); levels that share its duration range
 # [N h_min, N h_max] converge. Unbounded, the optimum peaks at 68 m/s, above what the
 # daemon accepts as a vehicle state (60 m/s): speed_max keeps it at 45.
 #
-# Why it needs the global guide (issue 12): it gives no route, and the straight line runs
+# Why it needs the global guide: it gives no route, and the straight line runs
 # into two ridges; from it (timed 5 s, the default) the cold solve stops at its iteration
 # limit and coarse-to-fine ends in numerical failure through a ridge. The guide's route,
 # timed rest to rest at 0.7 speed_max (58.8 s), converges over 16, 32, 64, 128 knots

@@ -1,4 +1,4 @@
-# A wall with one gap (issue 12): flat ground, a 30 m wall across the flight line under a
+# A wall with one gap: flat ground, a 30 m wall across the flight line under a
 # 20 m ceiling, and the one way through an 8 m gap 25 m off the line. Rest to rest from one
 # side to the other.
 #

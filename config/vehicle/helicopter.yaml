@@ -1,4 +1,4 @@
-# The scenario vehicle of the planner issue (section III-A of the paper).
+# The scenario vehicle (section III-A of the paper).
 vehicle:
   name: scenario-helicopter
   mass: 1.0                     # m (kg)

@@ -47,7 +47,7 @@ Vector3 plan_position(const plan_t& plan, std::int64_t t_us) {
   return Vector3(last.p[0], last.p[1], last.p[2]);
 }
 
-// The flown path (10 Hz) and the goal's first full plan, for tools/plot_flight.
+// The flown path (10 Hz) and the goal's first full plan, for tools/scripts/plot_flight.
 nlohmann::json flown_json(const std::vector<vehicle_state_t>& states, const plan_t& plan,
                           const Vector3& goal) {
   nlohmann::json flown = nlohmann::json::array(), planned = nlohmann::json::array();

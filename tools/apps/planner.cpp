@@ -18,9 +18,9 @@
 #include <string>
 #include <thread>
 
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/messages/safe_bus.hpp"
 #include "dmoc/process/process.hpp"
-#include "dmoc/service/planner_service.hpp"
 
 namespace {
 
@@ -30,7 +30,7 @@ using namespace dmoc::planner;
 process::Log logger("dmoc-planner");
 
 struct Options {
-  service::ServiceOptions service;
+  daemon::ServiceOptions service;
   std::string config = "config/scenarios/canyon.yaml";
   config::LoadOptions load;  // --map-cache
   std::string url;
@@ -155,9 +155,9 @@ int main(int argc, char** argv) {
                  plan_t::MAX_KNOTS);
     return 2;
   }
-  if (options.lockstep) options.service = service::lockstep_options(options.service);
+  if (options.lockstep) options.service = daemon::lockstep_options(options.service);
   {
-    service::ServiceOptions checked = options.service;  // --full-N 0: the scenario's N, later
+    daemon::ServiceOptions checked = options.service;  // --full-N 0: the scenario's N, later
     if (checked.horizon.full_N == 0) checked.horizon.full_N = 64;
     if (const std::string error = checked.validate(); !error.empty()) {
       std::fprintf(stderr, "dmoc-planner: %s\n", error.c_str());
@@ -193,13 +193,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   process::install_stop_handler();
-  service::ServiceOutput output;
+  daemon::ServiceOutput output;
   output.plan = [&](const plan_t& plan) { bus.publish(options.channels.plan, &plan); };
   output.status = [&](const planner_status_t& status) {
     bus.publish(options.channels.status, &status);
   };
   output.log = [](int level, const char* text) { logger(level, "%s", text); };
-  service::PlannerService daemon(options.service, scenario, output);
+  daemon::PlannerService daemon(options.service, scenario, output);
   bus.subscribe(options.channels.state,
                 [&](const std::uint8_t* data, int size) { daemon.on_state(data, size); });
   bus.subscribe(options.channels.goal,

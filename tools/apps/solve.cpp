@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  // The global guide's route when the scenario gives none (issue 12).
+  // The global guide's route when the scenario gives none .
   if (problem.guess.waypoint_count == 0 && scenario.use_guide && !options.no_guide) {
     const GuideResult guide = plan_guide(problem, scenario.guide);
     if (guide.ok()) {

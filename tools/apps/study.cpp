@@ -1,10 +1,10 @@
-// dmoc-study resolution: the paper's low-resolution claim measured (issue 11). For each
+// dmoc-study resolution: the paper's low-resolution claim measured. For each
 // scenario, transcription and N: the optimum's cost and its error against a fine reference
 // of the same transcription, the optimal controls replayed open loop by the continuous
 // equations (RK4 at 1 kHz, the simulated vehicle's) from the start state, the clearance of
 // the replayed path, iterations and solve time. Then a long torque-free spin at a coarse h
 // by each discretization: the drift of the spatial angular momentum and of the energy.
-// Writes JSON (plot it with tools/plot_study) and prints Markdown tables.
+// Writes JSON (plot it with tools/scripts/plot_study) and prints Markdown tables.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

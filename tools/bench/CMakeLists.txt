@@ -12,5 +12,5 @@ dmoc_bench(dmoc-bench-terrain terrain_bench.cpp dmoc_planner dmoc_config dmoc_te
 dmoc_bench(dmoc-bench-map map_bench.cpp dmoc_planner dmoc_terrain)
 dmoc_bench(dmoc-bench-guide guide_bench.cpp dmoc_planner dmoc_config)
 dmoc_bench(dmoc-bench-replan replan_bench.cpp dmoc_sim dmoc_config dmoc_allocation_counter)
-dmoc_bench(dmoc-soak soak.cpp dmoc_service dmoc_sim dmoc_allocation_counter_off)
+dmoc_bench(dmoc-soak soak.cpp dmoc_daemon dmoc_sim dmoc_allocation_counter_off)
 dmoc_bench(dmoc-fuzz fuzz.cpp dmoc_fuzz dmoc_allocation_counter_off)

@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
-#include "dmoc/service/planner_service.hpp"
 #include "dmoc/sim/simulator.hpp"
 
 namespace {
@@ -48,7 +48,7 @@ struct Report {
 int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml", json;
   double minutes = 60.0;
-  service::ServiceOptions options;
+  daemon::ServiceOptions options;
   std::string window_solver = "real_time";
   process::CommandLine command_line(
       "dmoc-soak",
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   const std::int64_t t0 = 1000000;
   sim::Simulator simulator(vehicle, wind, initial, t0);
   planner::Trajectory decoded(plan_t::MAX_KNOTS);
-  service::ServiceOutput output;
+  daemon::ServiceOutput output;
   plan_t last_plan;
   messages::reserve(last_plan);
   output.plan = [&](const plan_t& plan) {
@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
     else
       ++found->second;
   };
-  service::PlannerService planner(service::lockstep_options(options), scenario, output);
+  daemon::PlannerService planner(daemon::lockstep_options(options), scenario, output);
   const Vector3 ends[2] = {scenario.problem.boundary.p_final, scenario.problem.boundary.p_initial};
   goal_t goal{};
   std::int64_t settled_since = 0, goal_sent = 0;

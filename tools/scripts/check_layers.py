@@ -12,7 +12,7 @@ import sys
 
 PLANNER_LAYERS = ["map", "problem", "transcription", "solver", "solver/reference", "verify",
                   "guide", "refine", "horizon"]
-TOOLS_LIBRARIES = ("config", "service", "sim", "messages", "terrain", "process", "fuzz",
+TOOLS_LIBRARIES = ("config", "daemon", "sim", "messages", "terrain", "process", "fuzz",
                    "diagnostics")
 COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]', re.M)

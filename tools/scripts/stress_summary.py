@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The summary of a tools/stress series: DIR/table.md (one row per run) and DIR/summary.json.
+"""The summary of a tools/scripts/stress series: DIR/table.md (one row per run) and DIR/summary.json.
 
 Each run k has DIR/run_k/outcome (the mission's outcome: done, timed out, ...) and, when
 its flight report ran, DIR/run_k/summary.json. Written through json, so it is valid JSON
@@ -102,7 +102,7 @@ def main():
     table = "\n".join([COLUMNS, "|---|---|---|---|---|---|---|---|---|"] + rows) + "\n"
     (args.directory / "table.md").write_text(table)
     sys.stdout.write(table)
-    print(f"tools/stress: {summary['arrived']} of {args.runs} arrived, {summary['missions_done']} "
+    print(f"tools/scripts/stress: {summary['arrived']} of {args.runs} arrived, {summary['missions_done']} "
           f"missions done (arrived and held); {args.directory / 'summary.json'}", file=sys.stderr)
     return 0
 

@@ -3,195 +3,26 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
-#include <limits>
 
 #include <Eigen/Geometry>
 
 #include "dmoc/core/forward_simulation.hpp"
-#include "dmoc/core/option_check.hpp"
-#include "dmoc/planner/map/distance_field.hpp"
 #include "dmoc/planner/problem/reintegrate.hpp"
 #include "receding_horizon_detail.hpp"
 
 namespace dmoc::planner {
 
-const char* to_string(PlanSource source) {
-  switch (source) {
-    case PlanSource::new_plan:
-      return "new plan";
-    case PlanSource::previous_shifted:
-      return "previous plan, shifted";
-    case PlanSource::hover:
-      return "hover";
-    case PlanSource::none:
-      return "none";
-  }
-  return "unknown";
-}
-
-const char* to_string(WindowMode mode) {
-  return mode == WindowMode::real_time ? "real_time" : "converged";
-}
-
-bool parse_window_mode(const char* text, WindowMode& mode) {
-  if (std::strcmp(text, "real_time") == 0 || std::strcmp(text, "rti") == 0) {
-    mode = WindowMode::real_time;
-    return true;
-  }
-  if (std::strcmp(text, "converged") == 0) {
-    mode = WindowMode::converged;
-    return true;
-  }
-  return false;
-}
-
-namespace detail {
-
-ProblemDefinition with_structure(ProblemDefinition base, int N, double clearance_margin) {
-  base.N = N;
-  // Cayley DMOC whatever the scenario says: the real-time steps re-integrate (10)-(17).
-  base.transcription = Transcription::cayley_dmoc;
-  base.terrain.safety_distance += clearance_margin;
-  base.boundary.terminal_rotation = TerminalRotation::yaw_only;
-  base.boundary.exact_initial_velocity = true;  // the measured state's velocities
-  base.boundary.exact_final_velocity = true;    // the full plan's, where a window ends
-  return base;
-}
-
-// A window: a fixed duration held by an equality row (a fixed-time problem, well posed at
-// any distance to go), the initial controls held at those applied, rates damped.
-ProblemDefinition window_structure(const ProblemDefinition& base,
-                                   const RecedingHorizonOptions& options) {
-  ProblemDefinition window = with_structure(base, options.horizon_N, options.clearance_margin);
-  window.boundary.fix_initial_controls = true;
-  window.duration = options.window;
-  window.hold_duration = true;
-  window.weights.w_Omega = options.rate_weight;
-  if (window.tilt_max > 0.0) window.tilt_max += options.tilt_margin;
-  if (window.speed_max > 0.0) window.speed_max *= 1.0 + options.speed_margin;
-  return window;
-}
-
-// The initial knot is fixed by the measurement: a vehicle that drifted above the ceiling
-// or out of the corridor, or tilted past the tilt bound, or flies faster than the speed
-// bound (those rows hold at every knot or segment),
-// would make every problem infeasible. They are widened to contain it, with a margin, for
-// this solve; the terrain, checked exactly before anything is flown, is what keeps the
-// vehicle safe.
-void admit_initial_position(ProblemDefinition& problem) {
-  const Vector3& p = problem.boundary.p_initial;
-  constexpr double margin = 0.5;
-  const Matrix3& R = problem.boundary.R_initial;
-  if (problem.tilt_max > 0.0 && R.allFinite()) {
-    constexpr double tilt_margin = 0.05;  // rad
-    const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
-    if (tilt > problem.tilt_max - tilt_margin)
-      problem.tilt_max = std::min(tilt + tilt_margin, M_PI - 1e-3);
-  }
-  if (!p.allFinite()) return;
-  // A vehicle faster than the speed bound slows down over the first segments.
-  const double speed = problem.boundary.velocity_initial.norm();
-  if (problem.speed_max > 0.0 && std::isfinite(speed) && speed > 0.95 * problem.speed_max)
-    problem.speed_max = 1.05 * speed + 0.5;
-  if (std::isfinite(problem.ceiling)) problem.ceiling = std::max(problem.ceiling, p.z() + margin);
-  auto& c = problem.corridor;
-  if (c.enabled) {
-    c.x_min = std::min(c.x_min, p.x() - margin);
-    c.x_max = std::max(c.x_max, p.x() + margin);
-    c.y_min = std::min(c.y_min, p.y() - margin);
-    c.y_max = std::max(c.y_max, p.y() + margin);
-  }
-}
-
-// The same for the terrain: a gust or a tracking error can put the vehicle inside d_s,
-// and the terrain rows at the fixed initial knot are then infeasible. d_s is lowered at
-// knot 0 to the clearance the vehicle has, less a slack for the measurement to come and
-// for stopping a motion towards the terrain (at most 0.4 of that clearance), and ramps
-// back over the first quarter of the knots: each plan regains d_s.
-void admit_initial_clearance(ProblemDefinition& problem) {
-  TerrainClearance& terrain = problem.terrain;
-  terrain.shortfall = 0.0;
-  const BoundaryConditions& b = problem.boundary;
-  if (!terrain.enabled() || !b.p_initial.allFinite() || !b.R_initial.allFinite() ||
-      !b.velocity_initial.allFinite()) {
-    return;
-  }
-  const BodyGeometry& body = problem.vehicle.body;
-  double clearance = std::numeric_limits<double>::infinity(), approach = 0.0;
-  for (int j = 0; j < body.sphere_count; ++j) {
-    const Vector3 centre = b.p_initial + b.R_initial * body.spheres[j].center;
-    Vector3 gradient;
-    const double c = terrain.field->distance(centre, &gradient) - body.spheres[j].radius;
-    if (c < clearance) {
-      clearance = c;
-      approach = std::max(0.0, -gradient.dot(b.velocity_initial));  // m/s towards the terrain
-    }
-  }
-  if (!std::isfinite(clearance) || clearance >= terrain.safety_distance) return;
-  constexpr double braking = 2.0;  // m/s^2 the plan may take to stop the approach
-  const double slack =
-      std::min(0.05 + approach * approach / (2.0 * braking), 0.4 * std::max(clearance, 0.0));
-  terrain.shortfall = terrain.safety_distance - (clearance - slack);
-}
-
-}  // namespace detail
-
 using namespace detail;
-
-std::string RecedingHorizonStructure::validate() const {
-  return OptionCheck("RecedingHorizonOptions")
-      .range("full_N", full_N, 2, 4096)
-      .range("horizon_N", horizon_N, 2, 4096)
-      .above("window", window, 0.0, 1e4)
-      .message();
-}
-
-std::string RecedingHorizonTuning::validate() const {
-  constexpr double inf = OptionCheck::infinity;
-  return OptionCheck("RecedingHorizonOptions")
-      .range("latency", latency, 0.0, 10.0)
-      .above("replan_deadline", replan_deadline, 0.0, inf)
-      .above("first_window_deadline", first_window_deadline, 0.0, inf)
-      .above("full_deadline", full_deadline, 0.0, inf)
-      .nested("defect", defect.validate())
-      .range("disturbance_time_constant", disturbance_time_constant, 0.0)
-      .range("disturbance_max", disturbance_max, 0.0, 10.0)
-      .range("plan_start_position_tolerance", plan_start_position_tolerance, 0.0)
-      .range("plan_start_velocity_tolerance", plan_start_velocity_tolerance, 0.0)
-      .range("full_lead", full_lead, 0.0, 60.0)
-      .range("goal_integral_gain", goal_integral_gain, 0.0)
-      .range("goal_integral_radius", goal_integral_radius, 0.0)
-      .range("goal_integral_speed", goal_integral_speed, 0.0)
-      .range("goal_integral_limit", goal_integral_limit, 0.0)
-      .range("rate_weight", rate_weight, 0.0)
-      .range("tilt_margin", tilt_margin, 0.0, 1.5)
-      .range("speed_margin", speed_margin, 0.0, 10.0)
-      .above("window_dual_tolerance", window_dual_tolerance, 0.0)
-      .above("window_mu", window_mu, 0.0)
-      .above("refine_mu", refine_mu, 0.0)
-      .above("real_time_mu", real_time_mu, 0.0)
-      .above("window_complementarity_tolerance", window_complementarity_tolerance, 0.0)
-      .range("clearance_margin", clearance_margin, 0.0, 100.0)
-      .range("reference_clearance_margin", reference_clearance_margin, 0.0, 100.0)
-      .range("elastic_penalty", elastic_penalty, -inf)
-      .range("elastic_quadratic", elastic_quadratic, 0.0)
-      .range("prepared_time_tolerance", prepared_time_tolerance, 0.0)
-      .above("terminal_tolerance", terminal_tolerance, 0.0, inf)
-      .nested("guide", guide.validate())
-      .message();
-}
-
-std::string RecedingHorizonOptions::validate() const {
-  const std::string structure = RecedingHorizonStructure::validate();
-  return structure.empty() ? RecedingHorizonTuning::validate() : structure;
-}
 
 RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
                                                const RecedingHorizonOptions& options)
     : base_(base),
       options_error_(options.validate()),
       options_(options_error_.empty() ? options : RecedingHorizonOptions{}),
+      estimator_(
+          DisturbanceEstimatorOptions{options_.disturbance_time_constant, options_.disturbance_max,
+                                      options_.goal_integral_gain, options_.goal_integral_radius,
+                                      options_.goal_integral_speed, options_.goal_integral_limit}),
       full_(options_.refine_full_plans ? 2 * options_.full_N : options_.full_N),
       plan_(std::max(full_.capacity(), options_.horizon_N)),
       candidate_(options_.horizon_N),
@@ -237,20 +68,17 @@ void RecedingHorizonPlanner::set_applied_controls(const Vector2& u, const Vector
 }
 
 Vector3 RecedingHorizonPlanner::model_force() const {
-  // Both parts are bounded; their sum is what every solve's model adds to gravity.
-  return disturbance_;
+  // Bounded; what every solve's model adds to gravity.
+  return estimator_.disturbance();
 }
 
 void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
-  // m (v - v_last) / dt = mean applied force + f_g + disturbance (translation only), the
-  // applied force being what the vehicle reports, or else the plan's at that time.
+  // The applied force: what the vehicle reports, or else the plan's at that time.
   const HelicopterParameters& vehicle = base_.vehicle;
   const bool reported = has_applied_;
   has_applied_ = false;                                      // belongs to this state only
   if (!state.v.allFinite() || !state.R.allFinite()) return;  // forgotten, not stored
   Vector3 force;
-  const double dt = t - last_time_;
-  const double limit = options_.disturbance_max * vehicle.m * vehicle.g;
   if (reported) {
     force = state.R * (F_V(applied_alpha_) * applied_u_);
   } else if (has_plan_) {
@@ -259,55 +87,26 @@ void RecedingHorizonPlanner::observe(const ContinuousState& state, double t) {
   } else {
     force = state.R * Vector3(0.0, 0.0, vehicle.m * vehicle.g);
   }
-  const double tau = options_.disturbance_time_constant;
-  // Integral action at the goal, from the second measurement on. A tracking vehicle needs
-  // it too: it tracks the window exactly, and a window at rest at the goal puts off the
-  // last few decimetres to its end, cycle after cycle (0.22 m held below the goal without).
-  const bool settling = has_goal_ && t - full_start_ > full_.duration() &&
-                        (state.p - goal_).norm() < options_.goal_integral_radius &&
-                        state.v.norm() < options_.goal_integral_speed;
-  if (settling && has_last_ && dt > 0.0 && dt < 0.5 && state.p.allFinite()) {
-    goal_correction_ += options_.goal_integral_gain * dt * (goal_ - state.p);
-    const double norm = goal_correction_.norm();
-    if (norm > options_.goal_integral_limit)
-      goal_correction_ *= options_.goal_integral_limit / norm;
-  }
-  if (tau > 0.0 && has_last_ && dt > 0.0 && dt < 0.5) {
-    const Vector3 raw = vehicle.m * (state.v - last_velocity_) / dt - 0.5 * (last_force_ + force) -
-                        gravity_force(vehicle);
-    // A measurement implying more than 10 g of unexplained force is an outlier: it is
-    // forgotten (neither filtered nor kept as the previous one), so the estimate stays
-    // finite and bounded whatever a state says.
-    if (!(raw.norm() <= 10.0 * vehicle.m * vehicle.g)) return;
-    disturbance_ += (dt / (tau + dt)) * (raw - disturbance_);
-    if (disturbance_.norm() > limit) disturbance_ *= limit / disturbance_.norm();
-  }
-  last_velocity_ = state.v;
-  last_force_ = force;
-  last_time_ = t;
-  has_last_ = true;
+  // The goal integral runs once the goal's full plan has ended. A tracking vehicle needs it
+  // too: it tracks the window exactly, and a window at rest at the goal puts off the last
+  // few decimetres to its end, cycle after cycle.
+  const bool ended = has_goal_ && t - full_start_ > full_.duration();
+  estimator_.observe(vehicle, state, t, force, ended ? &goal_ : nullptr);
 }
 
-ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
-                                              const ContinuousState& state, double t,
-                                              double arrival) {
-  ReplanResult result;
-  if (!options_error_.empty()) {
-    result.reason = options_error_.c_str();
-    hover_plan(state, t, result);
-    return result;
-  }
-  observe(state, t);
-  // Nothing of the goal is kept until its plan is: a refused goal leaves no goal at all
-  // (windows aim at none), and goal() the last accepted one.
-  if (!p.allFinite() || !std::isfinite(yaw)) {
-    result.reason = "the goal's position or heading is not finite";
-    has_goal_ = false;
-    fall_back(state, t, result);
-    return result;
-  }
-  ProblemDefinition problem = with_structure(
-      base_, options_.full_N, options_.clearance_margin + options_.reference_clearance_margin);
+ReplanResult& RecedingHorizonPlanner::refuse_goal(const ContinuousState& state, double t,
+                                                  const char* reason, ReplanResult& result) {
+  result.reason = reason;
+  has_goal_ = false;
+  fall_back(state, t, result);
+  return result;
+}
+
+double RecedingHorizonPlanner::goal_problem(const Vector3& p, double yaw,
+                                            const ContinuousState& state, double t,
+                                            ProblemDefinition& problem, bool& scenario_route) {
+  problem = with_structure(base_, options_.full_N,
+                           options_.clearance_margin + options_.reference_clearance_margin);
   problem.vehicle.external_force = model_force();
   // Rates damped as in the windows: undamped, minimum effort lets the body rates swing by
   // several rad/s, and windows end on those rates.
@@ -329,11 +128,9 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
     if (problem.speed_max > 0.0 && state.v.norm() > 1.0)
       problem.speed_max *= 1.0 + options_.speed_margin;
   }
-  const double start = t + (made_ahead ? lead : options_.latency);
   // The scenario's route guess belongs to the scenario's goal; other goals start from the
   // guide's route, or from the straight line timed at a moderate speed.
-  const bool scenario_route =
-      (p - base_.boundary.p_final).norm() <= 1.0 && base_.guess.waypoint_count > 0;
+  scenario_route = (p - base_.boundary.p_final).norm() <= 1.0 && base_.guess.waypoint_count > 0;
   if (!scenario_route) {
     problem.guess.waypoint_count = 0;
     problem.guess.acceleration = 0.0;
@@ -345,57 +142,73 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   problem.boundary.velocity_final.setZero();
   admit_initial_position(problem);
   admit_initial_clearance(problem);
+  return t + (made_ahead ? lead : options_.latency);
+}
+
+bool RecedingHorizonPlanner::solve_goal(const ProblemDefinition& problem, ReplanResult& result) {
+  const auto solve_start = std::chrono::steady_clock::now();
+  result.summary = full_solver_->solve(full_).final;
+  if (result.summary.status != SolveStatus::converged) return false;
+  // The continuous-time defect check: a plan that flies off its knots between them is
+  // solved again at 2 N, in what is left of the deadline.
+  result.defect = check_defects(problem.vehicle, full_, options_.defect);
+  if (!options_.refine_full_plans || result.defect.status != Status::ok || result.defect.ok)
+    return true;
+  const double left =
+      options_.full_deadline -
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+  if (left <= 0.0) return true;
+  const SolveSummary refined = full_solver_->refine(full_, left);
+  result.summary.iterations += refined.iterations;
+  result.summary.solve_ms += refined.solve_ms;
+  result.refined = refined.status == SolveStatus::converged;
+  if (result.refined) {
+    const int iterations = result.summary.iterations;
+    const double milliseconds = result.summary.solve_ms;
+    result.summary = refined;
+    result.summary.iterations = iterations;
+    result.summary.solve_ms = milliseconds;
+    result.defect = check_defects(problem.vehicle, full_, options_.defect);
+  }
+  return true;
+}
+
+ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
+                                              const ContinuousState& state, double t,
+                                              double arrival) {
+  if (!options_error_.empty()) {
+    ReplanResult result;
+    result.reason = options_error_.c_str();
+    hover_plan(state, t, result);
+    return result;
+  }
+  observe(state, t);
+  // Nothing of the goal is kept until its plan is: a refused goal leaves no goal at all
+  // (windows aim at none), and goal() the last accepted one.
+  ReplanResult result;
+  if (!p.allFinite() || !std::isfinite(yaw))
+    return refuse_goal(state, t, "the goal's position or heading is not finite", result);
+  ProblemDefinition problem;
+  bool scenario_route = false;
+  const double start = goal_problem(p, yaw, state, t, problem, scenario_route);
   if (!scenario_route && options_.use_guide) result.guide = plan_guide(problem, options_.guide);
   // The arrival counts from t; the plan starts later.
   const double duration = arrival > 0.0 ? arrival - (start - t - options_.latency) : 0.0;
   problem.duration = duration;
+  const char* refusal = nullptr;
   if (arrival > 0.0 &&
       !(duration / options_.full_N >= base_.h_min && duration / options_.full_N <= base_.h_max)) {
-    result.reason = "arrival time outside what the h range allows";
-    has_goal_ = false;
-    fall_back(state, t, result);
-    return result;
+    refusal = "arrival time outside what the h range allows";
+  } else if (full_solver_->update_problem(problem) != Status::ok) {
+    refusal = "goal problem is invalid or has the wrong structure";
+  } else if (!solve_goal(problem, result)) {
+    refusal = "full plan to the goal failed";
   }
-  if (full_solver_->update_problem(problem) != Status::ok) {
-    result.reason = "goal problem is invalid or has the wrong structure";
-    has_goal_ = false;
-    fall_back(state, t, result);
-    return result;
-  }
-  const auto solve_start = std::chrono::steady_clock::now();
-  result.summary = full_solver_->solve(full_).final;
-  if (result.summary.status != SolveStatus::converged) {
-    result.reason = "full plan to the goal failed";
-    has_goal_ = false;
-    fall_back(state, t, result);
-    return result;
-  }
-  // The continuous-time defect check (issue 11): a plan that flies off its knots between
-  // them is solved again at 2 N, in what is left of the deadline.
-  result.defect = check_defects(problem.vehicle, full_, options_.defect);
-  if (options_.refine_full_plans && result.defect.status == Status::ok && !result.defect.ok) {
-    const double left =
-        options_.full_deadline -
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
-    if (left > 0.0) {
-      const SolveSummary refined = full_solver_->refine(full_, left);
-      result.summary.iterations += refined.iterations;
-      result.summary.solve_ms += refined.solve_ms;
-      result.refined = refined.status == SolveStatus::converged;
-      if (result.refined) {
-        const int iterations = result.summary.iterations;
-        const double milliseconds = result.summary.solve_ms;
-        result.summary = refined;
-        result.summary.iterations = iterations;
-        result.summary.solve_ms = milliseconds;
-        result.defect = check_defects(problem.vehicle, full_, options_.defect);
-      }
-    }
-  }
+  if (refusal) return refuse_goal(state, t, refusal, result);
   has_goal_ = true;
   goal_ = p;
   goal_yaw_ = yaw;
-  goal_correction_.setZero();
+  estimator_.reset_goal_correction();
   prepared_ = false;
   full_start_ = start;
   keep_previous();
@@ -404,7 +217,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   plan_force_ = problem.vehicle.external_force;
   plan_start_ = full_start_;
   has_plan_ = true;
-  origin_ = Origin::full;
+  origin_ = PlanOrigin::full;
   result.source = PlanSource::new_plan;
   result.start_time = plan_start_;
   return result;
@@ -419,14 +232,14 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
     hover_plan(state, t, result);
     return result;
   }
-  const bool scratch = recovery == Recovery::from_full_plan || origin_ == Origin::hover;
+  const bool scratch = recovery == Recovery::from_full_plan || origin_ == PlanOrigin::hover;
   // A tracking vehicle close to its plan is replanned from the plan (the observation
   // above is of the measured state).
   const ContinuousState start = scratch ? state : replan_start(state, t);
   // Real-time steps continue a window solution. The first window after a full plan (another
   // resolution) and recovery from scratch are solved to convergence (bounded by the
   // deadline): one step from there is not a plan worth flying.
-  if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == Origin::window &&
+  if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == PlanOrigin::window &&
       recovery == Recovery::none) {
     return replan_real_time(start, t);
   }
@@ -443,7 +256,7 @@ ContinuousState RecedingHorizonPlanner::replan_start(const ContinuousState& stat
 
 bool RecedingHorizonPlanner::plan_state(const ContinuousState& state, double t, double ahead,
                                         ContinuousState& planned) const {
-  if (!applied_tracking_ || !has_plan_ || origin_ == Origin::hover) return false;
+  if (!applied_tracking_ || !has_plan_ || origin_ == PlanOrigin::hover) return false;
   if (!(options_.plan_start_position_tolerance > 0.0)) return false;
   const double along = t - plan_start_;
   if (!(along >= 0.0 && along + ahead <= plan_.duration())) return false;
@@ -473,7 +286,7 @@ ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& sta
     hover_plan(state, t, result);
     return result;
   }
-  const bool long_deadline = scratch || recovering || origin_ == Origin::full;
+  const bool long_deadline = scratch || recovering || origin_ == PlanOrigin::full;
   result.summary = window_solver_->solve(
       candidate_, WarmStart{mu, long_deadline ? options_.first_window_deadline : -1.0});
   // A window stopped by its deadline or cap on a feasible iterate is flown (dynamically
@@ -494,7 +307,8 @@ ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& sta
 SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
   prepared_ = false;
   preparation_failure_ = "no real-time window to prepare";
-  if (options_.window_mode != WindowMode::real_time || !has_goal_ || origin_ != Origin::window) {
+  if (options_.window_mode != WindowMode::real_time || !has_goal_ ||
+      origin_ != PlanOrigin::window) {
     return SolveSummary{};
   }
   const double start = t_next + options_.latency;
@@ -565,7 +379,7 @@ void RecedingHorizonPlanner::adopt_candidate(double start, ReplanResult& result,
   if (iterate) iterate_.assign(*iterate);
   plan_force_ = window_problem_.vehicle.external_force;
   plan_start_ = start;
-  origin_ = Origin::window;
+  origin_ = PlanOrigin::window;
   window_good_.copy_from(window_solver_->multipliers());  // same sizes: no allocation
   result.source = PlanSource::new_plan;
   result.start_time = plan_start_;
@@ -583,12 +397,10 @@ void RecedingHorizonPlanner::fall_back(const ContinuousState& state, double t,
 }
 
 void RecedingHorizonPlanner::keep_previous() {
-  has_previous_ = has_plan_;
-  if (!has_plan_) return;
-  previous_.assign(plan_);
-  previous_force_ = plan_force_;
-  previous_start_ = plan_start_;
-  previous_origin_ = origin_;
+  if (has_plan_)
+    previous_.keep(plan_, plan_force_, plan_start_, origin_);
+  else
+    previous_.forget();
 }
 
 ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& state, double t,
@@ -597,13 +409,13 @@ ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& stat
   result.reason = reason;
   prepared_ = false;
   const double start = t + options_.latency;
-  if (has_previous_ && start - previous_start_ < previous_.duration()) {
-    plan_.assign(previous_);
+  if (previous_.covers(start)) {
+    plan_.assign(previous_.plan());
     has_iterate_ = false;
-    plan_force_ = previous_force_;
-    plan_start_ = previous_start_;
-    origin_ = previous_origin_;
-    has_previous_ = false;
+    plan_force_ = previous_.force();
+    plan_start_ = previous_.start();
+    origin_ = previous_.origin();
+    previous_.forget();
     result.source = PlanSource::previous_shifted;
     result.start_time = plan_start_;
     return result;
@@ -619,7 +431,7 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
   // was flown into the ground); after a hover, within 1 m of it, that hover's point (a
   // run of fallbacks must not ratchet the vehicle away).
   const bool keep =
-      origin_ == Origin::hover && has_plan_ && (state.p - plan_.knots[0].p).norm() < 1.0;
+      origin_ == PlanOrigin::hover && has_plan_ && (state.p - plan_.knots[0].p).norm() < 1.0;
   const Vector3 p = keep ? plan_.knots[0].p : state.p;
   const Matrix3 R =
       keep ? plan_.knots[0].R : Matrix3(Eigen::AngleAxisd(so3::heading(state.R), Vector3::UnitZ()));
@@ -637,7 +449,7 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
   plan_start_ = t + options_.latency;
   plan_force_ = model_force();
   has_plan_ = true;
-  origin_ = Origin::hover;
+  origin_ = PlanOrigin::hover;
   prepared_ = false;
   has_iterate_ = false;
   result.source = PlanSource::hover;

@@ -18,7 +18,7 @@ void RecedingHorizonPlanner::window_terminal(double start, ProblemDefinition& pr
   const double along = start - full_start_;  // time along the full plan
   const double window = options_.window;
   if (full_.duration() - along <= window) {
-    problem.boundary.p_final = goal_ + goal_correction_;
+    problem.boundary.p_final = goal_ + estimator_.goal_correction();
     problem.boundary.yaw_final = goal_yaw_;
     problem.boundary.Omega_final.setZero();
     problem.boundary.velocity_final.setZero();
@@ -131,8 +131,8 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   // Multipliers of whichever solve produced the reference.
   const Trajectory& reference = warm_reference(scratch);
   const double shift = std::max(start - (scratch ? full_start_ : plan_start_), 0.0);
-  const Origin reference_origin = scratch ? Origin::full : origin_;
-  if (reference_origin == Origin::window) {
+  const PlanOrigin reference_origin = scratch ? PlanOrigin::full : origin_;
+  if (reference_origin == PlanOrigin::window) {
     resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, options_.window,
                          window_solver_->nlp(), window_solver_->multipliers());
   } else {
@@ -142,7 +142,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   }
   // From the full plan (another resolution: close to, not on, the window's solution) the
   // barrier starts higher, as a refined level of coarse-to-fine does.
-  return reference_origin == Origin::full ? options_.refine_mu : options_.window_mu;
+  return reference_origin == PlanOrigin::full ? options_.refine_mu : options_.window_mu;
 }
 
 }  // namespace dmoc::planner

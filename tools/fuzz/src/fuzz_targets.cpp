@@ -348,7 +348,7 @@ void fuzz_datagram(const Bytes& datagram, messages::Reassembler& reassembler, Fi
 
 ServiceHarness::ServiceHarness(config::Scenario& scenario, std::uint64_t seed)
     : scenario_(scenario), mutator_(seed), decoded_(plan_t::MAX_KNOTS) {
-  service::ServiceOutput output;
+  daemon::ServiceOutput output;
   output.plan = [this](const plan_t& plan) {
     check(plan);
     if (messages::check(plan).empty()) simulator_->set_plan(plan);
@@ -356,11 +356,11 @@ ServiceHarness::ServiceHarness(config::Scenario& scenario, std::uint64_t seed)
   output.status = [this](const planner_status_t& status) {
     last_status_ = reinterpret_cast<const char*>(status.text);
   };
-  service::ServiceOptions options = service::lockstep_options(service::ServiceOptions{});
+  daemon::ServiceOptions options = daemon::lockstep_options(daemon::ServiceOptions{});
   // Full plans made ahead (as in real time), so that messages also meet the cycles that
   // publish such a plan again before it starts.
   options.full_lead_min = options.full_lead_max = 0.2;
-  service_ = std::make_unique<service::PlannerService>(options, scenario_, output);
+  service_ = std::make_unique<daemon::PlannerService>(options, scenario_, output);
   ContinuousState initial;
   initial.p = scenario.problem.boundary.p_initial;
   simulator_ = std::make_unique<sim::Simulator>(scenario.problem.vehicle, sim::default_weather(),

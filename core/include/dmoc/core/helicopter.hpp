@@ -35,7 +35,7 @@ struct BodyGeometry {
   int hull_vertex_count = 0;
 };
 
-/// Vehicle parameters; defaults are the scenario vehicle of the planner issue.
+/// Vehicle parameters; defaults are the scenario vehicle (config/vehicle/helicopter.yaml).
 struct HelicopterParameters {
   double m = 1.0;                                            ///< Mass (kg).
   Matrix3 inertia = Vector3(0.05, 0.07, 0.05).asDiagonal();  ///< Body inertia I (kg m^2).

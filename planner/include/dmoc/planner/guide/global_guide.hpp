@@ -1,4 +1,4 @@
-// The global guide (issue 12; section V: DMOC should refine "trajectories produced
+// The global guide (section V: DMOC should refine "trajectories produced
 // by discrete or sampling-based planners"): a collision-free route from the start to the
 // goal, timed, as the initial guess of a full plan's coarsest level.
 //

@@ -12,6 +12,8 @@
 
 #include "dmoc/core/continuous_dynamics.hpp"
 #include "dmoc/planner/guide/global_guide.hpp"
+#include "dmoc/planner/horizon/disturbance_estimator.hpp"
+#include "dmoc/planner/horizon/fallback_plan.hpp"
 #include "dmoc/planner/refine/coarse_to_fine.hpp"
 #include "dmoc/planner/verify/defect_check.hpp"
 
@@ -228,9 +230,9 @@ class RecedingHorizonPlanner {
   const Vector3& goal() const { return goal_; }
   double goal_yaw() const { return goal_yaw_; }
   /// The current disturbance estimate (N, world frame).
-  const Vector3& disturbance() const { return disturbance_; }
+  const Vector3& disturbance() const { return estimator_.disturbance(); }
   /// The integral correction of the windows' terminal position at the goal (m).
-  const Vector3& goal_correction() const { return goal_correction_; }
+  const Vector3& goal_correction() const { return estimator_.goal_correction(); }
   /// The plan to fly, starting at result.start_time.
   const Trajectory& plan() const { return plan_; }
   /// The external force (HelicopterParameters::external_force) plan() was solved with.
@@ -267,14 +269,22 @@ class RecedingHorizonPlanner {
   void adopt_candidate(double start, ReplanResult& result, const Trajectory* iterate = nullptr);
   const Trajectory& warm_reference(bool scratch) const;
   void fall_back(const ContinuousState& state, double t, ReplanResult& result);
+  // set_goal's steps: a refusal (no goal; the plan flown goes on), the goal's problem (its
+  // start time returned), and its solve with the defect check and refinement.
+  ReplanResult& refuse_goal(const ContinuousState& state, double t, const char* reason,
+                            ReplanResult& result);
+  double goal_problem(const Vector3& p, double yaw, const ContinuousState& state, double t,
+                      ProblemDefinition& problem, bool& scenario_route);
+  bool solve_goal(const ProblemDefinition& problem, ReplanResult& result);
 
   ProblemDefinition base_;
   std::string options_error_;  // options.validate() of the options given
   RecedingHorizonOptions options_;
+  DisturbanceEstimator estimator_;  // the disturbance force and the goal integral
   std::unique_ptr<CoarseToFineSolver> full_solver_;
   std::unique_ptr<InteriorPointSolver> window_solver_;
-  enum class Origin { full, window, hover };
-  Trajectory full_, plan_, candidate_, previous_;
+  Trajectory full_, plan_, candidate_;
+  FallbackPlan previous_;              // the plan flown before plan_
   Trajectory iterate_, next_iterate_;  // real-time SQP iterates (plan_ is iterate_ re-integrated)
   bool has_iterate_ = false;
   ProblemDefinition window_problem_;
@@ -283,24 +293,15 @@ class RecedingHorizonPlanner {
   /// Why the last preparation failed (static text).
   const char* preparation_failure_ = "real-time preparation failed";
   double prepared_start_ = 0.0;
-  Origin origin_ = Origin::hover;
-  double full_start_ = 0.0, plan_start_ = 0.0, previous_start_ = 0.0;
-  Origin previous_origin_ = Origin::hover;
-  bool has_previous_ = false;
+  PlanOrigin origin_ = PlanOrigin::hover;
+  double full_start_ = 0.0, plan_start_ = 0.0;
   bool has_goal_ = false, has_plan_ = false;
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0;
-  // Disturbance estimation: the previous measurement, and the applied controls reported
-  // with the next one.
-  Vector3 disturbance_ = Vector3::Zero();
-  Vector3 goal_correction_ = Vector3::Zero();
-  Vector3 last_force_ = Vector3::Zero();
+  // The applied controls reported with the next state (for the disturbance estimate).
   Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();
   bool has_applied_ = false, applied_tracking_ = false;
-  Vector3 plan_force_ = Vector3::Zero(), previous_force_ = Vector3::Zero();
-  Vector3 last_velocity_ = Vector3::Zero();
-  double last_time_ = 0.0;
-  bool has_last_ = false;
+  Vector3 plan_force_ = Vector3::Zero();
 };
 
 }  // namespace dmoc::planner

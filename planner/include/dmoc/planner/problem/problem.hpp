@@ -121,7 +121,7 @@ inline constexpr int kMaxGuessWaypoints = 64;
 
 /// The initial guess: p along start -> waypoints -> goal, R = R_initial, Omega = 0, hover
 /// thrust, h = duration / N clipped to its bounds. Without waypoints this is the straight
-/// line of the planner issue. Timing along the path: acceleration = 0 spaces the knots
+/// line of the scenarios. Timing along the path: acceleration = 0 spaces the knots
 /// evenly by arc length (p_0 = p_1 and p_{N-1} = p_N); acceleration > 0 flies it rest to
 /// rest at constant acceleration, cruise and deceleration (a trapezoidal speed profile
 /// over N h; triangular, with a higher acceleration, when N h is too short for it).

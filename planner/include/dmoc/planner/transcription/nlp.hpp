@@ -120,7 +120,7 @@ class TrajectoryNlp {
   /// max(|c|_inf, max(-g)) at x using the given buffers; +inf when evaluation fails.
   double max_violation(const Trajectory& x, std::span<double> c, std::span<double> g) const;
 
-  /// The straight-line initial guess of the scenarios (issue 3, section 5).
+  /// The straight-line initial guess of the scenarios.
   void initial_guess(Trajectory& x) const;
 
  private:

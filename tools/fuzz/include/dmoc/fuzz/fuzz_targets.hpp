@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/messages/safe_bus.hpp"
-#include "dmoc/service/planner_service.hpp"
 #include "dmoc/sim/simulator.hpp"
 
 namespace dmoc::fuzz {
@@ -91,7 +91,7 @@ class ServiceHarness {
   void fly();
   config::Scenario& scenario_;
   Mutator mutator_;
-  std::unique_ptr<service::PlannerService> service_;
+  std::unique_ptr<daemon::PlannerService> service_;
   std::vector<Seed> seeds_;
   planner::Trajectory decoded_;
   std::unique_ptr<sim::Simulator> simulator_;

@@ -5,7 +5,7 @@ headers, impossible fragment numbers and sizes, unterminated channels, random by
 short messages with garbage payloads on dmoc's channels. Run it only inside a private
 network namespace (tests/hostile_datagrams_test.sh does): ttl 0, loopback.
 
-usage: tools/hostile_datagrams.py [--group 239.255.76.67] [--port 7667] [--count N] [--seed S]
+usage: tools/scripts/hostile_datagrams.py [--group 239.255.76.67] [--port 7667] [--count N] [--seed S]
 """
 import argparse
 import random

@@ -3,6 +3,7 @@
 // it in LCM; playback tests drive it from recorded logs and compare what it publishes.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -10,10 +11,12 @@
 #include <string>
 
 #include "dmoc/config/scenario_config.hpp"
+#include "dmoc/daemon/service_mode.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/horizon/receding_horizon.hpp"
+#include "dmoc/planner/verify/exact_check.hpp"
 
-namespace dmoc::service {
+namespace dmoc::daemon {
 
 struct ServiceOptions {
   planner::RecedingHorizonOptions horizon;
@@ -93,6 +96,11 @@ inline ServiceOptions lockstep_options(ServiceOptions options) {
   return options;
 }
 
+/// How a window replan recovers after `failures` failed replans in a row, or with the state
+/// `far` from the plan: to convergence from the plan flown after failures_before_converged,
+/// from the full plan after failures_before_scratch (or far).
+planner::Recovery window_recovery(int failures, bool far, const ServiceOptions& options);
+
 /// Where plans, statuses and log lines go (LCM and stderr in the daemon).
 struct ServiceOutput {
   std::function<void(const plan_t&)> plan;
@@ -121,6 +129,7 @@ class PlannerService {
   bool has_state() const { return has_state_; }
   std::int64_t state_utime() const { return state_utime_; }
   std::int64_t goal_id() const { return goal_id_; }
+  ServiceMode mode() const { return mode_; }
   const planner::RecedingHorizonPlanner& planner() const { return *planner_; }
 
  private:
@@ -133,6 +142,23 @@ class PlannerService {
   void prepare_next(double t);
   /// The lead of the next full plan, to a goal or a hold (ServiceOptions::full_lead_*).
   double full_lead(bool goal) const;
+  // The steps of a cycle: a fresh state (else a status says why), the mode's decision (false:
+  // the plan made ahead has not started), the solve, the exact gate, the status, publishing.
+  bool fresh_state(std::int64_t t_us, planner_status_t& status);
+  bool decide(std::int64_t t_us, double t);
+  void begin_hold(const Vector3& p, double yaw);
+  planner::ReplanResult solve_full(std::int64_t t_us, double t,
+                                   std::chrono::steady_clock::time_point start,
+                                   planner_status_t& status);
+  planner::ReplanResult solve_window(double t, bool far, planner_status_t& status);
+  /// The exact check of the plan to publish: a new plan that fails it falls back. Returns
+  /// the published plan's exact clearance (-1 without a map).
+  double exact_gate(double t, planner::ReplanResult& result);
+  void log_terrain_changes(const planner::ExactCheckResult& exact);
+  void status_text(const planner_status_t& status, const planner::ReplanResult& result,
+                   char (&text)[planner_status_t::TEXT_SIZE]) const;
+  void publish(std::int64_t t_us, const planner::ReplanResult& result, double min_clearance,
+               const char* text, planner_status_t& status);
   /// A cycle while the plan made ahead has not started: the same plan published again.
   void publish_pending(planner_status_t& status, std::int64_t t_us, double t);
   bool plausible_time(std::int64_t utime);
@@ -151,13 +177,14 @@ class PlannerService {
   Vector2 applied_u_ = Vector2::Zero(), applied_alpha_ = Vector2::Zero();  ///< with state_
   bool tracking_plan_ = false;  ///< state_'s vehicle tracks the plan (MODE_TRACKING)
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
+  ServiceMode mode_ = ServiceMode::idle;
   int failures_ = 0;                  // consecutive cycles without a new plan
   std::int64_t prepare_us_ = 0;       // the last preparation (real time)
   std::int64_t clock_candidate_ = 0;  // the last state that broke time order
   int clock_streak_ = 0;              // such states in a row that agree
   long prepare_allocations_ = 0;      // heap allocations during it
   int goal_attempts_ = 0;             // failed full plans for the current goal
-  bool has_state_ = false, has_goal_ = false, goal_pending_ = false, has_plan_ = false;
+  bool has_state_ = false, has_plan_ = false;
   bool recovering_ = false;      ///< the last plan started inside d_s (logged on change)
   bool inside_terrain_ = false;  ///< the vehicle's hull is in the terrain (logged on change)
   double plan_start_ = 0.0;
@@ -171,4 +198,4 @@ class PlannerService {
   planner_status_t status_{};
 };
 
-}  // namespace dmoc::service
+}  // namespace dmoc::daemon

@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Send dmoc-planner a goal and print the plans it publishes.
 
-usage: tools/goal_client.py X Y Z [YAW] [--lcm-url URL] [--id N] [--count N]
+usage: tools/scripts/goal_client.py X Y Z [YAW] [--lcm-url URL] [--id N] [--count N]
                              [--timeout S]
 
-Needs PyPI's lcm (tools/setup installs it in build/python-venv; run this script with
+Needs PyPI's lcm (tools/scripts/setup installs it in build/python-venv; run this script with
 build/python-venv/bin/python) and the Python message types that the build generates in
 build/release/lcmtypes/python (found automatically, or set DMOC_LCM_PYTHON_PATH). Prints
 one line per plan and per planner status; exits 0 after --count plans of this goal, 1 on
@@ -19,13 +19,13 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.environ.get("DMOC_LCM_PYTHON_PATH",
-                                  os.path.join(HERE, "..", "build", "release", "lcmtypes",
+                                  os.path.join(HERE, "..", "..", "build", "release", "lcmtypes",
                                                "python")))
 try:
     import lcm
     from dmoc import goal_t, plan_t, planner_status_t
 except ImportError as error:
-    sys.exit(f"goal_client: {error}; run with build/python-venv/bin/python after tools/setup")
+    sys.exit(f"goal_client: {error}; run with build/python-venv/bin/python after tools/scripts/setup")
 
 PLAN_STATUS = {0: "ok", 1: "previous plan, shifted", 2: "hover", 3: "failed"}
 

@@ -1,0 +1,201 @@
+// The planner service's inputs: vehicle states, goals and maps as raw bytes from the bus.
+// Each is decoded, checked and either taken or rejected with a log line that says why;
+// nothing rejected changes the service.
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "dmoc/daemon/planner_service.hpp"
+
+namespace dmoc::daemon {
+
+using namespace dmoc::planner;
+void PlannerService::on_state(const void* data, int size) {
+  vehicle_state_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason) ||
+      !(reason = messages::check(message)).empty()) {
+    log(1, "rejected state: %s", reason.c_str());
+    return;
+  }
+  const ContinuousState state = messages::to_state(message);
+  if (const std::string outside = outside_envelope(state, message); !outside.empty()) {
+    log(1, "rejected state: %s", outside.c_str());
+    return;
+  }
+  if (has_state_ && !plausible_time(message.utime)) return;
+  state_ = state;
+  applied_u_ = Vector2(message.u_c, message.u_psi);
+  applied_alpha_ = Vector2(message.alpha_p, message.alpha_r);
+  tracking_plan_ = message.mode == vehicle_state_t::MODE_TRACKING;
+  state_utime_ = message.utime;
+  has_state_ = true;
+}
+
+std::string PlannerService::outside_envelope(const ContinuousState& state,
+                                             const vehicle_state_t& message) const {
+  const ServiceOptions::Envelope& e = options_.envelope;
+  char text[160];
+  const SignedDistanceField* field = scenario_.problem.terrain.field;
+  if (field ? !field->grid().contains(state.p, e.position_margin)
+            : !(state.p.cwiseAbs().maxCoeff() <= e.position_limit)) {
+    std::snprintf(text, sizeof text, "position (%.3g, %.3g, %.3g) outside the map box + %.0f m",
+                  state.p.x(), state.p.y(), state.p.z(), e.position_margin);
+    return text;
+  }
+  if (!(state.v.norm() <= e.max_speed)) {
+    std::snprintf(text, sizeof text, "speed %.3g m/s above %.0f m/s", state.v.norm(), e.max_speed);
+    return text;
+  }
+  if (!(state.Omega.cwiseAbs().maxCoeff() <= e.max_rate)) {
+    std::snprintf(text, sizeof text, "body rate %.3g rad/s above %.0f rad/s",
+                  state.Omega.cwiseAbs().maxCoeff(), e.max_rate);
+    return text;
+  }
+  // The applied controls, within the vehicle's bounds widened by the margin.
+  const ControlBounds& b = scenario_.problem.vehicle.bounds;
+  const double m = e.control_margin;
+  struct Range {
+    const char* name;
+    double value, low, high;
+  } ranges[] = {{"u_c", message.u_c, b.u_c_min, b.u_c_max},
+                {"u_psi", message.u_psi, -b.u_psi_max, b.u_psi_max},
+                {"alpha_p", message.alpha_p, -b.alpha_p_max, b.alpha_p_max},
+                {"alpha_r", message.alpha_r, -b.alpha_r_max, b.alpha_r_max}};
+  for (const Range& r : ranges) {
+    const double slack = m * (r.high - r.low);
+    if (!(r.value >= r.low - slack && r.value <= r.high + slack)) {
+      std::snprintf(text, sizeof text, "applied %s = %.3g outside [%.3g, %.3g]", r.name, r.value,
+                    r.low, r.high);
+      return text;
+    }
+  }
+  return {};
+}
+
+bool PlannerService::plausible_time(std::int64_t utime) {
+  // Time moves forward by less than max_state_jump. A state that breaks this is rejected
+  // and forgotten: one state from the future cannot make later ones stale. Only a run of
+  // clock_reset_states states that agree with each other (a restarted vehicle clock) is
+  // followed.
+  const auto jump_limit = static_cast<std::int64_t>(options_.max_state_jump * 1e6);
+  const std::int64_t ahead = utime - state_utime_;
+  if (ahead > 0 && ahead <= jump_limit) {
+    clock_streak_ = 0;
+    return true;
+  }
+  const bool continues =
+      clock_streak_ > 0 && utime > clock_candidate_ && utime - clock_candidate_ <= jump_limit;
+  clock_streak_ = continues ? clock_streak_ + 1 : 1;
+  clock_candidate_ = utime;
+  if (clock_streak_ >= options_.clock_reset_states) {
+    log(1, "vehicle clock moved by %.3f s over %d consistent states: following it",
+        1e-6 * static_cast<double>(ahead), clock_streak_);
+    clock_streak_ = 0;
+    next_cycle_ = 0;  // lockstep: the schedule restarts on the new clock
+    return true;
+  }
+  if (ahead <= 0) {
+    log(1, "rejected state: stale or out of order (utime %lld <= %lld)",
+        static_cast<long long>(utime), static_cast<long long>(state_utime_));
+  } else {
+    log(1, "rejected state: %.3f s ahead of the last one (more than %.3f s)",
+        1e-6 * static_cast<double>(ahead), options_.max_state_jump);
+  }
+  return false;
+}
+
+void PlannerService::on_goal(const void* data, int size) {
+  goal_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason) ||
+      !(reason = messages::check(message)).empty()) {
+    log(1, "rejected goal: %s", reason.c_str());
+    return;
+  }
+  const Vector3 p(message.p[0], message.p[1], message.p[2]);
+  if (const SignedDistanceField* field = scenario_.problem.terrain.field) {
+    if (!field->grid().contains(p)) {
+      log(1, "rejected goal %lld: outside the map%s", static_cast<long long>(message.goal_id),
+          field->sides_occupied() ? "'s field corridor (terrain.field_corridor)" : "");
+      return;
+    }
+    if (field->distance(p) < scenario_.problem.terrain.safety_distance) {
+      log(1, "rejected goal %lld: inside the terrain or closer than d_s",
+          static_cast<long long>(message.goal_id));
+      return;
+    }
+    const planner::ProblemDefinition& P = scenario_.problem;
+    const auto& c = P.corridor;
+    if (p.z() > P.ceiling || (c.enabled && !(p.x() >= c.x_min && p.x() <= c.x_max &&
+                                             p.y() >= c.y_min && p.y() <= c.y_max))) {
+      log(1, "rejected goal %lld: above the scenario's ceiling or outside its corridor",
+          static_cast<long long>(message.goal_id));
+      return;
+    }
+  }
+  const double arrival = message.has_arrival_time ? message.arrival_time : 0.0;
+  if (mode_ != ServiceMode::idle && message.goal_id == goal_id_ && p == goal_ &&
+      message.yaw == goal_yaw_ && arrival == goal_arrival_) {
+    // A client resending until acknowledged: the goal being flown, not a new one.
+    log(3, "goal %lld again: already flying it", static_cast<long long>(message.goal_id));
+    return;
+  }
+  if (arrival > 0.0 && has_state_ &&
+      !(std::abs(1e-6 * static_cast<double>(message.utime - state_utime_)) <=
+        options_.max_goal_offset)) {
+    // An arrival time counts from the goal's utime: one far from the vehicle's clock is
+    // meaningless. Refused here, it changes nothing: the goal being flown goes on.
+    log(1, "rejected goal %lld: its utime is %.3g s from the vehicle's clock (more than %.0f s)",
+        static_cast<long long>(message.goal_id),
+        1e-6 * static_cast<double>(message.utime - state_utime_), options_.max_goal_offset);
+    return;
+  }
+  goal_ = p;
+  goal_yaw_ = message.yaw;
+  goal_id_ = message.goal_id;
+  goal_arrival_ = arrival;
+  goal_utime_ = message.utime;
+  mode_ = next_mode(mode_, ServiceEvent::goal);
+  goal_attempts_ = 0;
+  log(2, "goal %lld: (%.1f, %.1f, %.1f)", static_cast<long long>(message.goal_id), p.x(), p.y(),
+      p.z());
+}
+
+void PlannerService::on_map(const void* data, int size) {
+  map_update_t message;
+  messages::Check reason;
+  if (!messages::decode(data, size, message, reason)) {
+    log(1, "rejected map: %s", reason.c_str());
+    return;
+  }
+  if (!scenario_.field) {
+    log(1, "rejected map %lld: the scenario has no terrain",
+        static_cast<long long>(message.map_id));
+    return;
+  }
+  // Walked without recursion first: octomap's reader recurses once per level it is told
+  // of, so a blob of inner nodes exhausts the stack.
+  if (const messages::Check shape = messages::check_octomap_binary(message.data); !shape.empty()) {
+    log(1, "rejected map %lld: %s", static_cast<long long>(message.map_id), shape.c_str());
+    return;
+  }
+  std::istringstream blob(std::string(message.data.begin(), message.data.end()));
+  auto tree = std::make_shared<octomap::OcTree>(0.1);
+  if (!tree->readBinary(blob) || tree->size() == 0) {
+    log(1, "rejected map %lld: not a binary OctoMap", static_cast<long long>(message.map_id));
+    return;
+  }
+  // The same grid (box or corridor) on the new map.
+  *scenario_.field =
+      SignedDistanceField::from_octree(*tree, scenario_.field->grid(), false,
+                                       scenario_.map_is_shell, scenario_.field->sides_occupied());
+  scenario_.map = tree;
+  planner_ = std::make_unique<RecedingHorizonPlanner>(scenario_.problem, options_.horizon);
+  mode_ = next_mode(mode_, ServiceEvent::map);  // the full plan is made again on it
+  log(2, "map %lld loaded; replanning", static_cast<long long>(message.map_id));
+}
+
+}  // namespace dmoc::daemon
