@@ -50,3 +50,5 @@ target_include_directories(dmoc_planner SYSTEM PRIVATE ${DMOC_OMPL_INCLUDE_DIR})
 target_link_libraries(dmoc_planner PUBLIC dmoc_core ${OCTOMAP_LIBRARIES} PRIVATE ${DMOC_LDL_LIBRARY} ${DMOC_AMD_LIBRARY} PkgConfig::IPOPT PkgConfig::CCD NLopt::nlopt ${DMOC_OMPL_LIBRARY}
                                                              $<BUILD_INTERFACE:dmoc_warnings>)
 set_target_properties(dmoc_planner PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Eigen and the standard headers every layer uses, parsed once.
+target_precompile_headers(dmoc_planner PRIVATE <Eigen/Core> <Eigen/Geometry> <algorithm> <cmath> <vector> <functional> <span>)

@@ -317,6 +317,116 @@ double guide_clearance(const ProblemDefinition& problem, const Vector3& p) {
   return Clearance(problem)(p);
 }
 
+namespace {
+
+// The sampling box: the field's (in its grid's frame when turned), else around start and
+// goal; within corridor and ceiling. world_low/high: OMPL's bounds, its world box holding
+// the route's ends.
+SamplingBox sampling_box(const ProblemDefinition& problem, const GuideOptions& options,
+                         const Vector3& route_start, const Vector3& route_goal, Vector3& world_low,
+                         Vector3& world_high) {
+  const Vector3 start = problem.boundary.p_initial, goal = problem.boundary.p_final;
+  SamplingBox box;
+  Vector3& low = box.low;
+  Vector3& high = box.high;
+  if (problem.terrain.enabled()) {
+    const GridGeometry& g = problem.terrain.field->grid();
+    low = g.first();
+    high = g.last();
+    if (g.yaw != 0.0) box.turned = &g;
+  } else {
+    const double grow = std::max(options.box_margin, 0.5 * (goal - start).norm());
+    low = start.cwiseMin(goal) - Vector3::Constant(grow);
+    high = start.cwiseMax(goal) + Vector3::Constant(grow);
+  }
+  if (problem.corridor.enabled && !box.turned) {
+    low.x() = std::max(low.x(), problem.corridor.x_min);
+    high.x() = std::min(high.x(), problem.corridor.x_max);
+    low.y() = std::max(low.y(), problem.corridor.y_min);
+    high.y() = std::min(high.y(), problem.corridor.y_max);
+  }
+  if (std::isfinite(problem.ceiling)) high.z() = std::min(high.z(), problem.ceiling);
+  if (box.turned) {
+    box.turned->world_box(low, high, world_low, world_high);
+  } else {
+    low = low.cwiseMin(route_start).cwiseMin(route_goal);
+    high = high.cwiseMax(route_start).cwiseMax(route_goal);
+    world_low = low;
+    world_high = high;
+  }
+  world_low = world_low.cwiseMin(route_start).cwiseMin(route_goal);
+  world_high = world_high.cwiseMax(route_start).cwiseMax(route_goal);
+  world_high = world_high.cwiseMax(world_low + Vector3::Constant(1e-3));
+  high = high.cwiseMax(low + Vector3::Constant(1e-3));
+  return box;
+}
+
+// RRT-Connect from route_start to route_goal in the clearance, then shortcut. False when
+// the caps (samples, time since `started`) end the search first.
+bool search_route(const Clearance& clearance, const SamplingBox& box, const Vector3& world_low,
+                  const Vector3& world_high, const Vector3& route_start, const Vector3& route_goal,
+                  const GuideOptions& options, double needed, double min_step,
+                  Clock::time_point started, std::vector<Vector3>& route, int& samples) {
+  const SilenceOmpl silence;
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds bounds(3);
+  for (int i = 0; i < 3; ++i) {
+    bounds.setLow(i, world_low[i]);
+    bounds.setHigh(i, world_high[i]);
+  }
+  space->setBounds(bounds);
+  space->setStateSamplerAllocator([&](const ob::StateSpace* s) {
+    return std::make_shared<SeededSampler>(s, options.seed, clearance, needed, box, samples);
+  });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker(
+      [&](const ob::State* state) { return clearance(position_of(state)) >= needed; });
+  si->setMotionValidator(std::make_shared<TracingMotionValidator>(si, clearance, needed, min_step));
+  si->setup();
+  ob::ScopedState<> from(space), to(space);
+  for (int i = 0; i < 3; ++i) {
+    from[i] = route_start[i];
+    to[i] = route_goal[i];
+  }
+  auto definition = std::make_shared<ob::ProblemDefinition>(si);
+  definition->setStartAndGoalStates(from, to);
+  og::RRTConnect planner(si);
+  planner.setProblemDefinition(definition);
+  if (options.range > 0.0) planner.setRange(options.range);
+  const ob::PlannerTerminationCondition stop([&] {
+    return samples >= options.max_samples ||
+           std::chrono::duration<double>(Clock::now() - started).count() > options.time_limit;
+  });
+  if (planner.solve(stop) != ob::PlannerStatus::EXACT_SOLUTION) return false;
+  const auto& states = definition->getSolutionPath()->as<og::PathGeometric>()->getStates();
+  for (const ob::State* state : states)
+    route.push_back(position_of(state));
+  route = shortcut(clearance, route, needed, min_step);
+  return true;
+}
+
+// Rest to rest along `length` (InitialGuess::acceleration): accelerate, cruise, decelerate,
+// within [N h_min, N h_max], or the problem's duration when it fixes one.
+double route_duration(const ProblemDefinition& problem, const GuideOptions& options, double length,
+                      double& acceleration) {
+  const double speed = options.cruise_speed > 0.0 ? options.cruise_speed
+                       : problem.speed_max > 0.0  ? 0.7 * problem.speed_max
+                                                  : 5.0;
+  acceleration = options.acceleration > 0.0
+                     ? options.acceleration
+                     : (problem.tilt_max > 0.0 && problem.tilt_max < 1.5
+                            ? 0.25 * problem.vehicle.g * std::tan(problem.tilt_max)
+                            : 2.0);
+  const double L = length;
+  double T = L >= speed * speed / acceleration ? L / speed + speed / acceleration
+                                               : 2.0 * std::sqrt(L / acceleration);
+  T = std::clamp(T, problem.N * problem.h_min, problem.N * problem.h_max);
+  if (problem.duration > 0.0) T = problem.duration;
+  return T;
+}
+
+}  // namespace
+
 GuideResult plan_guide(ProblemDefinition& problem, const GuideOptions& options) {
   const auto started = Clock::now();
   GuideResult result;
@@ -352,82 +462,14 @@ GuideResult plan_guide(ProblemDefinition& problem, const GuideOptions& options) 
     route = {route_start, route_goal};
     result.status = GuideStatus::direct;
   } else {
-    // The sampling box: the field's (in its grid's frame when turned), else around start
-    // and goal; within corridor and ceiling. OMPL's bounds: its world box, holding start and
-    // goal.
-    SamplingBox box;
-    Vector3& low = box.low;
-    Vector3& high = box.high;
-    if (problem.terrain.enabled()) {
-      const GridGeometry& g = problem.terrain.field->grid();
-      low = g.first();
-      high = g.last();
-      if (g.yaw != 0.0) box.turned = &g;
-    } else {
-      const double grow = std::max(options.box_margin, 0.5 * (goal - start).norm());
-      low = start.cwiseMin(goal) - Vector3::Constant(grow);
-      high = start.cwiseMax(goal) + Vector3::Constant(grow);
-    }
-    if (problem.corridor.enabled && !box.turned) {
-      low.x() = std::max(low.x(), problem.corridor.x_min);
-      high.x() = std::min(high.x(), problem.corridor.x_max);
-      low.y() = std::max(low.y(), problem.corridor.y_min);
-      high.y() = std::min(high.y(), problem.corridor.y_max);
-    }
-    if (std::isfinite(problem.ceiling)) high.z() = std::min(high.z(), problem.ceiling);
     Vector3 world_low, world_high;
-    if (box.turned) {
-      box.turned->world_box(low, high, world_low, world_high);
-    } else {
-      low = low.cwiseMin(route_start).cwiseMin(route_goal);
-      high = high.cwiseMax(route_start).cwiseMax(route_goal);
-      world_low = low;
-      world_high = high;
-    }
-    world_low = world_low.cwiseMin(route_start).cwiseMin(route_goal);
-    world_high = world_high.cwiseMax(route_start).cwiseMax(route_goal);
-    world_high = world_high.cwiseMax(world_low + Vector3::Constant(1e-3));
-    high = high.cwiseMax(low + Vector3::Constant(1e-3));
-
-    const SilenceOmpl silence;
-    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
-    ob::RealVectorBounds bounds(3);
-    for (int i = 0; i < 3; ++i) {
-      bounds.setLow(i, world_low[i]);
-      bounds.setHigh(i, world_high[i]);
-    }
-    space->setBounds(bounds);
+    const SamplingBox box =
+        sampling_box(problem, options, route_start, route_goal, world_low, world_high);
     int samples = 0;
-    space->setStateSamplerAllocator([&](const ob::StateSpace* s) {
-      return std::make_shared<SeededSampler>(s, options.seed, clearance, needed, box, samples);
-    });
-    auto si = std::make_shared<ob::SpaceInformation>(space);
-    si->setStateValidityChecker(
-        [&](const ob::State* state) { return clearance(position_of(state)) >= needed; });
-    si->setMotionValidator(
-        std::make_shared<TracingMotionValidator>(si, clearance, needed, min_step));
-    si->setup();
-    ob::ScopedState<> from(space), to(space);
-    for (int i = 0; i < 3; ++i) {
-      from[i] = route_start[i];
-      to[i] = route_goal[i];
-    }
-    auto definition = std::make_shared<ob::ProblemDefinition>(si);
-    definition->setStartAndGoalStates(from, to);
-    og::RRTConnect planner(si);
-    planner.setProblemDefinition(definition);
-    if (options.range > 0.0) planner.setRange(options.range);
-    const ob::PlannerTerminationCondition stop([&] {
-      return samples >= options.max_samples ||
-             std::chrono::duration<double>(Clock::now() - started).count() > options.time_limit;
-    });
-    const ob::PlannerStatus status = planner.solve(stop);
+    const bool found = search_route(clearance, box, world_low, world_high, route_start, route_goal,
+                                    options, needed, min_step, started, route, samples);
     result.samples = samples;
-    if (status != ob::PlannerStatus::EXACT_SOLUTION) return finish(GuideStatus::no_route);
-    const auto& states = definition->getSolutionPath()->as<og::PathGeometric>()->getStates();
-    for (const ob::State* state : states)
-      route.push_back(position_of(state));
-    route = shortcut(clearance, route, needed, min_step);
+    if (!found) return finish(GuideStatus::no_route);
     result.status = GuideStatus::routed;
   }
   // The guess's polyline: start -> [lifted start] -> route -> [lifted goal] -> goal.
@@ -445,28 +487,14 @@ GuideResult plan_guide(ProblemDefinition& problem, const GuideOptions& options) 
   for (std::size_t i = 1; i < route.size(); ++i)
     segment_clear(clearance, route[i - 1], route[i], 0.0, min_step, &result.clearance);
   result.length = polyline_length(polyline);
-
-  // Rest to rest: accelerate, cruise, decelerate (InitialGuess::acceleration).
-  const double speed = options.cruise_speed > 0.0 ? options.cruise_speed
-                       : problem.speed_max > 0.0  ? 0.7 * problem.speed_max
-                                                  : 5.0;
-  const double acceleration = options.acceleration > 0.0
-                                  ? options.acceleration
-                                  : (problem.tilt_max > 0.0 && problem.tilt_max < 1.5
-                                         ? 0.25 * problem.vehicle.g * std::tan(problem.tilt_max)
-                                         : 2.0);
-  const double L = result.length;
-  double T = L >= speed * speed / acceleration ? L / speed + speed / acceleration
-                                               : 2.0 * std::sqrt(L / acceleration);
-  T = std::clamp(T, problem.N * problem.h_min, problem.N * problem.h_max);
-  if (problem.duration > 0.0) T = problem.duration;
-  result.duration = T;
+  double acceleration = 0.0;
+  result.duration = route_duration(problem, options, result.length, acceleration);
 
   InitialGuess& guess = problem.guess;
   guess.waypoint_count = static_cast<int>(polyline.size()) - 2;
   for (int i = 0; i < guess.waypoint_count; ++i)
     guess.waypoints[i] = polyline[i + 1];
-  guess.duration = T;
+  guess.duration = result.duration;
   guess.acceleration = acceleration;
   result.waypoints = guess.waypoint_count;
   return finish(result.status);

@@ -190,47 +190,93 @@ namespace {
 
 // Occupancy of a grid's voxels from the tree's leaves in the given world boxes (a turned
 // grid's strips; they may overlap: a leaf met twice writes the same cells).
-std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridGeometry& grid,
-                                        const std::vector<std::pair<Vector3, Vector3>>& boxes,
-                                        bool unknown_is_occupied, bool fill_below_surface) {
-  std::vector<std::uint8_t> occupied(grid.size(), unknown_is_occupied ? 1 : 0);
-  const double r = grid.resolution;
-  const bool turned = grid.yaw != 0.0;
-  const double c = std::cos(grid.yaw), s = std::sin(grid.yaw);
-  // Calls column(i, j) for every column whose centre lies in the leaf's square (xy); on a
-  // turned grid with `meets`, for every column whose square meets the leaf's: conservative
-  // for occupied leaves, as turned centres sample the tree's axis-aligned voxels unevenly
-  // (separating axes: the grid's and the world's).
-  auto leaf_columns = [&](const octomap::point3d& centre, double half, bool meets, auto&& column) {
+// The grid's columns under an OcTree leaf: every column whose centre lies in the leaf's
+// square (xy); on a turned grid with `meets`, every column whose square meets the leaf's:
+// conservative for occupied leaves, as turned centres sample the tree's axis-aligned voxels
+// unevenly (separating axes: the grid's and the world's).
+class LeafColumns {
+ public:
+  explicit LeafColumns(const GridGeometry& grid)
+      : grid_(grid), turned_(grid.yaw != 0.0), c_(std::cos(grid.yaw)), s_(std::sin(grid.yaw)) {}
+  bool turned() const { return turned_; }
+
+  template <typename Column>
+  void for_each(const octomap::point3d& centre, double half, bool meets, Column&& column) const {
+    const double r = grid_.resolution;
     int i0, i1, j0, j1;
-    if (!turned) {
-      cells_within(centre.x(), half, grid.origin.x(), r, grid.nx, i0, i1);
-      cells_within(centre.y(), half, grid.origin.y(), r, grid.ny, j0, j1);
+    if (!turned_) {
+      cells_within(centre.x(), half, grid_.origin.x(), r, grid_.nx, i0, i1);
+      cells_within(centre.y(), half, grid_.origin.y(), r, grid_.ny, j0, j1);
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i)
           column(i, j);
       return;
     }
-    const double qx = c * centre.x() + s * centre.y(), qy = -s * centre.x() + c * centre.y();
-    const double spread = std::abs(c) + std::abs(s);
+    const double qx = c_ * centre.x() + s_ * centre.y(), qy = -s_ * centre.x() + c_ * centre.y();
+    const double spread = std::abs(c_) + std::abs(s_);
     const double cell = meets ? 0.5 * r : 0.0;
     const double on_grid_axes = cell + half * spread, on_world_axes = half + cell * spread;
-    cells_within(qx, on_grid_axes, grid.origin.x(), r, grid.nx, i0, i1);
-    cells_within(qy, on_grid_axes, grid.origin.y(), r, grid.ny, j0, j1);
+    cells_within(qx, on_grid_axes, grid_.origin.x(), r, grid_.nx, i0, i1);
+    cells_within(qy, on_grid_axes, grid_.origin.y(), r, grid_.ny, j0, j1);
     const double tolerance = 1e-9 * r;
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
-        const double gx = grid.origin.x() + i * r, gy = grid.origin.y() + j * r;
-        const double x = c * gx - s * gy, y = s * gx + c * gy;
+        const double gx = grid_.origin.x() + i * r, gy = grid_.origin.y() + j * r;
+        const double x = c_ * gx - s_ * gy, y = s_ * gx + c_ * gy;
         if (std::abs(x - centre.x()) < on_world_axes - tolerance &&
             std::abs(y - centre.y()) < on_world_axes - tolerance &&
             (!meets || (std::abs(gx - qx) < on_grid_axes - tolerance &&
                         std::abs(gy - qy) < on_grid_axes - tolerance)))
           column(i, j);
       }
-  };
+  }
+
+ private:
+  const GridGeometry& grid_;
+  bool turned_;
+  double c_, s_;
+};
+
+// Columns with ground above the box are ground all through it; every column is ground from
+// its highest occupied cell down.
+void fill_below(const octomap::OcTree& tree, const GridGeometry& grid,
+                const std::vector<std::pair<Vector3, Vector3>>& boxes, const LeafColumns& columns,
+                std::vector<std::uint8_t>& occupied) {
+  std::vector<std::uint8_t> above(static_cast<std::size_t>(grid.nx) * grid.ny, 0);
+  double x0, y0, z0, x1, y1, z1;
+  tree.getMetricMin(x0, y0, z0);
+  tree.getMetricMax(x1, y1, z1);
+  for (const auto& [minimum, maximum] : boxes) {
+    if (!(z1 > maximum.z())) continue;
+    const octomap::point3d top(maximum.x(), maximum.y(), z1);
+    const octomap::point3d bottom(minimum.x(), minimum.y(), maximum.z());
+    for (auto it = tree.begin_leafs_bbx(bottom, top), end = tree.end_leafs_bbx(); it != end; ++it) {
+      if (!tree.isNodeOccupied(*it)) continue;
+      const double half = 0.5 * it.getSize();
+      const octomap::point3d centre = it.getCoordinate();
+      if (centre.z() + half <= maximum.z()) continue;
+      columns.for_each(centre, half, true,
+                       [&](int i, int j) { above[static_cast<std::size_t>(j) * grid.nx + i] = 1; });
+    }
+  }
+  for (int j = 0; j < grid.ny; ++j)
+    for (int i = 0; i < grid.nx; ++i) {
+      int k = grid.nz - 1;
+      while (k >= 0 && !above[static_cast<std::size_t>(j) * grid.nx + i] &&
+             !occupied[grid.index(i, j, k)])
+        --k;
+      for (; k >= 0; --k)
+        occupied[grid.index(i, j, k)] = 1;
+    }
+}
+
+std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridGeometry& grid,
+                                        const std::vector<std::pair<Vector3, Vector3>>& boxes,
+                                        bool unknown_is_occupied, bool fill_below_surface) {
+  std::vector<std::uint8_t> occupied(grid.size(), unknown_is_occupied ? 1 : 0);
+  const LeafColumns columns(grid);
   // On a turned grid an occupied leaf marks 2, which a free leaf's cells do not clear.
-  const std::uint8_t mark = turned ? 2 : 1;
+  const std::uint8_t mark = columns.turned() ? 2 : 1;
   for (const auto& [minimum, maximum] : boxes) {
     const octomap::point3d low(minimum.x(), minimum.y(), minimum.z());
     const octomap::point3d high(maximum.x(), maximum.y(), maximum.z());
@@ -239,8 +285,8 @@ std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridG
       const double half = 0.5 * it.getSize();
       const octomap::point3d centre = it.getCoordinate();
       int k0, k1;
-      cells_within(centre.z(), half, grid.origin.z(), r, grid.nz, k0, k1);
-      leaf_columns(centre, half, leaf_occupied, [&](int i, int j) {
+      cells_within(centre.z(), half, grid.origin.z(), grid.resolution, grid.nz, k0, k1);
+      columns.for_each(centre, half, leaf_occupied, [&](int i, int j) {
         for (int k = k0; k <= k1; ++k) {
           std::uint8_t& cell = occupied[grid.index(i, j, k)];
           cell = leaf_occupied ? mark : (cell == 2 ? 2 : 0);
@@ -248,40 +294,11 @@ std::vector<std::uint8_t> sample_octree(const octomap::OcTree& tree, const GridG
       });
     }
   }
-  if (turned) {
+  if (columns.turned()) {
     for (std::uint8_t& cell : occupied)
       cell = cell != 0 ? 1 : 0;
   }
-  if (fill_below_surface) {
-    // Columns with ground above the box are ground all through it.
-    std::vector<std::uint8_t> above(static_cast<std::size_t>(grid.nx) * grid.ny, 0);
-    double x0, y0, z0, x1, y1, z1;
-    tree.getMetricMin(x0, y0, z0);
-    tree.getMetricMax(x1, y1, z1);
-    for (const auto& [minimum, maximum] : boxes) {
-      if (!(z1 > maximum.z())) continue;
-      const octomap::point3d top(maximum.x(), maximum.y(), z1);
-      const octomap::point3d bottom(minimum.x(), minimum.y(), maximum.z());
-      for (auto it = tree.begin_leafs_bbx(bottom, top), end = tree.end_leafs_bbx(); it != end;
-           ++it) {
-        if (!tree.isNodeOccupied(*it)) continue;
-        const double half = 0.5 * it.getSize();
-        const octomap::point3d centre = it.getCoordinate();
-        if (centre.z() + half <= maximum.z()) continue;
-        leaf_columns(centre, half, true,
-                     [&](int i, int j) { above[static_cast<std::size_t>(j) * grid.nx + i] = 1; });
-      }
-    }
-    for (int j = 0; j < grid.ny; ++j)
-      for (int i = 0; i < grid.nx; ++i) {
-        int k = grid.nz - 1;
-        while (k >= 0 && !above[static_cast<std::size_t>(j) * grid.nx + i] &&
-               !occupied[grid.index(i, j, k)])
-          --k;
-        for (; k >= 0; --k)
-          occupied[grid.index(i, j, k)] = 1;
-      }
-  }
+  if (fill_below_surface) fill_below(tree, grid, boxes, columns, occupied);
   return occupied;
 }
 

@@ -10,6 +10,35 @@ extern "C" {
 
 namespace dmoc::planner {
 
+namespace {
+
+// An AMD ordering of the symmetric pattern (upper-triangle entries, deduplicated here);
+// the natural order when AMD fails.
+std::vector<int> amd_ordering(int size, const std::vector<Entry>& entries) {
+  std::vector<std::vector<int>> columns(size);
+  for (const Entry& e : entries) {
+    columns[e.col].push_back(e.row);
+    if (e.row != e.col) columns[e.row].push_back(e.col);
+  }
+  std::vector<int> Bp(size + 1, 0), Bi;
+  for (int j = 0; j < size; ++j) {
+    std::sort(columns[j].begin(), columns[j].end());
+    columns[j].erase(std::unique(columns[j].begin(), columns[j].end()), columns[j].end());
+    Bi.insert(Bi.end(), columns[j].begin(), columns[j].end());
+    Bp[j + 1] = static_cast<int>(Bi.size());
+  }
+  std::vector<int> permutation(size, 0);
+  double control[AMD_CONTROL];
+  amd_defaults(control);
+  if (amd_order(size, Bp.data(), Bi.data(), permutation.data(), control, nullptr) < AMD_OK) {
+    for (int i = 0; i < size; ++i)
+      permutation[i] = i;
+  }
+  return permutation;
+}
+
+}  // namespace
+
 KktSystem::KktSystem(int n, int m, std::span<const Entry> hessian_pattern,
                      std::span<const Entry> jacobian_pattern)
     : n_(n), m_(m) {
@@ -24,32 +53,35 @@ KktSystem::KktSystem(int n, int m, std::span<const Entry> hessian_pattern,
     entries.push_back({e.col, n + e.row});
   for (int i = 0; i < size; ++i)
     entries.push_back({i, i});
-
-  // AMD on the (deduplicated, sorted) pattern.
-  std::vector<std::vector<int>> columns(size);
-  for (const Entry& e : entries) {
-    columns[e.col].push_back(e.row);
-    if (e.row != e.col) columns[e.row].push_back(e.col);
-  }
-  std::vector<int> Bp(size + 1, 0), Bi;
-  for (int j = 0; j < size; ++j) {
-    std::sort(columns[j].begin(), columns[j].end());
-    columns[j].erase(std::unique(columns[j].begin(), columns[j].end()), columns[j].end());
-    Bi.insert(Bi.end(), columns[j].begin(), columns[j].end());
-    Bp[j + 1] = static_cast<int>(Bi.size());
-  }
-  permutation_.assign(size, 0);
+  permutation_ = amd_ordering(size, entries);
   inverse_permutation_.assign(size, 0);
-  double control[AMD_CONTROL];
-  amd_defaults(control);
-  if (amd_order(size, Bp.data(), Bi.data(), permutation_.data(), control, nullptr) < AMD_OK) {
-    for (int i = 0; i < size; ++i)
-      permutation_[i] = i;  // fall back to the natural order
-  }
   for (int i = 0; i < size; ++i)
     inverse_permutation_[permutation_[i]] = i;
+  const std::vector<int> position = permuted_pattern(entries);
+  const std::size_t H = hessian_pattern.size(), J = jacobian_pattern.size();
+  hessian_position_.assign(position.begin(), position.begin() + H);
+  jacobian_position_.assign(position.begin() + H, position.begin() + H + J);
+  diagonal_position_.assign(position.begin() + H + J, position.end());
+  // The symbolic factorization, once: numeric ones then allocate nothing.
+  Lp_.assign(size + 1, 0);
+  Parent_.assign(size, 0);
+  Lnz_.assign(size, 0);
+  Flag_.assign(size, 0);
+  Pattern_.assign(size, 0);
+  ldl_symbolic(size, Ap_.data(), Ai_.data(), Lp_.data(), Parent_.data(), Lnz_.data(), Flag_.data(),
+               nullptr, nullptr);
+  Li_.assign(std::max(Lp_[size], 1), 0);
+  Lx_.assign(std::max(Lp_[size], 1), 0.0);
+  D_.assign(size, 0.0);
+  Y_.assign(size, 0.0);
+  work_.assign(size, 0.0);
+  residual_.assign(size, 0.0);
+  correction_.assign(size, 0.0);
+}
 
-  // Upper triangle of P K P^T, and the position of every input entry in it.
+std::vector<int> KktSystem::permuted_pattern(const std::vector<Entry>& entries) {
+  // Upper triangle of P K P^T (Ap_, Ai_, Ax_), and the position of every input entry in it.
+  const int size = n_ + m_;
   std::vector<std::vector<std::pair<int, int>>> permuted(size);  // (row, entry index)
   for (std::size_t e = 0; e < entries.size(); ++e) {
     const int a = inverse_permutation_[entries[e].row], b = inverse_permutation_[entries[e].col];
@@ -72,25 +104,7 @@ KktSystem::KktSystem(int n, int m, std::span<const Entry> hessian_pattern,
   }
   Ax_.assign(Ai_.size(), 0.0);
   Ax_assembled_.assign(Ai_.size(), 0.0);
-  const std::size_t H = hessian_pattern.size(), J = jacobian_pattern.size();
-  hessian_position_.assign(position.begin(), position.begin() + H);
-  jacobian_position_.assign(position.begin() + H, position.begin() + H + J);
-  diagonal_position_.assign(position.begin() + H + J, position.end());
-
-  Lp_.assign(size + 1, 0);
-  Parent_.assign(size, 0);
-  Lnz_.assign(size, 0);
-  Flag_.assign(size, 0);
-  Pattern_.assign(size, 0);
-  ldl_symbolic(size, Ap_.data(), Ai_.data(), Lp_.data(), Parent_.data(), Lnz_.data(), Flag_.data(),
-               nullptr, nullptr);
-  Li_.assign(std::max(Lp_[size], 1), 0);
-  Lx_.assign(std::max(Lp_[size], 1), 0.0);
-  D_.assign(size, 0.0);
-  Y_.assign(size, 0.0);
-  work_.assign(size, 0.0);
-  residual_.assign(size, 0.0);
-  correction_.assign(size, 0.0);
+  return position;
 }
 
 void KktSystem::assemble(std::span<const double> hessian_values,

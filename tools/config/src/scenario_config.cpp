@@ -202,6 +202,79 @@ void read_guide(const YAML::Node& node, Scenario& scenario) {
     fail(node, key, "cruise_speed, acceleration, lift_max and range must be >= 0");
 }
 
+// The vehicle: a file (relative to the scenario's directory) or a block inline.
+void read_vehicle(const YAML::Node& vehicle, const std::string& source,
+                  const std::string& directory, ProblemDefinition& P) {
+  if (vehicle.IsScalar()) {
+    std::filesystem::path path = vehicle.as<std::string>();
+    if (path.is_relative()) path = std::filesystem::path(directory) / path;
+    const LoadResult loaded = load_vehicle(path.string(), P.vehicle);
+    if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
+  } else {
+    YAML::Node wrapper;
+    wrapper["vehicle"] = vehicle;
+    const LoadResult loaded = parse_vehicle(YAML::Dump(wrapper), source, P.vehicle);
+    if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
+  }
+}
+
+// N, the h range, the cost weights, the end conditions and the transcription.
+void read_discretization(const YAML::Node& s, ProblemDefinition& P) {
+  const double N = number(required(s, "scenario", "N"), "scenario.N");
+  if (N != std::floor(N)) fail(s["N"], "scenario.N", "expected an integer");
+  P.N = static_cast<int>(N);
+  if (const YAML::Node h = s["h"]) {
+    const Vector2 bounds = vector<2>(h, "scenario.h");
+    P.h_min = bounds[0];
+    P.h_max = bounds[1];
+  }
+  if (const YAML::Node w = s["weights"]) {
+    check_keys(w, "scenario.weights", {"w_u", "w_alpha", "w_T", "w_du", "w_sideslip"});
+    P.weights.w_u = number_or(w, "scenario.weights", "w_u", P.weights.w_u);
+    P.weights.w_alpha = number_or(w, "scenario.weights", "w_alpha", P.weights.w_alpha);
+    P.weights.w_T = number_or(w, "scenario.weights", "w_T", P.weights.w_T);
+    P.weights.w_du = number_or(w, "scenario.weights", "w_du", P.weights.w_du);
+    P.weights.w_sideslip = number_or(w, "scenario.weights", "w_sideslip", P.weights.w_sideslip);
+    const planner::CostWeights& c = P.weights;
+    if (!(c.w_u >= 0.0 && c.w_alpha >= 0.0 && c.w_T >= 0.0 && c.w_du >= 0.0 &&
+          c.w_sideslip >= 0.0)) {
+      fail(w, "scenario.weights", "weights must be >= 0");
+    }
+  }
+  if (const YAML::Node ends = s["end_conditions"]) {
+    const std::string kind = ends.IsScalar() ? ends.as<std::string>() : "";
+    if (kind != "exact" && kind != "average")
+      fail(ends, "scenario.end_conditions", "expected exact or average");
+    P.boundary.exact_initial_velocity = P.boundary.exact_final_velocity = kind == "exact";
+  }
+  if (const YAML::Node transcription = s["transcription"]) {
+    const std::string kind = transcription.IsScalar() ? transcription.as<std::string>() : "";
+    if (!planner::transcription_named(kind, P.transcription))
+      fail(transcription, "scenario.transcription",
+           std::string("expected ") + planner::kTranscriptionNames);
+  }
+}
+
+// The bounds on every knot: rates, tilt, speed, the ceiling and the horizontal corridor.
+void read_bounds(const YAML::Node& s, ProblemDefinition& P) {
+  if (const YAML::Node b = s["bounds"]) {
+    check_keys(b, "scenario.bounds", {"Omega_max", "tilt_max", "speed_max"});
+    P.Omega_max = number_or(b, "scenario.bounds", "Omega_max", 0.0);
+    P.speed_max = number_or(b, "scenario.bounds", "speed_max", 0.0);
+    P.tilt_max = number_or(b, "scenario.bounds", "tilt_max", 0.0);
+  }
+  if (const YAML::Node ceiling = s["ceiling"]) P.ceiling = number(ceiling, "scenario.ceiling");
+  if (const YAML::Node corridor = s["corridor"]) {
+    check_keys(corridor, "scenario.corridor", {"x", "y"});
+    const Vector2 x =
+        vector<2>(required(corridor, "scenario.corridor", "x"), "scenario.corridor.x");
+    const Vector2 y =
+        vector<2>(required(corridor, "scenario.corridor", "y"), "scenario.corridor.y");
+    if (!(x[0] < x[1] && y[0] < y[1])) fail(corridor, "scenario.corridor", "need min < max");
+    P.corridor = {true, x[0], x[1], y[0], y[1]};
+  }
+}
+
 }  // namespace
 
 LoadResult parse_scenario(const std::string& yaml_text, const std::string& source,
@@ -219,72 +292,14 @@ LoadResult parse_scenario(const std::string& yaml_text, const std::string& sourc
     Scenario out;
     out.name = s["name"] ? s["name"].as<std::string>() : source;
     ProblemDefinition& P = out.problem;
-    const YAML::Node vehicle = required(s, "scenario", "vehicle");
-    if (vehicle.IsScalar()) {
-      std::filesystem::path path = vehicle.as<std::string>();
-      if (path.is_relative()) path = std::filesystem::path(directory) / path;
-      const LoadResult loaded = load_vehicle(path.string(), P.vehicle);
-      if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
-    } else {
-      YAML::Node wrapper;
-      wrapper["vehicle"] = vehicle;
-      const LoadResult loaded = parse_vehicle(YAML::Dump(wrapper), source, P.vehicle);
-      if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
-    }
-    const double N = number(required(s, "scenario", "N"), "scenario.N");
-    if (N != std::floor(N)) fail(s["N"], "scenario.N", "expected an integer");
-    P.N = static_cast<int>(N);
-    if (const YAML::Node h = s["h"]) {
-      const Vector2 bounds = vector<2>(h, "scenario.h");
-      P.h_min = bounds[0];
-      P.h_max = bounds[1];
-    }
-    if (const YAML::Node w = s["weights"]) {
-      check_keys(w, "scenario.weights", {"w_u", "w_alpha", "w_T", "w_du", "w_sideslip"});
-      P.weights.w_u = number_or(w, "scenario.weights", "w_u", P.weights.w_u);
-      P.weights.w_alpha = number_or(w, "scenario.weights", "w_alpha", P.weights.w_alpha);
-      P.weights.w_T = number_or(w, "scenario.weights", "w_T", P.weights.w_T);
-      P.weights.w_du = number_or(w, "scenario.weights", "w_du", P.weights.w_du);
-      P.weights.w_sideslip = number_or(w, "scenario.weights", "w_sideslip", P.weights.w_sideslip);
-      const planner::CostWeights& c = P.weights;
-      if (!(c.w_u >= 0.0 && c.w_alpha >= 0.0 && c.w_T >= 0.0 && c.w_du >= 0.0 &&
-            c.w_sideslip >= 0.0)) {
-        fail(w, "scenario.weights", "weights must be >= 0");
-      }
-    }
-    if (const YAML::Node ends = s["end_conditions"]) {
-      const std::string kind = ends.IsScalar() ? ends.as<std::string>() : "";
-      if (kind != "exact" && kind != "average")
-        fail(ends, "scenario.end_conditions", "expected exact or average");
-      P.boundary.exact_initial_velocity = P.boundary.exact_final_velocity = kind == "exact";
-    }
-    if (const YAML::Node transcription = s["transcription"]) {
-      const std::string kind = transcription.IsScalar() ? transcription.as<std::string>() : "";
-      if (!planner::transcription_named(kind, P.transcription))
-        fail(transcription, "scenario.transcription",
-             std::string("expected ") + planner::kTranscriptionNames);
-    }
+    read_vehicle(required(s, "scenario", "vehicle"), source, directory, P);
+    read_discretization(s, P);
     read_end(required(s, "scenario", "start"), "scenario.start", false, P);
     read_end(required(s, "scenario", "goal"), "scenario.goal", true, P);
-    if (const YAML::Node b = s["bounds"]) {
-      check_keys(b, "scenario.bounds", {"Omega_max", "tilt_max", "speed_max"});
-      P.Omega_max = number_or(b, "scenario.bounds", "Omega_max", 0.0);
-      P.speed_max = number_or(b, "scenario.bounds", "speed_max", 0.0);
-      P.tilt_max = number_or(b, "scenario.bounds", "tilt_max", 0.0);
-    }
+    read_bounds(s, P);
     if (const YAML::Node obstacles = s["obstacles"]) read_obstacles(obstacles, P);
     if (const YAML::Node guess = s["initial_guess"]) read_guess(guess, P);
     if (const YAML::Node guide = s["guide"]) read_guide(guide, out);
-    if (const YAML::Node ceiling = s["ceiling"]) P.ceiling = number(ceiling, "scenario.ceiling");
-    if (const YAML::Node corridor = s["corridor"]) {
-      check_keys(corridor, "scenario.corridor", {"x", "y"});
-      const Vector2 x =
-          vector<2>(required(corridor, "scenario.corridor", "x"), "scenario.corridor.x");
-      const Vector2 y =
-          vector<2>(required(corridor, "scenario.corridor", "y"), "scenario.corridor.y");
-      if (!(x[0] < x[1] && y[0] < y[1])) fail(corridor, "scenario.corridor", "need min < max");
-      P.corridor = {true, x[0], x[1], y[0], y[1]};
-    }
     if (const YAML::Node terrain_node = s["terrain"])
       detail::read_terrain(terrain_node, directory, options, out);
     const std::string problem = check_problem(P);

@@ -78,11 +78,8 @@ std::string field_too_large(double cells, double resolution) {
   return text;
 }
 
-}  // namespace
-
-void read_terrain(const YAML::Node& node, const std::string& directory,
-                  const LoadOptions& load_options, Scenario& out) {
-  const std::string key = "scenario.terrain";
+// The map's voxels, vertical range and shell: the keys every source shares.
+terrain::OctreeOptions read_map_options(const YAML::Node& node, const std::string& key) {
   check_keys(node, key,
              {"canyon", "ridges", "wall", "asc", "map", "resolution", "shell_depth", "z_range",
               "field_box", "field_corridor", "safety_distance", "midpoints"});
@@ -104,134 +101,154 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
   options.shell_depth = number_or(node, key, "shell_depth", node["map"] ? 0.0 : 2.0);
   if (!(options.shell_depth >= 0.0))
     fail(node, key + ".shell_depth", "must be >= 0 (0: the volume)");
-  const bool shell = options.shell_depth > 0.0;
-  out.map_is_shell = shell;
-  // A procedural height grid is bounded before it is made (a hostile length would allocate
-  // without end).
-  auto check_cells = [&](const YAML::Node& source, const std::string& k, double length,
-                         double width) {
-    const double cells = (length / options.resolution + 1) * (width / options.resolution + 1);
-    if (!(cells <= 5e7)) {
-      fail(source, k,
-           "the height grid would have " + std::to_string(static_cast<long long>(cells)) +
-               " cells at resolution " + std::to_string(options.resolution) +
-               " m (at most 5e7): use a coarser resolution");
-    }
-  };
-  auto resolve = [&](const std::string& path) {
-    std::filesystem::path p = path;
-    return (p.is_relative() ? std::filesystem::path(directory) / p : p).string();
-  };
-  // A height grid's map, with a warning where the z range cuts it.
-  auto build = [&](const terrain::HeightGrid& grid) {
+  return options;
+}
+
+// A procedural height grid is bounded before it is made (a hostile length would allocate
+// without end).
+void check_cells(const YAML::Node& source, const std::string& k, double length, double width,
+                 double resolution) {
+  const double cells = (length / resolution + 1) * (width / resolution + 1);
+  if (!(cells <= 5e7)) {
+    fail(source, k,
+         "the height grid would have " + std::to_string(static_cast<long long>(cells)) +
+             " cells at resolution " + std::to_string(resolution) +
+             " m (at most 5e7): use a coarser resolution");
+  }
+}
+
+terrain::HeightGrid read_canyon(const YAML::Node& c, const std::string& k, double resolution) {
+  check_keys(c, k,
+             {"length", "width", "depth", "bends", "amplitude", "wall_slope", "roughness", "seed",
+              "margin"});
+  terrain::CanyonParameters canyon;
+  canyon.length = number_or(c, k, "length", canyon.length);
+  canyon.width = number_or(c, k, "width", canyon.width);
+  canyon.depth = number_or(c, k, "depth", canyon.depth);
+  canyon.bends = static_cast<int>(number_or(c, k, "bends", canyon.bends));
+  canyon.bend_amplitude = number_or(c, k, "amplitude", canyon.bend_amplitude);
+  canyon.wall_slope = number_or(c, k, "wall_slope", canyon.wall_slope);
+  canyon.roughness = number_or(c, k, "roughness", canyon.roughness);
+  canyon.seed = static_cast<unsigned>(number_or(c, k, "seed", canyon.seed));
+  canyon.margin = number_or(c, k, "margin", canyon.margin);
+  canyon.cellsize = resolution;
+  if (!(canyon.length > 0 && canyon.width > 0 && canyon.depth > 0 && canyon.bends >= 0)) {
+    fail(c, k, "need length, width, depth > 0 and bends >= 0");
+  }
+  check_cells(c, k, canyon.length + 2.0 * canyon.margin,
+              canyon.width + 2.0 * (std::abs(canyon.bend_amplitude) + canyon.margin +
+                                    canyon.wall_slope * canyon.depth),
+              resolution);
+  return terrain::make_canyon(canyon);
+}
+
+terrain::HeightGrid read_wall(const YAML::Node& w, const std::string& k, double resolution) {
+  check_keys(
+      w, k,
+      {"length", "width", "wall_x", "height", "thickness", "slope_run", "gap_y", "gap_width"});
+  terrain::WallParameters wall;
+  wall.length = number_or(w, k, "length", wall.length);
+  wall.width = number_or(w, k, "width", wall.width);
+  wall.wall_x = number_or(w, k, "wall_x", wall.wall_x);
+  wall.height = number_or(w, k, "height", wall.height);
+  wall.thickness = number_or(w, k, "thickness", wall.thickness);
+  wall.slope_run = number_or(w, k, "slope_run", wall.slope_run);
+  wall.gap_y = number_or(w, k, "gap_y", wall.gap_y);
+  wall.gap_width = number_or(w, k, "gap_width", wall.gap_width);
+  wall.cellsize = resolution;
+  if (!(wall.length > 0 && wall.width > 0 && wall.height > 0 && wall.thickness >= 0 &&
+        wall.slope_run > 0 && wall.gap_width >= 0)) {
+    fail(w, k, "need length, width, height, slope_run > 0 and thickness, gap_width >= 0");
+  }
+  check_cells(w, k, wall.length, wall.width, resolution);
+  return terrain::make_wall(wall);
+}
+
+terrain::HeightGrid read_ridges(const YAML::Node& r, const std::string& k, double resolution) {
+  check_keys(r, k,
+             {"length", "width", "ridges", "ridge_height", "ridge_width", "valley_amplitude",
+              "wavelength", "roughness", "seed"});
+  terrain::RidgesParameters ridges;
+  ridges.length = number_or(r, k, "length", ridges.length);
+  ridges.width = number_or(r, k, "width", ridges.width);
+  ridges.ridges = static_cast<int>(number_or(r, k, "ridges", ridges.ridges));
+  ridges.ridge_height = number_or(r, k, "ridge_height", ridges.ridge_height);
+  ridges.ridge_width = number_or(r, k, "ridge_width", ridges.ridge_width);
+  ridges.valley_amplitude = number_or(r, k, "valley_amplitude", ridges.valley_amplitude);
+  ridges.wavelength = number_or(r, k, "wavelength", ridges.wavelength);
+  ridges.roughness = number_or(r, k, "roughness", ridges.roughness);
+  ridges.seed = static_cast<unsigned>(number_or(r, k, "seed", ridges.seed));
+  ridges.cellsize = resolution;
+  if (!(ridges.length > 0 && ridges.width > 0 && ridges.ridges >= 0 && ridges.ridge_width > 0 &&
+        ridges.wavelength > 0 && ridges.length <= 1e5 && ridges.width <= 1e5)) {
+    fail(r, k, "need 0 < length, width <= 1e5, ridges >= 0, ridge_width, wavelength > 0");
+  }
+  check_cells(r, k, ridges.length, ridges.width, resolution);
+  return terrain::make_ridges(ridges);
+}
+
+std::string resolve(const std::string& directory, const std::string& path) {
+  std::filesystem::path p = path;
+  return (p.is_relative() ? std::filesystem::path(directory) / p : p).string();
+}
+
+// The map: read from the cache, built from its source (and cached), or read from a file.
+// A map file's resolution becomes the field's unless the block gives one.
+std::unique_ptr<octomap::OcTree> read_map(const YAML::Node& node, const std::string& key,
+                                          const std::string& directory,
+                                          const LoadOptions& load_options,
+                                          terrain::OctreeOptions& options, Scenario& out) {
+  auto build = [&](const terrain::HeightGrid& grid) {  // with a warning where z cuts it
     const std::string clipped =
         terrain::z_range_warning(terrain::fit_z_range(grid, options), options);
     if (!clipped.empty()) out.warnings.push_back(key + ": " + clipped);
     return terrain::build_octree(grid, options);
   };
-  const auto start = Clock::now();
   std::unique_ptr<octomap::OcTree> tree;
   std::string cached;  // the cache file, for a built terrain with a cache directory
   if (!load_options.map_cache.empty() && !node["map"]) {
     std::string dem;
     if (const YAML::Node asc = node["asc"]) {
-      if (!yaml::read_text_file(resolve(asc.as<std::string>()), dem))
-        fail(asc, key + ".asc", "cannot open " + resolve(asc.as<std::string>()));
+      if (!yaml::read_text_file(resolve(directory, asc.as<std::string>()), dem))
+        fail(asc, key + ".asc", "cannot open " + resolve(directory, asc.as<std::string>()));
     }
     cached = cache_path(load_options.map_cache, node, dem);
     tree = read_cached(cached);
     out.map_from_cache = tree != nullptr;
   }
-  if (tree) {
-    // Read from the cache.
-  } else if (const YAML::Node c = node["canyon"]) {
-    const std::string k = key + ".canyon";
-    check_keys(c, k,
-               {"length", "width", "depth", "bends", "amplitude", "wall_slope", "roughness", "seed",
-                "margin"});
-    terrain::CanyonParameters canyon;
-    canyon.length = number_or(c, k, "length", canyon.length);
-    canyon.width = number_or(c, k, "width", canyon.width);
-    canyon.depth = number_or(c, k, "depth", canyon.depth);
-    canyon.bends = static_cast<int>(number_or(c, k, "bends", canyon.bends));
-    canyon.bend_amplitude = number_or(c, k, "amplitude", canyon.bend_amplitude);
-    canyon.wall_slope = number_or(c, k, "wall_slope", canyon.wall_slope);
-    canyon.roughness = number_or(c, k, "roughness", canyon.roughness);
-    canyon.seed = static_cast<unsigned>(number_or(c, k, "seed", canyon.seed));
-    canyon.margin = number_or(c, k, "margin", canyon.margin);
-    canyon.cellsize = options.resolution;
-    if (!(canyon.length > 0 && canyon.width > 0 && canyon.depth > 0 && canyon.bends >= 0)) {
-      fail(c, k, "need length, width, depth > 0 and bends >= 0");
-    }
-    check_cells(c, k, canyon.length + 2.0 * canyon.margin,
-                canyon.width + 2.0 * (std::abs(canyon.bend_amplitude) + canyon.margin +
-                                      canyon.wall_slope * canyon.depth));
-    const terrain::HeightGrid grid = terrain::make_canyon(canyon);
-    tree = build(grid);
+  if (tree) return tree;
+  if (const YAML::Node c = node["canyon"]) {
+    tree = build(read_canyon(c, key + ".canyon", options.resolution));
   } else if (const YAML::Node w = node["wall"]) {
-    const std::string k = key + ".wall";
-    check_keys(
-        w, k,
-        {"length", "width", "wall_x", "height", "thickness", "slope_run", "gap_y", "gap_width"});
-    terrain::WallParameters wall;
-    wall.length = number_or(w, k, "length", wall.length);
-    wall.width = number_or(w, k, "width", wall.width);
-    wall.wall_x = number_or(w, k, "wall_x", wall.wall_x);
-    wall.height = number_or(w, k, "height", wall.height);
-    wall.thickness = number_or(w, k, "thickness", wall.thickness);
-    wall.slope_run = number_or(w, k, "slope_run", wall.slope_run);
-    wall.gap_y = number_or(w, k, "gap_y", wall.gap_y);
-    wall.gap_width = number_or(w, k, "gap_width", wall.gap_width);
-    wall.cellsize = options.resolution;
-    if (!(wall.length > 0 && wall.width > 0 && wall.height > 0 && wall.thickness >= 0 &&
-          wall.slope_run > 0 && wall.gap_width >= 0)) {
-      fail(w, k, "need length, width, height, slope_run > 0 and thickness, gap_width >= 0");
-    }
-    check_cells(w, k, wall.length, wall.width);
-    tree = build(terrain::make_wall(wall));
+    tree = build(read_wall(w, key + ".wall", options.resolution));
   } else if (const YAML::Node r = node["ridges"]) {
-    const std::string k = key + ".ridges";
-    check_keys(r, k,
-               {"length", "width", "ridges", "ridge_height", "ridge_width", "valley_amplitude",
-                "wavelength", "roughness", "seed"});
-    terrain::RidgesParameters ridges;
-    ridges.length = number_or(r, k, "length", ridges.length);
-    ridges.width = number_or(r, k, "width", ridges.width);
-    ridges.ridges = static_cast<int>(number_or(r, k, "ridges", ridges.ridges));
-    ridges.ridge_height = number_or(r, k, "ridge_height", ridges.ridge_height);
-    ridges.ridge_width = number_or(r, k, "ridge_width", ridges.ridge_width);
-    ridges.valley_amplitude = number_or(r, k, "valley_amplitude", ridges.valley_amplitude);
-    ridges.wavelength = number_or(r, k, "wavelength", ridges.wavelength);
-    ridges.roughness = number_or(r, k, "roughness", ridges.roughness);
-    ridges.seed = static_cast<unsigned>(number_or(r, k, "seed", ridges.seed));
-    ridges.cellsize = options.resolution;
-    if (!(ridges.length > 0 && ridges.width > 0 && ridges.ridges >= 0 && ridges.ridge_width > 0 &&
-          ridges.wavelength > 0 && ridges.length <= 1e5 && ridges.width <= 1e5)) {
-      fail(r, k, "need 0 < length, width <= 1e5, ridges >= 0, ridge_width, wavelength > 0");
-    }
-    check_cells(r, k, ridges.length, ridges.width);
-    const terrain::HeightGrid grid = terrain::make_ridges(ridges);
-    tree = build(grid);
+    tree = build(read_ridges(r, key + ".ridges", options.resolution));
   } else if (const YAML::Node asc = node["asc"]) {
     terrain::HeightGrid grid;
     const terrain::ParseResult parsed =
-        terrain::load_esri_ascii(resolve(asc.as<std::string>()), grid);
+        terrain::load_esri_ascii(resolve(directory, asc.as<std::string>()), grid);
     if (!parsed.ok) fail(asc, key + ".asc", parsed.error);
     tree = build(grid);
   } else {
     std::string error;
-    tree = terrain::load_octree(resolve(node["map"].as<std::string>()), error);
+    tree = terrain::load_octree(resolve(directory, node["map"].as<std::string>()), error);
     if (!tree) fail(node["map"], key + ".map", error);
-    // The distance field on the map's own grid unless the scenario asks for another.
     if (!node["resolution"]) options.resolution = tree->getResolution();
   }
-  if (!cached.empty() && !out.map_from_cache) write_cached(cached, *tree);
-  out.map_build_seconds = seconds_since(start);
+  if (!cached.empty()) write_cached(cached, *tree);
+  return tree;
+}
+
+// The field's box: the map's (over the z range; a shell's from z_min to z_max, the flight
+// space being above its ground), or field_box.
+void field_box(const YAML::Node& node, const std::string& key, const octomap::OcTree& tree,
+               const terrain::OctreeOptions& options, Vector3& low, Vector3& high) {
   double x0, y0, z0, x1, y1, z1;
-  tree->getMetricMin(x0, y0, z0);
-  tree->getMetricMax(x1, y1, z1);
-  Vector3 low(x0, y0, std::max(z0, options.z_min)), high(x1, y1, std::min(z1, options.z_max));
-  if (shell) {  // the shell's tree ends at the highest ground; the flight space is above
+  tree.getMetricMin(x0, y0, z0);
+  tree.getMetricMax(x1, y1, z1);
+  low = Vector3(x0, y0, std::max(z0, options.z_min));
+  high = Vector3(x1, y1, std::min(z1, options.z_max));
+  if (options.shell_depth > 0.0) {
     low.z() = options.z_min;
     high.z() = options.z_max;
   }
@@ -244,77 +261,99 @@ void read_terrain(const YAML::Node& node, const std::string& directory,
     }
     if (!(low.array() < high.array()).all()) fail(box, key + ".field_box", "need min < max");
   }
-  // The field's grid: the box, or a corridor turned along a segment (start to goal unless
-  // given) over the box's z, its sides occupied (the map beyond them is not the field's).
-  const double r = options.resolution;
-  planner::GridGeometry grid;
-  grid.resolution = r;
-  grid.nx = std::max(1, static_cast<int>(std::ceil((high.x() - low.x()) / r)));
-  grid.ny = std::max(1, static_cast<int>(std::ceil((high.y() - low.y()) / r)));
-  grid.nz = std::max(1, static_cast<int>(std::ceil((high.z() - low.z()) / r)));
-  grid.origin = low + Vector3::Constant(0.5 * r);
+}
+
+// The corridor's grid: turned along a segment (start to goal unless given), over the box's
+// z, around the scenario's waypoints and, with route_resolution, the guide's route. The guide
+// plans first in a coarse field of the line's corridor; only when it finds no route there
+// does it plan in a coarse field of the box, and the corridor is widened to hold that route
+// (one that bends round a mountain).
+planner::GridGeometry corridor_grid(const YAML::Node& node, const std::string& key,
+                                    const octomap::OcTree& tree, const Vector3& low,
+                                    const Vector3& high, double r, bool shell, Scenario& out) {
   const YAML::Node corridor = node["field_corridor"];
-  if (corridor) {
-    const std::string k = key + ".field_corridor";
-    if (node["field_box"]) fail(corridor, k, "give field_box or field_corridor, not both");
-    if (!corridor.IsMap()) fail(corridor, k, "expected {width: W} with optional from: and to:");
-    check_keys(corridor, k, {"from", "to", "width", "route_resolution"});
-    const ProblemDefinition& P = out.problem;
-    const Vector2 from = corridor["from"] ? vector<2>(corridor["from"], k + ".from")
-                                          : Vector2(P.boundary.p_initial.head<2>());
-    const Vector2 to = corridor["to"] ? vector<2>(corridor["to"], k + ".to")
-                                      : Vector2(P.boundary.p_final.head<2>());
-    const double width = number(required(corridor, k, "width"), k + ".width");
-    if (!(width > 0.0) || !from.allFinite() || !to.allFinite())
-      fail(corridor, k, "need width > 0 and finite from and to");
-    // Around the route: the scenario's waypoints, and with route_resolution the guide's. It
-    // plans first in a coarse field of the line's corridor; only when it finds no route there
-    // does it plan in a coarse field of the map's box, and the corridor is widened to hold
-    // that route (one that bends round a mountain).
-    std::vector<Vector2> through;
-    for (int i = 0; i < P.guess.waypoint_count; ++i)  // a given route
-      through.push_back(P.guess.waypoints[i].head<2>());
-    const double coarse = number_or(corridor, k, "route_resolution", 0.0);
-    if (!(coarse >= 0.0)) fail(corridor, k + ".route_resolution", "must be >= 0 (0: the line)");
-    if (coarse > 0.0) {
-      const auto route_start = Clock::now();
-      ProblemDefinition routed = P;
-      routed.terrain.safety_distance = number_or(node, key, "safety_distance", 0.5);
-      auto guide_in = [&](const planner::SignedDistanceField& field) {
-        routed.guess = P.guess;
-        routed.terrain.field = &field;
-        return planner::plan_guide(routed, out.guide);
-      };
-      const planner::GridGeometry line =
-          planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), coarse);
-      const Vector3 cells = ((high - low) / coarse).array().ceil();
-      if (!(static_cast<double>(line.nx) * line.ny * line.nz <= kMaxFieldCells &&
-            cells.prod() <= kMaxFieldCells))
-        fail(corridor, k + ".route_resolution", field_too_large(cells.prod(), coarse));
-      out.corridor_route =
-          guide_in(planner::SignedDistanceField::from_octree(*tree, line, false, shell, true));
-      out.corridor_widened = !out.corridor_route.ok();
-      if (out.corridor_widened) {
-        out.corridor_route = guide_in(
-            planner::SignedDistanceField::from_octree(*tree, low, high, coarse, false, shell));
-        for (int i = 0; i < routed.guess.waypoint_count; ++i)
-          through.push_back(routed.guess.waypoints[i].head<2>());
-      }
-      out.corridor_route_seconds = seconds_since(route_start);
+  const std::string k = key + ".field_corridor";
+  if (node["field_box"]) fail(corridor, k, "give field_box or field_corridor, not both");
+  if (!corridor.IsMap()) fail(corridor, k, "expected {width: W} with optional from: and to:");
+  check_keys(corridor, k, {"from", "to", "width", "route_resolution"});
+  const ProblemDefinition& P = out.problem;
+  const Vector2 from = corridor["from"] ? vector<2>(corridor["from"], k + ".from")
+                                        : Vector2(P.boundary.p_initial.head<2>());
+  const Vector2 to =
+      corridor["to"] ? vector<2>(corridor["to"], k + ".to") : Vector2(P.boundary.p_final.head<2>());
+  const double width = number(required(corridor, k, "width"), k + ".width");
+  if (!(width > 0.0) || !from.allFinite() || !to.allFinite())
+    fail(corridor, k, "need width > 0 and finite from and to");
+  std::vector<Vector2> through;
+  for (int i = 0; i < P.guess.waypoint_count; ++i)  // a given route
+    through.push_back(P.guess.waypoints[i].head<2>());
+  const double coarse = number_or(corridor, k, "route_resolution", 0.0);
+  if (!(coarse >= 0.0)) fail(corridor, k + ".route_resolution", "must be >= 0 (0: the line)");
+  if (coarse > 0.0) {
+    const auto route_start = Clock::now();
+    ProblemDefinition routed = P;
+    routed.terrain.safety_distance = number_or(node, key, "safety_distance", 0.5);
+    auto guide_in = [&](const planner::SignedDistanceField& field) {
+      routed.guess = P.guess;
+      routed.terrain.field = &field;
+      return planner::plan_guide(routed, out.guide);
+    };
+    const planner::GridGeometry line =
+        planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), coarse);
+    const Vector3 cells = ((high - low) / coarse).array().ceil();
+    if (!(static_cast<double>(line.nx) * line.ny * line.nz <= kMaxFieldCells &&
+          cells.prod() <= kMaxFieldCells))
+      fail(corridor, k + ".route_resolution", field_too_large(cells.prod(), coarse));
+    out.corridor_route =
+        guide_in(planner::SignedDistanceField::from_octree(tree, line, false, shell, true));
+    out.corridor_widened = !out.corridor_route.ok();
+    if (out.corridor_widened) {
+      out.corridor_route = guide_in(
+          planner::SignedDistanceField::from_octree(tree, low, high, coarse, false, shell));
+      for (int i = 0; i < routed.guess.waypoint_count; ++i)
+        through.push_back(routed.guess.waypoints[i].head<2>());
     }
-    grid = planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), r, through);
-    const double size = static_cast<double>(grid.nx) * grid.ny * grid.nz;
-    if (!(size <= kMaxFieldCells)) fail(corridor, k, field_too_large(size, r));
-  } else if (!(static_cast<double>(grid.nx) * grid.ny * grid.nz <= kMaxFieldCells)) {
-    fail(node, key,
-         field_too_large(static_cast<double>(grid.nx) * grid.ny * grid.nz, r) +
-             " (or a field_corridor along the flight)");
+    out.corridor_route_seconds = seconds_since(route_start);
+  }
+  const planner::GridGeometry grid =
+      planner::SignedDistanceField::corridor(from, to, width, low.z(), high.z(), r, through);
+  const double size = static_cast<double>(grid.nx) * grid.ny * grid.nz;
+  if (!(size <= kMaxFieldCells)) fail(corridor, k, field_too_large(size, r));
+  return grid;
+}
+
+}  // namespace
+
+void read_terrain(const YAML::Node& node, const std::string& directory,
+                  const LoadOptions& load_options, Scenario& out) {
+  const std::string key = "scenario.terrain";
+  terrain::OctreeOptions options = read_map_options(node, key);
+  const bool shell = options.shell_depth > 0.0;
+  out.map_is_shell = shell;
+  const auto start = Clock::now();
+  std::unique_ptr<octomap::OcTree> tree =
+      read_map(node, key, directory, load_options, options, out);
+  out.map_build_seconds = seconds_since(start);
+  Vector3 low, high;
+  field_box(node, key, *tree, options, low, high);
+  // The field: in the box, or in a corridor turned along the flight, its sides occupied (the
+  // map beyond them is not the field's).
+  const double r = options.resolution;
+  const bool corridor = static_cast<bool>(node["field_corridor"]);
+  planner::GridGeometry grid;
+  if (corridor) {
+    grid = corridor_grid(node, key, *tree, low, high, r, shell, out);
+  } else {
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a)
+      cells *= std::max(1.0, std::ceil((high[a] - low[a]) / r));
+    if (!(cells <= kMaxFieldCells))
+      fail(node, key, field_too_large(cells, r) + " (or a field_corridor along the flight)");
   }
   const auto field_start = Clock::now();
   out.field = std::make_shared<planner::SignedDistanceField>(
       corridor ? planner::SignedDistanceField::from_octree(*tree, grid, false, shell, true)
-               : planner::SignedDistanceField::from_octree(*tree, low, high, options.resolution,
-                                                           false, shell));
+               : planner::SignedDistanceField::from_octree(*tree, low, high, r, false, shell));
   out.field_build_seconds = seconds_since(field_start);
   out.map = std::move(tree);
   ProblemDefinition& P = out.problem;

@@ -9,6 +9,52 @@
 
 namespace dmoc::config {
 
+namespace {
+
+using namespace yaml;
+
+// The tracking controller's gains and limits, each >= 0.
+void read_gains(const YAML::Node& g, sim::TrackingGains& gains) {
+  check_keys(g, "simulator.gains",
+             {"position", "velocity", "position_integral", "integral_limit", "max_speed_correction",
+              "max_acceleration", "attitude", "rate"});
+  gains.position = number_or(g, "simulator.gains", "position", gains.position);
+  gains.velocity = number_or(g, "simulator.gains", "velocity", gains.velocity);
+  gains.position_integral =
+      number_or(g, "simulator.gains", "position_integral", gains.position_integral);
+  gains.integral_limit = number_or(g, "simulator.gains", "integral_limit", gains.integral_limit);
+  gains.max_speed_correction =
+      number_or(g, "simulator.gains", "max_speed_correction", gains.max_speed_correction);
+  gains.max_acceleration =
+      number_or(g, "simulator.gains", "max_acceleration", gains.max_acceleration);
+  gains.attitude = number_or(g, "simulator.gains", "attitude", gains.attitude);
+  gains.rate = number_or(g, "simulator.gains", "rate", gains.rate);
+  if (!(gains.position >= 0 && gains.velocity >= 0 && gains.position_integral >= 0 &&
+        gains.integral_limit >= 0 && gains.max_speed_correction >= 0 &&
+        gains.max_acceleration >= 0 && gains.attitude >= 0 && gains.rate >= 0)) {
+    fail(g, "simulator.gains", "gains must be >= 0");
+  }
+}
+
+// Wind and model error: what the simulated vehicle adds to the planner's model.
+void read_disturbances(const YAML::Node& s, sim::SimulatorOptions& options) {
+  if (const YAML::Node w = s["wind"]) {
+    check_keys(w, "simulator.wind", {"steady", "gust_amplitude", "gust_period", "drag", "seed"});
+    if (w["steady"]) options.wind.steady = vector<3>(w["steady"], "simulator.wind.steady");
+    options.wind.gust_amplitude = number_or(w, "simulator.wind", "gust_amplitude", 0.0);
+    options.wind.gust_period = number_or(w, "simulator.wind", "gust_period", 4.0);
+    options.wind.drag = number_or(w, "simulator.wind", "drag", 0.0);
+    options.wind.seed = static_cast<unsigned>(number_or(w, "simulator.wind", "seed", 1));
+  }
+  if (const YAML::Node m = s["mismatch"]) {
+    check_keys(m, "simulator.mismatch", {"mass_scale", "inertia_scale"});
+    options.mass_scale = number_or(m, "simulator.mismatch", "mass_scale", 1.0);
+    options.inertia_scale = number_or(m, "simulator.mismatch", "inertia_scale", 1.0);
+  }
+}
+
+}  // namespace
+
 LoadResult load_simulator(const std::string& path, HelicopterParameters& vehicle,
                           sim::SimulatorOptions& options, ContinuousState& initial) {
   using namespace yaml;
@@ -47,29 +93,7 @@ LoadResult load_simulator(const std::string& path, HelicopterParameters& vehicle
         fail(c, "simulator.control", "must be tracking or open_loop");
       }
     }
-    if (const YAML::Node g = s["gains"]) {
-      check_keys(g, "simulator.gains",
-                 {"position", "velocity", "position_integral", "integral_limit",
-                  "max_speed_correction", "max_acceleration", "attitude", "rate"});
-      sim::TrackingGains& gains = options.gains;
-      gains.position = number_or(g, "simulator.gains", "position", gains.position);
-      gains.velocity = number_or(g, "simulator.gains", "velocity", gains.velocity);
-      gains.position_integral =
-          number_or(g, "simulator.gains", "position_integral", gains.position_integral);
-      gains.integral_limit =
-          number_or(g, "simulator.gains", "integral_limit", gains.integral_limit);
-      gains.max_speed_correction =
-          number_or(g, "simulator.gains", "max_speed_correction", gains.max_speed_correction);
-      gains.max_acceleration =
-          number_or(g, "simulator.gains", "max_acceleration", gains.max_acceleration);
-      gains.attitude = number_or(g, "simulator.gains", "attitude", gains.attitude);
-      gains.rate = number_or(g, "simulator.gains", "rate", gains.rate);
-      if (!(gains.position >= 0 && gains.velocity >= 0 && gains.position_integral >= 0 &&
-            gains.integral_limit >= 0 && gains.max_speed_correction >= 0 &&
-            gains.max_acceleration >= 0 && gains.attitude >= 0 && gains.rate >= 0)) {
-        fail(g, "simulator.gains", "gains must be >= 0");
-      }
-    }
+    if (const YAML::Node g = s["gains"]) read_gains(g, options.gains);
     if (!(options.dt > 0.0 && options.publish_period >= options.dt)) {
       fail(s, "simulator", "need dt > 0 and publish_hz <= 1/dt");
     }
@@ -78,19 +102,7 @@ LoadResult load_simulator(const std::string& path, HelicopterParameters& vehicle
       if (i["p"]) initial.p = vector<3>(i["p"], "simulator.initial.p");
       if (i["rpy"]) initial.R = rotation_from_rpy(vector<3>(i["rpy"], "simulator.initial.rpy"));
     }
-    if (const YAML::Node w = s["wind"]) {
-      check_keys(w, "simulator.wind", {"steady", "gust_amplitude", "gust_period", "drag", "seed"});
-      if (w["steady"]) options.wind.steady = vector<3>(w["steady"], "simulator.wind.steady");
-      options.wind.gust_amplitude = number_or(w, "simulator.wind", "gust_amplitude", 0.0);
-      options.wind.gust_period = number_or(w, "simulator.wind", "gust_period", 4.0);
-      options.wind.drag = number_or(w, "simulator.wind", "drag", 0.0);
-      options.wind.seed = static_cast<unsigned>(number_or(w, "simulator.wind", "seed", 1));
-    }
-    if (const YAML::Node m = s["mismatch"]) {
-      check_keys(m, "simulator.mismatch", {"mass_scale", "inertia_scale"});
-      options.mass_scale = number_or(m, "simulator.mismatch", "mass_scale", 1.0);
-      options.inertia_scale = number_or(m, "simulator.mismatch", "inertia_scale", 1.0);
-    }
+    read_disturbances(s, options);
   });
   result.ok = result.error.empty();
   return result;

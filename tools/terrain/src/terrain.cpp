@@ -39,26 +39,28 @@ bool parse_number(const std::string& token, double& value) {
   return end != token.c_str() && *end == '\0' && std::isfinite(value);
 }
 
-}  // namespace
-
-ParseResult parse_esri_ascii(const std::string& text, const std::string& source, HeightGrid& grid) {
-  ParseResult result;
-  auto fail = [&](int line, const std::string& why) {
-    result.error = source + ":" + std::to_string(line) + ": " + why;
-    return result;
-  };
-  std::istringstream in(text);
-  std::string line;
-  int line_number = 0;
+// An ESRI ASCII grid's header, and where its data begins.
+struct AsciiHeader {
   double ncols = -1, nrows = -1, x = NAN, y = NAN, cellsize = -1, nodata = NAN;
   bool x_center = false, y_center = false, has_nodata = false;
-  // Header: "key value" lines until the first line that starts with a number.
   std::streampos data_start = 0;
   int data_line = 0;
+};
+
+// A parse error: the line and why (empty why: none).
+struct AsciiError {
+  int line = 0;
+  std::string why;
+};
+
+// "key value" lines until the first line that starts with a number.
+AsciiError read_ascii_header(std::istringstream& in, AsciiHeader& h) {
+  std::string line;
+  int line_number = 0;
   while (true) {
-    data_start = in.tellg();
+    h.data_start = in.tellg();
     if (!std::getline(in, line))
-      return fail(line_number + 1, "missing data: the file ends in the header");
+      return {line_number + 1, "missing data: the file ends in the header"};
     ++line_number;
     std::istringstream fields(line);
     std::string key, value, extra;
@@ -66,65 +68,64 @@ ParseResult parse_esri_ascii(const std::string& text, const std::string& source,
     double number;
     if (parse_number(key, number) || key[0] == '-' ||
         std::isdigit(static_cast<unsigned char>(key[0]))) {
-      data_line = line_number;
-      break;
+      h.data_line = line_number;
+      return {};
     }
-    if (!(fields >> value)) return fail(line_number, "header key '" + key + "' has no value");
-    if (fields >> extra) return fail(line_number, "header line has more than a key and a value");
-    if (!parse_number(value, number)) {
-      return fail(line_number, "header value '" + value + "' of '" + key + "' is not a number");
-    }
+    if (!(fields >> value)) return {line_number, "header key '" + key + "' has no value"};
+    if (fields >> extra) return {line_number, "header line has more than a key and a value"};
+    if (!parse_number(value, number))
+      return {line_number, "header value '" + value + "' of '" + key + "' is not a number"};
     const std::string k = lower(key);
-    if (k == "ncols")
-      ncols = number;
-    else if (k == "nrows")
-      nrows = number;
-    else if (k == "xllcorner" || k == "xllcenter") {
-      x = number;
-      x_center = k == "xllcenter";
+    if (k == "ncols") {
+      h.ncols = number;
+    } else if (k == "nrows") {
+      h.nrows = number;
+    } else if (k == "xllcorner" || k == "xllcenter") {
+      h.x = number;
+      h.x_center = k == "xllcenter";
     } else if (k == "yllcorner" || k == "yllcenter") {
-      y = number;
-      y_center = k == "yllcenter";
-    } else if (k == "cellsize")
-      cellsize = number;
-    else if (k == "nodata_value") {
-      nodata = number;
-      has_nodata = true;
-    } else
-      return fail(line_number, "unknown header key '" + key + "'");
+      h.y = number;
+      h.y_center = k == "yllcenter";
+    } else if (k == "cellsize") {
+      h.cellsize = number;
+    } else if (k == "nodata_value") {
+      h.nodata = number;
+      h.has_nodata = true;
+    } else {
+      return {line_number, "unknown header key '" + key + "'"};
+    }
   }
-  if (ncols < 1 || ncols != std::floor(ncols))
-    return fail(data_line, "header: ncols must be a positive integer");
-  if (nrows < 1 || nrows != std::floor(nrows))
-    return fail(data_line, "header: nrows must be a positive integer");
-  if (!std::isfinite(x)) return fail(data_line, "header: xllcorner or xllcenter is missing");
-  if (!std::isfinite(y)) return fail(data_line, "header: yllcorner or yllcenter is missing");
-  if (!(cellsize > 0.0)) return fail(data_line, "header: cellsize must be positive");
-  // Each value takes at least two characters: a header asking for (millions) more cells
-  // than the data can hold is refused before anything is allocated for them.
+}
+
+// The header's values, and its cell count against what the data can hold: each value takes
+// at least two characters, so a header asking for (millions) more cells than the file can
+// hold is refused before anything is allocated for them.
+std::string check_ascii_header(const AsciiHeader& h, std::size_t text_size) {
+  if (h.ncols < 1 || h.ncols != std::floor(h.ncols))
+    return "header: ncols must be a positive integer";
+  if (h.nrows < 1 || h.nrows != std::floor(h.nrows))
+    return "header: nrows must be a positive integer";
+  if (!std::isfinite(h.x)) return "header: xllcorner or xllcenter is missing";
+  if (!std::isfinite(h.y)) return "header: yllcorner or yllcenter is missing";
+  if (!(h.cellsize > 0.0)) return "header: cellsize must be positive";
   const double room =
-      0.5 * static_cast<double>(text.size() - static_cast<std::size_t>(data_start)) + 1.0;
-  if (ncols * nrows > std::max(room, 1e6)) {
+      0.5 * static_cast<double>(text_size - static_cast<std::size_t>(h.data_start)) + 1.0;
+  if (h.ncols * h.nrows > std::max(room, 1e6)) {
     char why[160];
     std::snprintf(why, sizeof why,
                   "header: ncols x nrows = %.3g cells, more than the file's %.0f possible values "
                   "(truncated, or a wrong header)",
-                  ncols * nrows, room);
-    return fail(data_line, why);
+                  h.ncols * h.nrows, room);
+    return why;
   }
+  return "";
+}
 
-  HeightGrid out;
-  out.columns = static_cast<int>(ncols);
-  out.rows = static_cast<int>(nrows);
-  out.cellsize = cellsize;
-  out.x_center0 = x_center ? x : x + 0.5 * cellsize;
-  out.y_center0 = y_center ? y : y + 0.5 * cellsize;
-  out.z.assign(static_cast<std::size_t>(out.columns) * out.rows, 0.0);
-  std::vector<std::uint8_t> missing(out.z.size(), 0);
-  in.clear();
-  in.seekg(data_start);
-  line_number = data_line - 1;
-  int row = 0;
+// The data rows, north first, into out (sized by the header); NODATA cells marked.
+AsciiError read_ascii_rows(std::istringstream& in, const AsciiHeader& h, HeightGrid& out,
+                           std::vector<std::uint8_t>& missing) {
+  std::string line;
+  int line_number = h.data_line - 1, row = 0;
   while (row < out.rows && std::getline(in, line)) {
     ++line_number;
     std::istringstream fields(line);
@@ -133,48 +134,39 @@ ParseResult parse_esri_ascii(const std::string& text, const std::string& source,
     const int j = out.rows - 1 - row;  // the first data row is the northernmost
     while (fields >> token) {
       double value;
-      if (!parse_number(token, value)) {
-        return fail(line_number,
-                    "value '" + token + "' in row " + std::to_string(row + 1) + " is not a number");
-      }
-      if (column >= out.columns) {
-        return fail(line_number, "row " + std::to_string(row + 1) + " has more than ncols = " +
-                                     std::to_string(out.columns) + " values");
-      }
-      if (has_nodata && value == nodata)
+      if (!parse_number(token, value))
+        return {line_number,
+                "value '" + token + "' in row " + std::to_string(row + 1) + " is not a number"};
+      if (column >= out.columns)
+        return {line_number, "row " + std::to_string(row + 1) + " has more than ncols = " +
+                                 std::to_string(out.columns) + " values"};
+      if (h.has_nodata && value == h.nodata)
         missing[static_cast<std::size_t>(j) * out.columns + column] = 1;
       out.at(column, j) = value;
       ++column;
     }
-    if (column == 0) {
-      --line_number;  // blank lines between rows are skipped
-      ++line_number;
-      continue;
-    }
-    if (column != out.columns) {
-      return fail(line_number, "row " + std::to_string(row + 1) + " has " + std::to_string(column) +
-                                   " values, expected ncols = " + std::to_string(out.columns));
-    }
+    if (column == 0) continue;  // blank lines between rows are skipped
+    if (column != out.columns)
+      return {line_number, "row " + std::to_string(row + 1) + " has " + std::to_string(column) +
+                               " values, expected ncols = " + std::to_string(out.columns)};
     ++row;
   }
-  if (row < out.rows) {
-    return fail(line_number + 1, "truncated: " + std::to_string(row) +
-                                     " of nrows = " + std::to_string(out.rows) + " rows");
-  }
+  if (row < out.rows)
+    return {line_number + 1, "truncated: " + std::to_string(row) +
+                                 " of nrows = " + std::to_string(out.rows) + " rows"};
   std::string token;
   while (std::getline(in, line)) {
     ++line_number;
     std::istringstream fields(line);
     if (fields >> token)
-      return fail(line_number, "more data rows than nrows = " + std::to_string(out.rows));
+      return {line_number, "more data rows than nrows = " + std::to_string(out.rows)};
   }
+  return {};
+}
 
-  // NODATA: fill from valid 4-neighbours, sweep by sweep.
-  int remaining = 0;
-  for (auto m : missing)
-    remaining += m;
-  result.nodata_cells = remaining;
-  if (remaining == static_cast<int>(missing.size())) return fail(data_line, "every cell is NODATA");
+// NODATA: each missing cell takes the mean of its valid 4-neighbours, sweep by sweep, so holes
+// close from their rims. Needs at least one valid cell.
+void fill_nodata(HeightGrid& out, std::vector<std::uint8_t>& missing, int remaining) {
   while (remaining > 0) {
     std::vector<std::uint8_t> next = missing;
     for (int j = 0; j < out.rows; ++j) {
@@ -201,6 +193,41 @@ ParseResult parse_esri_ascii(const std::string& text, const std::string& source,
     }
     missing.swap(next);
   }
+}
+
+}  // namespace
+
+ParseResult parse_esri_ascii(const std::string& text, const std::string& source, HeightGrid& grid) {
+  ParseResult result;
+  auto fail = [&](int line, const std::string& why) {
+    result.error = source + ":" + std::to_string(line) + ": " + why;
+    return result;
+  };
+  std::istringstream in(text);
+  AsciiHeader h;
+  if (const AsciiError error = read_ascii_header(in, h); !error.why.empty())
+    return fail(error.line, error.why);
+  if (const std::string why = check_ascii_header(h, text.size()); !why.empty())
+    return fail(h.data_line, why);
+  HeightGrid out;
+  out.columns = static_cast<int>(h.ncols);
+  out.rows = static_cast<int>(h.nrows);
+  out.cellsize = h.cellsize;
+  out.x_center0 = h.x_center ? h.x : h.x + 0.5 * h.cellsize;
+  out.y_center0 = h.y_center ? h.y : h.y + 0.5 * h.cellsize;
+  out.z.assign(static_cast<std::size_t>(out.columns) * out.rows, 0.0);
+  std::vector<std::uint8_t> missing(out.z.size(), 0);
+  in.clear();
+  in.seekg(h.data_start);
+  if (const AsciiError error = read_ascii_rows(in, h, out, missing); !error.why.empty())
+    return fail(error.line, error.why);
+  int remaining = 0;
+  for (auto m : missing)
+    remaining += m;
+  result.nodata_cells = remaining;
+  if (remaining == static_cast<int>(missing.size()))
+    return fail(h.data_line, "every cell is NODATA");
+  fill_nodata(out, missing, remaining);
   grid = std::move(out);
   result.ok = true;
   return result;

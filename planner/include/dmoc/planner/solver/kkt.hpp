@@ -48,6 +48,10 @@ class KktSystem {
                 double delta_c) const;
 
  private:
+  /// Fills the permuted upper triangle (Ap_, Ai_) of the entries; returns each entry's
+  /// position in it.
+  std::vector<int> permuted_pattern(const std::vector<Entry>& entries);
+
   int n_ = 0, m_ = 0;
   // Permuted upper-triangle CSC of K: column j of P K P^T holds rows <= j.
   std::vector<int> Ap_, Ai_;
