@@ -115,13 +115,14 @@ add_test(NAME python_client_over_udpm
 set_tests_properties(python_client_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                         TIMEOUT 120)
 
-# A flight over a user's DEM in one command (tools/dmoc fly, over udpm in a namespace).
+# Flights over a user's DEM in one command (tools/dmoc fly, over udpm in a namespace): 2 m
+# and 10 m posts.
 # Release only: dmoc-terrain is not built in the sanitized configuration.
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   add_test(NAME dem_fly_over_udpm
            COMMAND ${PROJECT_SOURCE_DIR}/tests/dem_fly_test.sh $<TARGET_FILE_DIR:dmoc-planner>)
   set_tests_properties(dem_fly_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
-                                                    TIMEOUT 240)
+                                                    TIMEOUT 420)
 endif()
 
 # The soak, short (2 simulated minutes; `tools/dmoc soak` runs the hour): no invalid plan,

@@ -3,7 +3,7 @@
 # --asc-output): every refusal names its cause before anything is built, and a 1.13 km
 # diagonal flight over three ridges, run from another directory, plans in a distance field
 # turned along it (the guide's route, exactly clear; from the straight line it fails) and
-# arrives in lockstep over LCM.
+# arrives in lockstep over LCM; so does the same flight over the ridges at 10 m posts.
 # usage: tests/dem_fly_test.sh BIN_DIR
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -71,14 +71,16 @@ print("flew %.0f s, min clearance %.2f m, %d of %d replans fell back" % (
     summary["replans"]))
 PY
 grep -q "^guide          routed" "$out/fly.log" || { echo "FAIL: no guide route"; exit 1; }
-# The field is a corridor 160 m wide along the flight (80 voxels at 2 m: the guide found a
-# route in it in a coarse field), not the box around it (~480 x 480 voxels).
-grep -q "field_corridor: {from: \[100.000, -400.000\], to: \[900.000, 400.000\], width: 160.0, route_resolution: 8.0}" \
+# The map at 1 m (2 d_s), not the DEM's 2 m posts. The field is a corridor 160 m wide along
+# the flight (160 voxels: the guide found a route in it in a coarse field), not the box
+# around it (~960 x 960 voxels).
+grep -q "resolution: 1.000" "$out/elsewhere/flight/scenario.yaml" || { echo "FAIL: not at 1 m"; exit 1; }
+grep -q "field_corridor: {from: \[100.000, -400.000\], to: \[900.000, 400.000\], width: 160.0, route_resolution: 4.0}" \
   "$out/elsewhere/flight/scenario.yaml" || { echo "FAIL: no corridor"; exit 1; }
 grep -q "^field          a corridor .* turned 45.0 deg; the guide in a coarse field found a route in it (routed" \
   "$out/fly.log" || { echo "FAIL: $(grep "^field\|^map" "$out/fly.log")"; exit 1; }
 ny=$(sed -n 's/^map .*distance field [0-9]* x \([0-9]*\) x [0-9]*,.*/\1/p' "$out/fly.log")
-(( ny == 80 )) || { echo "FAIL: the corridor is $ny voxels wide"; exit 1; }
+(( ny == 160 )) || { echo "FAIL: the corridor is $ny voxels wide"; exit 1; }
 # From the straight line (no guide) the same plan fails: through a ridge.
 if "$bin/dmoc-solve" "$out/elsewhere/flight/scenario.yaml" --coarse-to-fine --quiet --no-guide \
   >"$out/unguided.log" 2>&1; then
@@ -86,4 +88,23 @@ if "$bin/dmoc-solve" "$out/elsewhere/flight/scenario.yaml" --coarse-to-fine --qu
 fi
 grep -q "^status         \(numerical_failure\|iteration_limit\|locally_infeasible\|clearance_violation\)" \
   "$out/unguided.log" || { echo "FAIL: $(grep status "$out/unguided.log")"; exit 1; }
-echo "dem fly: refusals named, flight arrived"
+
+# A DEM with 10 m posts (the same ridges resampled): its map is built at 1 m, heights
+# bilinear between posts, and the flight arrives (at the posts' 10 m voxels, windows near
+# the goal failed the exact check and the goal was refused short of it).
+"$bin/dmoc-terrain" --ridges --ridges-length 1000 --ridges-width 1000 --ridges-count 3 \
+  --ridges-seed 7 --resolution 10 --asc-output "$out/posts10.asc" >/dev/null
+"$top/tools/dmoc" fly --dem "$out/posts10.asc" --from 100,-400 --to 900,400 \
+  --output "$out/posts10" --lockstep >"$out/posts10.log" 2>&1 || {
+  echo "FAIL: the 10 m-post flight"; tail -30 "$out/posts10.log"; exit 1; }
+grep -q "resolution: 1.000" "$out/posts10/scenario.yaml" || { echo "FAIL: 10 m posts not at 1 m"; exit 1; }
+python3 - "$out/posts10" <<'PY'
+import json, os, sys
+summary = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+assert summary["arrived"] is True, summary
+assert summary["min_clearance"] > 0.4, summary["min_clearance"]
+print("10 m posts: flew %.0f s, min clearance %.2f m, %d of %d replans fell back" % (
+    summary["arrival_time_s"], summary["min_clearance"], summary["fallback_plans"],
+    summary["replans"]))
+PY
+echo "dem fly: refusals named, flights arrived (2 m and 10 m posts)"

@@ -16,6 +16,8 @@
 
 namespace {
 
+constexpr double kSafetyDistance = 0.5;  // d_s of the scenarios written (m)
+
 struct Point {
   double x = 0.0, y = 0.0, z = std::nan("");  // z: NaN = the altitude above the ground
 };
@@ -49,7 +51,10 @@ int main(int argc, char** argv) {
   command_line.option("--to", to_text, "goal x,y or x,y,z");
   command_line.option("--output", output, "the scenario to write (.yaml)");
   command_line.option("--altitude", altitude, "above the ground at start and goal (m)", 0.0);
-  command_line.option("--resolution", resolution, "map voxel (m; 0: the DEM's cell size)", 0.0);
+  command_line.option("--resolution", resolution,
+                      "map voxel (m; 0: the DEM's post spacing, at most 2 d_s = 1 m: heights are "
+                      "interpolated between posts)",
+                      0.0);
   command_line.option("--speed-max", speed_max, "speed bound of the plans (m/s)", 1.0, 60.0);
   command_line.option("--memory-budget", memory_budget_gb, "map and field (GB)", 0.01);
   command_line.option("--margin", margin,
@@ -123,8 +128,11 @@ int main(int argc, char** argv) {
             area / (coarse * coarse) * (top - bottom) / coarse) *
            18.0 / 1e9;
   };
+  // Without --resolution: fine enough for d_s, not the post spacing. A map at 10 m posts is
+  // a staircase of 10 m steps that the exact check sees and the windows' field smooths
+  // over; the map's heights are bilinear between posts at any voxel size.
   const bool chosen = resolution > 0.0;
-  if (!chosen) resolution = grid.cellsize;
+  if (!chosen) resolution = std::min(grid.cellsize, 2.0 * kSafetyDistance);
   const double asked = resolution;
   while (!chosen && map_gb(resolution) + field_gb(resolution) > memory_budget_gb &&
          resolution < 16.0 * asked)
@@ -141,7 +149,7 @@ int main(int argc, char** argv) {
   }
   if (resolution != asked) {
     std::fprintf(stderr,
-                 "dmoc-dem-scenario: at the DEM's %.2f m the map and field would need ~%.2f GB "
+                 "dmoc-dem-scenario: at %.2f m the map and field would need ~%.2f GB "
                  "(over --memory-budget %.2f): using %.2f m\n",
                  asked, map_gb(asked) + field_gb(asked), memory_budget_gb, resolution);
   }
@@ -181,9 +189,9 @@ int main(int argc, char** argv) {
                 "  terrain:\n    asc: %s\n    resolution: %.3f\n    z_range: [%.1f, %.1f]\n"
                 "    field_corridor: {from: [%.3f, %.3f], to: [%.3f, %.3f], width: %.1f, "
                 "route_resolution: %.1f}\n"
-                "    safety_distance: 0.5\n    midpoints: true\n",
+                "    safety_distance: %.2f\n    midpoints: true\n",
                 dem_path.c_str(), resolution, bottom, top, from.x, from.y, to.x, to.y, 2.0 * margin,
-                std::max(4.0, 4.0 * resolution));
+                std::max(4.0, 4.0 * resolution), kSafetyDistance);
   file << text;
   file.close();
   std::printf(

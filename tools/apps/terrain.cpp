@@ -42,9 +42,10 @@ int main(int argc, char** argv) {
   command_line.option("--z-min", options.z_min, "lowest z kept (m)");
   command_line.option("--z-max", options.z_max, "highest z kept (m)");
   command_line.option("--crop", crop, "xmin,ymin,xmax,ymax");
+  options.shell_depth = 2.0;  // height grids: the surface shell, as scenarios build them
   command_line.option("--shell-depth", options.shell_depth,
-                      "store only the surface shell this deep (m; a DEM's map, ~10x faster; "
-                      "scenarios reading it give the same terrain.shell_depth so that the "
+                      "store only the surface shell this deep (m; ~10x faster than the volume; "
+                      "a scenario reading the map gives the same terrain.shell_depth so that the "
                       "ground below is filled in); 0: the whole volume, free space included",
                       0.0);
   command_line.option("--length", parameters.length, "canyon length (m)");
@@ -146,5 +147,11 @@ int main(int argc, char** argv) {
       "%.1f MB in memory, %.2f s\n",
       output.c_str(), tree->getResolution(), tree->getNumLeafNodes(), x0, x1, y0, y1, z0, z1,
       tree->memoryUsage() / 1e6, seconds);
+  if (map.empty() && options.shell_depth > 0.0) {
+    std::printf(
+        "the map is a surface shell %.1f m deep: a scenario reading it as terrain.map "
+        "gives shell_depth: %.1f (--shell-depth 0 writes the whole volume)\n",
+        options.shell_depth, options.shell_depth);
+  }
   return 0;
 }
