@@ -53,7 +53,7 @@ grep -q "resolution: 4.000" "$out/coarse.yaml"
 mkdir -p "$out/elsewhere"
 cp "$out/ridges.asc" "$out/elsewhere/my.asc"
 (cd "$out/elsewhere" && "$top/tools/dmoc" fly --dem my.asc --from 100,-400 --to 900,400 \
-  --output flight --lockstep >"$out/fly.log" 2>&1) || {
+  --resolution 2 --output flight --lockstep >"$out/fly.log" 2>&1) || {
   echo "FAIL: tools/dmoc fly"; tail -30 "$out/fly.log"; exit 1; }
 python3 - "$out/elsewhere/flight" <<'PY'
 import json, os, sys
@@ -71,16 +71,15 @@ print("flew %.0f s, min clearance %.2f m, %d of %d replans fell back" % (
     summary["replans"]))
 PY
 grep -q "^guide          routed" "$out/fly.log" || { echo "FAIL: no guide route"; exit 1; }
-# The map at 1 m (2 d_s), not the DEM's 2 m posts. The field is a corridor 160 m wide along
-# the flight (160 voxels: the guide found a route in it in a coarse field), not the box
-# around it (~960 x 960 voxels).
-grep -q "resolution: 1.000" "$out/elsewhere/flight/scenario.yaml" || { echo "FAIL: not at 1 m"; exit 1; }
-grep -q "field_corridor: {from: \[100.000, -400.000\], to: \[900.000, 400.000\], width: 160.0, route_resolution: 4.0}" \
+# At --resolution 2 (the default, 1 m, is flown below): the field is a corridor 160 m wide
+# along the flight (80 voxels: the guide found a route in it in a coarse field), not the box
+# around it (~480 x 480 voxels).
+grep -q "field_corridor: {from: \[100.000, -400.000\], to: \[900.000, 400.000\], width: 160.0, route_resolution: 8.0}" \
   "$out/elsewhere/flight/scenario.yaml" || { echo "FAIL: no corridor"; exit 1; }
 grep -q "^field          a corridor .* turned 45.0 deg; the guide in a coarse field found a route in it (routed" \
   "$out/fly.log" || { echo "FAIL: $(grep "^field\|^map" "$out/fly.log")"; exit 1; }
 ny=$(sed -n 's/^map .*distance field [0-9]* x \([0-9]*\) x [0-9]*,.*/\1/p' "$out/fly.log")
-(( ny == 160 )) || { echo "FAIL: the corridor is $ny voxels wide"; exit 1; }
+(( ny == 80 )) || { echo "FAIL: the corridor is $ny voxels wide"; exit 1; }
 # From the straight line (no guide) the same plan fails: through a ridge.
 if "$bin/dmoc-solve" "$out/elsewhere/flight/scenario.yaml" --coarse-to-fine --quiet --no-guide \
   >"$out/unguided.log" 2>&1; then

@@ -69,10 +69,9 @@ void apply_realtime(const Options& options) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options options;
+// The command line (an option table), then the checks a plan_t and dmoc-sim need; -1 to go
+// on, else the exit code.
+int parse_options(int argc, char** argv, Options& options) {
   process::CommandLine command_line("dmoc-planner",
                                     "The planner daemon: replans at a fixed rate from the "
                                     "vehicle's state, publishes plans and a status every cycle.");
@@ -156,14 +155,61 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (options.lockstep) options.service = daemon::lockstep_options(options.service);
-  {
-    daemon::ServiceOptions checked = options.service;  // --full-N 0: the scenario's N, later
-    if (checked.horizon.full_N == 0) checked.horizon.full_N = 64;
-    if (const std::string error = checked.validate(); !error.empty()) {
-      std::fprintf(stderr, "dmoc-planner: %s\n", error.c_str());
-      return 2;
-    }
+  daemon::ServiceOptions checked = options.service;  // --full-N 0: the scenario's N, later
+  if (checked.horizon.full_N == 0) checked.horizon.full_N = 64;
+  if (const std::string error = checked.validate(); !error.empty()) {
+    std::fprintf(stderr, "dmoc-planner: %s\n", error.c_str());
+    return 2;
   }
+  return -1;
+}
+
+// Cycles until SIGINT or SIGTERM: on the vehicle's clock in lockstep, else at the rate.
+void run(const Options& options, messages::SafeBus& bus, daemon::PlannerService& daemon) {
+  const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / options.service.rate));
+  std::int64_t next = 0;
+  while (!process::stop_requested()) {
+    if (options.lockstep) {
+      // Replan when the vehicle's clock passes the next cycle time (one message at a time,
+      // as playback tests replay them).
+      if (bus.handle_timeout(100, 1) > 0) daemon.cycle_on_state_time();
+      continue;
+    }
+    const std::int64_t now = process::wall_utime();
+    if (next == 0) next = now;
+    if (now >= next) {
+      // Take every waiting message first (the freshest state, goals, maps): a cycle that
+      // overran must not starve the inputs.
+      while (bus.handle_timeout(0) > 0) {
+      }
+      daemon.cycle(process::wall_utime());
+      next += period_us;
+      const std::int64_t after = process::wall_utime();
+      if (next < after) next = after + period_us;  // overran: skip, do not burst
+      continue;
+    }
+    bus.handle_timeout(static_cast<int>(std::max<std::int64_t>(1, (next - now) / 1000)));
+  }
+}
+
+// What the daemon used: CPU over its run, and the datagrams its bus refused.
+void report_stop(const messages::SafeBus& bus, std::int64_t started_us) {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  const double wall = 1e-6 * static_cast<double>(process::wall_utime() - started_us);
+  logger(2, "stopped; cpu %.1f %% of one core over %.1f s; %ld datagrams refused%s%s",
+         100.0 * cpu / wall, wall, bus.refused(), bus.refused() > 0 ? ", last: " : "",
+         bus.last_refusal());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  if (const int code = parse_options(argc, argv, options); code >= 0) return code;
+  auto& horizon = options.service.horizon;
   config::Scenario scenario;
   const auto load_start = std::chrono::steady_clock::now();
   const config::LoadResult loaded = config::load_scenario(options.config, scenario, options.load);
@@ -217,37 +263,7 @@ int main(int argc, char** argv) {
   }
 
   const std::int64_t started_us = process::wall_utime();
-  const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / options.service.rate));
-  std::int64_t next = 0;
-  while (!process::stop_requested()) {
-    if (options.lockstep) {
-      // Replan when the vehicle's clock passes the next cycle time (one message at a time,
-      // as playback tests replay them).
-      if (bus.handle_timeout(100, 1) > 0) daemon.cycle_on_state_time();
-      continue;
-    }
-    const std::int64_t now = process::wall_utime();
-    if (next == 0) next = now;
-    if (now >= next) {
-      // Take every waiting message first (the freshest state, goals, maps): a cycle that
-      // overran must not starve the inputs.
-      while (bus.handle_timeout(0) > 0) {
-      }
-      daemon.cycle(process::wall_utime());
-      next += period_us;
-      const std::int64_t after = process::wall_utime();
-      if (next < after) next = after + period_us;  // overran: skip, do not burst
-      continue;
-    }
-    bus.handle_timeout(static_cast<int>(std::max<std::int64_t>(1, (next - now) / 1000)));
-  }
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-                     1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-  const double wall = 1e-6 * static_cast<double>(process::wall_utime() - started_us);
-  logger(2, "stopped; cpu %.1f %% of one core over %.1f s; %ld datagrams refused%s%s",
-         100.0 * cpu / wall, wall, bus.refused(), bus.refused() > 0 ? ", last: " : "",
-         bus.last_refusal());
+  run(options, bus, daemon);
+  report_stop(bus, started_us);
   return 0;
 }

@@ -30,6 +30,145 @@ struct Options {
   std::string scenario;   // the vehicle starts at its start when set
 };
 
+// Plans and lockstep steps from the bus: a plan is decoded into a reserved message (no
+// allocation) and checked; one the simulator refuses (it starts too late) is reported.
+class Inputs {
+ public:
+  explicit Inputs(sim::Simulator& simulator) : simulator_(simulator) {
+    messages::reserve(plan_message_);
+  }
+  void plan(const std::uint8_t* data, int size) {
+    plan_t& plan = plan_message_;
+    messages::Check reason;
+    if (!messages::decode(data, size, plan, reason) || !(reason = messages::check(plan)).empty()) {
+      std::fprintf(stderr, "dmoc-sim: rejected plan: %s\n", reason.c_str());
+      return;
+    }
+    if (!simulator_.set_plan(plan)) {
+      std::fprintf(stderr,
+                   "dmoc-sim: rejected plan %lld: it starts %.3g s after the vehicle's clock\n",
+                   static_cast<long long>(plan.plan_id),
+                   1e-6 * static_cast<double>(plan.start_utime - simulator_.utime()));
+    }
+  }
+  void step(const std::uint8_t* data, int size) {
+    sim_step_t message;
+    if (message.decode(data, 0, size) < 0 || message.steps < 0 || message.steps > 1000000) {
+      std::fprintf(stderr, "dmoc-sim: rejected step message\n");
+      return;
+    }
+    pending += message.steps;
+  }
+  long pending = 0;  // lockstep: steps asked for and not yet taken
+
+ private:
+  sim::Simulator& simulator_;
+  plan_t plan_message_;
+};
+
+// The vehicle's mode, said once each time it changes.
+class ModeReport {
+ public:
+  explicit ModeReport(const sim::Simulator& simulator)
+      : simulator_(simulator), reported_(simulator.mode()) {}
+  void operator()() {
+    if (simulator_.mode() == reported_) return;
+    reported_ = simulator_.mode();
+    const Vector3& hold = simulator_.hold_position();
+    switch (reported_) {
+      case vehicle_state_t::MODE_TRACKING:
+        std::fprintf(stderr, "dmoc-sim: tracking the plan\n");
+        break;
+      case vehicle_state_t::MODE_HOLDING:
+        std::fprintf(stderr, "dmoc-sim: no fresh plan: holding (%.2f, %.2f, %.2f)\n", hold.x(),
+                     hold.y(), hold.z());
+        break;
+      case vehicle_state_t::MODE_OPEN_LOOP:
+        std::fprintf(stderr, "dmoc-sim: flying the plan open loop\n");
+        break;
+      default:
+        std::fprintf(stderr, "dmoc-sim: no fresh plan: holding hover thrust (open loop)\n");
+    }
+  }
+
+ private:
+  const sim::Simulator& simulator_;
+  std::int8_t reported_;
+};
+
+// The simulator, its configuration and where it starts (a scenario's start when given);
+// -1 to go on, else the exit code.
+int load(const Options& options, HelicopterParameters& vehicle, sim::SimulatorOptions& sim_options,
+         ContinuousState& initial) {
+  const config::LoadResult loaded =
+      config::load_simulator(options.config, vehicle, sim_options, initial);
+  if (!loaded.ok) {
+    std::fprintf(stderr, "dmoc-sim: %s\n", loaded.error.c_str());
+    return 2;
+  }
+  if (!options.scenario.empty()) {
+    const config::LoadResult start = config::load_scenario_start(options.scenario, initial);
+    if (!start.ok) {
+      std::fprintf(stderr, "dmoc-sim: %s\n", start.error.c_str());
+      return 2;
+    }
+  }
+  if (!options.control.empty() &&
+      !sim::parse_vehicle_control(options.control, sim_options.control)) {
+    std::fprintf(stderr, "dmoc-sim: --control must be tracking or open_loop, not '%s'\n",
+                 options.control.c_str());
+    return 2;
+  }
+  return -1;
+}
+
+// Steps until stopped (or --duration): in lockstep as many as sim_step_t messages ask, state
+// after each batch; in real time at dt, state every publish period. 1 if integration fails.
+int fly(const Options& options, const sim::SimulatorOptions& sim_options, messages::SafeBus& bus,
+        sim::Simulator& simulator, Inputs& inputs) {
+  vehicle_state_t state_message{};
+  auto publish_state = [&] {
+    simulator.state_message(state_message);
+    bus.publish(options.channels.state, &state_message);
+  };
+  ModeReport report_mode(simulator);
+  const int publish_every =
+      std::max(1, static_cast<int>(std::lround(sim_options.publish_period / sim_options.dt)));
+  long steps = 0;
+  auto step = [&] {
+    if (!simulator.step()) {
+      std::fprintf(stderr, "dmoc-sim: integration failed; stopping\n");
+      return false;
+    }
+    ++steps;
+    report_mode();
+    return true;
+  };
+  publish_state();
+  const auto wall_start = std::chrono::steady_clock::now();
+  while (!process::stop_requested()) {
+    if (options.duration > 0.0 && steps * sim_options.dt >= options.duration) break;
+    if (options.lockstep) {
+      if (inputs.pending == 0) {
+        bus.handle_timeout(100, 1);
+        continue;
+      }
+      for (; inputs.pending > 0 && !process::stop_requested(); --inputs.pending)
+        if (!step()) return 1;
+      publish_state();
+      continue;
+    }
+    while (bus.handle_timeout(0, 1) > 0) {
+    }
+    if (!step()) return 1;
+    if (steps % publish_every == 0) publish_state();
+    std::this_thread::sleep_until(wall_start + std::chrono::microseconds(static_cast<std::int64_t>(
+                                                   steps * sim_options.dt * 1e6)));
+  }
+  std::fprintf(stderr, "dmoc-sim: stopped after %.3f s simulated\n", steps * sim_options.dt);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -51,138 +190,21 @@ int main(int argc, char** argv) {
   HelicopterParameters vehicle;
   sim::SimulatorOptions sim_options;
   ContinuousState initial;
-  const config::LoadResult loaded =
-      config::load_simulator(options.config, vehicle, sim_options, initial);
-  if (!loaded.ok) {
-    std::fprintf(stderr, "dmoc-sim: %s\n", loaded.error.c_str());
-    return 2;
-  }
-  if (!options.scenario.empty()) {
-    const config::LoadResult start = config::load_scenario_start(options.scenario, initial);
-    if (!start.ok) {
-      std::fprintf(stderr, "dmoc-sim: %s\n", start.error.c_str());
-      return 2;
-    }
-  }
-  if (!options.control.empty() &&
-      !sim::parse_vehicle_control(options.control, sim_options.control)) {
-    std::fprintf(stderr, "dmoc-sim: --control must be tracking or open_loop, not '%s'\n",
-                 options.control.c_str());
-    return 2;
-  }
-  dmoc::messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm
+  if (const int code = load(options, vehicle, sim_options, initial); code >= 0) return code;
+  messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm
   if (!bus.good()) {
     std::fprintf(stderr, "dmoc-sim: cannot open LCM at '%s'\n", options.url.c_str());
     return 1;
   }
   process::install_stop_handler();
-
   const std::int64_t start = options.lockstep ? 1000000 : process::wall_utime();
   sim::Simulator simulator(vehicle, sim_options, initial, start);
-  vehicle_state_t state_message{};
-  auto publish_state = [&] {
-    simulator.state_message(state_message);
-    bus.publish(options.channels.state, &state_message);
-  };
-  std::int8_t reported_mode = simulator.mode();
-  auto report_hover = [&] {
-    if (simulator.mode() == reported_mode) return;
-    reported_mode = simulator.mode();
-    const Vector3& hold = simulator.hold_position();
-    switch (reported_mode) {
-      case vehicle_state_t::MODE_TRACKING:
-        std::fprintf(stderr, "dmoc-sim: tracking the plan\n");
-        break;
-      case vehicle_state_t::MODE_HOLDING:
-        std::fprintf(stderr, "dmoc-sim: no fresh plan: holding (%.2f, %.2f, %.2f)\n", hold.x(),
-                     hold.y(), hold.z());
-        break;
-      case vehicle_state_t::MODE_OPEN_LOOP:
-        std::fprintf(stderr, "dmoc-sim: flying the plan open loop\n");
-        break;
-      default:
-        std::fprintf(stderr, "dmoc-sim: no fresh plan: holding hover thrust (open loop)\n");
-    }
-  };
-  class Handler {
-   public:
-    explicit Handler(sim::Simulator& s) : simulator(s) { dmoc::messages::reserve(plan_message); }
-    void plan(const ::lcm::ReceiveBuffer* buffer, const std::string&) {
-      plan_t& plan = plan_message;  // reused: decoding allocates nothing
-      dmoc::messages::Check reason;
-      if (!dmoc::messages::decode(buffer->data, static_cast<int>(buffer->data_size), plan,
-                                  reason) ||
-          !(reason = dmoc::messages::check(plan)).empty()) {
-        std::fprintf(stderr, "dmoc-sim: rejected plan: %s\n", reason.c_str());
-        return;
-      }
-      if (!simulator.set_plan(plan)) {
-        std::fprintf(stderr,
-                     "dmoc-sim: rejected plan %lld: it starts %.3g s after the vehicle's clock\n",
-                     static_cast<long long>(plan.plan_id),
-                     1e-6 * static_cast<double>(plan.start_utime - simulator.utime()));
-      }
-    }
-    void step(const ::lcm::ReceiveBuffer* buffer, const std::string&) {
-      sim_step_t message;
-      if (message.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) < 0 ||
-          message.steps < 0 || message.steps > 1000000) {
-        std::fprintf(stderr, "dmoc-sim: rejected step message\n");
-        return;
-      }
-      pending += message.steps;
-    }
-    sim::Simulator& simulator;
-    plan_t plan_message;
-    long pending = 0;
-  } handler(simulator);
-  auto forward =
-      [&handler](void (Handler::*method)(const ::lcm::ReceiveBuffer*, const std::string&)) {
-        return [&handler, method](const std::uint8_t* data, int size) {
-          ::lcm::ReceiveBuffer buffer{const_cast<std::uint8_t*>(data),
-                                      static_cast<std::uint32_t>(size), 0};
-          (handler.*method)(&buffer, std::string());
-        };
-      };
-  bus.subscribe(options.channels.plan, forward(&Handler::plan));
-  if (options.lockstep) bus.subscribe(options.channels.sim_step, forward(&Handler::step));
-
-  const int publish_every =
-      std::max(1, static_cast<int>(std::lround(sim_options.publish_period / sim_options.dt)));
-  long steps = 0;
-  publish_state();
-  const auto wall_start = std::chrono::steady_clock::now();
-  while (!process::stop_requested()) {
-    if (options.duration > 0.0 && steps * sim_options.dt >= options.duration) break;
-    if (options.lockstep) {
-      if (handler.pending == 0) {
-        bus.handle_timeout(100, 1);
-        continue;
-      }
-      while (handler.pending > 0 && !process::stop_requested()) {
-        if (!simulator.step()) {
-          std::fprintf(stderr, "dmoc-sim: integration failed; stopping\n");
-          return 1;
-        }
-        --handler.pending;
-        ++steps;
-        report_hover();
-      }
-      publish_state();
-      continue;
-    }
-    while (bus.handle_timeout(0, 1) > 0) {
-    }
-    if (!simulator.step()) {
-      std::fprintf(stderr, "dmoc-sim: integration failed; stopping\n");
-      return 1;
-    }
-    ++steps;
-    report_hover();
-    if (steps % publish_every == 0) publish_state();
-    std::this_thread::sleep_until(wall_start + std::chrono::microseconds(static_cast<std::int64_t>(
-                                                   steps * sim_options.dt * 1e6)));
+  Inputs inputs(simulator);
+  bus.subscribe(options.channels.plan,
+                [&inputs](const std::uint8_t* data, int size) { inputs.plan(data, size); });
+  if (options.lockstep) {
+    bus.subscribe(options.channels.sim_step,
+                  [&inputs](const std::uint8_t* data, int size) { inputs.step(data, size); });
   }
-  std::fprintf(stderr, "dmoc-sim: stopped after %.3f s simulated\n", steps * sim_options.dt);
-  return 0;
+  return fly(options, sim_options, bus, simulator, inputs);
 }

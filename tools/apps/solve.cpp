@@ -218,26 +218,13 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
   return static_cast<bool>(file);
 }
 
-}  // namespace
+int fail(const std::string& message) {
+  std::fprintf(stderr, "dmoc-solve: %s\n", message.c_str());
+  return 2;
+}
 
-int main(int argc, char** argv) {
-  Options options;
-  if (const int code = parse(argc, argv, options); code >= 0) return code;
-  SolverOptions solver_options;
-  solver_options.max_iterations = options.max_iterations;
-  if (const std::string error = solver_options.validate(); !error.empty()) {
-    std::fprintf(stderr, "dmoc-solve: %s\n", error.c_str());
-    return 2;
-  }
-  config::Scenario scenario;
-  const config::LoadResult loaded = config::load_scenario(options.scenario, scenario);
-  if (!loaded.ok) {
-    std::fprintf(stderr, "dmoc-solve: %s\n", loaded.error.c_str());
-    return 2;
-  }
-  for (const std::string& warning : scenario.warnings)
-    std::fprintf(stderr, "dmoc-solve: warning: %s\n", warning.c_str());
-  ProblemDefinition& problem = scenario.problem;
+// The command line's overrides of the scenario, checked; -1 to go on, else the exit code.
+int apply_options(const Options& options, ProblemDefinition& problem) {
   if (options.N > 0) problem.N = options.N;
   if (!options.end_conditions.empty()) {
     problem.boundary.exact_initial_velocity = problem.boundary.exact_final_velocity =
@@ -245,30 +232,33 @@ int main(int argc, char** argv) {
   }
   if (!options.transcription.empty())
     planner::transcription_named(options.transcription, problem.transcription);
-  if (const std::string problem_error = config::check_problem(problem); !problem_error.empty()) {
-    std::fprintf(stderr, "dmoc-solve: %s\n", problem_error.c_str());
-    return 2;
-  }
-  if (options.backend == Backend::nlopt && problem.N > 64) {
-    std::fprintf(stderr, "dmoc-solve: nlopt (dense SLSQP) is limited to N <= 64\n");
-    return 2;
-  }
+  if (const std::string problem_error = config::check_problem(problem); !problem_error.empty())
+    return fail(problem_error);
+  if (options.backend == Backend::nlopt && problem.N > 64)
+    return fail("nlopt (dense SLSQP) is limited to N <= 64");
+  return -1;
+}
 
-  // The global guide's route when the scenario gives none .
-  if (problem.guess.waypoint_count == 0 && scenario.use_guide && !options.no_guide) {
-    const GuideResult guide = plan_guide(problem, scenario.guide);
-    if (guide.ok()) {
-      std::printf(
-          "guide          %s: %d waypoints, %.1f m, timed %.2f s, clearance %.2f m beyond the "
-          "rows, %d samples, %.1f ms\n",
-          to_string(guide.status), guide.waypoints, guide.length, guide.duration, guide.clearance,
-          guide.samples, guide.milliseconds);
-    } else {
-      std::printf("guide          %s after %d samples, %.1f ms: from the straight line\n",
-                  to_string(guide.status), guide.samples, guide.milliseconds);
-    }
+// The global guide's route when the scenario gives none.
+void run_guide(const Options& options, config::Scenario& scenario) {
+  ProblemDefinition& problem = scenario.problem;
+  if (problem.guess.waypoint_count != 0 || !scenario.use_guide || options.no_guide) return;
+  const GuideResult guide = plan_guide(problem, scenario.guide);
+  if (guide.ok()) {
+    std::printf(
+        "guide          %s: %d waypoints, %.1f m, timed %.2f s, clearance %.2f m beyond the "
+        "rows, %d samples, %.1f ms\n",
+        to_string(guide.status), guide.waypoints, guide.length, guide.duration, guide.clearance,
+        guide.samples, guide.milliseconds);
+  } else {
+    std::printf("guide          %s after %d samples, %.1f ms: from the straight line\n",
+                to_string(guide.status), guide.samples, guide.milliseconds);
   }
+}
 
+// The solve's header line and the iteration table's columns; returns the end conditions.
+const char* print_header(const Options& options, const config::Scenario& scenario) {
+  const ProblemDefinition& problem = scenario.problem;
   // Collocation's end velocities are variables: its end conditions are exact.
   const bool collocation = planner::has_knot_velocities(problem.transcription);
   const bool exact = collocation || (problem.boundary.exact_initial_velocity &&
@@ -285,92 +275,117 @@ int main(int argc, char** argv) {
         "iter        objective    inf_pr    inf_du     compl  lg(mu) lg(rg)  alpha_pr  ls    "
         "time_ms\n");
   }
-  const std::function<void(const IterationInfo&)> callback =
-      options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
-  Trajectory x(problem.N);
+  return end_conditions;
+}
+
+// A solve of the scenario: the plan, its summary, its exact check and its defect.
+struct Solved {
+  explicit Solved(int N) : x(N) {}
+  Trajectory x;
   SolveSummary summary;
   Clearance clearance;
-  // With a map, every plan is checked exactly; a violation larger than 1 cm is repaired
-  // by raising the optimizer's margin and re-solving warm (SQP only).
-  auto check = [&](InteriorPointSolver* solver) {
-    if (!scenario.map) return;
-    clearance.checked = true;
-    if (solver) {
-      const RepairResult repaired = enforce_exact_clearance(*solver, x, summary, *scenario.map);
-      summary = repaired.summary;
-      clearance.result = repaired.check;
-      if (repaired.repairs > 0) {
-        std::printf("exact check    %d repair(s): optimizer margin +%.3f m\n", repaired.repairs,
-                    repaired.margin);
-      }
-    } else {
-      clearance.result =
-          check_plan(x, problem.vehicle.body, *scenario.map, problem.terrain.safety_distance);
-    }
-  };
+  DefectCheckResult defect;
+  std::vector<int> refined_from;  // the Ns whose defect was above the tolerance
+};
+
+// With a map, every plan is checked exactly; a violation larger than 1 cm is repaired by
+// raising the optimizer's margin and re-solving warm (SQP only).
+void check_exactly(const config::Scenario& scenario, InteriorPointSolver* solver, Solved& s) {
+  if (!scenario.map) return;
+  s.clearance.checked = true;
+  if (!solver) {
+    s.clearance.result = check_plan(s.x, scenario.problem.vehicle.body, *scenario.map,
+                                    scenario.problem.terrain.safety_distance);
+    return;
+  }
+  const RepairResult repaired = enforce_exact_clearance(*solver, s.x, s.summary, *scenario.map);
+  s.summary = repaired.summary;
+  s.clearance.result = repaired.check;
+  if (repaired.repairs > 0) {
+    std::printf("exact check    %d repair(s): optimizer margin +%.3f m\n", repaired.repairs,
+                repaired.margin);
+  }
+}
+
+void solve_scenario(const Options& options, const SolverOptions& solver_options,
+                    const config::Scenario& scenario, Solved& s) {
+  const ProblemDefinition& problem = scenario.problem;
+  const std::function<void(const IterationInfo&)> callback =
+      options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
   if (options.coarse_to_fine) {
     CoarseToFineSolver solver(problem, solver_options, options.coarsest_N);
     solver.set_iteration_callback(callback);
-    const CoarseToFineSummary& result = solver.solve(x);
-    summary = result.final;
+    const CoarseToFineSummary& result = solver.solve(s.x);
+    s.summary = result.final;
     std::printf("levels:");
-    for (int l = 0; l < result.levels; ++l) {
+    for (int l = 0; l < result.levels; ++l)
       std::printf(" N=%d (%d it)", result.level_N[l], result.level_iterations[l]);
-    }
     std::printf("\n");
-    check(&solver.finest());
+    check_exactly(scenario, &solver.finest(), s);
   } else if (options.backend == Backend::sqp) {
     InteriorPointSolver solver(problem, solver_options);
     if (callback) solver.set_iteration_callback(callback);
-    solver.nlp().initial_guess(x);
-    summary = solver.solve(x);
-    check(&solver);
+    solver.nlp().initial_guess(s.x);
+    s.summary = solver.solve(s.x);
+    check_exactly(scenario, &solver, s);
   } else {
-    TrajectoryNlp(problem).initial_guess(x);
-    summary = solve_with(options.backend, problem, x, solver_options, callback);
-    check(nullptr);
+    TrajectoryNlp(problem).initial_guess(s.x);
+    s.summary = solve_with(options.backend, problem, s.x, solver_options, callback);
+    check_exactly(scenario, nullptr, s);
   }
-  // The continuous-time defect of every segment (RK4 at 1 kHz from each knot). A plan
-  // above the tolerance is refined: solved again at twice N from itself resampled (the
-  // defect falls at third order per segment), then checked again.
-  DefectCheckResult defect = check_defects(problem.vehicle, x);
-  std::vector<int> refined_from;
-  while (options.backend == Backend::sqp && summary.status == SolveStatus::converged &&
-         defect.status == Status::ok && !defect.ok &&
-         static_cast<int>(refined_from.size()) < options.refinements &&
+}
+
+// The continuous-time defect of every segment (RK4 at 1 kHz from each knot). A plan above
+// the tolerance is refined: solved again at twice N from itself resampled (the defect falls
+// at third order per segment), then checked again.
+void refine_for_defects(const Options& options, const SolverOptions& solver_options,
+                        config::Scenario& scenario, Solved& s) {
+  ProblemDefinition& problem = scenario.problem;
+  const std::function<void(const IterationInfo&)> callback =
+      options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
+  s.defect = check_defects(problem.vehicle, s.x);
+  while (options.backend == Backend::sqp && s.summary.status == SolveStatus::converged &&
+         s.defect.status == Status::ok && !s.defect.ok &&
+         static_cast<int>(s.refined_from.size()) < options.refinements &&
          2 * problem.N <= config::kMaxScenarioN) {
-    refined_from.push_back(problem.N);
+    s.refined_from.push_back(problem.N);
     std::printf(
         "defect check   %.3g m, %.3g deg at N = %d: above 5 cm or 2 deg, refining to N = %d\n",
-        defect.max_position, defect.max_attitude * 180.0 / M_PI, problem.N, 2 * problem.N);
+        s.defect.max_position, s.defect.max_attitude * 180.0 / M_PI, problem.N, 2 * problem.N);
     problem.N *= 2;
     Trajectory finer(problem.N);
-    resample(x, 0.0, x.duration(), problem.N, finer);
-    x = std::move(finer);
+    resample(s.x, 0.0, s.x.duration(), problem.N, finer);
+    s.x = std::move(finer);
     InteriorPointSolver solver(problem, solver_options);
     if (callback) solver.set_iteration_callback(callback);
-    const int iterations = summary.iterations;
-    const double milliseconds = summary.solve_ms;
-    summary = solver.solve(x);
-    check(&solver);
-    summary.iterations += iterations;  // the totals over every resolution
-    summary.solve_ms += milliseconds;
-    defect = check_defects(problem.vehicle, x);
+    const int iterations = s.summary.iterations;
+    const double milliseconds = s.summary.solve_ms;
+    s.summary = solver.solve(s.x);
+    check_exactly(scenario, &solver, s);
+    s.summary.iterations += iterations;  // the totals over every resolution
+    s.summary.solve_ms += milliseconds;
+    s.defect = check_defects(problem.vehicle, s.x);
   }
-  const char* status = to_string(summary.status);
-  if (clearance.checked && !clearance.result.ok && summary.status == SolveStatus::converged) {
-    status = "clearance_violation";  // never reported as converged-and-safe
-  } else if (summary.status == SolveStatus::converged && defect.status == Status::ok &&
-             !defect.ok) {
-    status = "defect_above_tolerance";  // nor as converged when it does not fly as planned
-  }
+}
+
+// "converged" only for a plan that is exactly clear and flies as planned.
+const char* status_of(const Solved& s) {
+  if (s.clearance.checked && !s.clearance.result.ok && s.summary.status == SolveStatus::converged)
+    return "clearance_violation";
+  if (s.summary.status == SolveStatus::converged && s.defect.status == Status::ok && !s.defect.ok)
+    return "defect_above_tolerance";
+  return to_string(s.summary.status);
+}
+
+void print_summary(const Solved& s, const char* status) {
   std::printf("\nstatus         %s\n", status);
-  std::printf("cost           %.10g\n", summary.cost);
-  std::printf("T              %.6f s (h = %.6f s)\n", x.duration(), x.h);
-  std::printf("iterations     %d\n", summary.iterations);
-  std::printf("solve time     %.3f ms\n", summary.solve_ms);
-  std::printf("max violation  %.3e\n", summary.max_violation);
-  std::printf("kkt primal     %.3e\nkkt dual       %.3e\n", summary.primal, summary.dual);
+  std::printf("cost           %.10g\n", s.summary.cost);
+  std::printf("T              %.6f s (h = %.6f s)\n", s.x.duration(), s.x.h);
+  std::printf("iterations     %d\n", s.summary.iterations);
+  std::printf("solve time     %.3f ms\n", s.summary.solve_ms);
+  std::printf("max violation  %.3e\n", s.summary.max_violation);
+  std::printf("kkt primal     %.3e\nkkt dual       %.3e\n", s.summary.primal, s.summary.dual);
+  const DefectCheckResult& defect = s.defect;
   if (defect.status == Status::ok) {
     std::printf(
         "defect check   max per segment %.3g m, %.3g deg, %.3g m/s, %.3g rad/s (segment %d), %s\n",
@@ -378,8 +393,11 @@ int main(int argc, char** argv) {
         defect.max_rate, defect.worst_segment,
         defect.ok ? "within 5 cm and 2 deg" : "ABOVE 5 cm or 2 deg");
   }
-  // The optimal controls flown open loop from the start state (the vehicle's: velocities
-  // as the start gives them).
+}
+
+// The optimal controls flown open loop from the start state (the vehicle's: velocities as
+// the start gives them).
+ReplayResult print_replay(const ProblemDefinition& problem, const Trajectory& x) {
   ContinuousState start;
   start.R = problem.boundary.R_initial;
   start.p = problem.boundary.p_initial;
@@ -391,48 +409,74 @@ int main(int argc, char** argv) {
                 replay.end_position, replay.end_attitude * 180.0 / M_PI, replay.max_position,
                 replay.max_attitude * 180.0 / M_PI);
   }
-  const PlanShape shape = plan_shape(problem.vehicle, x);
+  return replay;
+}
+
+void print_terrain(const config::Scenario& scenario, const Clearance& clearance) {
+  if (!clearance.checked) return;
+  std::printf("exact check    min clearance %.3f m at t = %.2f s (d_s = %.2f m), %s, %d samples\n",
+              clearance.result.min_clearance, clearance.result.min_clearance_time,
+              scenario.problem.terrain.safety_distance, clearance.result.ok ? "clear" : "VIOLATION",
+              clearance.result.samples);
+  const planner::GridGeometry& g = scenario.field->grid();
+  std::printf(
+      "map            built in %.2f s; distance field %d x %d x %d, %.1f MB, built in %.2f s\n",
+      scenario.map_build_seconds, g.nx, g.ny, g.nz, scenario.field->memory_bytes() / 1e6,
+      scenario.field_build_seconds);
+  if (!scenario.field->sides_occupied()) return;
+  std::printf("field          a corridor %.0f m long, %.0f m wide, turned %.1f deg",
+              g.nx * g.resolution, g.ny * g.resolution, g.yaw * 180.0 / M_PI);
+  if (scenario.corridor_route.status != planner::GuideStatus::not_run) {
+    std::printf("; the guide in a coarse field %s (%s, waypoints %d, %.2f s)",
+                scenario.corridor_widened ? "found no route in it: widened to the route "
+                                            "over the map"
+                                          : "found a route in it",
+                planner::to_string(scenario.corridor_route.status),
+                scenario.corridor_route.waypoints, scenario.corridor_route_seconds);
+  }
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  if (const int code = parse(argc, argv, options); code >= 0) return code;
+  SolverOptions solver_options;
+  solver_options.max_iterations = options.max_iterations;
+  if (const std::string error = solver_options.validate(); !error.empty()) return fail(error);
+  config::Scenario scenario;
+  const config::LoadResult loaded = config::load_scenario(options.scenario, scenario);
+  if (!loaded.ok) return fail(loaded.error);
+  for (const std::string& warning : scenario.warnings)
+    std::fprintf(stderr, "dmoc-solve: warning: %s\n", warning.c_str());
+  if (const int code = apply_options(options, scenario.problem); code >= 0) return code;
+  run_guide(options, scenario);
+  const char* end_conditions = print_header(options, scenario);
+  Solved s(scenario.problem.N);
+  solve_scenario(options, solver_options, scenario, s);
+  refine_for_defects(options, solver_options, scenario, s);
+  const ProblemDefinition& problem = scenario.problem;
+  const char* status = status_of(s);
+  print_summary(s, status);
+  const ReplayResult replay = print_replay(problem, s.x);
+  const PlanShape shape = plan_shape(problem.vehicle, s.x);
   std::printf(
       "plan shape     tilt max %.1f deg, sideslip max %.2f m/s; alternating u_psi %.0f %%, "
       "alpha_r %.0f %% of knots; u_psi at its bound %.0f %%\n",
       shape.max_tilt * 180.0 / M_PI, shape.max_sideslip, 100.0 * shape.u_psi_alternation,
       100.0 * shape.alpha_r_alternation, 100.0 * shape.u_psi_at_bound);
-  if (clearance.checked) {
-    std::printf(
-        "exact check    min clearance %.3f m at t = %.2f s (d_s = %.2f m), %s, %d samples\n",
-        clearance.result.min_clearance, clearance.result.min_clearance_time,
-        problem.terrain.safety_distance, clearance.result.ok ? "clear" : "VIOLATION",
-        clearance.result.samples);
-    std::printf(
-        "map            built in %.2f s; distance field %d x %d x %d, %.1f MB, built in %.2f s\n",
-        scenario.map_build_seconds, scenario.field->grid().nx, scenario.field->grid().ny,
-        scenario.field->grid().nz, scenario.field->memory_bytes() / 1e6,
-        scenario.field_build_seconds);
-    const planner::GridGeometry& g = scenario.field->grid();
-    if (scenario.field->sides_occupied()) {
-      std::printf("field          a corridor %.0f m long, %.0f m wide, turned %.1f deg",
-                  g.nx * g.resolution, g.ny * g.resolution, g.yaw * 180.0 / M_PI);
-      if (scenario.corridor_route.status != planner::GuideStatus::not_run) {
-        std::printf("; the guide in a coarse field %s (%s, waypoints %d, %.2f s)",
-                    scenario.corridor_widened ? "found no route in it: widened to the route "
-                                                "over the map"
-                                              : "found a route in it",
-                    planner::to_string(scenario.corridor_route.status),
-                    scenario.corridor_route.waypoints, scenario.corridor_route_seconds);
-      }
-      std::printf("\n");
-    }
-  }
+  print_terrain(scenario, s.clearance);
   if (!options.json.empty()) {
-    if (!write_json(options.json, summary, x, scenario.name, options.backend, clearance, defect,
-                    replay, shape, status, scenario.field.get(), end_conditions,
-                    problem.transcription, refined_from, problem.vehicle.body)) {
+    if (!write_json(options.json, s.summary, s.x, scenario.name, options.backend, s.clearance,
+                    s.defect, replay, shape, status, scenario.field.get(), end_conditions,
+                    problem.transcription, s.refined_from, problem.vehicle.body)) {
       std::fprintf(stderr, "dmoc-solve: cannot write %s\n", options.json.c_str());
       return 1;
     }
     std::printf("wrote %s\n", options.json.c_str());
   }
-  const bool safe = !clearance.checked || clearance.result.ok;
-  const bool flies = defect.status == Status::ok && defect.ok;
-  return summary.status == SolveStatus::converged && safe && flies ? 0 : 1;
+  const bool safe = !s.clearance.checked || s.clearance.result.ok;
+  const bool flies = s.defect.status == Status::ok && s.defect.ok;
+  return s.summary.status == SolveStatus::converged && safe && flies ? 0 : 1;
 }
