@@ -100,10 +100,14 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_tests_properties(restarts_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                      TIMEOUT 240)
 endif()
-add_test(NAME plots_are_written
-         COMMAND ${PROJECT_SOURCE_DIR}/tests/plots_test.sh $<TARGET_FILE_DIR:dmoc-solve>)
-add_test(NAME study_resolution_orders
-         COMMAND ${PROJECT_SOURCE_DIR}/tests/study_resolution_test.sh $<TARGET_FILE_DIR:dmoc-study>)
+# Release only, as dmoc-study (both run it): the sanitized build skips them (plots are
+# Python's; the study's orders are the maths the core and planner suites run sanitized).
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME plots_are_written
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/plots_test.sh $<TARGET_FILE_DIR:dmoc-solve>)
+  add_test(NAME study_resolution_orders
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/study_resolution_test.sh $<TARGET_FILE_DIR:dmoc-study>)
+endif()
 add_test(NAME solve_json_is_valid
          COMMAND ${PROJECT_SOURCE_DIR}/tests/solve_json_test.sh $<TARGET_FILE_DIR:dmoc-solve>)
 add_test(NAME python_client_over_udpm

@@ -43,5 +43,6 @@ dmoc_tool(dmoc-flight-report flight_report.cpp dmoc_messages dmoc_config nlohman
 dmoc_tool(dmoc-mission mission.cpp dmoc_messages)
 dmoc_tool(dmoc-log-check log_check.cpp dmoc_messages dmoc_config)
 if(DMOC_ONLY_TESTED_TOOLS)
-  set_target_properties(dmoc-simulate dmoc-terrain PROPERTIES EXCLUDE_FROM_ALL TRUE)
+  set_target_properties(dmoc-simulate dmoc-terrain dmoc-study dmoc-dem-scenario
+                        PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
