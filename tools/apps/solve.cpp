@@ -278,6 +278,12 @@ const char* print_header(const Options& options, const config::Scenario& scenari
   return end_conditions;
 }
 
+// The iteration table's row printer, unless --quiet.
+std::function<void(const IterationInfo&)> iteration_callback(const Options& options) {
+  if (options.quiet) return {};
+  return print_row;
+}
+
 // A solve of the scenario: the plan, its summary, its exact check and its defect.
 struct Solved {
   explicit Solved(int N) : x(N) {}
@@ -310,8 +316,7 @@ void check_exactly(const config::Scenario& scenario, InteriorPointSolver* solver
 void solve_scenario(const Options& options, const SolverOptions& solver_options,
                     const config::Scenario& scenario, Solved& s) {
   const ProblemDefinition& problem = scenario.problem;
-  const std::function<void(const IterationInfo&)> callback =
-      options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
+  const std::function<void(const IterationInfo&)> callback = iteration_callback(options);
   if (options.coarse_to_fine) {
     CoarseToFineSolver solver(problem, solver_options, options.coarsest_N);
     solver.set_iteration_callback(callback);
@@ -341,8 +346,7 @@ void solve_scenario(const Options& options, const SolverOptions& solver_options,
 void refine_for_defects(const Options& options, const SolverOptions& solver_options,
                         config::Scenario& scenario, Solved& s) {
   ProblemDefinition& problem = scenario.problem;
-  const std::function<void(const IterationInfo&)> callback =
-      options.quiet ? std::function<void(const IterationInfo&)>() : print_row;
+  const std::function<void(const IterationInfo&)> callback = iteration_callback(options);
   s.defect = check_defects(problem.vehicle, s.x);
   while (options.backend == Backend::sqp && s.summary.status == SolveStatus::converged &&
          s.defect.status == Status::ok && !s.defect.ok &&

@@ -223,11 +223,15 @@ bool PlannerService::fresh_state(std::int64_t t_us, planner_status_t& status) {
   return true;
 }
 
-void PlannerService::begin_hold(const Vector3& p, double yaw) {
+void PlannerService::set_hold_target(const Vector3& p, double yaw) {
   goal_ = p;
   goal_yaw_ = yaw;
   goal_id_ = 0;
   goal_arrival_ = 0.0;
+}
+
+void PlannerService::begin_hold(const Vector3& p, double yaw) {
+  set_hold_target(p, yaw);
   mode_ = next_mode(mode_, ServiceEvent::hold);
 }
 
@@ -260,10 +264,7 @@ bool PlannerService::decide(std::int64_t t_us, double t) {
         static_cast<long long>(goal_id_), 1e-6 * static_cast<double>(goal_utime_ - t_us),
         options_.max_goal_offset);
     mode_ = next_mode(mode_, ServiceEvent::goal_refused);
-    goal_ = state_.p;  // no goal; with holds on, a hold where the vehicle is
-    goal_yaw_ = so3::heading(state_.R);
-    goal_id_ = 0;
-    goal_arrival_ = 0.0;
+    set_hold_target(state_.p, so3::heading(state_.R));  // no goal; with holds on, held here
     if (options_.hold) mode_ = next_mode(mode_, ServiceEvent::hold);
   }
   return true;

@@ -146,6 +146,8 @@ class PlannerService {
   // the plan made ahead has not started), the solve, the exact gate, the status, publishing.
   bool fresh_state(std::int64_t t_us, planner_status_t& status);
   bool decide(std::int64_t t_us, double t);
+  /// No goal: the target is a hold at p (goal id 0, no arrival time).
+  void set_hold_target(const Vector3& p, double yaw);
   void begin_hold(const Vector3& p, double yaw);
   planner::ReplanResult solve_full(std::int64_t t_us, double t,
                                    std::chrono::steady_clock::time_point start,
