@@ -106,4 +106,26 @@ print("10 m posts: flew %.0f s, min clearance %.2f m, %d of %d replans fell back
     summary["arrival_time_s"], summary["min_clearance"], summary["fallback_plans"],
     summary["replans"]))
 PY
-echo "dem fly: refusals named, flights arrived (2 m and 10 m posts)"
+
+# The same flight with only the paper's weights and no bounds: the vehicle's limits and
+# shaping (config/vehicle/helicopter.yaml) still give a plan a pilot would accept.
+sed -e 's/^  weights: .*/  weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0}/' -e '/^  bounds:/d' \
+  "$out/posts10/scenario.yaml" >"$out/paper_weights.yaml"
+! grep -q "bounds\|w_du\|w_sideslip" "$out/paper_weights.yaml" || { echo "FAIL: sed"; exit 1; }
+"$bin/dmoc-solve" "$out/paper_weights.yaml" --coarse-to-fine --quiet --json "$out/paper.json" \
+  >"$out/paper.log" 2>&1 || { echo "FAIL: paper weights"; tail -20 "$out/paper.log"; exit 1; }
+python3 - "$out/paper.json" <<'PY'
+import json, math, sys
+plan = json.load(open(sys.argv[1]))
+shape = plan["plan_shape"]
+assert plan["status"] == "converged" and plan["clearance_ok"] is True, plan["status"]
+assert shape["max_tilt_deg"] <= 35.0 * 1.02, shape       # the vehicle's 35 deg
+assert shape["max_speed_m_s"] <= 55.0 * 1.02, shape      # and 55 m/s
+assert shape["max_rate_rad_s"] <= 5.0 * 1.02, shape
+assert shape["max_sideslip_m_s"] <= 3.0, shape            # the nose along the path
+assert shape["u_psi_at_bound"] <= 0.05 and shape["u_psi_alternation"] == 0.0, shape
+print("paper weights: tilt %.1f deg, speed %.1f m/s, sideslip %.2f m/s, u_psi at bound %.0f %%" % (
+    shape["max_tilt_deg"], shape["max_speed_m_s"], shape["max_sideslip_m_s"],
+    100 * shape["u_psi_at_bound"]))
+PY
+echo "dem fly: refusals named, flights arrived (2 m and 10 m posts), paper weights flyable"

@@ -9,7 +9,7 @@ bin=$1
 out=$(mktemp -d /tmp/dmoc-solve-json.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 sed -e 's|^  name: .*|  name: "a \\"quoted\\" \\\\ name\\nwith a newline, ü"|' \
-    -e "s|vehicle: ../vehicle/helicopter.yaml|vehicle: $top/config/vehicle/helicopter.yaml|" \
+    -e "s|vehicle: ../vehicle/helicopter_paper.yaml|vehicle: $top/config/vehicle/helicopter_paper.yaml|" \
     "$top/config/scenarios/a_reach.yaml" >"$out/scenario.yaml"
 grep -q 'quoted' "$out/scenario.yaml"
 "$bin/dmoc-solve" "$out/scenario.yaml" --quiet --json "$out/solve.json" >/dev/null

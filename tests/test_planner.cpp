@@ -10,6 +10,7 @@
 #include "dmoc/core/forward_simulation.hpp"
 #include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/planner/map/distance_field.hpp"
+#include "dmoc/planner/problem/plan_shape.hpp"
 #include "dmoc/planner/solver/solver.hpp"
 #include "planner_scenarios.hpp"
 
@@ -220,6 +221,75 @@ INSTANTIATE_TEST_SUITE_P(Transcriptions, PlannerHessian,
                          ::testing::Values("average", "exact", "exponential", "trapezoidal",
                                            "hermite_simpson"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+// The flight envelope's penalty: exactly zero, with a zero gradient, inside the limits;
+// outside them its gradient and Hessian match central differences of the cost.
+TEST(PlannerEnvelope, IsZeroInsideAndItsDerivativesMatchFiniteDifferencesOutside) {
+  std::mt19937 random(5);
+  ProblemDefinition P = scenario_b(8);
+  P.weights = {0.7, 1.3, 0.4, 0.6, 0.5, 0.8};
+  const TrajectoryNlp plain(P);
+  const Trajectory x = disturbed_guess(plain, random);
+  const int n = plain.variable_count();
+  std::vector<double> plain_gradient(n), gradient(n);
+  plain.cost_gradient(x, plain_gradient);
+
+  ProblemDefinition inside = P;
+  inside.envelope = {1e3, 1e3, 1.5, 1e4};
+  const TrajectoryNlp roomy(inside);
+  EXPECT_EQ(roomy.cost(x), plain.cost(x));
+  roomy.cost_gradient(x, gradient);
+  EXPECT_EQ(gradient, plain_gradient);
+
+  // Limits the disturbed guess breaks at some knots and keeps at others.
+  ProblemDefinition outside = P;
+  outside.envelope = {0.9, 3.0, 0.25, 2.0};
+  const TrajectoryNlp nlp(outside);
+  ASSERT_EQ(nlp.hessian_pattern().size(), roomy.hessian_pattern().size());
+  const PlanShape shape = plan_shape(P.vehicle, x);
+  ASSERT_GT(shape.max_rate, 0.9);
+  ASSERT_GT(shape.max_speed, 3.0);
+  ASSERT_GT(shape.max_tilt, 0.25);
+  EXPECT_GT(nlp.cost(x) - plain.cost(x), 1.0);
+  nlp.cost_gradient(x, gradient);
+  const double sigma = 0.8;
+  std::vector<double> values(nlp.hessian_pattern().size());
+  const std::vector<double> y(nlp.equality_count() + nlp.inequality_count(), 0.0);
+  ASSERT_EQ(nlp.evaluate_hessian(x, sigma, y, values), Status::ok);
+  std::vector<double> plain_values(values.size());
+  ASSERT_EQ(plain.evaluate_hessian(x, sigma, y, plain_values), Status::ok);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);  // sigma * Hessian of the envelope term
+  for (std::size_t e = 0; e < values.size(); ++e) {
+    const Entry entry = nlp.hessian_pattern()[e];
+    const double value = values[e] - plain_values[e];
+    H(entry.row, entry.col) += value;
+    if (entry.row != entry.col) H(entry.col, entry.row) += value;
+  }
+  Trajectory plus(P.N), minus(P.N);
+  std::vector<double> direction(n, 0.0), g_plus(n), g_minus(n), p_plus(n), p_minus(n);
+  Eigen::MatrixXd numeric(n, n);
+  const double e = 1e-6;
+  for (int i = 0; i < n; ++i) {
+    direction[i] = 1.0;
+    nlp.retract(x, direction, e, plus);
+    nlp.retract(x, direction, -e, minus);
+    direction[i] = 0.0;
+    const double difference =
+        (nlp.cost(plus) - plain.cost(plus) - nlp.cost(minus) + plain.cost(minus)) / (2 * e);
+    EXPECT_NEAR(difference, gradient[i] - plain_gradient[i],
+                1e-6 * std::max(1.0, std::abs(gradient[i])))
+        << i;
+    nlp.cost_gradient(plus, g_plus);
+    nlp.cost_gradient(minus, g_minus);
+    plain.cost_gradient(plus, p_plus);
+    plain.cost_gradient(minus, p_minus);
+    for (int j = 0; j < n; ++j)
+      numeric(j, i) = sigma * (g_plus[j] - p_plus[j] - g_minus[j] + p_minus[j]) / (2 * e);
+  }
+  ASSERT_GT(H.cwiseAbs().maxCoeff(), 1.0);
+  const Eigen::MatrixXd symmetric = 0.5 * (numeric + numeric.transpose());
+  EXPECT_LT((symmetric - H).cwiseAbs().maxCoeff(), 1e-5 * H.cwiseAbs().maxCoeff());
+}
 
 TEST(PlannerNlp, ARestToRestGuessAcceleratesCruisesAndBrakesAlongItsPath) {
   // InitialGuess::acceleration > 0: arc length a t^2 / 2, then cruise, then the mirror,

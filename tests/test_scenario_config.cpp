@@ -104,6 +104,41 @@ TEST(ScenarioConfig, TheStartAloneIsReadWithoutTheRest) {
   EXPECT_NE(missing.error.find("cannot open file"), std::string::npos) << missing.error;
 }
 
+// A scenario inherits its vehicle's shaping weights unless it names them, and its limits
+// as the envelope; a bound narrows a limit to a hard row, and may not widen it.
+TEST(ScenarioConfig, VehicleLimitsAndShapingApplyUnlessTheScenarioNarrowsThem) {
+  const std::string b = read(kScenarios + "b_spheres.yaml");
+  const std::string flyable = replace(b, "vehicle: ../vehicle/helicopter_paper.yaml",
+                                      "vehicle: ../vehicle/helicopter.yaml");
+  config::Scenario paper, inherited, named, narrowed, widened;
+  ASSERT_TRUE(parse_b(b, paper).ok);
+  EXPECT_EQ(paper.problem.weights.w_du, 0.0);
+  EXPECT_FALSE(paper.problem.envelope.any());
+  const auto loaded = parse_b(flyable, inherited);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  const planner::ProblemDefinition& P = inherited.problem;
+  EXPECT_EQ(P.weights.w_du, 1.0);
+  EXPECT_EQ(P.weights.w_sideslip, 0.1);
+  EXPECT_EQ(P.envelope.tilt_max, 0.6109);
+  EXPECT_EQ(P.envelope.speed_max, 55.0);
+  EXPECT_EQ(P.envelope.Omega_max, 5.0);
+  EXPECT_EQ(P.tilt_max, 0.0);  // no hard rows
+  ASSERT_TRUE(
+      parse_b(replace(flyable, "w_T: 0.0}", "w_T: 0.0, w_du: 0.0, w_sideslip: 0.3}"), named).ok);
+  EXPECT_EQ(named.problem.weights.w_du, 0.0);
+  EXPECT_EQ(named.problem.weights.w_sideslip, 0.3);
+  const std::string bounded = replace(flyable, "  start:", "  bounds: {tilt_max: 0.5}\n  start:");
+  ASSERT_TRUE(parse_b(bounded, narrowed).ok);
+  EXPECT_EQ(narrowed.problem.tilt_max, 0.5);           // a hard row ...
+  EXPECT_EQ(narrowed.problem.envelope.tilt_max, 0.0);  // ... in place of the penalty
+  EXPECT_EQ(narrowed.problem.envelope.speed_max, 55.0);
+  const auto wide = parse_b(replace(bounded, "tilt_max: 0.5", "speed_max: 70"), widened);
+  EXPECT_FALSE(wide.ok);
+  EXPECT_NE(wide.error.find("scenario.bounds.speed_max: exceeds the vehicle's limit 55"),
+            std::string::npos)
+      << wide.error;
+}
+
 TEST(ScenarioConfig, MalformedFilesNameTheKey) {
   const std::string good = read(kScenarios + "b_spheres.yaml");
   struct Case {
@@ -116,7 +151,8 @@ TEST(ScenarioConfig, MalformedFilesNameTheKey) {
       {"w_alpha: 1.0", "w_alfa: 1.0", "scenario.weights.w_alfa: unknown key"},
       {"w_alpha: 1.0", "w_alpha: -1.0", "scenario.weights: weights must be >= 0"},
       {"      amplitude: 0.5", "      amplitude: [0.5]", "scenario.obstacles.floor.amplitude"},
-      {"vehicle: ../vehicle/helicopter.yaml", "vehicle: ../vehicle/missing.yaml", "cannot open"},
+      {"vehicle: ../vehicle/helicopter_paper.yaml", "vehicle: ../vehicle/missing.yaml",
+       "cannot open"},
       {"h: [0.02, 0.5]", "h: [0.5, 0.02]", "h bounds"},
       {"    Omega: [0.0, 0.0, 0.0]", "    Omega: [.nan, 0.0, 0.0]", "not finite"},
   };

@@ -71,6 +71,70 @@ TEST(VehicleConfig, ShippedVehicleLoads) {
   }
 }
 
+// The shipped vehicle's envelope and shaping; the paper's vehicle is the same dynamics and
+// body without them.
+TEST(VehicleConfig, ShippedVehicleHasLimitsAndThePapersHasTheSameDynamicsWithout) {
+  HelicopterParameters vehicle, paper;
+  dmoc::config::VehicleDefaults defaults, paper_defaults;
+  const std::string dir = std::string(DMOC_SOURCE_DIR) + "/config/vehicle/";
+  ASSERT_TRUE(dmoc::config::load_vehicle(dir + "helicopter.yaml", vehicle, &defaults).ok);
+  const auto loaded =
+      dmoc::config::load_vehicle(dir + "helicopter_paper.yaml", paper, &paper_defaults);
+  ASSERT_TRUE(loaded.ok) << loaded.error;
+  EXPECT_EQ(defaults.limits.tilt_max, 0.6109);
+  EXPECT_EQ(defaults.limits.speed_max, 55.0);
+  EXPECT_EQ(defaults.limits.Omega_max, 5.0);
+  EXPECT_EQ(defaults.w_du, 1.0);
+  EXPECT_EQ(defaults.w_sideslip, 0.1);
+  EXPECT_FALSE(paper_defaults.limits.any());
+  EXPECT_EQ(paper_defaults.w_du, 0.0);
+  EXPECT_EQ(paper_defaults.w_sideslip, 0.0);
+  EXPECT_EQ(paper.m, vehicle.m);
+  EXPECT_EQ(paper.inertia, vehicle.inertia);
+  EXPECT_EQ(paper.d_t, vehicle.d_t);
+  EXPECT_EQ(paper.d_r, vehicle.d_r);
+  EXPECT_EQ(paper.g, vehicle.g);
+  EXPECT_EQ(paper.bounds.u_c_max, vehicle.bounds.u_c_max);
+  EXPECT_EQ(paper.bounds.u_psi_max, vehicle.bounds.u_psi_max);
+  EXPECT_EQ(paper.bounds.alpha_p_max, vehicle.bounds.alpha_p_max);
+  EXPECT_EQ(paper.bounds.alpha_r_max, vehicle.bounds.alpha_r_max);
+  ASSERT_EQ(paper.body.sphere_count, vehicle.body.sphere_count);
+  for (int j = 0; j < vehicle.body.sphere_count; ++j) {
+    EXPECT_EQ(paper.body.spheres[j].center, vehicle.body.spheres[j].center);
+    EXPECT_EQ(paper.body.spheres[j].radius, vehicle.body.spheres[j].radius);
+  }
+  ASSERT_EQ(paper.body.hull_vertex_count, vehicle.body.hull_vertex_count);
+  for (int i = 0; i < vehicle.body.hull_vertex_count; ++i)
+    EXPECT_EQ(paper.body.hull_vertices[i], vehicle.body.hull_vertices[i]);
+}
+
+TEST(VehicleConfig, BadLimitsAndShapingNameTheKey) {
+  const std::string shipped = std::string(DMOC_SOURCE_DIR) + "/config/vehicle/helicopter.yaml";
+  std::ifstream file(shipped);
+  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  struct Malformed {
+    std::string from, to, expected;
+  } cases[] = {
+      {"tilt_max: 0.6109", "tilt_max: 1.7", "vehicle.limits.tilt_max: must be in [0, pi/2)"},
+      {"speed_max: 55.0", "speed_max: -1", "vehicle.limits: speed_max and Omega_max must be >= 0"},
+      {"Omega_max: 5.0", "Omega_maxx: 5.0", "vehicle.limits.Omega_maxx: unknown key"},
+      {"w_sideslip: 0.1", "w_sideslip: -0.1", "vehicle.shaping: weights must be >= 0"},
+      {"w_du: 1.0", "w_dv: 1.0", "vehicle.shaping.w_dv: unknown key"},
+  };
+  for (const Malformed& c : cases) {
+    HelicopterParameters vehicle;
+    vehicle.m = 42.0;
+    dmoc::config::VehicleDefaults defaults;
+    defaults.w_du = 7.0;
+    const auto result = parse_vehicle(replace(text, c.from, c.to), "v.yaml", vehicle, &defaults);
+    EXPECT_FALSE(result.ok) << c.to;
+    EXPECT_NE(result.error.find(c.expected), std::string::npos)
+        << "error was: " << result.error << "\nexpected: " << c.expected;
+    EXPECT_EQ(vehicle.m, 42.0);  // untouched on error
+    EXPECT_EQ(defaults.w_du, 7.0);
+  }
+}
+
 TEST(VehicleConfig, ParsesEveryField) {
   HelicopterParameters vehicle;
   const auto result = parse_vehicle(kGood, "good.yaml", vehicle);

@@ -1,7 +1,7 @@
 # Scenario A: rest at the origin to rest at (10, 5, 2), R = I at both ends.
 scenario:
   name: a_reach
-  vehicle: ../vehicle/helicopter.yaml   # relative to this file
+  vehicle: ../vehicle/helicopter_paper.yaml   # relative to this file
   N: 16
   h: [0.02, 0.5]
   weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0}

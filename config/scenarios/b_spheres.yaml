@@ -3,7 +3,7 @@
 # p_i + s d + o n for each (s, o) below; every knot keeps |p_k - c_j| >= min_distance.
 scenario:
   name: b_spheres
-  vehicle: ../vehicle/helicopter.yaml
+  vehicle: ../vehicle/helicopter_paper.yaml
   N: 16
   h: [0.02, 0.5]
   weights: {w_u: 1.0, w_alpha: 1.0, w_T: 0.0}

@@ -7,7 +7,7 @@
 # under the 14 m floor width and the ~9 m horizontal run of the walls; midpoint clearance
 # constraints cover the segments in between.
 #
-# Shaped for a pilot (README, "Plans a pilot would accept"): the paper's cost alone tilts
+# Shaped for a pilot (planner/README.md, "Plans a pilot would accept"): the paper's cost alone tilts
 # to 68 deg, flies sideways at up to 15 m/s and holds u_psi at its bound at 83 % of the
 # knots. w_du (control rate), w_sideslip (nose along the path) and tilt_max (35 deg)
 # give a plan that tilts to 35 deg, slips at most 0.8 m/s and never zig-zags, for 8 %

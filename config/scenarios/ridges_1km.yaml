@@ -1,6 +1,6 @@
 # A long flight over rough country: 1.27 km along a procedural strip of rolling valleys
 # and three ridges across the flight line (terrain.ridges, seeded), rest to rest at ~30 m,
-# shaped as the canyon is (README, "Plans a pilot would accept").
+# shaped as the canyon is (planner/README.md, "Plans a pilot would accept").
 #
 # Why it is here: the flight lasts ~35 s, longer than 16 knots at
 # h_max = 0.5 s can. Coarse-to-fine levels that inherited the target's h range failed on

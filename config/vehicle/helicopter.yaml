@@ -1,4 +1,6 @@
-# The scenario vehicle (section III-A of the paper).
+# The scenario vehicle (section III-A of the paper) with what makes its plans flyable:
+# limits (kept by a penalty that is zero inside them; a scenario's bounds narrow them to
+# hard rows) and shaping weights (config/README.md).
 vehicle:
   name: scenario-helicopter
   mass: 1.0                     # m (kg)
@@ -11,6 +13,13 @@ vehicle:
     u_psi_max: 2.0              # |u_psi| (N)
     alpha_p_max: 0.5            # |alpha_p| (rad)
     alpha_r_max: 0.5            # |alpha_r| (rad)
+  limits:                       # the flight envelope of every plan (0 or absent: none)
+    tilt_max: 0.6109            # body z from world z (rad): 35 deg
+    speed_max: 55.0             # |p_{k+1} - p_k| / h (m/s), inside the 60 m/s the daemon accepts
+    Omega_max: 5.0              # |Omega| (rad/s)
+  shaping:                      # cost weights a scenario inherits unless it sets them
+    w_du: 1.0                   # control rate: no zig-zag of u_psi between knots
+    w_sideslip: 0.1             # the nose along the flight path
   body:
     spheres:                    # body-frame spheres for clearance; together they cover the hull
       - {center: [0.1, 0.0, 0.0], radius: 0.45}

@@ -191,6 +191,8 @@ bool write_json(const std::string& path, const SolveSummary& s, const Trajectory
   }
   out["plan_shape"] = {{"max_tilt_deg", shape.max_tilt * 180.0 / M_PI},
                        {"max_sideslip_m_s", shape.max_sideslip},
+                       {"max_speed_m_s", shape.max_speed},
+                       {"max_rate_rad_s", shape.max_rate},
                        {"u_psi_alternation", shape.u_psi_alternation},
                        {"alpha_r_alternation", shape.alpha_r_alternation},
                        {"u_psi_at_bound", shape.u_psi_at_bound}};
@@ -466,10 +468,12 @@ int main(int argc, char** argv) {
   const ReplayResult replay = print_replay(problem, s.x);
   const PlanShape shape = plan_shape(problem.vehicle, s.x);
   std::printf(
-      "plan shape     tilt max %.1f deg, sideslip max %.2f m/s; alternating u_psi %.0f %%, "
-      "alpha_r %.0f %% of knots; u_psi at its bound %.0f %%\n",
-      shape.max_tilt * 180.0 / M_PI, shape.max_sideslip, 100.0 * shape.u_psi_alternation,
-      100.0 * shape.alpha_r_alternation, 100.0 * shape.u_psi_at_bound);
+      "plan shape     tilt max %.1f deg, speed max %.1f m/s, body rate max %.2f rad/s, "
+      "sideslip max %.2f m/s; alternating u_psi %.0f %%, alpha_r %.0f %% of knots; u_psi at "
+      "its bound %.0f %%\n",
+      shape.max_tilt * 180.0 / M_PI, shape.max_speed, shape.max_rate, shape.max_sideslip,
+      100.0 * shape.u_psi_alternation, 100.0 * shape.alpha_r_alternation,
+      100.0 * shape.u_psi_at_bound);
   print_terrain(scenario, s.clearance);
   if (!options.json.empty()) {
     if (!write_json(options.json, s.summary, s.x, scenario.name, options.backend, s.clearance,

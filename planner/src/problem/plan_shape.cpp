@@ -40,6 +40,8 @@ PlanShape plan_shape(const HelicopterParameters& vehicle, const Trajectory& x) {
     if (k < x.N) {
       const Vector3 d = knot.R.transpose() * (x.knots[k + 1].p - knot.p);
       shape.max_sideslip = std::max(shape.max_sideslip, std::abs(d.y()) / x.h);
+      shape.max_speed = std::max(shape.max_speed, d.norm() / x.h);
+      shape.max_rate = std::max(shape.max_rate, x.Omega[k].norm());
     }
   }
   shape.u_psi_at_bound = static_cast<double>(at_bound) / (x.N + 1);

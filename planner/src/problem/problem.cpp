@@ -18,7 +18,10 @@ bool is_valid(const ProblemDefinition& P) {
                 std::isfinite(P.weights.w_alpha) && std::isfinite(P.weights.w_T) &&
                 std::isfinite(P.weights.w_Omega) && std::isfinite(P.weights.w_du) &&
                 std::isfinite(P.weights.w_sideslip) && std::isfinite(P.Omega_max) &&
-                std::isfinite(P.speed_max) && std::isfinite(P.tilt_max);
+                std::isfinite(P.speed_max) && std::isfinite(P.tilt_max) &&
+                std::isfinite(P.envelope.Omega_max) && std::isfinite(P.envelope.speed_max) &&
+                std::isfinite(P.envelope.tilt_max) && P.envelope.tilt_max < M_PI &&
+                std::isfinite(P.envelope.weight) && P.envelope.weight >= 0.0;
   for (int j = 0; j < P.sphere_count; ++j) {
     finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
   }

@@ -6,10 +6,12 @@
 //   rates       w_Omega h sum_k |Omega_k|^2
 //   sideslip    w_sideslip h sum_k s_k^2,  s_k = e2 . R_k^T (p_{k+1} - p_k) / h, the body-lateral
 //               velocity of segment k: zero when the nose points along the flight path.
+//   envelope    the vehicle's limits as a penalty, zero inside them (nlp_envelope.cpp)
 #include <cmath>
 
 #include "dmoc/core/discrete_hessians.hpp"
 #include "dmoc/planner/transcription/nlp.hpp"
+#include "nlp_detail.hpp"
 
 namespace dmoc::planner {
 
@@ -48,9 +50,11 @@ double TrajectoryNlp::cost(const Trajectory& x) const {
     rates += x.Omega[k].squaredNorm();
     if (w.w_sideslip > 0.0) slip += std::pow(sideslip(x.knots[k], x.knots[k + 1]).f, 2);
   }
-  return x.h * (w.w_u * effort + w.w_Omega * rates) +
-         (w.w_alpha * smoothness + w.w_du * control_rate + w.w_sideslip * slip) / x.h +
-         w.w_T * N * x.h;
+  const double value =
+      x.h * (w.w_u * effort + w.w_Omega * rates) +
+      (w.w_alpha * smoothness + w.w_du * control_rate + w.w_sideslip * slip) / x.h +
+      w.w_T * N * x.h;
+  return problem_.envelope.any() ? value + detail::envelope_cost(problem_, x) : value;
 }
 
 void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradient) const {
@@ -92,6 +96,7 @@ void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradien
   gradient[v.h()] =
       w.w_u * effort + w.w_Omega * rates -
       (w.w_alpha * smoothness + w.w_du * control_rate + w.w_sideslip * slip) / (h * h) + w.w_T * N;
+  if (problem_.envelope.any()) detail::add_envelope_gradient(problem_, v, x, gradient);
 }
 
 void TrajectoryNlp::write_cost_hessian(const Trajectory& x, double sigma, BlockWriter& w) const {
@@ -157,6 +162,7 @@ void TrajectoryNlp::write_cost_hessian(const Trajectory& x, double sigma, BlockW
     }
   }
   w.symmetric(H, H, Eigen::Matrix<double, 1, 1>(h_h));
+  if (problem_.envelope.any()) detail::write_envelope_hessian(problem_, v, x, sigma, w);
 }
 
 }  // namespace dmoc::planner

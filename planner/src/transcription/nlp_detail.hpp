@@ -41,6 +41,14 @@ inline FloorDerivatives floor_derivatives(const AnalyticFloor& floor, double x, 
   return d;
 }
 
+// The flight envelope's cost term, gradient (added) and sigma-weighted Hessian
+// (nlp_envelope.cpp).
+double envelope_cost(const ProblemDefinition& P, const Trajectory& x);
+void add_envelope_gradient(const ProblemDefinition& P, const VariableLayout& v, const Trajectory& x,
+                           std::span<double> gradient);
+void write_envelope_hessian(const ProblemDefinition& P, const VariableLayout& v,
+                            const Trajectory& x, double sigma, BlockWriter& w);
+
 // The per-knot blocks of the dynamics Hessian at knot `knot` (entry j of a stage's
 // rotation and translation Hessians): (u, alpha) and (delta, u, alpha) squares and their
 // h columns.

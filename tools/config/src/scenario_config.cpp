@@ -202,20 +202,38 @@ void read_guide(const YAML::Node& node, Scenario& scenario) {
     fail(node, key, "cruise_speed, acceleration, lift_max and range must be >= 0");
 }
 
-// The vehicle: a file (relative to the scenario's directory) or a block inline.
+// The vehicle: a file (relative to the scenario's directory) or a block inline. Its
+// shaping weights are the scenario's until scenario.weights names them; its limits are
+// the scenario's envelope (read_bounds narrows it).
 void read_vehicle(const YAML::Node& vehicle, const std::string& source,
                   const std::string& directory, ProblemDefinition& P) {
+  VehicleDefaults defaults;
   if (vehicle.IsScalar()) {
     std::filesystem::path path = vehicle.as<std::string>();
     if (path.is_relative()) path = std::filesystem::path(directory) / path;
-    const LoadResult loaded = load_vehicle(path.string(), P.vehicle);
+    const LoadResult loaded = load_vehicle(path.string(), P.vehicle, &defaults);
     if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
   } else {
     YAML::Node wrapper;
     wrapper["vehicle"] = vehicle;
-    const LoadResult loaded = parse_vehicle(YAML::Dump(wrapper), source, P.vehicle);
+    const LoadResult loaded = parse_vehicle(YAML::Dump(wrapper), source, P.vehicle, &defaults);
     if (!loaded.ok) fail(vehicle, "scenario.vehicle", loaded.error);
   }
+  P.weights.w_du = defaults.w_du;
+  P.weights.w_sideslip = defaults.w_sideslip;
+  P.envelope = defaults.limits;
+}
+
+// A scenario bound narrows the vehicle's limit of that quantity to a hard row, which
+// then stands in for the envelope term; a bound beyond the vehicle's limit is an error.
+void narrow(const YAML::Node& node, const char* key, double bound, double& vehicle_limit) {
+  if (!(bound > 0.0)) return;
+  if (vehicle_limit > 0.0 && bound > vehicle_limit) {
+    fail(node, std::string("scenario.bounds.") + key,
+         "exceeds the vehicle's limit " + std::to_string(vehicle_limit) +
+             " (vehicle.limits): a scenario may only narrow it");
+  }
+  vehicle_limit = 0.0;
 }
 
 // N, the h range, the cost weights, the end conditions and the transcription.
@@ -262,6 +280,9 @@ void read_bounds(const YAML::Node& s, ProblemDefinition& P) {
     P.Omega_max = number_or(b, "scenario.bounds", "Omega_max", 0.0);
     P.speed_max = number_or(b, "scenario.bounds", "speed_max", 0.0);
     P.tilt_max = number_or(b, "scenario.bounds", "tilt_max", 0.0);
+    narrow(b, "Omega_max", P.Omega_max, P.envelope.Omega_max);
+    narrow(b, "speed_max", P.speed_max, P.envelope.speed_max);
+    narrow(b, "tilt_max", P.tilt_max, P.envelope.tilt_max);
   }
   if (const YAML::Node ceiling = s["ceiling"]) P.ceiling = number(ceiling, "scenario.ceiling");
   if (const YAML::Node corridor = s["corridor"]) {

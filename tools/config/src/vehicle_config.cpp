@@ -1,5 +1,6 @@
 #include "dmoc/config/vehicle_config.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -56,17 +57,41 @@ void read_body(const YAML::Node& body, BodyGeometry& geometry) {
   }
 }
 
+// vehicle.limits and vehicle.shaping: what every scenario flying this vehicle inherits.
+void read_defaults(const YAML::Node& v, VehicleDefaults& defaults) {
+  defaults = VehicleDefaults{};
+  if (const YAML::Node limits = v["limits"]) {
+    check_keys(limits, "vehicle.limits", {"tilt_max", "speed_max", "Omega_max"});
+    planner::FlightEnvelope& e = defaults.limits;
+    e.tilt_max = number_or(limits, "vehicle.limits", "tilt_max", 0.0);
+    e.speed_max = number_or(limits, "vehicle.limits", "speed_max", 0.0);
+    e.Omega_max = number_or(limits, "vehicle.limits", "Omega_max", 0.0);
+    if (!(e.tilt_max >= 0.0 && e.tilt_max < 0.5 * M_PI))
+      fail(limits, "vehicle.limits.tilt_max", "must be in [0, pi/2) rad (0: none)");
+    if (!(e.speed_max >= 0.0 && e.Omega_max >= 0.0))
+      fail(limits, "vehicle.limits", "speed_max and Omega_max must be >= 0 (0: none)");
+  }
+  if (const YAML::Node shaping = v["shaping"]) {
+    check_keys(shaping, "vehicle.shaping", {"w_du", "w_sideslip"});
+    defaults.w_du = number_or(shaping, "vehicle.shaping", "w_du", 0.0);
+    defaults.w_sideslip = number_or(shaping, "vehicle.shaping", "w_sideslip", 0.0);
+    if (!(defaults.w_du >= 0.0 && defaults.w_sideslip >= 0.0))
+      fail(shaping, "vehicle.shaping", "weights must be >= 0");
+  }
+}
+
 }  // namespace
 
 LoadResult parse_vehicle(const std::string& yaml_text, const std::string& source,
-                         HelicopterParameters& parameters) {
+                         HelicopterParameters& parameters, VehicleDefaults* defaults) {
   LoadResult result;
   result.error = yaml::located_errors(source, [&] {
     const YAML::Node root = YAML::Load(yaml_text);
     if (!root.IsMap() || !root["vehicle"]) fail(root, "vehicle", "missing required key");
     const YAML::Node v = root["vehicle"];
     check_keys(v, "vehicle",
-               {"name", "mass", "inertia", "d_t", "d_r", "gravity", "bounds", "body"});
+               {"name", "mass", "inertia", "d_t", "d_r", "gravity", "bounds", "body", "limits",
+                "shaping"});
     HelicopterParameters q;
     q.m = number(required(v, "vehicle", "mass"), "vehicle.mass");
     q.inertia = inertia(required(v, "vehicle", "inertia"), "vehicle.inertia");
@@ -93,16 +118,20 @@ LoadResult parse_vehicle(const std::string& yaml_text, const std::string& source
            "parameters are not physical (mass > 0, inertia symmetric positive "
            "definite, lengths and bounds >= 0, u_c min <= max)");
     }
+    VehicleDefaults read;
+    read_defaults(v, read);
     parameters = q;
+    if (defaults) *defaults = read;
   });
   result.ok = result.error.empty();
   return result;
 }
 
-LoadResult load_vehicle(const std::string& path, HelicopterParameters& parameters) {
+LoadResult load_vehicle(const std::string& path, HelicopterParameters& parameters,
+                        VehicleDefaults* defaults) {
   std::string text;
   if (!yaml::read_text_file(path, text)) return {false, path + ": cannot open file"};
-  return parse_vehicle(text, path, parameters);
+  return parse_vehicle(text, path, parameters, defaults);
 }
 
 }  // namespace dmoc::config

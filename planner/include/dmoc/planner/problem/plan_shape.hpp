@@ -1,5 +1,6 @@
-// What a pilot sees in a plan: how far it tilts, how much it flies sideways, and whether
-// its controls chatter (alternate from knot to knot), as coarse optima of (18) can.
+// What a pilot sees in a plan: how far it tilts, how fast it flies and turns, how much it
+// flies sideways, and whether its controls chatter (alternate from knot to knot), as
+// coarse optima of (18) can.
 // Allocation-free.
 #pragma once
 
@@ -10,6 +11,8 @@ namespace dmoc::planner {
 struct PlanShape {
   double max_tilt = 0.0;      ///< rad, largest angle between body z and world z at a knot
   double max_sideslip = 0.0;  ///< m/s, largest |e2 . R_k^T (p_{k+1} - p_k)| / h
+  double max_speed = 0.0;     ///< m/s, largest |p_{k+1} - p_k| / h
+  double max_rate = 0.0;      ///< rad/s, largest |Omega_k| (k < N)
   /// Fractions of the control differences z_{k+1} - z_k whose neighbours on both sides
   /// have the other sign (a zig-zag; steps below 1e-3 of the bound count as none): 0 for
   /// controls smooth over the knot spacing, 1 for controls that alternate every knot.

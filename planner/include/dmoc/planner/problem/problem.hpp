@@ -100,6 +100,24 @@ struct CostWeights {
   double w_sideslip = 0.0;
 };
 
+/// A vehicle's flight envelope (config: vehicle.limits), kept by the cost term
+///   weight sum_k max(0, e_k)^2 over each limit set (> 0), with the excess
+///   e_k = |Omega_k|^2 / Omega_max^2 - 1,  |p_{k+1} - p_k|^2 / (speed_max h)^2 - 1,
+///   (cos tilt_max - R_k(2,2)) / (1 - cos tilt_max).
+/// It is exactly zero inside the envelope, so a plan that stays inside is the plan of the
+/// same problem without it; outside, the penalty pushes back without making any problem
+/// infeasible (a start beyond a limit, a disturbance). A hard bound of the same quantity
+/// (ProblemDefinition::Omega_max ...) makes its envelope term redundant: set it to 0.
+struct FlightEnvelope {
+  double Omega_max = 0.0;  ///< rad/s; 0: none
+  double speed_max = 0.0;  ///< m/s; 0: none
+  double tilt_max = 0.0;   ///< rad, angle between body z and world z; 0: none
+  /// Large against the cost of (18) (~10^3 for a 10 s flight), so plans that lean on a
+  /// limit exceed it by a few percent of its value.
+  double weight = 1e4;
+  bool any() const { return Omega_max > 0.0 || speed_max > 0.0 || tilt_max > 0.0; }
+};
+
 /// A spherical obstacle: |p_k - center| >= radius at every knot.
 struct SphereObstacle {
   Vector3 center = Vector3::Zero();
@@ -170,10 +188,12 @@ struct ProblemDefinition {
   /// true (with duration > 0): h is held at duration / N by an equality row instead of a
   /// narrow box, so a Newton step is not cut by a barrier on h (receding-horizon windows).
   bool hold_duration = false;
-  /// Optional bounds; a value <= 0 disables them.
+  /// Optional bounds (hard rows); a value <= 0 disables them.
   double Omega_max = 0.0;  ///< |Omega_k| <= Omega_max (rad/s)
   double tilt_max = 0.0;   ///< angle between body z and world z <= tilt_max (rad)
   double speed_max = 0.0;  ///< |p_{k+1} - p_k| / h <= speed_max on every segment (m/s)
+  /// The vehicle's own limits, kept by a penalty that is zero inside them.
+  FlightEnvelope envelope{};
   std::array<SphereObstacle, kMaxSphereObstacles> spheres{};
   int sphere_count = 0;
   AnalyticFloor floor{};

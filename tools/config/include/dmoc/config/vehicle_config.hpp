@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dmoc/core/helicopter.hpp"
+#include "dmoc/planner/problem/problem.hpp"
 
 namespace dmoc::config {
 
@@ -13,12 +14,21 @@ struct LoadResult {
   std::string error;  ///< "FILE:LINE: KEY: reason" when !ok
 };
 
-/// Parses YAML text (source names it in messages) into parameters; the top-level key is
-/// `vehicle`. Unknown keys are errors, so typos do not pass silently.
+/// What a vehicle file says beyond its dynamics, for every scenario that flies it.
+struct VehicleDefaults {
+  planner::FlightEnvelope limits{};  ///< vehicle.limits (0: none)
+  double w_du = 0.0;                 ///< vehicle.shaping.w_du
+  double w_sideslip = 0.0;           ///< vehicle.shaping.w_sideslip
+};
+
+/// Parses YAML text (source names it in messages) into parameters (and the limits and
+/// shaping weights when defaults is given); the top-level key is `vehicle`. Unknown keys
+/// are errors, so typos do not pass silently.
 LoadResult parse_vehicle(const std::string& yaml_text, const std::string& source,
-                         HelicopterParameters& parameters);
+                         HelicopterParameters& parameters, VehicleDefaults* defaults = nullptr);
 
 /// Reads and parses a file.
-LoadResult load_vehicle(const std::string& path, HelicopterParameters& parameters);
+LoadResult load_vehicle(const std::string& path, HelicopterParameters& parameters,
+                        VehicleDefaults* defaults = nullptr);
 
 }  // namespace dmoc::config
