@@ -36,69 +36,81 @@ int fail(const std::string& message) {
   return 1;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   std::string dem, from_text, to_text, output, vehicle;
   double altitude = 10.0, resolution = 0.0, speed_max = 30.0, memory_budget_gb = 2.0;
   double margin = 80.0;
+};
+
+// The option table; >= 0: exit with it.
+int parse_options(int argc, char** argv, Options& o) {
   dmoc::process::CommandLine command_line(
       "dmoc-dem-scenario",
       "A scenario YAML for a flight over your own DEM (ESRI ASCII): start and goal at an altitude "
       "above the ground, the map, its distance field around the flight, bounds for a full plan.");
-  command_line.option("--dem", dem, "the DEM (.asc)");
-  command_line.option("--from", from_text, "start x,y (the DEM's metres) or x,y,z");
-  command_line.option("--to", to_text, "goal x,y or x,y,z");
-  command_line.option("--output", output, "the scenario to write (.yaml)");
-  command_line.option("--altitude", altitude, "above the ground at start and goal (m)", 0.0);
-  command_line.option("--resolution", resolution,
+  command_line.option("--dem", o.dem, "the DEM (.asc)");
+  command_line.option("--from", o.from_text, "start x,y (the DEM's metres) or x,y,z");
+  command_line.option("--to", o.to_text, "goal x,y or x,y,z");
+  command_line.option("--output", o.output, "the scenario to write (.yaml)");
+  command_line.option("--altitude", o.altitude, "above the ground at start and goal (m)", 0.0);
+  command_line.option("--resolution", o.resolution,
                       "map voxel (m; 0: the DEM's post spacing, at most 2 d_s = 1 m: heights are "
                       "interpolated between posts)",
                       0.0);
-  command_line.option("--speed-max", speed_max, "speed bound of the plans (m/s)", 1.0, 60.0);
-  command_line.option("--memory-budget", memory_budget_gb, "map and field (GB)", 0.01);
-  command_line.option("--margin", margin,
+  command_line.option("--speed-max", o.speed_max,
+                      "speed bound of the plans (m/s; at most the vehicle's limits.speed_max)", 1.0,
+                      60.0);
+  command_line.option("--memory-budget", o.memory_budget_gb, "map and field (GB)", 0.01);
+  command_line.option("--margin", o.margin,
                       "the distance field's corridor: this far on every side of the line from "
                       "start to goal, for the route (m)",
                       1.0);
-  command_line.option("--vehicle", vehicle, "vehicle YAML (default: the clone's helicopter)");
-  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
-  Point from, to;
-  if (dem.empty() || output.empty() || !parse_point(from_text, from) || !parse_point(to_text, to))
-    return fail("need --dem FILE, --from x,y[,z], --to x,y[,z] and --output FILE");
+  command_line.option("--vehicle", o.vehicle, "vehicle YAML (default: the clone's helicopter)");
+  return command_line.parse(argc, argv);
+}
+
+// The vehicle file as an absolute path; empty: the clone's (this binary sits in
+// build/<config>/tools/ of the clone).
+std::string vehicle_path(std::string vehicle) {
   if (vehicle.empty()) {
-    // This binary sits in build/<config>/tools/ of the clone.
     std::error_code error;
     const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
     vehicle = (self.parent_path() / "../../../config/vehicle/helicopter.yaml").lexically_normal();
   }
-  vehicle = std::filesystem::absolute(vehicle).lexically_normal().string();
-  if (!std::filesystem::exists(vehicle)) return fail("no vehicle file " + vehicle);
+  return std::filesystem::absolute(vehicle).lexically_normal().string();
+}
 
+// The flight over the DEM: its extent, heights and the two ends.
+struct Flight {
   dmoc::terrain::HeightGrid grid;
-  const dmoc::terrain::ParseResult parsed = dmoc::terrain::load_esri_ascii(dem, grid);
-  if (!parsed.ok) return fail(parsed.error);
-  const double x0 = grid.x_center0, y0 = grid.y_center0;
-  const double x1 = x0 + (grid.columns - 1) * grid.cellsize,
-               y1 = y0 + (grid.rows - 1) * grid.cellsize;
+  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
+  double lowest = 0.0, highest = 0.0, bottom = 0.0, top = 0.0;
+  Point from, to;
+};
+
+// The ends on the DEM and clear of the ground (z from --altitude when not given); else why
+// not.
+std::string place_ends(double altitude, Flight& f) {
+  const dmoc::terrain::HeightGrid& grid = f.grid;
+  f.x0 = grid.x_center0;
+  f.y0 = grid.y_center0;
+  f.x1 = f.x0 + (grid.columns - 1) * grid.cellsize;
+  f.y1 = f.y0 + (grid.rows - 1) * grid.cellsize;
   char text[512];
-  for (const auto& [name, p] : {std::pair<const char*, Point&>{"start", from}, {"goal", to}}) {
-    if (p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1) {
+  for (const auto& [name, p] : {std::pair<const char*, Point&>{"start", f.from}, {"goal", f.to}}) {
+    if (p.x < f.x0 || p.x > f.x1 || p.y < f.y0 || p.y > f.y1) {
       std::snprintf(text, sizeof text,
                     "the %s (%.1f, %.1f) is off the DEM, which spans x [%.1f, %.1f], y [%.1f, "
                     "%.1f]",
-                    name, p.x, p.y, x0, x1, y0, y1);
-      return fail(text);
+                    name, p.x, p.y, f.x0, f.x1, f.y0, f.y1);
+      return text;
     }
   }
-  double lowest = grid.z.front(), highest = grid.z.front();
-  for (double z : grid.z) {
-    lowest = std::min(lowest, z);
-    highest = std::max(highest, z);
-  }
+  f.lowest = *std::min_element(grid.z.begin(), grid.z.end());
+  f.highest = *std::max_element(grid.z.begin(), grid.z.end());
   // The vehicle needs its body (0.8 m) and d_s (0.5 m) of clearance, plus room.
   constexpr double kNeeded = 2.0;
-  for (const auto& [name, p] : {std::pair<const char*, Point&>{"start", from}, {"goal", to}}) {
+  for (const auto& [name, p] : {std::pair<const char*, Point&>{"start", f.from}, {"goal", f.to}}) {
     const double ground = grid.height(p.x, p.y);
     if (std::isnan(p.z)) p.z = ground + altitude;
     if (p.z - ground < kNeeded) {
@@ -106,75 +118,88 @@ int main(int argc, char** argv) {
                     "the %s (%.1f, %.1f, %.1f) is %s the terrain: the ground there is at %.1f m, "
                     "and the vehicle needs %.1f m above it (--altitude, or a higher z)",
                     name, p.x, p.y, p.z, p.z < ground ? "inside" : "too close to", ground, kNeeded);
-      return fail(text);
+      return text;
     }
   }
-  const double top = std::max({from.z, to.z, highest}) + 20.0;
-  const double bottom = lowest - 2.0;
+  f.top = std::max({f.from.z, f.to.z, f.highest}) + 20.0;
+  f.bottom = f.lowest - 2.0;
+  return "";
+}
 
-  // Memory, estimated before anything is built: the shell map (~60 bytes a voxel before
-  // pruning, a column 2 m deep plus its slope) and the field (~18 bytes a cell while it is
-  // built) in a corridor turned along the flight, --margin on every side of it (fine along
-  // a diagonal flight without the whole map's box). Without --resolution, the DEM's cell
-  // size, coarsened until both fit.
-  const double area = (x1 - x0 + grid.cellsize) * (y1 - y0 + grid.cellsize);
-  const double line = std::hypot(to.x - from.x, to.y - from.y);
-  auto map_gb = [&](double r) { return area / (r * r) * (2.0 / r + 3.0) * 60.0 / 1e9; };
-  // The guide plans first in a coarse field over the whole DEM (4 map voxels, at least 4 m),
-  // and the corridor is fitted around its route (terrain.field_corridor.route_resolution).
-  auto field_gb = [&](double r) {
+// Memory, estimated before anything is built: the shell map (~60 bytes a voxel before
+// pruning, a column 2 m deep plus its slope) and the field (~18 bytes a cell while it is
+// built) in a corridor turned along the flight, --margin on every side of it, plus the
+// guide's coarse field over the whole DEM (4 map voxels, at least 4 m).
+struct MemoryEstimate {
+  double area, line, margin, height;
+  double map_gb(double r) const { return area / (r * r) * (2.0 / r + 3.0) * 60.0 / 1e9; }
+  double field_gb(double r) const {
     const double coarse = std::max(4.0, 4.0 * r);
-    return ((line + 2.0 * margin) / r * (2.0 * margin) / r * (top - bottom) / r +
-            area / (coarse * coarse) * (top - bottom) / coarse) *
+    return ((line + 2.0 * margin) / r * (2.0 * margin) / r * height / r +
+            area / (coarse * coarse) * height / coarse) *
            18.0 / 1e9;
-  };
-  // Without --resolution: fine enough for d_s, not the post spacing. A map at 10 m posts is
-  // a staircase of 10 m steps that the exact check sees and the windows' field smooths
-  // over; the map's heights are bilinear between posts at any voxel size.
-  const bool chosen = resolution > 0.0;
-  if (!chosen) resolution = std::min(grid.cellsize, 2.0 * kSafetyDistance);
+  }
+  double total_gb(double r) const { return map_gb(r) + field_gb(r); }
+};
+
+// Without --resolution: fine enough for d_s, not the post spacing (a map at 10 m posts is
+// a staircase of 10 m steps that the exact check sees; heights are bilinear between posts
+// at any voxel size), coarsened until the budget holds. Else why not.
+std::string choose_resolution(const Flight& f, const MemoryEstimate& m, const Options& o,
+                              double& resolution) {
+  const bool chosen = o.resolution > 0.0;
+  resolution = chosen ? o.resolution : std::min(f.grid.cellsize, 2.0 * kSafetyDistance);
   const double asked = resolution;
-  while (!chosen && map_gb(resolution) + field_gb(resolution) > memory_budget_gb &&
-         resolution < 16.0 * asked)
+  while (!chosen && m.total_gb(resolution) > o.memory_budget_gb && resolution < 16.0 * asked)
     resolution *= 2.0;
-  if (map_gb(resolution) + field_gb(resolution) > memory_budget_gb) {
+  char text[512];
+  if (m.total_gb(resolution) > o.memory_budget_gb) {
     std::snprintf(text, sizeof text,
                   "the DEM is too large for the memory budget: %.0f x %.0f m at %.2f m, heights "
                   "%.4g to %.4g m, needs ~%.3g GB for the map and ~%.3g GB for the distance "
                   "field over the flight, over --memory-budget %.2f GB (use a coarser "
                   "--resolution, a smaller --margin, or crop the DEM)",
-                  x1 - x0, y1 - y0, resolution, lowest, highest, map_gb(resolution),
-                  field_gb(resolution), memory_budget_gb);
-    return fail(text);
+                  f.x1 - f.x0, f.y1 - f.y0, resolution, f.lowest, f.highest, m.map_gb(resolution),
+                  m.field_gb(resolution), o.memory_budget_gb);
+    return text;
   }
   if (resolution != asked) {
     std::fprintf(stderr,
                  "dmoc-dem-scenario: at %.2f m the map and field would need ~%.2f GB "
                  "(over --memory-budget %.2f): using %.2f m\n",
-                 asked, map_gb(asked) + field_gb(asked), memory_budget_gb, resolution);
+                 asked, m.total_gb(asked), o.memory_budget_gb, resolution);
   }
+  return "";
+}
 
-  // One full plan: N knots of at most 0.5 s for 1.25 times the fastest rest-to-rest flight
-  // at speed_max (tilt 35 deg), N <= 128 (the daemon refines at 2 N).
-  const double distance = std::hypot(to.x - from.x, to.y - from.y, to.z - from.z);
+// One full plan: N knots of at most 0.5 s for 1.25 times the fastest rest-to-rest flight
+// at speed_max (tilt 35 deg), N <= 128 (the daemon refines at 2 N); 0 and why when longer.
+int knots_for(double distance, double speed_max, std::string& why) {
   const double fastest = distance / speed_max + speed_max / (9.81 * std::tan(0.6109));
   const int N = std::max(32, 16 * static_cast<int>(std::ceil(1.25 * fastest / 0.5 / 16.0)));
-  if (N > 128) {
-    std::snprintf(text, sizeof text,
-                  "the flight is too long for one plan: %.0f m at up to %.0f m/s takes at least "
-                  "~%.0f s, and a plan has at most 128 knots of at most 0.5 s (raise "
-                  "--speed-max, or fly it in legs)",
-                  distance, speed_max, fastest);
-    return fail(text);
-  }
+  if (N <= 128) return N;
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "the flight is too long for one plan: %.0f m at up to %.0f m/s takes at least "
+                "~%.0f s, and a plan has at most 128 knots of at most 0.5 s (raise "
+                "--speed-max, or fly it in legs)",
+                distance, speed_max, fastest);
+  why = text;
+  return 0;
+}
 
-  std::ofstream file(output);
-  if (!file) return fail("cannot write " + output);
-  const std::string dem_path = std::filesystem::absolute(dem).lexically_normal().string();
+bool write_scenario(const Options& o, const Flight& f, int N, double resolution,
+                    const std::string& vehicle) {
+  std::ofstream file(o.output);
+  if (!file) return false;
+  const Point &from = f.from, &to = f.to;
+  const double distance = std::hypot(to.x - from.x, to.y - from.y, to.z - from.z);
+  const std::string dem_path = std::filesystem::absolute(o.dem).lexically_normal().string();
+  char text[1024];
   std::snprintf(text, sizeof text,
                 "# Written by dmoc-dem-scenario: a flight over %s, %.0f m from (%.1f, %.1f) to "
                 "(%.1f, %.1f) at %.1f m above the ground.\n",
-                dem_path.c_str(), distance, from.x, from.y, to.x, to.y, altitude);
+                dem_path.c_str(), distance, from.x, from.y, to.x, to.y, o.altitude);
   file << text;
   file << "scenario:\n  name: dem_flight\n  vehicle: " << vehicle << "\n";
   std::snprintf(text, sizeof text,
@@ -183,21 +208,51 @@ int main(int argc, char** argv) {
                 "  bounds: {tilt_max: 0.6109, speed_max: %.1f}\n"
                 "  start:\n    p: [%.3f, %.3f, %.3f]\n    rpy: [0.0, 0.0, 0.0]\n"
                 "  goal:\n    p: [%.3f, %.3f, %.3f]\n    orientation: yaw\n    yaw: 0.0\n",
-                N, speed_max, from.x, from.y, from.z, to.x, to.y, to.z);
+                N, o.speed_max, from.x, from.y, from.z, to.x, to.y, to.z);
   file << text;
   std::snprintf(text, sizeof text,
                 "  terrain:\n    asc: %s\n    resolution: %.3f\n    z_range: [%.1f, %.1f]\n"
                 "    field_corridor: {from: [%.3f, %.3f], to: [%.3f, %.3f], width: %.1f, "
                 "route_resolution: %.1f}\n"
                 "    safety_distance: %.2f\n    midpoints: true\n",
-                dem_path.c_str(), resolution, bottom, top, from.x, from.y, to.x, to.y, 2.0 * margin,
-                std::max(4.0, 4.0 * resolution), kSafetyDistance);
+                dem_path.c_str(), resolution, f.bottom, f.top, from.x, from.y, to.x, to.y,
+                2.0 * o.margin, std::max(4.0, 4.0 * resolution), kSafetyDistance);
   file << text;
   file.close();
+  return static_cast<bool>(file);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int code = parse_options(argc, argv, o); code >= 0) return code;
+  Flight f;
+  if (o.dem.empty() || o.output.empty() || !parse_point(o.from_text, f.from) ||
+      !parse_point(o.to_text, f.to))
+    return fail("need --dem FILE, --from x,y[,z], --to x,y[,z] and --output FILE");
+  const std::string vehicle = vehicle_path(o.vehicle);
+  if (!std::filesystem::exists(vehicle)) return fail("no vehicle file " + vehicle);
+  const dmoc::terrain::ParseResult parsed = dmoc::terrain::load_esri_ascii(o.dem, f.grid);
+  if (!parsed.ok) return fail(parsed.error);
+  if (const std::string why = place_ends(o.altitude, f); !why.empty()) return fail(why);
+  const double cell = f.grid.cellsize;
+  const MemoryEstimate memory{(f.x1 - f.x0 + cell) * (f.y1 - f.y0 + cell),
+                              std::hypot(f.to.x - f.from.x, f.to.y - f.from.y), o.margin,
+                              f.top - f.bottom};
+  double resolution = 0.0;
+  if (const std::string why = choose_resolution(f, memory, o, resolution); !why.empty())
+    return fail(why);
+  const double distance = std::hypot(f.to.x - f.from.x, f.to.y - f.from.y, f.to.z - f.from.z);
+  std::string why;
+  const int N = knots_for(distance, o.speed_max, why);
+  if (N == 0) return fail(why);
+  if (!write_scenario(o, f, N, resolution, vehicle)) return fail("cannot write " + o.output);
   std::printf(
       "wrote %s: %.0f m from (%.1f, %.1f, %.1f) to (%.1f, %.1f, %.1f), N = %d; map %.0f x %.0f m "
       "at %.2f m (~%.2f GB), field in a corridor %.0f m wide around the route (~%.2f GB)\n",
-      output.c_str(), distance, from.x, from.y, from.z, to.x, to.y, to.z, N, x1 - x0, y1 - y0,
-      resolution, map_gb(resolution), 2.0 * margin, field_gb(resolution));
+      o.output.c_str(), distance, f.from.x, f.from.y, f.from.z, f.to.x, f.to.y, f.to.z, N,
+      f.x1 - f.x0, f.y1 - f.y0, resolution, memory.map_gb(resolution), 2.0 * o.margin,
+      memory.field_gb(resolution));
   return 0;
 }

@@ -294,10 +294,8 @@ Drift spin_hermite_simpson(const Matrix3& I, const Vector3& Omega0, double h, in
   return drift;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options options;
+// The option table; >= 0: exit with it.
+int parse_options(int argc, char** argv, Options& options) {
   process::CommandLine command_line(
       "dmoc-study",
       "Studies of the transcriptions of problem (18). resolution: error against N for each "
@@ -314,33 +312,111 @@ int main(int argc, char** argv) {
                       1e5);
   command_line.option("--spin-h", options.spin_h, "its step (s)", 1e-4, 1.0);
   command_line.option("--json", options.json, "write the results here");
-  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
-  if (options.study != "resolution") {
-    std::fprintf(stderr, "dmoc-study: unknown study '%s' (known: resolution)\n",
-                 options.study.c_str());
-    return 2;
-  }
-  std::vector<Variant> variants;
+  return command_line.parse(argc, argv);
+}
+
+// The study, the variants and the knot counts named by the options; else why not.
+std::string parse_lists(const Options& options, std::vector<Variant>& variants,
+                        std::vector<int>& knot_counts) {
+  if (options.study != "resolution")
+    return "unknown study '" + options.study + "' (known: resolution)";
   for (const std::string& name : split(options.variants)) {
     Variant v;
-    if (!variant_named(name, v)) {
-      std::fprintf(stderr, "dmoc-study: unknown variant '%s'\n", name.c_str());
-      return 2;
-    }
+    if (!variant_named(name, v)) return "unknown variant '" + name + "'";
     variants.push_back(v);
   }
-  std::vector<int> knot_counts;
   for (const std::string& text : split(options.N)) {
     char* end = nullptr;
     const long N = std::strtol(text.c_str(), &end, 10);
-    if (*end != '\0' || N < 2 || N > config::kMaxScenarioN) {
-      std::fprintf(stderr, "dmoc-study: --N: '%s' is not a knot count in [2, %d]\n", text.c_str(),
-                   config::kMaxScenarioN);
-      return 2;
-    }
+    if (*end != '\0' || N < 2 || N > config::kMaxScenarioN)
+      return "--N: '" + text + "' is not a knot count in [2, " +
+             std::to_string(config::kMaxScenarioN) + "]";
     knot_counts.push_back(static_cast<int>(N));
   }
+  return "";
+}
 
+// One variant on one scenario: its fine reference, then a row per knot count.
+json study_variant(const config::Scenario& scenario, const Variant& v,
+                   const std::vector<int>& knot_counts, int reference_N) {
+  const Solve fine = reference(scenario.problem, v, reference_N);
+  json variant = {{"name", v.name},
+                  {"reference",
+                   {{"N", fine.x.N},
+                    {"status", to_string(fine.summary.status)},
+                    {"cost", fine.summary.cost},
+                    {"T", fine.x.duration()}}},
+                  {"rows", json::array()}};
+  std::printf("\n%s: reference N = %d %s, cost %.6f\n\n", v.name.c_str(), fine.x.N,
+              to_string(fine.summary.status), fine.summary.cost);
+  std::printf(
+      "| N | status | cost error | replay end (m) | replay end (deg) | defect (deg) | "
+      "replay clearance (m) | iterations | ms "
+      "|\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (int N : knot_counts) {
+    const ProblemDefinition P = with_variant(scenario.problem, v, N);
+    const Solve s = solve(P, nullptr);
+    const json row = measure(scenario, P, s, fine.summary.cost);
+    const json& replay = row["replay"];
+    std::printf("| %d | %s | %.2e | %.3g | %.3g | %.3g | %.3g | %d | %.1f |\n", N,
+                to_string(s.summary.status), row["cost_error"].get<double>(),
+                replay.value("end_position_m", NAN), replay.value("end_attitude_deg", NAN),
+                row.contains("max_defect") ? row["max_defect"]["attitude_deg"].get<double>() : NAN,
+                replay.value("min_clearance_m", NAN), s.summary.iterations, s.summary.solve_ms);
+    variant["rows"].push_back(row);
+  }
+  return variant;
+}
+
+// The spin: an asymmetric body (the vehicle's inertia is symmetric, I_x = I_z, and its
+// free spin too easy) tumbling about an axis near its unstable middle one.
+json spin_study(double seconds, double h) {
+  const Matrix3 I = Vector3(0.04, 0.07, 0.10).asDiagonal();
+  const Vector3 Omega0(0.2, 3.0, 0.2);
+  const int steps = static_cast<int>(std::lround(seconds / h));
+  const std::pair<const char*, Drift> spins[] = {
+      {"cayley_dmoc", spin_dmoc<Cayley>(I, Omega0, h, steps)},
+      {"exponential_dmoc", spin_dmoc<Exponential>(I, Omega0, h, steps)},
+      {"trapezoidal", spin_trapezoidal(I, Omega0, h, steps)},
+      {"hermite_simpson", spin_hermite_simpson(I, Omega0, h, steps)},
+      {"rk4", spin_rk4(I, Omega0, h, steps)}};
+  json spin = {
+      {"seconds", seconds}, {"h", h}, {"Omega0", {0.2, 3.0, 0.2}}, {"inertia", {0.04, 0.07, 0.10}}};
+  std::printf(
+      "\n## torque-free spin, %.0f s at h = %.3g s: largest relative errors\n\n| integrator | "
+      "momentum, first tenth | momentum, all | energy, first tenth | energy, all |\n"
+      "|---|---:|---:|---:|---:|\n",
+      seconds, h);
+  for (const auto& [name, drift] : spins) {
+    spin[name] = {{"momentum_error", drift.momentum},
+                  {"energy_error", drift.energy},
+                  {"momentum_error_first_tenth", drift.momentum_first_tenth},
+                  {"energy_error_first_tenth", drift.energy_first_tenth}};
+    std::printf("| %s | %.2e | %.2e | %.2e | %.2e |\n", name, drift.momentum_first_tenth,
+                drift.momentum, drift.energy_first_tenth, drift.energy);
+  }
+  return spin;
+}
+
+bool write_output(const std::string& file_name, const json& out) {
+  const std::filesystem::path path(file_name);
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::ofstream file(file_name);
+  file << out.dump(2) << "\n";
+  return static_cast<bool>(file);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  if (const int code = parse_options(argc, argv, options); code >= 0) return code;
+  std::vector<Variant> variants;
+  std::vector<int> knot_counts;
+  if (const std::string why = parse_lists(options, variants, knot_counts); !why.empty()) {
+    std::fprintf(stderr, "dmoc-study: %s\n", why.c_str());
+    return 2;
+  }
   json out = {
       {"study", "resolution"}, {"reference_N", options.reference_N}, {"scenarios", json::array()}};
   for (const std::string& path : split(options.scenarios)) {
@@ -354,77 +430,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "dmoc-study: warning: %s\n", warning.c_str());
     json entry = {{"name", scenario.name}, {"variants", json::array()}};
     std::printf("\n## %s\n", scenario.name.c_str());
-    for (const Variant& v : variants) {
-      const Solve fine = reference(scenario.problem, v, options.reference_N);
-      json variant = {{"name", v.name},
-                      {"reference",
-                       {{"N", fine.x.N},
-                        {"status", to_string(fine.summary.status)},
-                        {"cost", fine.summary.cost},
-                        {"T", fine.x.duration()}}},
-                      {"rows", json::array()}};
-      std::printf("\n%s: reference N = %d %s, cost %.6f\n\n", v.name.c_str(), fine.x.N,
-                  to_string(fine.summary.status), fine.summary.cost);
-      std::printf(
-          "| N | status | cost error | replay end (m) | replay end (deg) | defect (deg) | "
-          "replay clearance (m) | iterations | ms "
-          "|\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
-      for (int N : knot_counts) {
-        const ProblemDefinition P = with_variant(scenario.problem, v, N);
-        const Solve s = solve(P, nullptr);
-        const json row = measure(scenario, P, s, fine.summary.cost);
-        const json& replay = row["replay"];
-        std::printf(
-            "| %d | %s | %.2e | %.3g | %.3g | %.3g | %.3g | %d | %.1f |\n", N,
-            to_string(s.summary.status), row["cost_error"].get<double>(),
-            replay.value("end_position_m", NAN), replay.value("end_attitude_deg", NAN),
-            row.contains("max_defect") ? row["max_defect"]["attitude_deg"].get<double>() : NAN,
-            replay.value("min_clearance_m", NAN), s.summary.iterations, s.summary.solve_ms);
-        variant["rows"].push_back(row);
-      }
-      entry["variants"].push_back(variant);
-    }
+    for (const Variant& v : variants)
+      entry["variants"].push_back(study_variant(scenario, v, knot_counts, options.reference_N));
     out["scenarios"].push_back(entry);
   }
-
-  // The spin: an asymmetric body (the vehicle's inertia is symmetric, I_x = I_z, and its
-  // free spin too easy) tumbling about an axis near its unstable middle one.
-  const Matrix3 I = Vector3(0.04, 0.07, 0.10).asDiagonal();
-  const Vector3 Omega0(0.2, 3.0, 0.2);
-  const int steps = static_cast<int>(std::lround(options.spin_seconds / options.spin_h));
-  if (steps > 0) {
-    const double h = options.spin_h;
-    const std::pair<const char*, Drift> spins[] = {
-        {"cayley_dmoc", spin_dmoc<Cayley>(I, Omega0, h, steps)},
-        {"exponential_dmoc", spin_dmoc<Exponential>(I, Omega0, h, steps)},
-        {"trapezoidal", spin_trapezoidal(I, Omega0, h, steps)},
-        {"hermite_simpson", spin_hermite_simpson(I, Omega0, h, steps)},
-        {"rk4", spin_rk4(I, Omega0, h, steps)}};
-    json spin = {{"seconds", options.spin_seconds},
-                 {"h", h},
-                 {"Omega0", {0.2, 3.0, 0.2}},
-                 {"inertia", {0.04, 0.07, 0.10}}};
-    std::printf(
-        "\n## torque-free spin, %.0f s at h = %.3g s: largest relative errors\n\n| integrator | "
-        "momentum, first tenth | momentum, all | energy, first tenth | energy, all |\n"
-        "|---|---:|---:|---:|---:|\n",
-        options.spin_seconds, h);
-    for (const auto& [name, drift] : spins) {
-      spin[name] = {{"momentum_error", drift.momentum},
-                    {"energy_error", drift.energy},
-                    {"momentum_error_first_tenth", drift.momentum_first_tenth},
-                    {"energy_error_first_tenth", drift.energy_first_tenth}};
-      std::printf("| %s | %.2e | %.2e | %.2e | %.2e |\n", name, drift.momentum_first_tenth,
-                  drift.momentum, drift.energy_first_tenth, drift.energy);
-    }
-    out["spin"] = spin;
-  }
+  if (std::lround(options.spin_seconds / options.spin_h) > 0)
+    out["spin"] = spin_study(options.spin_seconds, options.spin_h);
   if (!options.json.empty()) {
-    const std::filesystem::path path(options.json);
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    std::ofstream file(options.json);
-    file << out.dump(2) << "\n";
-    if (!file) {
+    if (!write_output(options.json, out)) {
       std::fprintf(stderr, "dmoc-study: cannot write %s\n", options.json.c_str());
       return 1;
     }

@@ -44,6 +44,40 @@ Solve solve(const config::Scenario& scenario, const planner::ProblemDefinition& 
   return s;
 }
 
+// The guide over seeds 1..n on the scenario without its route: a table row.
+void guide_row(config::Scenario& scenario, int seeds) {
+  planner::ProblemDefinition& base = scenario.problem;
+  const bool had_route = base.guess.waypoint_count > 0;
+  base.guess.waypoint_count = 0;  // the guide's problem: no route given
+  std::vector<double> ms, samples;
+  int waypoints = 0;
+  double length = 0.0;
+  int failures = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    planner::ProblemDefinition P = base;
+    planner::GuideOptions options = scenario.guide;
+    options.seed = static_cast<std::uint32_t>(seed);
+    const planner::GuideResult guide = planner::plan_guide(P, options);
+    ms.push_back(guide.milliseconds);
+    samples.push_back(guide.samples);
+    failures += !guide.ok();
+    if (seed == 1) {
+      waypoints = guide.waypoints;
+      length = guide.length;
+    }
+  }
+  const planner::GridGeometry& g = scenario.field->grid();
+  char extent[64];
+  std::snprintf(extent, sizeof extent, "%.0f x %.0f m", g.resolution * (g.nx - 1),
+                g.resolution * (g.ny - 1));
+  std::printf("| %s%s | %s | %.2f / %.2f%s | %.0f | %d | %.0f | %.0f |\n", scenario.name.c_str(),
+              had_route ? " (its waypoints dropped)" : "", extent, median(ms),
+              *std::max_element(ms.begin(), ms.end()),
+              failures ? (" (" + std::to_string(failures) + " failed)").c_str() : "",
+              median(samples), waypoints, length,
+              (base.boundary.p_final - base.boundary.p_initial).norm());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -78,36 +112,8 @@ int main(int argc, char** argv) {
                    loaded.ok ? (path + ": no terrain map").c_str() : loaded.error.c_str());
       return 2;
     }
+    guide_row(scenario, seeds);
     planner::ProblemDefinition& base = scenario.problem;
-    const bool had_route = base.guess.waypoint_count > 0;
-    base.guess.waypoint_count = 0;  // the guide's problem: no route given
-    std::vector<double> ms, samples;
-    int waypoints = 0;
-    double length = 0.0;
-    int failures = 0;
-    for (int seed = 1; seed <= seeds; ++seed) {
-      planner::ProblemDefinition P = base;
-      planner::GuideOptions options = scenario.guide;
-      options.seed = static_cast<std::uint32_t>(seed);
-      const planner::GuideResult guide = planner::plan_guide(P, options);
-      ms.push_back(guide.milliseconds);
-      samples.push_back(guide.samples);
-      failures += !guide.ok();
-      if (seed == 1) {
-        waypoints = guide.waypoints;
-        length = guide.length;
-      }
-    }
-    const planner::GridGeometry& g = scenario.field->grid();
-    char extent[64];
-    std::snprintf(extent, sizeof extent, "%.0f x %.0f m", g.resolution * (g.nx - 1),
-                  g.resolution * (g.ny - 1));
-    std::printf("| %s%s | %s | %.2f / %.2f%s | %.0f | %d | %.0f | %.0f |\n", scenario.name.c_str(),
-                had_route ? " (its waypoints dropped)" : "", extent, median(ms),
-                *std::max_element(ms.begin(), ms.end()),
-                failures ? (" (" + std::to_string(failures) + " failed)").c_str() : "",
-                median(samples), waypoints, length,
-                (base.boundary.p_final - base.boundary.p_initial).norm());
     std::fflush(stdout);
     if (no_solves) continue;
     planner::ProblemDefinition guided = base;

@@ -133,6 +133,58 @@ std::vector<Cell> run_scenario(const config::Scenario& scenario, int N, int repe
   return cells;
 }
 
+struct Scaling {
+  int N, iterations;
+  double ms;
+};
+
+// Time per SQP iteration against N (scenario A, cold).
+std::vector<Scaling> time_per_iteration(const std::string& scenarios, int repeats) {
+  config::Scenario a;
+  config::load_scenario(scenarios + "/a_reach.yaml", a);
+  std::printf("\n| N | iterations | median ms | ms per iteration |\n|---:|---:|---:|---:|\n");
+  std::vector<Scaling> scaling;
+  for (int N : {16, 32, 64, 128, 192, 256, 320}) {
+    ProblemDefinition P = a.problem;
+    P.N = N;
+    InteriorPointSolver solver(P);
+    Trajectory x(N);
+    const Cell c = measure(a.name, Backend::sqp, "cold", N, repeats, [&] {
+      solver.nlp().initial_guess(x);
+      return solver.solve(x);
+    });
+    scaling.push_back({N, c.iterations, c.median_ms});
+    std::printf("| %d | %d | %.2f | %.3f |\n", N, c.iterations, c.median_ms,
+                c.median_ms / std::max(1, c.iterations));
+  }
+  return scaling;
+}
+
+nlohmann::json results_json(int repeats, const std::vector<Cell>& cells,
+                            const std::vector<Scaling>& scaling) {
+  nlohmann::json results = {{"repeats", repeats},
+                            {"cells", nlohmann::json::array()},
+                            {"sqp_scaling", nlohmann::json::array()}};
+  for (const Cell& c : cells) {
+    results["cells"].push_back({{"scenario", c.scenario},
+                                {"N", c.N},
+                                {"backend", c.backend},
+                                {"mode", c.mode},
+                                {"median_ms", c.median_ms},
+                                {"iterations", c.iterations},
+                                {"cost", c.cost},
+                                {"max_violation", c.violation},
+                                {"status", c.status}});
+  }
+  for (const Scaling& s : scaling) {
+    results["sqp_scaling"].push_back({{"N", s.N},
+                                      {"iterations", s.iterations},
+                                      {"median_ms", s.ms},
+                                      {"ms_per_iteration", s.ms / std::max(1, s.iterations)}});
+  }
+  return results;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -168,50 +220,9 @@ int main(int argc, char** argv) {
                 c.status.c_str());
   }
 
-  // Time per SQP iteration against N (scenario A, cold).
-  config::Scenario a;
-  config::load_scenario(scenarios + "/a_reach.yaml", a);
-  std::printf("\n| N | iterations | median ms | ms per iteration |\n|---:|---:|---:|---:|\n");
-  struct Scaling {
-    int N, iterations;
-    double ms;
-  };
-  std::vector<Scaling> scaling;
-  for (int N : {16, 32, 64, 128, 192, 256, 320}) {
-    ProblemDefinition P = a.problem;
-    P.N = N;
-    InteriorPointSolver solver(P);
-    Trajectory x(N);
-    const Cell c = measure(a.name, Backend::sqp, "cold", N, repeats, [&] {
-      solver.nlp().initial_guess(x);
-      return solver.solve(x);
-    });
-    scaling.push_back({N, c.iterations, c.median_ms});
-    std::printf("| %d | %d | %.2f | %.3f |\n", N, c.iterations, c.median_ms,
-                c.median_ms / std::max(1, c.iterations));
-  }
-
+  const std::vector<Scaling> scaling = time_per_iteration(scenarios, repeats);
   std::filesystem::create_directories(std::filesystem::path(json).parent_path());
-  nlohmann::json results = {{"repeats", repeats},
-                            {"cells", nlohmann::json::array()},
-                            {"sqp_scaling", nlohmann::json::array()}};
-  for (const Cell& c : cells) {
-    results["cells"].push_back({{"scenario", c.scenario},
-                                {"N", c.N},
-                                {"backend", c.backend},
-                                {"mode", c.mode},
-                                {"median_ms", c.median_ms},
-                                {"iterations", c.iterations},
-                                {"cost", c.cost},
-                                {"max_violation", c.violation},
-                                {"status", c.status}});
-  }
-  for (const Scaling& s : scaling) {
-    results["sqp_scaling"].push_back({{"N", s.N},
-                                      {"iterations", s.iterations},
-                                      {"median_ms", s.ms},
-                                      {"ms_per_iteration", s.ms / std::max(1, s.iterations)}});
-  }
+  const nlohmann::json results = results_json(repeats, cells, scaling);
   if (!process::write_json_file(json, results)) {
     std::fprintf(stderr, "dmoc-bench: cannot write %s\n", json.c_str());
     return 1;

@@ -62,17 +62,42 @@ struct Flight {
   double published_min_clearance = 1e9;  // exact, of every plan flown
 };
 
-Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
-  Flight f;
-  f.mode = mode;
-  RecedingHorizonOptions options;  // the daemon's defaults: window N 40 over 3 s
-  // As dmoc-planner: the full plan at the scenario's N, at most 128 (refined to 256).
+// The daemon's defaults (window N 40 over 3 s) and, as dmoc-planner, the full plan at the
+// scenario's N, at most 128 (refined to 256); no deadlines, so that times are measured.
+RecedingHorizonOptions bench_options(const config::Scenario& scenario, WindowMode mode) {
+  RecedingHorizonOptions options;
   options.full_N = std::clamp(scenario.problem.N, 4, 128);
   options.window_mode = mode;
   options.replan_deadline = 1e3;
   options.first_window_deadline = 1e3;
   options.full_deadline = 1e3;
-  RecedingHorizonPlanner planner(scenario.problem, options);
+  return options;
+}
+
+// One replan's counts and times (ms): the feedback solve, the preparation, the check.
+void record(const ReplanResult& r, double feedback, double preparation, double check_ms,
+            Flight& f) {
+  f.factorizations.push_back(r.summary.factorizations);
+  ++f.replans;
+  if (r.source == PlanSource::new_plan) ++f.new_plans;
+  if (r.source != PlanSource::new_plan) ++f.fallbacks;
+  f.check_ms.push_back(check_ms);
+  f.iterations.push_back(r.summary.iterations);
+  if (f.mode == WindowMode::real_time) {
+    if (!r.prepared) ++f.unprepared;
+    f.feedback_ms.push_back(feedback);
+    f.prepare_ms.push_back(preparation);
+    f.replan_ms.push_back(feedback + (f.prepare_ms.size() > 1 ? f.prepare_ms.rbegin()[1] : 0.0));
+    if (r.prepared) f.step_ms.push_back(f.replan_ms.back());
+  } else {
+    f.replan_ms.push_back(feedback);
+  }
+}
+
+Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
+  Flight f;
+  f.mode = mode;
+  RecedingHorizonPlanner planner(scenario.problem, bench_options(scenario, mode));
   const sim::SimulatorOptions wind = sim::default_weather();
   ContinuousState initial;
   initial.p = scenario.problem.boundary.p_initial;
@@ -127,25 +152,10 @@ Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
     planner.prepare(t + period);  // real time: the next step, before its state
     const auto prepared = Clock::now();
     allocations += diagnostics::allocation_count() - before_prepare;
-    f.factorizations.push_back(r.summary.factorizations);
     f.cpu_seconds += cpu_seconds() - cpu_before;
     if (f.replans >= 3) f.allocations_max = std::max(f.allocations_max, allocations);
-    ++f.replans;
-    if (r.source == PlanSource::new_plan) ++f.new_plans;
-    if (r.source != PlanSource::new_plan) ++f.fallbacks;
-    const double feedback = milliseconds(start, solved);
-    const double preparation = milliseconds(prepare_start, prepared);
-    f.check_ms.push_back(milliseconds(solved, checked));
-    f.iterations.push_back(r.summary.iterations);
-    if (mode == WindowMode::real_time) {
-      if (!r.prepared) ++f.unprepared;
-      f.feedback_ms.push_back(feedback);
-      f.prepare_ms.push_back(preparation);
-      f.replan_ms.push_back(feedback + (f.prepare_ms.size() > 1 ? f.prepare_ms.rbegin()[1] : 0.0));
-      if (r.prepared) f.step_ms.push_back(f.replan_ms.back());
-    } else {
-      f.replan_ms.push_back(feedback);
-    }
+    record(r, milliseconds(start, solved), milliseconds(prepare_start, prepared),
+           milliseconds(solved, checked), f);
   }
   f.final_error = (simulator.state().p - goal).norm();
   return f;

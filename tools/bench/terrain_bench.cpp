@@ -29,24 +29,30 @@ double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-}  // namespace
+// Median ns per query over `queries` points cycled from sample, repeats times.
+template <class Query>
+double time_queries(const std::vector<Vector3>& sample, int repeats, Query query) {
+  const int queries = 1 << 20;
+  std::vector<double> ns;
+  double sink = 0.0;
+  for (int r = 0; r < repeats; ++r) {
+    const auto start = Clock::now();
+    for (int i = 0; i < queries; ++i)
+      sink += query(sample[i & 4095]);
+    ns.push_back(1e6 * ms_since(start) / queries);
+  }
+  if (sink == 12345.678) std::printf(" ");
+  return median(ns);
+}
 
-int main(int argc, char** argv) {
-  std::string path = "config/scenarios/canyon.yaml";
-  int repeats = 5;
-  process::CommandLine command_line(
-      "dmoc-bench-terrain",
-      "Map build, distance field, clearance queries and the exact check: medians.");
-  command_line.positional("scenario", path, "scenario YAML with a terrain map", false);
-  command_line.option("--repeats", repeats, "builds per figure", 1);
-  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
-  config::Scenario scenario;
+// Map and field builds: the scenario loaded repeats times; false when it does not load.
+bool time_builds(const std::string& path, int repeats, config::Scenario& scenario) {
   std::vector<double> map_ms, field_ms;
   for (int r = 0; r < repeats; ++r) {
     const config::LoadResult loaded = config::load_scenario(path, scenario);
     if (!loaded.ok) {
       std::fprintf(stderr, "dmoc-bench-terrain: %s\n", loaded.error.c_str());
-      return 2;
+      return false;
     }
     map_ms.push_back(1e3 * scenario.map_build_seconds);
     field_ms.push_back(1e3 * scenario.field_build_seconds);
@@ -57,13 +63,14 @@ int main(int argc, char** argv) {
               scenario.map->getNumLeafNodes(), scenario.map->memoryUsage() / 1e6, median(map_ms));
   std::printf("| distance field build (%d x %d x %d at %.2f m, %.1f MB) | %.1f ms |\n", g.nx, g.ny,
               g.nz, g.resolution, scenario.field->memory_bytes() / 1e6, median(field_ms));
+  return true;
+}
 
-  // Queries at random points in the flight region.
+// Field and clearance queries at random points in the flight region (cache-cold), along a
+// path 0.03 m apart (as a plan's knots and midpoints query it), and on a turned grid.
+void time_field_queries(const config::Scenario& scenario, int repeats) {
   std::mt19937 random(1);
   std::uniform_real_distribution<double> ux(0.0, 120.0), uy(-15.0, 15.0), uz(0.5, 18.0);
-  const int queries = 1 << 20;
-  // Random points (cache-cold), then points along a path, 0.1 m apart (as the knots and
-  // midpoints of a plan query the field).
   std::vector<Vector3> points(4096), path_points(4096);
   for (auto& p : points)
     p = Vector3(ux(random), uy(random), uz(random));
@@ -72,31 +79,25 @@ int main(int argc, char** argv) {
     path_points[i] = Vector3(x, 3.0 * std::sin(0.05 * x), 4.0 + std::cos(0.1 * x));
   }
   const planner::SignedDistanceField& field = *scenario.field;
-  const std::vector<Vector3>* sample = &points;
-  auto time_queries = [&](auto query) {
-    std::vector<double> ns;
-    double sink = 0.0;
-    for (int r = 0; r < repeats; ++r) {
-      const auto start = Clock::now();
-      for (int i = 0; i < queries; ++i)
-        sink += query((*sample)[i & 4095]);
-      ns.push_back(1e6 * ms_since(start) / queries);
-    }
-    if (sink == 12345.678) std::printf(" ");
-    return median(ns);
+  auto with_gradient = [&](const planner::SignedDistanceField& f) {
+    return [&f](const Vector3& p) {
+      Vector3 gradient;
+      return f.distance(p, &gradient) + gradient.x();
+    };
   };
-  const double value_ns = time_queries([&](const Vector3& p) { return field.distance(p); });
-  const double gradient_ns = time_queries([&](const Vector3& p) {
-    Vector3 gradient;
-    return field.distance(p, &gradient) + gradient.x();
-  });
-  const double hessian_ns = time_queries([&](const Vector3& p) {
-    Vector3 gradient;
-    Matrix3 hessian;
-    return field.distance(p, &gradient, &hessian) + hessian(0, 1);
-  });
+  auto with_hessian = [&](const planner::SignedDistanceField& f) {
+    return [&f](const Vector3& p) {
+      Vector3 gradient;
+      Matrix3 hessian;
+      return f.distance(p, &gradient, &hessian) + hessian(0, 1);
+    };
+  };
+  const double value_ns =
+      time_queries(points, repeats, [&](const Vector3& p) { return field.distance(p); });
+  const double gradient_ns = time_queries(points, repeats, with_gradient(field));
+  const double hessian_ns = time_queries(points, repeats, with_hessian(field));
   const BodySphere& sphere = scenario.problem.vehicle.body.spheres[0];
-  const double constraint_ns = time_queries([&](const Vector3& p) {
+  const double constraint_ns = time_queries(points, repeats, [&](const Vector3& p) {
     planner::ClearanceDerivatives d;
     planner::knot_clearance(field, Matrix3::Identity(), p, sphere.center, sphere.radius, 0.5, false,
                             d);
@@ -114,17 +115,8 @@ int main(int argc, char** argv) {
   std::vector<Vector3> turned_points(points.size());  // the same places in the turned grid
   for (std::size_t i = 0; i < points.size(); ++i)
     turned_points[i] = turned.to_world(points[i]);
-  sample = &turned_points;
-  const double turned_hessian_ns = time_queries([&](const Vector3& p) {
-    Vector3 gradient;
-    Matrix3 hessian;
-    return turned_field.distance(p, &gradient, &hessian) + hessian(0, 1);
-  });
-  sample = &path_points;
-  const double path_gradient_ns = time_queries([&](const Vector3& p) {
-    Vector3 gradient;
-    return field.distance(p, &gradient) + gradient.x();
-  });
+  const double turned_hessian_ns = time_queries(turned_points, repeats, with_hessian(turned_field));
+  const double path_gradient_ns = time_queries(path_points, repeats, with_gradient(field));
   std::printf(
       "| field query: value (random points) | %.1f ns |\n| field query: value + gradient (random "
       "points) | %.1f ns |\n",
@@ -140,9 +132,11 @@ int main(int argc, char** argv) {
   std::printf(
       "| knot clearance constraint per body sphere (value + gradient, random points) | %.1f ns |\n",
       constraint_ns);
+}
 
-  // The canyon solve: cold, coarse-to-fine, and the exact check.
-  planner::ProblemDefinition P = scenario.problem;
+// The canyon solve: cold, coarse-to-fine, and the exact check.
+void time_solves(const config::Scenario& scenario, int repeats) {
+  const planner::ProblemDefinition& P = scenario.problem;
   std::vector<double> cold_ms, c2f_ms, check_ms;
   int cold_iterations = 0, c2f_iterations = 0;
   planner::Trajectory x(P.N);
@@ -170,5 +164,22 @@ int main(int argc, char** argv) {
   std::printf("| canyon coarse-to-fine solve (%d iterations over levels) | %.1f ms |\n",
               c2f_iterations, median(c2f_ms));
   std::printf("| exact libccd check of the plan | %.1f ms |\n", median(check_ms));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path = "config/scenarios/canyon.yaml";
+  int repeats = 5;
+  process::CommandLine command_line(
+      "dmoc-bench-terrain",
+      "Map build, distance field, clearance queries and the exact check: medians.");
+  command_line.positional("scenario", path, "scenario YAML with a terrain map", false);
+  command_line.option("--repeats", repeats, "builds per figure", 1);
+  if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  config::Scenario scenario;
+  if (!time_builds(path, repeats, scenario)) return 2;
+  time_field_queries(scenario, repeats);
+  time_solves(scenario, repeats);
   return 0;
 }
