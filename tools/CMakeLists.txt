@@ -12,6 +12,7 @@ add_subdirectory(terrain)
 add_subdirectory(config)
 add_subdirectory(messages)
 add_subdirectory(sim)
+add_subdirectory(flight)
 add_subdirectory(daemon)
 add_subdirectory(fuzz)
 if(DMOC_BUILD_BENCHMARKS)
@@ -39,7 +40,8 @@ endif()
 # dmoc-send-goal: publishes one goal_t (the demo and tests use it; tools/scripts/goal_client.py is
 # the Python equivalent for users with PyPI's lcm).
 dmoc_tool(dmoc-send-goal send_goal.cpp dmoc_messages)
-dmoc_tool(dmoc-flight-report flight_report.cpp dmoc_messages dmoc_config nlohmann_json::nlohmann_json)
+dmoc_tool(dmoc-flight-report flight_report.cpp dmoc_messages dmoc_config dmoc_flight
+          nlohmann_json::nlohmann_json)
 dmoc_tool(dmoc-mission mission.cpp dmoc_messages)
 dmoc_tool(dmoc-log-check log_check.cpp dmoc_messages dmoc_config)
 if(DMOC_ONLY_TESTED_TOOLS)

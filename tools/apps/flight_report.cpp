@@ -1,6 +1,7 @@
 // dmoc-flight-report: reads an LCM log of a flight (states, plans, planner status) and
 // writes summary.json: arrival, tracking error against the plan in force, the exact
-// clearance of the flown path against the scenario's map, and replan latencies.
+// clearance of the flown path against the scenario's map, replan latencies, and the first
+// goal's end-game against its full plan (dmoc/flight/end_game.hpp).
 #include <octomap/OcTree.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "dmoc/config/scenario_config.hpp"
+#include "dmoc/flight/end_game.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/json.hpp"
@@ -253,6 +255,40 @@ double flown_clearance(const FlightLog& flight, const config::Scenario& scenario
   return clearance;
 }
 
+// The first goal's end-game: the states from its full plan's start until the next goal (or
+// the log's end) against that plan, the goal at the plan's end. Times from the plan's start.
+flight::EndGame first_goal_end_game(const FlightLog& f) {
+  const plan_t& plan = f.goal_plan;
+  if (plan.n < 1) return {};
+  const std::int64_t t0 = plan.start_utime;
+  std::vector<flight::TimedPose> planned, flown;
+  for (int k = 0; k < plan.n; ++k) {
+    const plan_knot_t& knot = plan.knots[k];
+    planned.push_back({knot.t, Vector3(knot.p[0], knot.p[1], knot.p[2]),
+                       so3::heading(messages::rotation(knot.q))});
+  }
+  const bool later_goal = f.last_goal_utime > f.goal_utime;
+  for (const vehicle_state_t& s : f.states) {
+    if (s.utime < t0) continue;
+    if (later_goal && s.utime >= f.last_goal_utime) break;
+    flown.push_back({1e-6 * static_cast<double>(s.utime - t0), Vector3(s.p[0], s.p[1], s.p[2]),
+                     so3::heading(messages::rotation(s.q))});
+  }
+  return flight::end_game(planned, flown, planned.back().p);
+}
+
+nlohmann::json end_game_json(const flight::EndGame& e) {
+  return {{"arrived", e.arrived},
+          {"settled", e.settled},
+          {"planned_arrival_s", e.planned_arrival},
+          {"arrival_delay_s", e.arrival_delay},
+          {"settle_delay_s", e.settle_delay},
+          {"max_distance_at_equal_times_m", e.max_distance_at_equal_times},
+          {"max_distance_in_space_m", e.max_distance_in_space},
+          {"max_sink_m", e.max_sink},
+          {"max_heading_deviation_deg", e.max_heading_deviation * 180.0 / M_PI}};
+}
+
 nlohmann::json summary_json(const FlightLog& f, double arrival, double min_clearance,
                             double holding) {
   auto quantiles = [](const std::vector<double>& v) {
@@ -289,6 +325,7 @@ nlohmann::json summary_json(const FlightLog& f, double arrival, double min_clear
        {{"seconds", 1e-6 * static_cast<double>(f.gap_to - f.gap_from)},
         {"from_utime", f.gap_from},
         {"to_utime", f.gap_to}}}};
+  summary["end_game"] = end_game_json(first_goal_end_game(f));
   if (!f.allocations.empty())
     summary["allocations_per_replan"] =
         *std::max_element(f.allocations.begin(), f.allocations.end());

@@ -15,7 +15,10 @@ import sys
 
 COLUMNS = ("| run | mission | arrived | tracking error max (m) | reference jump max (m) | "
            "exact min clearance (m) | replan p50 / p99 / max (ms) | fallbacks | "
-           "vehicle holding (s) |")
+           "vehicle holding (s) | end-game: arrival / settle delay (s), from plan (m), "
+           "sink (m), heading off (deg) |")
+END_GAME = ("arrival_delay_s", "settle_delay_s", "max_distance_at_equal_times_m", "max_sink_m",
+            "max_heading_deviation_deg")
 
 
 def read_run(directory, run):
@@ -37,6 +40,7 @@ def read_run(directory, run):
         "min_clearance_m": flight.get("min_clearance"),
         "replan_ms": {key: replan.get(key) for key in ("p50", "p99", "max")},
         "fallbacks": flight.get("fallback_plans"),
+        "end_game": {key: (flight.get("end_game") or {}).get(key) for key in END_GAME},
     })
     return record, flight
 
@@ -51,12 +55,13 @@ def text(value):
 
 def table_row(record, flight):
     if flight is None:
-        return f"| {record['run']} | {record['mission']} | no summary | | | | | | |"
+        return f"| {record['run']} | {record['mission']} | no summary | | | | | | | |"
     r = record["replan_ms"]
+    e = record["end_game"]
     cells = (record["run"], record["mission"], record["arrived"], record["tracking_error_max_m"],
              record["reference_jump_max_m"], record["min_clearance_m"],
              f"{text(r['p50'])} / {text(r['p99'])} / {text(r['max'])}", record["fallbacks"],
-             record["holding_s"])
+             record["holding_s"], " / ".join(text(e[key]) for key in END_GAME))
     return "| " + " | ".join(text(c) if not isinstance(c, str) else c for c in cells) + " |"
 
 
@@ -99,7 +104,7 @@ def main():
         "flights": flights,
     }
     (args.directory / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    table = "\n".join([COLUMNS, "|---|---|---|---|---|---|---|---|---|"] + rows) + "\n"
+    table = "\n".join([COLUMNS, "|---|---|---|---|---|---|---|---|---|---|"] + rows) + "\n"
     (args.directory / "table.md").write_text(table)
     sys.stdout.write(table)
     print(f"tools/scripts/stress: {summary['arrived']} of {args.runs} arrived, {summary['missions_done']} "
