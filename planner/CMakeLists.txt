@@ -23,6 +23,7 @@ add_library(dmoc_planner
   src/transcription/nlp_collocation.cpp
   src/transcription/nlp_cost.cpp
   src/transcription/nlp_envelope.cpp
+  src/transcription/nlp_reference.cpp
   src/transcription/nlp_hermite_simpson.cpp
   src/transcription/nlp_inequalities.cpp
   src/solver/kkt.cpp

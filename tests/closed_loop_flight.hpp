@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dmoc/diagnostics/allocation_counter.hpp"
+#include "dmoc/flight/end_game.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/horizon/receding_horizon.hpp"
 #include "dmoc/planner/problem/trajectory_sampling.hpp"
@@ -25,12 +26,20 @@ struct Flight {
   int replans = 0, new_plans = 0, fallbacks = 0, rejected = 0, prepared = 0;
   long replan_allocations = 0;  // replans and preparations after the first 3
   double final_error = 0.0, max_tracking_error = 0.0;
-  double min_plan_clearance = 1e9;       // distance field, knots of every new plan
-  double min_flown_plan_check = 1e9;     // exact check of every plan flown
-  double min_flown_clearance = 1e9;      // exact, along the flown path (10 ms)
-  double worst_dynamics_residual = 0.0;  // of every new plan, (10), (16), (17)
-  std::vector<int> iterations;           // of every new window plan
-  int full_plan_iterations = 0;          // of the first full plan, cold (coarse-to-fine totals)
+  double min_plan_clearance = 1e9;         // distance field, knots of every new plan
+  double min_flown_plan_check = 1e9;       // exact check of every plan flown
+  double min_flown_clearance = 1e9;        // exact, along the flown path (10 ms)
+  double worst_dynamics_residual = 0.0;    // of every new plan, (10), (16), (17)
+  std::vector<int> iterations;             // of every new window plan
+  int full_plan_iterations = 0;            // of the first full plan, cold (coarse-to-fine totals)
+  std::vector<flight::EndGame> end_games;  // each goal's, against its first full plan
+};
+
+// A goal given during the flight, at time `at` (s).
+struct LaterGoal {
+  Vector3 p = Vector3::Zero();
+  double yaw = 0.0;
+  double at = 0.0;
 };
 
 struct FlightSetup {
@@ -38,6 +47,8 @@ struct FlightSetup {
   RecedingHorizonOptions options;
   ContinuousState initial;
   Vector3 goal = Vector3(10, 5, 2);
+  double goal_yaw = 0.0;
+  std::vector<LaterGoal> later_goals;
   double seconds = 6.0;
   std::function<double(const Trajectory&)> min_clearance;  // optional, per new plan
   const octomap::OcTree* map = nullptr;  // optional: every plan is checked exactly (d_s)
@@ -52,6 +63,31 @@ inline FlightSetup scenario_a_setup(double seconds, WindowMode mode) {
   setup.options.window_mode = mode;
   setup.seconds = seconds;
   return setup;
+}
+
+// The full plan as timed poses (the flight's time), for the end-game.
+inline std::vector<flight::TimedPose> full_plan_poses(const RecedingHorizonPlanner& planner) {
+  std::vector<flight::TimedPose> poses;
+  const Trajectory& full = planner.full_plan();
+  for (int k = 0; k <= full.N; ++k)
+    poses.push_back(
+        {planner.full_plan_start() + k * full.h, full.knots[k].p, so3::heading(full.knots[k].R)});
+  return poses;
+}
+
+// Each goal's end-game: the poses flown from its plan's start to the next goal's.
+inline std::vector<flight::EndGame> end_games(
+    const std::vector<std::vector<flight::TimedPose>>& plans, const std::vector<double>& starts,
+    const std::vector<flight::TimedPose>& flown) {
+  std::vector<flight::EndGame> games;
+  for (std::size_t g = 0; g < plans.size(); ++g) {
+    const double end = g + 1 < starts.size() ? starts[g + 1] : 1e300;
+    std::vector<flight::TimedPose> leg;
+    for (const flight::TimedPose& pose : flown)
+      if (pose.t >= starts[g] && pose.t < end) leg.push_back(pose);
+    games.push_back(flight::end_game(plans[g], leg, plans[g].back().p));
+  }
+  return games;
 }
 
 inline double dynamics_residual(const TrajectoryNlp& nlp, const Trajectory& x,
@@ -92,9 +128,13 @@ inline Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
                                  simulator.mode() == vehicle_state_t::MODE_TRACKING);
   };
   report_applied();
-  const ReplanResult first = planner.set_goal(setup.goal, 0.0, simulator.state(), now());
+  const ReplanResult first = planner.set_goal(setup.goal, setup.goal_yaw, simulator.state(), now());
   EXPECT_EQ(first.source, PlanSource::new_plan);
   publish(first, plan);
+  std::vector<std::vector<flight::TimedPose>> goal_plans{full_plan_poses(planner)};
+  std::vector<double> goal_starts{planner.full_plan_start()};
+  std::vector<flight::TimedPose> flown;
+  std::size_t next_goal = 0;
   double last_start = first.start_time;
   Flight f;
   f.full_plan_iterations = first.summary.iterations;
@@ -103,12 +143,24 @@ inline Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
   for (int i = 1; i <= total; ++i) {
     EXPECT_TRUE(simulator.step());
     const ContinuousState& state = simulator.state();
+    if (i % 10 == 0) flown.push_back({now(), state.p, so3::heading(state.R)});
     if (setup.map && i % 10 == 0) {
       f.min_flown_clearance = std::min(f.min_flown_clearance,
                                        hull_clearance(*setup.map, body, state.R, state.p, check));
     }
     if (i % steps_per_replan != 0) continue;
     const double t = now();
+    if (next_goal < setup.later_goals.size() && t >= setup.later_goals[next_goal].at) {
+      const LaterGoal& later = setup.later_goals[next_goal++];
+      report_applied();
+      const ReplanResult r = planner.set_goal(later.p, later.yaw, state, t);
+      EXPECT_EQ(r.source, PlanSource::new_plan);
+      publish(r, plan);
+      goal_plans.push_back(full_plan_poses(planner));
+      goal_starts.push_back(planner.full_plan_start());
+      planner.prepare(t + 0.05);
+      continue;
+    }
     const long before = dmoc::diagnostics::allocation_count();
     report_applied();
     ReplanResult r = planner.replan(state, t);
@@ -150,7 +202,9 @@ inline Flight fly(const sim::SimulatorOptions& sim_options, FlightSetup setup) {
     f.max_tracking_error = std::max(f.max_tracking_error, (state.p - expected.p).norm());
   }
   (void)last_start;
-  f.final_error = (simulator.state().p - setup.goal).norm();
+  const Vector3 last_goal = setup.later_goals.empty() ? setup.goal : setup.later_goals.back().p;
+  f.final_error = (simulator.state().p - last_goal).norm();
+  f.end_games = end_games(goal_plans, goal_starts, flown);
   return f;
 }
 

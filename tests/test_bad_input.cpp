@@ -298,7 +298,8 @@ TEST_F(BadInput, AStateFarFromThePlanReplansFromTheFullPlan) {
   for (const std::string& w : warnings_)
     far = far || w.find("far from the plan") != std::string::npos;
   EXPECT_TRUE(far);
-  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK);
+  EXPECT_EQ(plans_.back().status, plan_t::STATUS_OK)
+      << reinterpret_cast<const char*>(statuses_.back().text);
   // The new plan starts at the measured (pushed) state.
   EXPECT_NEAR(plans_.back().knots[0].p[2], pushed.p.z(), 0.05);
 }

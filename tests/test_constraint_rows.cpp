@@ -62,7 +62,8 @@ TEST(ConstraintRows, BlocksTileTheRowsAndEachBlockIsWhereTheNlpWritesIt) {
   // Counted independently: start 12, dynamics 3 + 9 (N - 1), end 9 + yaw 1, held 5.
   EXPECT_EQ(nlp.equality_count(), 12 + 3 + 9 * (N - 1) + 10 + 5);
   const int body = 2, per_knot = 3 + 1 + 1 + body + 1 + 4, per_segment = 1 + body;
-  EXPECT_EQ(nlp.inequality_count(), (N + 1) * per_knot + N * per_segment);
+  // ... and the terminal heading (with the yaw row) once at the end.
+  EXPECT_EQ(nlp.inequality_count(), (N + 1) * per_knot + N * per_segment + 1);
   EXPECT_EQ(rows.initial_rows(), 12);
   // The blocks tile both row ranges in order, with every family present at every knot
   // or segment it belongs to.

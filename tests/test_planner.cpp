@@ -172,6 +172,16 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   P.boundary.velocity_initial = Vector3(1.0, -0.5, 0.3);
   P.boundary.Omega_final = Vector3(-0.1, 0.4, 0.2);
   P.boundary.velocity_final = Vector3(0.6, 0.2, -0.4);
+  // A path reference off the guess: positions and headings (PathReference).
+  std::vector<Vector3> reference_p(P.N + 1);
+  std::vector<double> reference_yaw(P.N + 1);
+  std::uniform_real_distribution<double> spread(-1.0, 1.0);
+  for (int k = 0; k <= P.N; ++k) {
+    reference_p[k] =
+        Vector3(10.0 * k / P.N, 5.0 * k / P.N, 2.0) + Vector3::Constant(spread(random));
+    reference_yaw[k] = 2.0 * spread(random);
+  }
+  P.reference = {reference_p.data(), reference_yaw.data(), 0.9, 1.7};
   TrajectoryNlp nlp(P);
   const Trajectory x = disturbed_guess(nlp, random);
   const int n = nlp.variable_count(), m = nlp.equality_count() + nlp.inequality_count();

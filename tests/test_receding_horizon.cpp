@@ -206,7 +206,9 @@ TEST(RecedingHorizon, AFullPlanAboveTheDefectToleranceIsRefinedAtTwiceN) {
   EXPECT_GT(refined.summary.iterations, plain.summary.iterations);  // the totals
   for (int i = 1; i <= 10; ++i) {
     const ReplanResult window = planner.replan(state, 0.05 * i);
-    EXPECT_EQ(window.source, PlanSource::new_plan) << i << ": " << window.reason;
+    EXPECT_EQ(window.source, PlanSource::new_plan)
+        << i << ": " << window.reason << " miss " << window.terminal_miss << " it "
+        << window.summary.iterations << " " << to_string(window.summary.status);
     EXPECT_LT(window.dynamics_residual, 1e-6);
   }
 }

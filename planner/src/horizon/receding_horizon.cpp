@@ -44,6 +44,10 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
   window_options.elastic_penalty = options_.elastic_penalty;
   window_options.elastic_quadratic = options_.elastic_quadratic;
   window_problem_ = window_structure(base, options_);
+  reference_.assign(static_cast<std::size_t>(options_.horizon_N) + 1, base.boundary.p_initial);
+  reference_yaw_.assign(reference_.size(), 0.0);
+  window_problem_.reference = {reference_.data(), reference_yaw_.data(), options_.track_weight,
+                               options_.track_heading_weight};
   window_solver_ = std::make_unique<InteriorPointSolver>(window_problem_, window_options);
   window_good_.resize(window_solver_->nlp().variable_count(),
                       window_solver_->nlp().equality_count(),
@@ -234,8 +238,10 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   }
   const bool scratch = recovery == Recovery::from_full_plan || origin_ == PlanOrigin::hover;
   // A tracking vehicle close to its plan is replanned from the plan (the observation
-  // above is of the measured state).
-  const ContinuousState start = scratch ? state : replan_start(state, t);
+  // above is of the measured state); its windows follow the full plan.
+  ContinuousState planned;
+  following_ = !scratch && plan_state(state, t, 0.0, planned);
+  const ContinuousState start = following_ ? planned : state;
   // Real-time steps continue a window solution. The first window after a full plan (another
   // resolution) and recovery from scratch are solved to convergence (bounded by the
   // deadline): one step from there is not a plan worth flying.
@@ -247,11 +253,6 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   // Recovering, the SQP iterate of the failed steps is not trusted: the plan flown is.
   if (recovery == Recovery::converged) has_iterate_ = false;
   return replan_converged(start, t, scratch, recovery != Recovery::none);
-}
-
-ContinuousState RecedingHorizonPlanner::replan_start(const ContinuousState& state, double t) const {
-  ContinuousState planned;
-  return plan_state(state, t, 0.0, planned) ? planned : state;
 }
 
 bool RecedingHorizonPlanner::plan_state(const ContinuousState& state, double t, double ahead,
@@ -280,7 +281,7 @@ ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& sta
   ReplanResult result;
   const double start = t + options_.latency;
   Status status = Status::ok;
-  const double mu = build_window(start, scratch, &state, t, status);
+  const double mu = build_window(start, scratch, &state, t, status, following_ && !recovering);
   if (status != Status::ok) {
     result.reason = "window problem has the wrong structure";
     hover_plan(state, t, result);
@@ -313,7 +314,8 @@ SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
   }
   const double start = t_next + options_.latency;
   Status status = Status::ok;
-  build_window(start, false, nullptr, t_next, status);
+  build_window(start, false, nullptr, t_next, status, following_);
+  prepared_following_ = following_;
   preparation_failure_ = "the window could not be built";
   if (status != Status::ok) return SolveSummary{};
   const SolveSummary summary = window_solver_->prepare(candidate_, options_.real_time_mu);
@@ -329,7 +331,8 @@ ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& sta
   ReplanResult result;
   const double wanted = t + options_.latency;
   result.prepared = prepared_ && prepared_start_ >= t &&
-                    std::abs(prepared_start_ - wanted) <= options_.prepared_time_tolerance;
+                    std::abs(prepared_start_ - wanted) <= options_.prepared_time_tolerance &&
+                    prepared_following_ == following_;
   if (!result.prepared) prepare(t);  // late or unprepared: the preparation joins this replan
   if (!prepared_) {
     result.reason = preparation_failure_;  // why the preparation failed
@@ -340,6 +343,10 @@ ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& sta
   prepared_ = false;
   BoundaryConditions measured;
   boundary_from_state(state, start - t, measured);
+  // The reference leads back from the measured state (the NLP reads reference_ in place).
+  window_problem_.boundary.p_initial = measured.p_initial;
+  window_problem_.boundary.R_initial = measured.R_initial;
+  window_reference(start, window_problem_, following_);
   result.summary = window_solver_->feedback(measured, candidate_);
   if (!usable(result.summary, AcceptancePolicy::real_time)) {
     result.reason = to_string(result.summary.status);

@@ -32,6 +32,44 @@ void RecedingHorizonPlanner::window_terminal(double start, ProblemDefinition& pr
   }
 }
 
+void RecedingHorizonPlanner::window_reference(double start, ProblemDefinition& problem,
+                                              bool track) {
+  // The full plan at the window's knots (past its end, the window's terminal pose), offset
+  // to start where the window starts, the offset fading out (to none at the window's end)
+  // with time constant tau = max(track_return_time, sqrt(|offset| / track_return_acceleration)):
+  // a vehicle off the plan is led back to it, the farther the gentler, not pulled at once.
+  const int N = problem.N;
+  const double h = problem.duration / N;
+  Vector3 offset = Vector3::Zero();
+  double turn = 0.0, tau = options_.track_return_time;
+  for (int j = 0; j <= N; ++j) {
+    const double along = start + j * h - full_start_;
+    if (along < full_.duration()) {
+      const Knot knot = sample(full_, along);
+      reference_[j] = knot.p;
+      reference_yaw_[j] = so3::heading(knot.R);
+    } else {
+      reference_[j] = problem.boundary.p_final;
+      reference_yaw_[j] = problem.boundary.yaw_final;
+    }
+    if (j == 0) {
+      offset = problem.boundary.p_initial - reference_[0];
+      turn = std::remainder(so3::heading(problem.boundary.R_initial) - reference_yaw_[0], 2 * M_PI);
+      if (offset.allFinite())
+        tau = std::max(tau, std::sqrt(offset.norm() / options_.track_return_acceleration));
+    }
+    const double fade =
+        tau > 0.0 ? std::exp(-j * h / tau) * (1.0 - static_cast<double>(j) / N) : 0.0;
+    reference_[j] += fade * offset;
+    reference_yaw_[j] += fade * turn;
+  }
+  // Recovering (from the full plan or after failed steps), windows only meet the full plan
+  // at their end: the way back is theirs to choose.
+  problem.reference = {reference_.data(), reference_yaw_.data(),
+                       track ? options_.track_weight : 0.0,
+                       track ? options_.track_heading_weight : 0.0};
+}
+
 const Trajectory& RecedingHorizonPlanner::warm_reference(bool scratch) const {
   // The real-time iterate is the SQP's own sequence (what contracts); plan_ is its exact
   // re-integration, flown. They start together at plan_start_.
@@ -48,7 +86,7 @@ void RecedingHorizonPlanner::window_guess(double start, bool scratch, const Vect
   const double shift = std::max(start - reference_start, 0.0);
   const int N = options_.horizon_N;
   candidate_.N = N;
-  candidate_.h = options_.window / N;
+  candidate_.h = window_problem_.duration / N;
   // Past the end of the reference, the guess continues along the full plan, re-anchored
   // at that end (a window's end matches the full plan only in p and yaw):
   // g = g_end * (full(tau_end)^-1 full(tau)), so the last segments keep the full plan's
@@ -96,8 +134,8 @@ void RecedingHorizonPlanner::window_guess(double start, bool scratch, const Vect
 }
 
 double RecedingHorizonPlanner::build_window(double start, bool scratch,
-                                            const ContinuousState* state, double t,
-                                            Status& status) {
+                                            const ContinuousState* state, double t, Status& status,
+                                            bool track) {
   ProblemDefinition& problem = window_problem_;
   problem = window_structure(base_, options_);
   problem.vehicle.external_force = model_force();
@@ -120,6 +158,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   }
   admit_initial_position(problem);
   admit_initial_clearance(problem);
+  window_reference(start, problem, track);
   status = window_solver_->update_problem(problem);
   if (status != Status::ok) return 0.0;
   window_guess(start, scratch, problem.boundary.p_initial);
@@ -133,11 +172,11 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   const double shift = std::max(start - (scratch ? full_start_ : plan_start_), 0.0);
   const PlanOrigin reference_origin = scratch ? PlanOrigin::full : origin_;
   if (reference_origin == PlanOrigin::window) {
-    resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, options_.window,
+    resample_multipliers(window_solver_->nlp(), window_good_, reference, shift, problem.duration,
                          window_solver_->nlp(), window_solver_->multipliers());
   } else {
     const InteriorPointSolver& full = full_solver_->plan_solver();
-    resample_multipliers(full.nlp(), full.multipliers(), reference, shift, options_.window,
+    resample_multipliers(full.nlp(), full.multipliers(), reference, shift, problem.duration,
                          window_solver_->nlp(), window_solver_->multipliers());
   }
   // From the full plan (another resolution: close to, not on, the window's solution) the

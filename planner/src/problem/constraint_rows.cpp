@@ -76,7 +76,8 @@ const char* to_string(RowFamily family) {
                                                   "corridor",
                                                   "rate",
                                                   "speed",
-                                                  "midpoint_terrain"};
+                                                  "midpoint_terrain",
+                                                  "terminal_heading"};
   return names[index_of(family)];
 }
 
@@ -102,7 +103,10 @@ RowSignature row_signature(const ProblemDefinition& P) {
   set(RowFamily::final_position, 3);
   set(final_velocity, 6);
   if (bc.terminal_rotation == TerminalRotation::full) set(RowFamily::terminal_rotation, 3);
-  if (bc.terminal_rotation == TerminalRotation::yaw_only) set(RowFamily::terminal_yaw, 1);
+  if (bc.terminal_rotation == TerminalRotation::yaw_only) {
+    set(RowFamily::terminal_yaw, 1);
+    set(RowFamily::terminal_heading, 1);
+  }
   if (bc.fix_initial_controls) set(RowFamily::held_controls, 4);
   if (P.hold_duration) set(RowFamily::held_duration, 1);
   set(RowFamily::spheres, P.sphere_count);
@@ -152,6 +156,7 @@ ConstraintRows::ConstraintRows(const RowSignature& signature) : signature_(signa
   for (int k = 0; k < N; ++k)
     for (RowFamily family : kPerSegment)
       append(family, k);
+  append(RowFamily::terminal_heading, 0);
 }
 
 int ConstraintRows::row(RowFamily family, int index) const {

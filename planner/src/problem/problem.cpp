@@ -21,7 +21,13 @@ bool is_valid(const ProblemDefinition& P) {
                 std::isfinite(P.speed_max) && std::isfinite(P.tilt_max) &&
                 std::isfinite(P.envelope.Omega_max) && std::isfinite(P.envelope.speed_max) &&
                 std::isfinite(P.envelope.tilt_max) && P.envelope.tilt_max < M_PI &&
-                std::isfinite(P.envelope.weight) && P.envelope.weight >= 0.0;
+                std::isfinite(P.envelope.weight) && P.envelope.weight >= 0.0 &&
+                std::isfinite(P.reference.weight) && P.reference.weight >= 0.0 &&
+                std::isfinite(P.reference.heading_weight) && P.reference.heading_weight >= 0.0;
+  for (int k = 0; k <= P.N; ++k) {
+    if (P.reference.enabled()) finite = finite && P.reference.p[k].allFinite();
+    if (P.reference.heading_enabled()) finite = finite && std::isfinite(P.reference.yaw[k]);
+  }
   for (int j = 0; j < P.sphere_count; ++j) {
     finite = finite && P.spheres[j].center.allFinite() && std::isfinite(P.spheres[j].radius);
   }

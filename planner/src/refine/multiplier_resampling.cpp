@@ -88,7 +88,9 @@ struct Resampling {
     const int from_inequality = from_nlp.equality_count(), to_inequality = to_nlp.equality_count();
     for (const RowBlock& block : b().inequalities()) {
       const int j = block.index;
-      const int k = site(block.family) == RowSite::knot
+      const RowSite where = site(block.family);
+      const int k = where == RowSite::end ? 0
+                    : where == RowSite::knot
                         ? nearest_segment(t_start + j * h_new, h, 0, N)
                         : nearest_segment(t_start + (j + 0.5) * h_new - 0.5 * h, h, 0, N - 1);
       const int source = same_size(block.family) ? a().row(block.family, k) : -1;

@@ -1,7 +1,8 @@
 // The real-time iteration (Diehl, Bock, Schloeder 2005) on the interior-point machinery:
 // the preparation phase linearizes at the shifted previous solution and factorizes the
 // KKT matrix; the feedback phase puts the measured initial state into the initial rows
-// (the initial value embedding: only the right-hand side changes) and solves the step's
+// (the initial value embedding: only the right-hand side changes, with the cost gradient
+// where a path reference follows the measured state) and solves the step's
 // QP (Hessian and Jacobian fixed) by interior-point iterations, the first on the prepared
 // factor; one SQP step is then taken in full.
 #include <algorithm>
@@ -96,6 +97,13 @@ SolveSummary InteriorPointSolver::feedback(const BoundaryConditions& measured, T
   }
   prepared_ = false;  // one SQP step per preparation
   nlp_.set_initial_state(measured);
+  // The cost's gradient at the linearization point again: a path reference that starts at
+  // the measured state (PathReference) moves with it. The prepared Hessian is kept.
+  nlp_.cost_gradient(linearization_, dx_);
+  for (int i = 0; i < n_; ++i) {
+    dual_residual_[i] += dx_[i] - gradient_[i];
+    gradient_[i] = dx_[i];
+  }
   const Status evaluated = nlp_.evaluate_initial_rows(linearization_, c_);
   if (evaluated != Status::ok) {
     summary.status = SolveStatus::numerical_failure;

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
 #include <limits>
 
 #include "dmoc/core/discrete_hessians.hpp"
@@ -51,9 +53,14 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem)
 
 Status TrajectoryNlp::update(const ProblemDefinition& problem) {
   // The rows, and the cost terms that add Hessian entries.
+  const FlightEnvelope &e = problem.envelope, &f = problem_.envelope;
   if (row_signature(problem) != rows_.signature() ||
       (problem.weights.w_du > 0.0) != (problem_.weights.w_du > 0.0) ||
-      (problem.weights.w_sideslip > 0.0) != (problem_.weights.w_sideslip > 0.0)) {
+      (problem.weights.w_sideslip > 0.0) != (problem_.weights.w_sideslip > 0.0) ||
+      (e.Omega_max > 0.0) != (f.Omega_max > 0.0) || (e.speed_max > 0.0) != (f.speed_max > 0.0) ||
+      (e.tilt_max > 0.0) != (f.tilt_max > 0.0) ||
+      problem.reference.enabled() != problem_.reference.enabled() ||
+      problem.reference.heading_enabled() != problem_.reference.heading_enabled()) {
     return Status::invalid_size;
   }
   problem_ = problem;
@@ -499,6 +506,15 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
     if (t >= T - ramp) return length - 0.5 * a * (T - t) * (T - t);
     return 0.5 * a * ramp * ramp + cruise * (t - ramp);
   };
+  // The attitude: R_initial, turned along the way to the goal's heading (or rotation).
+  const BoundaryConditions& b = P.boundary;
+  Matrix3 R_end = b.R_initial;
+  if (b.terminal_rotation == TerminalRotation::full) R_end = b.R_final;
+  if (b.terminal_rotation == TerminalRotation::yaw_only) {
+    const double turn = std::remainder(b.yaw_final - so3::heading(b.R_initial), 2.0 * M_PI);
+    R_end = Matrix3(Eigen::AngleAxisd(turn, Vector3::UnitZ())) * b.R_initial;
+  }
+  const bool turning = !R_end.isApprox(b.R_initial, 1e-12) && R_end.allFinite();
   for (int k = 0; k <= N; ++k) {
     double remaining = std::clamp(arc_length(k), 0.0, length);
     Vector3 p = point(points - 1);
@@ -512,7 +528,8 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
       remaining -= segment;
     }
     Knot& knot = x.knots[k];
-    knot.R = P.boundary.R_initial;
+    knot.R =
+        turning ? so3::interpolate(b.R_initial, R_end, static_cast<double>(k) / N) : b.R_initial;
     knot.p = p;
     knot.u = Vector2(P.vehicle.m * P.vehicle.g, 0.0);
     knot.alpha = Vector2::Zero();
@@ -520,7 +537,12 @@ void TrajectoryNlp::initial_guess(Trajectory& x) const {
   }
   // Collocation: the knot velocities of the path, the given ones at the ends.
   x.transcription = P.transcription;
-  if (!x.knot_velocities()) return;
+  if (!x.knot_velocities()) {
+    if (turning)  // the turn's body rates, by the reconstruction (10)
+      for (int k = 0; k < N; ++k)
+        x.Omega[k] = so3::cay_inverse(x.knots[k].R.transpose() * x.knots[k + 1].R) / x.h;
+    return;
+  }
   for (int k = 1; k < N; ++k)
     x.v[k] = (x.knots[k + 1].p - x.knots[k - 1].p) / (2.0 * x.h);
   x.v[0] = P.boundary.velocity_initial;

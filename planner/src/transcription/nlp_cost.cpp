@@ -6,6 +6,7 @@
 //   rates       w_Omega h sum_k |Omega_k|^2
 //   sideslip    w_sideslip h sum_k s_k^2,  s_k = e2 . R_k^T (p_{k+1} - p_k) / h, the body-lateral
 //               velocity of segment k: zero when the nose points along the flight path.
+//   reference   a path to stay near (nlp_reference.cpp)
 //   envelope    the vehicle's limits as a penalty, zero inside them (nlp_envelope.cpp)
 #include <cmath>
 
@@ -19,11 +20,7 @@ namespace {
 
 const Vector3 kE2 = Vector3::UnitY();
 
-double quadrature_weight(int k, int N, Transcription transcription) {
-  if (transcription == Transcription::hermite_simpson)
-    return (k == 0 || k == N) ? 1.0 / 3.0 : k % 2 == 1 ? 4.0 / 3.0 : 2.0 / 3.0;
-  return (k == 0 || k == N) ? 0.5 : 1.0;
-}
+using detail::quadrature_weight;
 
 // f = e2 . R^T d = mu^T cay(delta) e2 (mu = R^T d, d = p_{k+1} - p_k) and its derivatives.
 struct Sideslip {
@@ -54,7 +51,11 @@ double TrajectoryNlp::cost(const Trajectory& x) const {
       x.h * (w.w_u * effort + w.w_Omega * rates) +
       (w.w_alpha * smoothness + w.w_du * control_rate + w.w_sideslip * slip) / x.h +
       w.w_T * N * x.h;
-  return problem_.envelope.any() ? value + detail::envelope_cost(problem_, x) : value;
+  const double shaped =
+      problem_.envelope.any() ? value + detail::envelope_cost(problem_, x) : value;
+  return problem_.reference.enabled() || problem_.reference.heading_enabled()
+             ? shaped + detail::reference_cost(problem_, x)
+             : shaped;
 }
 
 void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradient) const {
@@ -97,6 +98,8 @@ void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradien
       w.w_u * effort + w.w_Omega * rates -
       (w.w_alpha * smoothness + w.w_du * control_rate + w.w_sideslip * slip) / (h * h) + w.w_T * N;
   if (problem_.envelope.any()) detail::add_envelope_gradient(problem_, v, x, gradient);
+  if (problem_.reference.enabled() || problem_.reference.heading_enabled())
+    detail::add_reference_gradient(problem_, v, x, gradient);
 }
 
 void TrajectoryNlp::write_cost_hessian(const Trajectory& x, double sigma, BlockWriter& w) const {
@@ -163,6 +166,8 @@ void TrajectoryNlp::write_cost_hessian(const Trajectory& x, double sigma, BlockW
   }
   w.symmetric(H, H, Eigen::Matrix<double, 1, 1>(h_h));
   if (problem_.envelope.any()) detail::write_envelope_hessian(problem_, v, x, sigma, w);
+  if (problem_.reference.enabled() || problem_.reference.heading_enabled())
+    detail::write_reference_hessian(problem_, v, x, sigma, w);
 }
 
 }  // namespace dmoc::planner

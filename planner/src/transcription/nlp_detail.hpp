@@ -25,6 +25,14 @@ inline Matrix3 gyroscopic_hessian(const Matrix3& I, const Vector3& lambda) {
   return so3::hat(lambda) * I - I * so3::hat(lambda);
 }
 
+// The effort's quadrature weights c_k: the trapezoid's 1/2, 1, ..., 1, 1/2, or Simpson's
+// 1/3, 4/3, 2/3, ..., 4/3, 1/3 for Hermite-Simpson (the quadrature of its dynamics).
+inline double quadrature_weight(int k, int N, Transcription transcription) {
+  if (transcription == Transcription::hermite_simpson)
+    return (k == 0 || k == N) ? 1.0 / 3.0 : k % 2 == 1 ? 4.0 / 3.0 : 2.0 / 3.0;
+  return (k == 0 || k == N) ? 0.5 : 1.0;
+}
+
 // Gradient and Hessian of the floor height a sin(fx x) cos(fy y) + offset.
 struct FloorDerivatives {
   Vector2 gradient;
@@ -48,6 +56,14 @@ void add_envelope_gradient(const ProblemDefinition& P, const VariableLayout& v, 
                            std::span<double> gradient);
 void write_envelope_hessian(const ProblemDefinition& P, const VariableLayout& v,
                             const Trajectory& x, double sigma, BlockWriter& w);
+
+// The path reference's cost terms, gradient (added) and sigma-weighted Hessian
+// (nlp_reference.cpp).
+double reference_cost(const ProblemDefinition& P, const Trajectory& x);
+void add_reference_gradient(const ProblemDefinition& P, const VariableLayout& v,
+                            const Trajectory& x, std::span<double> gradient);
+void write_reference_hessian(const ProblemDefinition& P, const VariableLayout& v,
+                             const Trajectory& x, double sigma, BlockWriter& w);
 
 // The per-knot blocks of the dynamics Hessian at knot `knot` (entry j of a stage's
 // rotation and translation Hessians): (u, alpha) and (delta, u, alpha) squares and their

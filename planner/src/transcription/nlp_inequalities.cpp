@@ -203,6 +203,23 @@ void midpoint_terrain_rows(const RowBlock& b, InequalityPass& e) {
   }
 }
 
+// The nose's part along the goal heading at knot N, d . R_N e1 >= 0, d = (cos, sin, 0) of
+// yaw_final: with the terminal_yaw row, the nose points along the goal heading, not away.
+void terminal_heading_row(const RowBlock& b, InequalityPass& e) {
+  const int N = e.P.N;
+  const double yaw = e.P.boundary.yaw_final;
+  const Vector3 mu = e.x.knots[N].R.transpose() * Vector3(std::cos(yaw), std::sin(yaw), 0.0);
+  const Vector3 e1 = Vector3::UnitX();
+  if (e.pass == Pass::values) {
+    e.g[b.row] = mu.dot(e1);
+  } else if (e.pass == Pass::jacobian) {
+    e.w->block(e.offset + b.row, e.v.delta(N), e1.cross(mu).transpose());
+  } else {
+    e.w->symmetric(e.v.delta(N), e.v.delta(N),
+                   e.multiplier(b.row) * rotated_vector_hessian(mu, e1));
+  }
+}
+
 void walk(const ConstraintRows& rows, InequalityPass& e) {
   for (const RowBlock& b : rows.inequalities()) {
     switch (b.family) {
@@ -232,6 +249,9 @@ void walk(const ConstraintRows& rows, InequalityPass& e) {
         break;
       case RowFamily::midpoint_terrain:
         midpoint_terrain_rows(b, e);
+        break;
+      case RowFamily::terminal_heading:
+        terminal_heading_row(b, e);
         break;
       default:
         break;  // equality families are not in this list

@@ -86,6 +86,17 @@ struct RecedingHorizonTuning {
   double goal_integral_radius = 2.0;
   double goal_integral_speed = 0.3;
   double goal_integral_limit = 0.5;
+  /// Windows of a vehicle that tracks its plans (set_applied_controls) follow the full
+  /// plan, its positions (1/(m^2 s)) and headings (1/s), as a PathReference; recovery
+  /// solves do not. A window that only had to meet the full plan at its end would defer
+  /// what the full plan does early, fly metres behind it and, near the goal, swing its
+  /// nose. 0: windows only meet it at their end.
+  double track_weight = 4000.0;
+  double track_heading_weight = 100.0;
+  /// The reference starts where the vehicle is and returns to the full plan with the time
+  /// constant max(track_return_time (s), sqrt(offset / track_return_acceleration (m/s^2))).
+  double track_return_time = 0.3;
+  double track_return_acceleration = 1.0;
   /// w_Omega of the window problems: damps angular rates that minimum effort leaves free.
   double rate_weight = 1.0;
   /// Constraint tightening of the tilt bound (when the scenario sets one, rad): windows,
@@ -247,7 +258,6 @@ class RecedingHorizonPlanner {
   void boundary_from_state(const ContinuousState& state, double dt, BoundaryConditions& b) const;
   void hover_plan(const ContinuousState& state, double t, ReplanResult& result);
   void observe(const ContinuousState& state, double t);
-  ContinuousState replan_start(const ContinuousState& state, double t) const;
   /// The flown plan's state `ahead` s after t, when the vehicle tracks it and is close to
   /// it at t (plan_start_*_tolerance) and the plan lasts that long.
   bool plan_state(const ContinuousState& state, double t, double ahead,
@@ -259,7 +269,8 @@ class RecedingHorizonPlanner {
   /// multipliers into the window solver; with a state (measured at t) its initial
   /// conditions, otherwise those predicted by the plan. Returns the warm barrier.
   double build_window(double start, bool scratch, const ContinuousState* state, double t,
-                      Status& status);
+                      Status& status, bool track = true);
+  void window_reference(double start, ProblemDefinition& problem, bool track);
   void window_terminal(double start, ProblemDefinition& problem) const;
   void window_guess(double start, bool scratch, const Vector3& p_initial);
   ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch,
@@ -288,7 +299,11 @@ class RecedingHorizonPlanner {
   Trajectory iterate_, next_iterate_;  // real-time SQP iterates (plan_ is iterate_ re-integrated)
   bool has_iterate_ = false;
   ProblemDefinition window_problem_;
-  Multipliers window_good_;  // multipliers of the last window plan flown
+  Multipliers window_good_;            // multipliers of the last window plan flown
+  std::vector<Vector3> reference_;     // the window's reference: the full plan at its knots
+  std::vector<double> reference_yaw_;  // and its headings
+  bool following_ = false;             // the vehicle tracks its plan: windows follow the full plan
+  bool prepared_following_ = false;    // the prepared window's
   bool prepared_ = false;
   /// Why the last preparation failed (static text).
   const char* preparation_failure_ = "real-time preparation failed";

@@ -40,8 +40,11 @@ enum class RowFamily : std::uint8_t {
   rate,                      ///< per segment: Omega_max^2 - |Omega_k|^2: 1
   speed,                     ///< per segment: speed_max^2 h^2 - |p_{k+1} - p_k|^2: 1
   midpoint_terrain,          ///< per segment, one row per body sphere
+  /// With terminal_yaw: the nose's part along the goal heading, >= 0 (the yaw row alone
+  /// holds at psi and at psi + pi, nose first or tail first): 1
+  terminal_heading,
 };
-inline constexpr int kRowFamilyCount = static_cast<int>(RowFamily::midpoint_terrain) + 1;
+inline constexpr int kRowFamilyCount = static_cast<int>(RowFamily::terminal_heading) + 1;
 
 /// Where a family's blocks sit in time: the start (once), each knot, each segment, the
 /// end (once, including the held values).

@@ -118,6 +118,24 @@ struct FlightEnvelope {
   bool any() const { return Omega_max > 0.0 || speed_max > 0.0 || tilt_max > 0.0; }
 };
 
+/// A path to stay near, positions and headings, as the cost terms
+///   weight h sum_k c_k |p_k - p_ref,k|^2 + heading_weight h sum_k c_k s_k^2,
+///   s_k = (-sin psi_k, cos psi_k, 0) . R_k e1, the nose's part across the reference
+///   heading psi_k (zero on it, at any pitch),
+/// c_k the effort's quadrature weights, over knots 0..N. Receding-horizon windows follow
+/// their full plan with it: a window that must only meet the full plan at its end defers
+/// what the full plan does early (it lags it by metres along a fast flight), and, near the
+/// goal where nothing else holds it, swings its nose.
+struct PathReference {
+  const Vector3* p = nullptr;   ///< N + 1 positions (m), not owned; must outlive the solver
+  const double* yaw = nullptr;  ///< N + 1 headings (rad), not owned; null: no heading term
+  double weight = 0.0;          ///< 1/(m^2 s), against the effort's N^2 s; 0: none
+  double heading_weight = 0.0;  ///< 1/s; 0: none
+  /// Present (its Hessian blocks are in the pattern, zero at weight 0).
+  bool enabled() const { return p != nullptr; }
+  bool heading_enabled() const { return yaw != nullptr; }
+};
+
 /// A spherical obstacle: |p_k - center| >= radius at every knot.
 struct SphereObstacle {
   Vector3 center = Vector3::Zero();
@@ -194,6 +212,7 @@ struct ProblemDefinition {
   double speed_max = 0.0;  ///< |p_{k+1} - p_k| / h <= speed_max on every segment (m/s)
   /// The vehicle's own limits, kept by a penalty that is zero inside them.
   FlightEnvelope envelope{};
+  PathReference reference{};
   std::array<SphereObstacle, kMaxSphereObstacles> spheres{};
   int sphere_count = 0;
   AnalyticFloor floor{};
