@@ -47,6 +47,10 @@ bool variant_options(const std::string& name, RecedingHorizonOptions& o, Problem
     o.track_weight = std::atof(name.c_str() + 13);
     return true;
   }
+  if (name.rfind("terminal_tolerance:", 0) == 0) {
+    o.terminal_tolerance = std::atof(name.c_str() + 19);
+    return true;
+  }
   if (name.rfind("return_acceleration:", 0) == 0) {
     o.track_return_acceleration = std::atof(name.c_str() + 20);
     return true;
@@ -202,7 +206,8 @@ int main(int argc, char** argv) {
   command_line.option("--variants", variants,
                       "comma-separated: default, converged, no_disturbance, no_goal_integral, "
                       "no_disturbance_no_integral, no_tracking, no_sideslip, track_weight:W, "
-                      "track_heading_weight:W, a+b (both)");
+                      "track_heading_weight:W, return:S, return_acceleration:A, "
+                      "terminal_tolerance:M, a+b (both)");
   command_line.option("--weathers", weathers, "comma-separated: calm, drag, mass, default");
   command_line.option("--extra-seconds", extra, "flown past the full plan's end (s)", 0.0, 600.0);
   command_line.flag("--trace", trace, "a line per replan on stderr");
