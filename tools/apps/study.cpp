@@ -11,7 +11,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -66,14 +65,6 @@ bool variant_named(const std::string& name, Variant& variant) {
   else
     return false;
   return true;
-}
-
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> parts;
-  std::stringstream stream(text);
-  for (std::string part; std::getline(stream, part, ',');)
-    if (!part.empty()) parts.push_back(part);
-  return parts;
 }
 
 // One continuous problem at every N: the scenario's duration range [N0 h_min, N0 h_max]
@@ -320,12 +311,12 @@ std::string parse_lists(const Options& options, std::vector<Variant>& variants,
                         std::vector<int>& knot_counts) {
   if (options.study != "resolution")
     return "unknown study '" + options.study + "' (known: resolution)";
-  for (const std::string& name : split(options.variants)) {
+  for (const std::string& name : process::split_list(options.variants)) {
     Variant v;
     if (!variant_named(name, v)) return "unknown variant '" + name + "'";
     variants.push_back(v);
   }
-  for (const std::string& text : split(options.N)) {
+  for (const std::string& text : process::split_list(options.N)) {
     char* end = nullptr;
     const long N = std::strtol(text.c_str(), &end, 10);
     if (*end != '\0' || N < 2 || N > config::kMaxScenarioN)
@@ -419,7 +410,7 @@ int main(int argc, char** argv) {
   }
   json out = {
       {"study", "resolution"}, {"reference_N", options.reference_N}, {"scenarios", json::array()}};
-  for (const std::string& path : split(options.scenarios)) {
+  for (const std::string& path : process::split_list(options.scenarios)) {
     config::Scenario scenario;
     const config::LoadResult loaded = config::load_scenario(path, scenario);
     if (!loaded.ok) {

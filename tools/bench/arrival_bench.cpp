@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -43,25 +44,19 @@ bool variant_options(const std::string& name, RecedingHorizonOptions& o, Problem
     P.weights.w_sideslip = 0.0;
     return true;
   }
-  if (name.rfind("track_weight:", 0) == 0) {  // track_weight:VALUE
-    o.track_weight = std::atof(name.c_str() + 13);
-    return true;
-  }
-  if (name.rfind("terminal_tolerance:", 0) == 0) {
-    o.terminal_tolerance = std::atof(name.c_str() + 19);
-    return true;
-  }
-  if (name.rfind("return_acceleration:", 0) == 0) {
-    o.track_return_acceleration = std::atof(name.c_str() + 20);
-    return true;
-  }
-  if (name.rfind("return:", 0) == 0) {
-    o.track_return_time = std::atof(name.c_str() + 7);
-    return true;
-  }
-  if (name.rfind("track_heading_weight:", 0) == 0) {
-    o.track_heading_weight = std::atof(name.c_str() + 21);
-    return true;
+  // NAME:VALUE sets one option.
+  const std::pair<const char*, double*> numbers[] = {
+      {"track_weight:", &o.track_weight},
+      {"track_heading_weight:", &o.track_heading_weight},
+      {"return:", &o.track_return_time},
+      {"return_acceleration:", &o.track_return_acceleration},
+      {"terminal_tolerance:", &o.terminal_tolerance}};
+  for (const auto& [prefix, field] : numbers) {
+    const std::size_t length = std::strlen(prefix);
+    if (name.compare(0, length, prefix) == 0) {
+      *field = std::atof(name.c_str() + length);
+      return true;
+    }
   }
   if (name == "converged") {
     o.window_mode = WindowMode::converged;
@@ -178,19 +173,6 @@ Row fly(const config::Scenario& scenario, const ProblemDefinition& P,
   return row;
 }
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = text.find(',', start);
-    const std::size_t end = comma == std::string::npos ? text.size() : comma;
-    if (end > start) parts.push_back(text.substr(start, end - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return parts;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -224,8 +206,8 @@ int main(int argc, char** argv) {
       "from plan's path (m) | sink (m) | heading off (deg) | tracking max (m) | final error "
       "(m) | clearance (m) | fallbacks |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
       "---:|\n");
-  for (const std::string& v : split(variants)) {
-    for (const std::string& w : split(weathers)) {
+  for (const std::string& v : process::split_list(variants)) {
+    for (const std::string& w : process::split_list(weathers)) {
       RecedingHorizonOptions options;
       sim::SimulatorOptions weather;
       ProblemDefinition P = scenario.problem;

@@ -46,6 +46,8 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
   window_problem_ = window_structure(base, options_);
   reference_.assign(static_cast<std::size_t>(options_.horizon_N) + 1, base.boundary.p_initial);
   reference_yaw_.assign(reference_.size(), 0.0);
+  reference_plan_ = reference_;
+  reference_plan_yaw_ = reference_yaw_;
   window_problem_.reference = {reference_.data(), reference_yaw_.data(), options_.track_weight,
                                options_.track_heading_weight};
   window_solver_ = std::make_unique<InteriorPointSolver>(window_problem_, window_options);
@@ -343,10 +345,14 @@ ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& sta
   prepared_ = false;
   BoundaryConditions measured;
   boundary_from_state(state, start - t, measured);
-  // The reference leads back from the measured state (the NLP reads reference_ in place).
-  window_problem_.boundary.p_initial = measured.p_initial;
+  // The window starts at the measured state: the plan flown is the step's controls
+  // re-integrated from it, and the reference leads in from it (the NLP reads reference_ in
+  // place).
   window_problem_.boundary.R_initial = measured.R_initial;
-  window_reference(start, window_problem_, following_);
+  window_problem_.boundary.p_initial = measured.p_initial;
+  window_problem_.boundary.Omega_initial = measured.Omega_initial;
+  window_problem_.boundary.velocity_initial = measured.velocity_initial;
+  lead_reference(window_problem_);
   result.summary = window_solver_->feedback(measured, candidate_);
   if (!usable(result.summary, AcceptancePolicy::real_time)) {
     result.reason = to_string(result.summary.status);
@@ -354,11 +360,6 @@ ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& sta
     return result;
   }
   next_iterate_.assign(candidate_);
-  // The plan flown is the step's controls re-integrated from the measured state: exact.
-  window_problem_.boundary.R_initial = measured.R_initial;
-  window_problem_.boundary.p_initial = measured.p_initial;
-  window_problem_.boundary.Omega_initial = measured.Omega_initial;
-  window_problem_.boundary.velocity_initial = measured.velocity_initial;
   // The held initial controls exactly (a QP cut by its iteration cap holds its linear rows
   // only in part): plans stay continuous in the controls.
   candidate_.knots[0].u = window_problem_.boundary.u_initial;

@@ -34,40 +34,47 @@ void RecedingHorizonPlanner::window_terminal(double start, ProblemDefinition& pr
 
 void RecedingHorizonPlanner::window_reference(double start, ProblemDefinition& problem,
                                               bool track) {
-  // The full plan at the window's knots (past its end, the window's terminal pose), offset
-  // to start where the window starts, the offset fading out (to none at the window's end)
-  // with time constant tau = max(track_return_time, sqrt(|offset| / track_return_acceleration)):
-  // a vehicle off the plan is led back to it, the farther the gentler, not pulled at once.
+  // The full plan at the window's knots; past its end, the window's terminal pose.
   const int N = problem.N;
   const double h = problem.duration / N;
-  Vector3 offset = Vector3::Zero();
-  double turn = 0.0, tau = options_.track_return_time;
   for (int j = 0; j <= N; ++j) {
     const double along = start + j * h - full_start_;
     if (along < full_.duration()) {
       const Knot knot = sample(full_, along);
-      reference_[j] = knot.p;
-      reference_yaw_[j] = so3::heading(knot.R);
+      reference_plan_[j] = knot.p;
+      reference_plan_yaw_[j] = so3::heading(knot.R);
     } else {
-      reference_[j] = problem.boundary.p_final;
-      reference_yaw_[j] = problem.boundary.yaw_final;
+      reference_plan_[j] = problem.boundary.p_final;
+      reference_plan_yaw_[j] = problem.boundary.yaw_final;
     }
-    if (j == 0) {
-      offset = problem.boundary.p_initial - reference_[0];
-      turn = std::remainder(so3::heading(problem.boundary.R_initial) - reference_yaw_[0], 2 * M_PI);
-      if (offset.allFinite())
-        tau = std::max(tau, std::sqrt(offset.norm() / options_.track_return_acceleration));
-    }
-    const double fade =
-        tau > 0.0 ? std::exp(-j * h / tau) * (1.0 - static_cast<double>(j) / N) : 0.0;
-    reference_[j] += fade * offset;
-    reference_yaw_[j] += fade * turn;
   }
+  lead_reference(problem);
   // Recovering (from the full plan or after failed steps), windows only meet the full plan
   // at their end: the way back is theirs to choose.
   problem.reference = {reference_.data(), reference_yaw_.data(),
                        track ? options_.track_weight : 0.0,
                        track ? options_.track_heading_weight : 0.0};
+}
+
+void RecedingHorizonPlanner::lead_reference(const ProblemDefinition& problem) {
+  // The sampled full plan offset to start where the window starts, the offset fading out
+  // (to none at the window's end) with time constant
+  // tau = max(track_return_time, sqrt(|offset| / track_return_acceleration)): a vehicle off
+  // the plan is led back to it, the farther the gentler, not pulled at once.
+  const int N = problem.N;
+  const double h = problem.duration / N;
+  const Vector3 offset = problem.boundary.p_initial - reference_plan_[0];
+  const double turn =
+      std::remainder(so3::heading(problem.boundary.R_initial) - reference_plan_yaw_[0], 2 * M_PI);
+  double tau = options_.track_return_time;
+  if (offset.allFinite())
+    tau = std::max(tau, std::sqrt(offset.norm() / options_.track_return_acceleration));
+  for (int j = 0; j <= N; ++j) {
+    const double fade =
+        tau > 0.0 ? std::exp(-j * h / tau) * (1.0 - static_cast<double>(j) / N) : 0.0;
+    reference_[j] = reference_plan_[j] + fade * offset;
+    reference_yaw_[j] = reference_plan_yaw_[j] + fade * turn;
+  }
 }
 
 const Trajectory& RecedingHorizonPlanner::warm_reference(bool scratch) const {

@@ -53,9 +53,7 @@ double TrajectoryNlp::cost(const Trajectory& x) const {
       w.w_T * N * x.h;
   const double shaped =
       problem_.envelope.any() ? value + detail::envelope_cost(problem_, x) : value;
-  return problem_.reference.enabled() || problem_.reference.heading_enabled()
-             ? shaped + detail::reference_cost(problem_, x)
-             : shaped;
+  return problem_.reference.any() ? shaped + detail::reference_cost(problem_, x) : shaped;
 }
 
 void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradient) const {
@@ -98,8 +96,7 @@ void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradien
       w.w_u * effort + w.w_Omega * rates -
       (w.w_alpha * smoothness + w.w_du * control_rate + w.w_sideslip * slip) / (h * h) + w.w_T * N;
   if (problem_.envelope.any()) detail::add_envelope_gradient(problem_, v, x, gradient);
-  if (problem_.reference.enabled() || problem_.reference.heading_enabled())
-    detail::add_reference_gradient(problem_, v, x, gradient);
+  if (problem_.reference.any()) detail::add_reference_gradient(problem_, v, x, gradient);
 }
 
 void TrajectoryNlp::write_cost_hessian(const Trajectory& x, double sigma, BlockWriter& w) const {
@@ -166,8 +163,7 @@ void TrajectoryNlp::write_cost_hessian(const Trajectory& x, double sigma, BlockW
   }
   w.symmetric(H, H, Eigen::Matrix<double, 1, 1>(h_h));
   if (problem_.envelope.any()) detail::write_envelope_hessian(problem_, v, x, sigma, w);
-  if (problem_.reference.enabled() || problem_.reference.heading_enabled())
-    detail::write_reference_hessian(problem_, v, x, sigma, w);
+  if (problem_.reference.any()) detail::write_reference_hessian(problem_, v, x, sigma, w);
 }
 
 }  // namespace dmoc::planner

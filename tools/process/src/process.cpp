@@ -1,5 +1,7 @@
 #include "dmoc/process/process.hpp"
 
+#include <algorithm>
+
 #include "dmoc/process/json.hpp"
 
 #include <CLI/CLI.hpp>
@@ -130,6 +132,17 @@ int CommandLine::parse(int argc, char** argv) {
     return 2;
   }
   return -1;
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    if (comma > start) parts.push_back(text.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return parts;
 }
 
 bool parse_numbers(const std::string& text, std::vector<double>& values, int min_count,

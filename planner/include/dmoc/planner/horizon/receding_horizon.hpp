@@ -271,6 +271,7 @@ class RecedingHorizonPlanner {
   double build_window(double start, bool scratch, const ContinuousState* state, double t,
                       Status& status, bool track = true);
   void window_reference(double start, ProblemDefinition& problem, bool track);
+  void lead_reference(const ProblemDefinition& problem);
   void window_terminal(double start, ProblemDefinition& problem) const;
   void window_guess(double start, bool scratch, const Vector3& p_initial);
   ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch,
@@ -299,11 +300,13 @@ class RecedingHorizonPlanner {
   Trajectory iterate_, next_iterate_;  // real-time SQP iterates (plan_ is iterate_ re-integrated)
   bool has_iterate_ = false;
   ProblemDefinition window_problem_;
-  Multipliers window_good_;            // multipliers of the last window plan flown
-  std::vector<Vector3> reference_;     // the window's reference: the full plan at its knots
-  std::vector<double> reference_yaw_;  // and its headings
-  bool following_ = false;             // the vehicle tracks its plan: windows follow the full plan
-  bool prepared_following_ = false;    // the prepared window's
+  Multipliers window_good_;                 // multipliers of the last window plan flown
+  std::vector<Vector3> reference_plan_;     // the full plan at the window's knots
+  std::vector<double> reference_plan_yaw_;  // and its headings
+  std::vector<Vector3> reference_;          // the window's reference: those, led in from its start
+  std::vector<double> reference_yaw_;
+  bool following_ = false;           // the vehicle tracks its plan: windows follow the full plan
+  bool prepared_following_ = false;  // the prepared window's
   bool prepared_ = false;
   /// Why the last preparation failed (static text).
   const char* preparation_failure_ = "real-time preparation failed";

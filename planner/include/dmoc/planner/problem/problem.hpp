@@ -134,6 +134,7 @@ struct PathReference {
   /// Present (its Hessian blocks are in the pattern, zero at weight 0).
   bool enabled() const { return p != nullptr; }
   bool heading_enabled() const { return yaw != nullptr; }
+  bool any() const { return enabled() || heading_enabled(); }
 };
 
 /// A spherical obstacle: |p_k - center| >= radius at every knot.

@@ -95,6 +95,9 @@ class CommandLine {
   std::unique_ptr<CLI::App> app_;
 };
 
+/// The items of a comma-separated list ("a,b,,c": a, b, c; empty items dropped).
+std::vector<std::string> split_list(const std::string& text);
+
 /// A vector written "x,y,z" (commas or spaces): true when `text` holds min_count..max_count
 /// finite numbers and nothing else, which then fill `values`.
 bool parse_numbers(const std::string& text, std::vector<double>& values, int min_count,
