@@ -3,6 +3,15 @@
 #include <cstdlib>
 #include <new>
 
+// Under AddressSanitizer (GCC's macro, or Clang's feature test) malloc is the sanitizer's.
+#if defined(__SANITIZE_ADDRESS__)
+#define DMOC_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DMOC_ADDRESS_SANITIZER 1
+#endif
+#endif
+
 namespace {
 // Per thread: a hot path is measured on its own thread, and other threads (LCM's receive
 // thread grows its buffer pool) must not count against it.
@@ -16,7 +25,7 @@ long allocation_count() {
 bool counting() {
   return true;
 }
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(DMOC_ADDRESS_SANITIZER)
 bool counts_malloc() {
   return false;
 }
@@ -27,7 +36,7 @@ bool counts_malloc() {
 #endif
 }  // namespace dmoc::diagnostics
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if !defined(DMOC_ADDRESS_SANITIZER)
 // glibc's own entry points; interposing malloc lets every C allocation be counted too.
 extern "C" void* __libc_malloc(std::size_t size);
 extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
