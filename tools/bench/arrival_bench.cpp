@@ -50,7 +50,8 @@ bool variant_options(const std::string& name, RecedingHorizonOptions& o, Problem
       {"track_heading_weight:", &o.track_heading_weight},
       {"return:", &o.track_return_time},
       {"return_acceleration:", &o.track_return_acceleration},
-      {"terminal_tolerance:", &o.terminal_tolerance}};
+      {"terminal_tolerance:", &o.terminal_tolerance},
+      {"disturbance_max:", &o.disturbance_max}};
   for (const auto& [prefix, field] : numbers) {
     const std::size_t length = std::strlen(prefix);
     if (name.compare(0, length, prefix) == 0) {
@@ -189,7 +190,7 @@ int main(int argc, char** argv) {
                       "comma-separated: default, converged, no_disturbance, no_goal_integral, "
                       "no_disturbance_no_integral, no_tracking, no_sideslip, track_weight:W, "
                       "track_heading_weight:W, return:S, return_acceleration:A, "
-                      "terminal_tolerance:M, a+b (both)");
+                      "terminal_tolerance:M, disturbance_max:F, a+b (both)");
   command_line.option("--weathers", weathers, "comma-separated: calm, drag, mass, default");
   command_line.option("--extra-seconds", extra, "flown past the full plan's end (s)", 0.0, 600.0);
   command_line.flag("--trace", trace, "a line per replan on stderr");
