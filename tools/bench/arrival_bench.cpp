@@ -164,10 +164,12 @@ Row fly(const config::Scenario& scenario, const ProblemDefinition& P,
                    w.duration());
     if (trace)
       std::fprintf(stderr,
-                   "t %6.2f p %7.2f %6.2f %5.2f plan %7.2f %6.2f %5.2f off %.2f yaw %6.1f %s %s\n",
+                   "t %6.2f p %7.2f %6.2f %5.2f plan %7.2f %6.2f %5.2f off %.2f yaw %6.1f plan "
+                   "%6.1f %s %s\n",
                    t, state.p.x(), state.p.y(), state.p.z(), expected.p.x(), expected.p.y(),
                    expected.p.z(), (state.p - expected.p).norm(),
-                   so3::heading(state.R) * 180.0 / M_PI, to_string(r.source), r.reason);
+                   so3::heading(state.R) * 180.0 / M_PI, so3::heading(expected.R) * 180.0 / M_PI,
+                   to_string(r.source), r.reason);
   }
   row.final_error = (simulator.state().p - goal).norm();
   row.end = flight::end_game(planned, flown, goal);

@@ -13,7 +13,7 @@ struct DisturbanceEstimatorOptions {
   /// Low-pass time constant of the force estimate (s; 0 disables it), and its bound as a
   /// fraction of m g.
   double time_constant = 0.5;
-  double max_fraction = 0.3;
+  double max_fraction = 1.0;
   /// The goal integral (1/s; 0 disables it): once the goal's full plan has ended and the
   /// vehicle is within `radius` (m) of the goal and slower than `speed` (m/s), the windows'
   /// end moves by gain times the integrated error, at most `limit` m.

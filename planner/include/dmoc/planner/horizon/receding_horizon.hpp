@@ -55,12 +55,14 @@ struct RecedingHorizonTuning {
   /// refine_full_plans, within what is left of full_deadline, and replaced when that
   /// converges. ReplanResult::defect says where the plan flown stands.
   DefectCheckOptions defect{};
-  /// Offset-free tracking: a constant world force (wind, mass error) is estimated from
-  /// successive measured velocities and the commanded forces, low-pass filtered with this
-  /// time constant (s; 0 disables), bounded by disturbance_max * m g, and added to the
-  /// model of every solve (HelicopterParameters::external_force).
+  /// Offset-free tracking: a constant world force (wind, mass error, air drag at the
+  /// current speed) is estimated from successive measured velocities and the commanded
+  /// forces, low-pass filtered with this time constant (s; 0 disables), bounded by
+  /// disturbance_max * m g, and added to the model of every solve
+  /// (HelicopterParameters::external_force). The bound is 1 g: the simulated air's drag
+  /// (0.2 N per m/s) is 0.92 g at 45 m/s, which the estimate carries on a fast flight.
   double disturbance_time_constant = 0.5;
-  double disturbance_max = 0.3;
+  double disturbance_max = 1.0;
   /// A vehicle that tracks the plan with its own controller (set_applied_controls with
   /// tracking) is replanned from the plan's state, not the measured one, while it is
   /// within these of it (m, m/s; 0 disables): the vehicle's controller then sees, and
