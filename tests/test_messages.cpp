@@ -145,6 +145,54 @@ TEST(CommandLine, NumbersAreFiniteCommaSeparatedAndCounted) {
   }
 }
 
+// Parses `arguments` (after the program's name) for a process using every channel.
+process::Channels parsed_channels(std::vector<std::string> arguments, int& code) {
+  process::Channels channels;
+  process::CommandLine command_line("test", "channels");
+  command_line.channels(channels, ~0u);
+  std::vector<char*> argv{const_cast<char*>("test")};
+  for (std::string& a : arguments)
+    argv.push_back(a.data());
+  code = command_line.parse(static_cast<int>(argv.size()), argv.data());
+  return channels;
+}
+
+TEST(CommandLine, AVehiclesOwnChannelsCarryItsIdAndTheFleetsAreShared) {
+  int code = 0;
+  const process::Channels alone = parsed_channels({}, code);
+  EXPECT_EQ(code, -1);
+  EXPECT_EQ(alone.vehicle, 0);
+  EXPECT_EQ(alone.state, "DMOC_STATE");
+  EXPECT_EQ(alone.status, "DMOC_PLANNER_STATUS");
+
+  const process::Channels third = parsed_channels({"--vehicle", "3"}, code);
+  EXPECT_EQ(code, -1);
+  EXPECT_EQ(third.vehicle, 3);
+  EXPECT_EQ(third.state, "DMOC_STATE_3");
+  EXPECT_EQ(third.goal, "DMOC_GOAL_3");
+  EXPECT_EQ(third.plan, "DMOC_PLAN_3");
+  EXPECT_EQ(third.status, "DMOC_PLANNER_STATUS_3");
+  EXPECT_EQ(third.map, "DMOC_MAP");  // shared by the fleet
+  EXPECT_EQ(third.sim_step, "DMOC_SIM_STEP");
+  EXPECT_EQ(third.traffic, "DMOC_TRAFFIC");
+  // The library's naming is the command line's.
+  const process::Channels named = process::vehicle_channels(3);
+  EXPECT_EQ(named.plan, third.plan);
+  EXPECT_EQ(named.map, third.map);
+
+  // A channel named on the command line is used as given, before or after --vehicle.
+  const process::Channels given =
+      parsed_channels({"--plan-channel", "MINE", "--vehicle", "2"}, code);
+  EXPECT_EQ(code, -1);
+  EXPECT_EQ(given.plan, "MINE");
+  EXPECT_EQ(given.state, "DMOC_STATE_2");
+
+  for (const char* bad : {"-1", "10000", "two", "1.5"}) {
+    parsed_channels({"--vehicle", bad}, code);
+    EXPECT_EQ(code, 2) << bad;
+  }
+}
+
 TEST(Messages, MemqTransportCarriesAPlan) {
   ::lcm::LCM lcm("memq://");
   ASSERT_TRUE(lcm.good());

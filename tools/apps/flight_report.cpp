@@ -87,16 +87,17 @@ double maximum(const std::vector<double>& v) {
 // where a plan takes over, the planner's statuses and their latencies.
 class FlightLog {
  public:
-  explicit FlightLog(std::FILE* statuses_csv) : statuses_csv_(statuses_csv) {}
+  FlightLog(const process::Channels& channels, std::FILE* statuses_csv)
+      : channels_(channels), statuses_csv_(statuses_csv) {}
 
   void read(lcm::LogFile& log) {
     while (const lcm::LogEvent* event = log.readNextEvent()) {
       const std::string channel = event->channel;
-      if (channel == process::channel::state) {
+      if (channel == channels_.state) {
         on_state(*event);
-      } else if (channel == process::channel::plan) {
+      } else if (channel == channels_.plan) {
         on_plan(*event);
-      } else if (channel == process::channel::status) {
+      } else if (channel == channels_.status) {
         on_status(*event);
       }
     }
@@ -206,6 +207,7 @@ class FlightLog {
     }
   }
 
+  process::Channels channels_;
   std::FILE* statuses_csv_;
   std::vector<plan_t> plans_by_order_;  // kept only until the goal's first plan is known
   std::int64_t goal_plan_id_ = 0, last_goal_id_ = 0, last_plan_logged_ = 0;
@@ -351,6 +353,8 @@ int main(int argc, char** argv) {
   command_line.positional("summary", output, "summary.json to write");
   command_line.option("--flown", flown_path, "write the flown path and the first plan (JSON)");
   command_line.option("--statuses", statuses_path, "write every planner status (CSV)");
+  process::Channels channels;  // the vehicle's (--vehicle) channels in the log
+  command_line.channels(channels, process::uses_state | process::uses_plan | process::uses_status);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   std::vector<double> goal_values;
   if (!process::parse_numbers(goal_text, goal_values, 3, 3))
@@ -368,7 +372,7 @@ int main(int argc, char** argv) {
     std::fprintf(statuses_csv,
                  "utime,plan_id,goal_id,iterations,solve_ms,check_ms,allocations,status,text\n");
   }
-  FlightLog flight(statuses_csv);
+  FlightLog flight(channels, statuses_csv);
   flight.read(log);
   if (statuses_csv) std::fclose(statuses_csv);
   if (flight.states.empty()) return fail(1, "no states in " + log_path);

@@ -10,12 +10,13 @@
 
 int main(int argc, char** argv) {
   using namespace dmoc;
-  std::string url, channel = process::channel::goal;
+  std::string url;
+  process::Channels channels;
   std::vector<double> values;
   long id = 1;
   process::CommandLine command_line("dmoc-send-goal", "Publishes one goal (x, y, z, yaw) on LCM.");
   command_line.bus(url);
-  command_line.option("--channel", channel, "goal channel");
+  command_line.channels(channels, process::uses_goal);
   command_line.option("--id", id, "goal id");
   command_line.positionals("goal", values, "x y z [yaw] (m, m, m, rad)", 3, 4);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 3; ++i)
     goal.p[i] = values[i];
   goal.yaw = values[3];
-  bus.publish(channel, &goal);
+  bus.publish(channels.goal, &goal);
   std::printf("sent goal %ld: (%g, %g, %g), yaw %g\n", id, values[0], values[1], values[2],
               values[3]);
   return 0;

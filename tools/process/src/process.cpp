@@ -104,25 +104,50 @@ void CommandLine::bus(std::string& url) {
   app_->add_option("--lcm-url", url, "LCM URL (default: LCM's, or $LCM_DEFAULT_URL)");
 }
 
+std::string vehicle_channel(const std::string& name, int vehicle) {
+  return vehicle == 0 ? name : name + "_" + std::to_string(vehicle);
+}
+
+Channels vehicle_channels(int vehicle) {
+  Channels c;
+  c.vehicle = vehicle;
+  for (std::string* name : {&c.state, &c.goal, &c.plan, &c.status})
+    *name = vehicle_channel(*name, vehicle);
+  return c;
+}
+
 void CommandLine::channels(Channels& channels, unsigned which) {
   const struct {
     unsigned bit;
     const char* option;
     std::string* name;
-  } all[] = {{uses_state, "--state-channel", &channels.state},
-             {uses_goal, "--goal-channel", &channels.goal},
-             {uses_plan, "--plan-channel", &channels.plan},
-             {uses_status, "--status-channel", &channels.status},
-             {uses_map, "--map-channel", &channels.map},
-             {uses_sim_step, "--step-channel", &channels.sim_step}};
+    bool per_vehicle;
+  } all[] = {{uses_state, "--state-channel", &channels.state, true},
+             {uses_goal, "--goal-channel", &channels.goal, true},
+             {uses_plan, "--plan-channel", &channels.plan, true},
+             {uses_status, "--status-channel", &channels.status, true},
+             {uses_map, "--map-channel", &channels.map, false},
+             {uses_sim_step, "--step-channel", &channels.sim_step, false},
+             {uses_traffic, "--traffic-channel", &channels.traffic, false}};
+  channels_ = &channels;
+  bounded(app_->add_option("--vehicle", channels.vehicle,
+                           "vehicle id: its channels are NAME_ID (0: a vehicle alone, bare names)"),
+          0, kMaxVehicleId);
   for (const auto& c : all) {
-    if (which & c.bit) app_->add_option(c.option, *c.name, "channel name")->capture_default_str();
+    if (!(which & c.bit)) continue;
+    CLI::Option* option =
+        app_->add_option(c.option, *c.name, "channel name")->capture_default_str();
+    if (c.per_vehicle) vehicle_channels_.push_back({option, c.name});
   }
 }
 
 int CommandLine::parse(int argc, char** argv) {
   try {
     app_->parse(argc, argv);
+    if (channels_) {
+      for (const VehicleChannel& c : vehicle_channels_)
+        if (c.option->count() == 0) *c.name = vehicle_channel(*c.name, channels_->vehicle);
+    }
   } catch (const CLI::CallForHelp&) {
     std::fputs(app_->help().c_str(), stdout);
     return 0;

@@ -11,7 +11,8 @@
 
 namespace CLI {
 class App;
-}
+class Option;
+}  // namespace CLI
 
 namespace dmoc::process {
 
@@ -24,12 +25,28 @@ inline constexpr const char* plan = "DMOC_PLAN";
 inline constexpr const char* status = "DMOC_PLANNER_STATUS";
 inline constexpr const char* map = "DMOC_MAP";
 inline constexpr const char* sim_step = "DMOC_SIM_STEP";
+inline constexpr const char* traffic = "DMOC_TRAFFIC";
 }  // namespace channel
 
+/// The largest vehicle id (--vehicle).
+inline constexpr int kMaxVehicleId = 9999;
+
+/// A process's channels. A fleet shares one bus: each vehicle's own channels (state, goal,
+/// plan, status) carry its id as a suffix, "DMOC_STATE_2" for vehicle 2, so that a process
+/// subscribes to its vehicle's messages alone and a log keeps them apart; vehicle 0 (the
+/// default) is a vehicle alone, with the bare names. The map, the lockstep clock and the
+/// traffic (every vehicle's plans, for its neighbours) are shared by the fleet.
 struct Channels {
+  int vehicle = 0;
   std::string state = channel::state, goal = channel::goal, plan = channel::plan,
-              status = channel::status, map = channel::map, sim_step = channel::sim_step;
+              status = channel::status, map = channel::map, sim_step = channel::sim_step,
+              traffic = channel::traffic;
 };
+
+/// A vehicle's channel: `name` for vehicle 0, else name + "_" + vehicle.
+std::string vehicle_channel(const std::string& name, int vehicle);
+/// The default channels of `vehicle`.
+Channels vehicle_channels(int vehicle);
 
 /// Which channels a process uses (a bit set), so its --help lists only those.
 enum ChannelSet : unsigned {
@@ -39,6 +56,7 @@ enum ChannelSet : unsigned {
   uses_status = 1u << 3,
   uses_map = 1u << 4,
   uses_sim_step = 1u << 5,
+  uses_traffic = 1u << 6,
 };
 
 /// A tool's command line, parsed by CLI11 in one place (process.cpp: CLI11 2.1 is
@@ -84,7 +102,9 @@ class CommandLine {
 
   /// --lcm-url URL (empty: LCM's default, or $LCM_DEFAULT_URL).
   void bus(std::string& url);
-  /// --state-channel, --goal-channel, ... for the channels in `which`.
+  /// --vehicle N, and --state-channel, --goal-channel, ... for the channels in `which`.
+  /// After parsing, the vehicle's channels not named on the command line carry its id
+  /// (vehicle_channel).
   void channels(Channels& channels, unsigned which);
 
   /// Parses. Returns -1 to go on, else the exit code: 0 after --help, 2 after a usage
@@ -93,6 +113,12 @@ class CommandLine {
 
  private:
   std::unique_ptr<CLI::App> app_;
+  Channels* channels_ = nullptr;
+  struct VehicleChannel {
+    CLI::Option* option;
+    std::string* name;
+  };
+  std::vector<VehicleChannel> vehicle_channels_;
 };
 
 /// The items of a comma-separated list ("a,b,,c": a, b, c; empty items dropped).
