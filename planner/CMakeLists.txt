@@ -13,6 +13,7 @@ find_library(DMOC_OMPL_LIBRARY ompl REQUIRED)
 add_library(dmoc_planner
   src/map/distance_field.cpp
   src/problem/constraint_rows.cpp
+  src/problem/neighbours.cpp
   src/problem/plan_shape.cpp
   src/problem/problem.cpp
   src/problem/reintegrate.cpp

@@ -88,6 +88,25 @@ plan_t good_plan(std::int64_t utime) {
   return plan;
 }
 
+// A hovering vehicle's plan as traffic: a box hull, 5 samples.
+traffic_t good_traffic(std::int64_t utime) {
+  HelicopterParameters vehicle;
+  vehicle.body.hull_vertex_count = 8;
+  for (int i = 0; i < 8; ++i)
+    vehicle.body.hull_vertices[i] =
+        Vector3(i & 1 ? 0.4 : -0.6, i & 2 ? 0.2 : -0.2, i & 4 ? 0.15 : -0.15);
+  planner::Trajectory x(4);
+  x.N = 4;
+  x.h = 0.1;
+  for (int k = 0; k <= 4; ++k) {
+    x.knots[k].p = Vector3(0.0, 0.0, 3.0);
+    x.knots[k].u = Vector2(9.8, 0.0);
+  }
+  traffic_t m;
+  messages::to_traffic(vehicle, x, 2, 1, 1, utime, utime, traffic_t::STATE_FLYING, m);
+  return m;
+}
+
 // A small valid binary OcTree, built once (the service harness asks for fresh seeds every
 // 50 steps).
 const Bytes& octomap_blob() {
@@ -190,6 +209,16 @@ std::vector<Seed> message_seeds(std::int64_t utime) {
   goal("good goal", good_goal(utime, Vector3(60.0, 0.0, 3.0)));
   seeds.push_back({"good plan", process::channel::plan, encode(good_plan(utime))});
   seeds.push_back({"good map", process::channel::map, encode(map_message(utime, octomap_blob()))});
+  seeds.push_back({"good traffic", process::channel::traffic, encode(good_traffic(utime))});
+  traffic_t t = good_traffic(utime);
+  t.samples[1].v[0] = 1e30f;
+  seeds.push_back({"traffic at 1e30 m/s", process::channel::traffic, encode(t)});
+  t = good_traffic(utime);
+  t.samples[2].p[2] = std::numeric_limits<float>::max();
+  seeds.push_back({"traffic at FLT_MAX m", process::channel::traffic, encode(t)});
+  t = good_traffic(utime);
+  t.vehicle_id = std::numeric_limits<std::int32_t>::min();
+  seeds.push_back({"traffic from vehicle INT32_MIN", process::channel::traffic, encode(t)});
   vehicle_state_t m = good_state(utime, home);
   m.velocity[0] = std::numeric_limits<double>::max();
   state("velocity DBL_MAX", m);
@@ -261,6 +290,20 @@ void fuzz_decoders(const Bytes& bytes, Findings& findings) {
     for (const plan_knot_t& k : plan.knots)
       if (!std::isfinite(k.t) || !finite_all(k.p, 3) || !finite_all(k.Omega, 3))
         violation(findings, "an accepted plan has a non-finite knot");
+  }
+  traffic_t traffic;
+  if (messages::decode(data, size, traffic, reason) && messages::check(traffic).empty()) {
+    accepted = true;
+    if (traffic.n < 2 || traffic.n > traffic_t::MAX_SAMPLES || traffic.hull_count < 1 ||
+        traffic.hull_count > traffic_t::MAX_HULL)
+      violation(findings, "accepted traffic's counts are out of range");
+    planner::NeighbourPlan neighbour;
+    messages::to_neighbour(traffic, traffic.utime, neighbour);
+    const Vector3 middle =
+        neighbour.position(neighbour.start + 0.5 * (neighbour.n - 1) * neighbour.dt);
+    if (!middle.allFinite() || !neighbour.attitude(neighbour.start).allFinite() ||
+        !std::isfinite(neighbour.radius()))
+      violation(findings, "accepted traffic interpolates to a non-finite pose");
   }
   map_update_t map;
   if (messages::decode(data, size, map, reason)) {

@@ -36,7 +36,7 @@ class Mutator {
 /// with a name.
 struct Seed {
   std::string name;
-  std::string channel;  ///< DMOC_STATE, DMOC_GOAL, DMOC_PLAN or DMOC_MAP
+  std::string channel;  ///< DMOC_STATE, DMOC_GOAL, DMOC_PLAN, DMOC_MAP or DMOC_TRAFFIC
   Bytes bytes;
 };
 /// Valid messages of every type, then the hostile ones: DBL_MAX velocities, positions

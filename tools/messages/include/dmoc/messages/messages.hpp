@@ -11,8 +11,10 @@
 #include "dmoc/goal_t.hpp"
 #include "dmoc/map_update_t.hpp"
 #include "dmoc/plan_t.hpp"
+#include "dmoc/planner/problem/neighbours.hpp"
 #include "dmoc/planner/problem/problem.hpp"
 #include "dmoc/planner_status_t.hpp"
+#include "dmoc/traffic_t.hpp"
 #include "dmoc/vehicle_state_t.hpp"
 
 namespace dmoc::messages {
@@ -35,6 +37,7 @@ std::vector<std::uint8_t> encode(const Message& m) {
 Check check(const vehicle_state_t& message);
 Check check(const goal_t& message);
 Check check(const plan_t& message);
+Check check(const traffic_t& message);
 
 /// Decodes bytes into a message; false with a reason when they are not one (wrong hash,
 /// truncated, lengths beyond the maxima).
@@ -42,6 +45,7 @@ bool decode(const void* data, int size, vehicle_state_t& message, Check& reason)
 bool decode(const void* data, int size, goal_t& message, Check& reason);
 bool decode(const void* data, int size, plan_t& message, Check& reason);
 bool decode(const void* data, int size, map_update_t& message, Check& reason);
+bool decode(const void* data, int size, traffic_t& message, Check& reason);
 
 /// Whether bytes are a well-formed binary OcTree (octomap's .bt format: the header line,
 /// "id OcTree", "size", "res", "data", then the tree), walked without recursion before
@@ -51,6 +55,8 @@ Check check_octomap_binary(const std::vector<std::uint8_t>& bytes);
 
 /// Capacity for MAX_KNOTS knots, so that decoding and to_plan never allocate afterwards.
 void reserve(plan_t& message);
+/// Capacity for MAX_SAMPLES samples and MAX_HULL vertices (the same, for traffic).
+void reserve(traffic_t& message);
 
 /// R from (w, x, y, z) (normalized), and back.
 Matrix3 rotation(const double q[4]);
@@ -75,6 +81,18 @@ bool to_trajectory(const plan_t& plan, planner::Trajectory& x);
 /// >= n - 1 to decode into). +inf when the plan cannot be decoded or evaluated.
 double plan_dynamics_residual(const HelicopterParameters& vehicle, const plan_t& plan,
                               planner::Trajectory& x);
+
+/// What a vehicle flies, as traffic for its neighbours: x's knots when they fit
+/// (N + 1 <= MAX_SAMPLES), else x resampled evenly on MAX_SAMPLES samples; velocities from
+/// state_at; the vehicle's hull. False when x or the hull cannot be sent (no knots, no
+/// hull, more than MAX_HULL vertices). Allocation-free after reserve().
+bool to_traffic(const HelicopterParameters& vehicle, const planner::Trajectory& x, int vehicle_id,
+                std::int64_t plan_id, std::int64_t sequence, std::int64_t utime,
+                std::int64_t start_utime, std::int8_t state, traffic_t& message);
+
+/// A checked traffic message as a neighbour's plan, its times in seconds after
+/// utime_zero (the planner's clock).
+void to_neighbour(const traffic_t& message, std::int64_t utime_zero, planner::NeighbourPlan& plan);
 
 /// The controls of a plan at time t (s after start_utime), linearly interpolated between
 /// knots and held beyond the ends.

@@ -1,0 +1,68 @@
+// Other vehicles' plans as one vehicle's planner sees them: the fleet's traffic (decoded
+// and checked by the tools layer), on the planner's clock. Fixed capacity: updating and
+// reading never allocate.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "dmoc/core/helicopter.hpp"
+
+namespace dmoc::planner {
+
+inline constexpr int kMaxNeighbours = 15;
+inline constexpr int kMaxNeighbourSamples = 41;
+
+enum class NeighbourState { flying, holding, lost };
+const char* to_string(NeighbourState state);
+
+/// One neighbour's latest plan: n samples evenly spaced by dt from `start` (s, the
+/// planner's clock), with velocities for cubic Hermite interpolation, and its hull.
+struct NeighbourPlan {
+  int vehicle_id = 0;
+  std::int64_t plan_id = 0;
+  std::int64_t sequence = 0;
+  NeighbourState state = NeighbourState::flying;
+  double sent = 0.0;  ///< when its message was sent (s, the planner's clock)
+  double start = 0.0;
+  double dt = 0.1;
+  int n = 0;
+  std::array<Vector3, kMaxNeighbourSamples> p{}, v{};
+  std::array<Matrix3, kMaxNeighbourSamples> R{};
+  std::array<Vector3, kMaxHullVertices> hull{};  ///< body frame
+  int hull_count = 0;
+
+  double end() const { return start + (n - 1) * dt; }
+  /// Position at time t: cubic Hermite between samples (their positions and velocities);
+  /// before the start and after the end, the end sample's position, held.
+  Vector3 position(double t) const;
+  /// Attitude at t: the geodesic between samples; held beyond the ends.
+  Matrix3 attitude(double t) const;
+  /// The hull's largest distance from the body origin (m).
+  double radius() const;
+};
+
+/// At most kMaxNeighbours plans, one per vehicle.
+class Neighbours {
+ public:
+  /// Keeps `plan` as its vehicle's latest. Refused (false, nothing changes) when the plan
+  /// held for that vehicle was sent later, or at the same time with a sequence at least as
+  /// high (a duplicate, or a datagram overtaken), or when the set is full of other
+  /// vehicles. Sent times order a sender's messages: its sequence starts over when it
+  /// restarts.
+  bool update(const NeighbourPlan& plan);
+  /// Drops a vehicle's plan (it left the fleet); false when none is held.
+  bool forget(int vehicle_id);
+  void clear() { count_ = 0; }
+
+  int size() const { return count_; }
+  const NeighbourPlan& operator[](int i) const { return plans_[i]; }
+  /// The plan held for a vehicle, or nullptr.
+  const NeighbourPlan* find(int vehicle_id) const;
+
+ private:
+  std::array<NeighbourPlan, kMaxNeighbours> plans_{};
+  int count_ = 0;
+};
+
+}  // namespace dmoc::planner

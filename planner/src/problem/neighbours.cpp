@@ -1,0 +1,85 @@
+#include "dmoc/planner/problem/neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dmoc/core/so3.hpp"
+
+namespace dmoc::planner {
+
+namespace {
+
+// Sample index and fraction of time t, clamped to the plan's span.
+std::pair<int, double> locate(const NeighbourPlan& plan, double t) {
+  if (plan.n < 2) return {0, 0.0};
+  const double position =
+      std::clamp((t - plan.start) / plan.dt, 0.0, static_cast<double>(plan.n - 1));
+  const int k = std::min(static_cast<int>(std::floor(position)), plan.n - 2);
+  return {k, position - k};
+}
+
+}  // namespace
+
+const char* to_string(NeighbourState state) {
+  switch (state) {
+    case NeighbourState::flying:
+      return "flying";
+    case NeighbourState::holding:
+      return "holding";
+    case NeighbourState::lost:
+      return "lost";
+  }
+  return "unknown";
+}
+
+Vector3 NeighbourPlan::position(double t) const {
+  if (n < 2) return n == 1 ? p[0] : Vector3::Zero();
+  const auto [k, s] = locate(*this, t);
+  const double s2 = s * s, s3 = s2 * s;
+  return (2 * s3 - 3 * s2 + 1) * p[k] + (s3 - 2 * s2 + s) * dt * v[k] +
+         (-2 * s3 + 3 * s2) * p[k + 1] + (s3 - s2) * dt * v[k + 1];
+}
+
+Matrix3 NeighbourPlan::attitude(double t) const {
+  if (n < 2) return n == 1 ? R[0] : Matrix3::Identity();
+  const auto [k, s] = locate(*this, t);
+  return so3::interpolate(R[k], R[k + 1], s);
+}
+
+double NeighbourPlan::radius() const {
+  double r = 0.0;
+  for (int i = 0; i < hull_count; ++i)
+    r = std::max(r, hull[i].norm());
+  return r;
+}
+
+bool Neighbours::update(const NeighbourPlan& plan) {
+  for (int i = 0; i < count_; ++i) {
+    if (plans_[i].vehicle_id != plan.vehicle_id) continue;
+    const NeighbourPlan& held = plans_[i];
+    if (plan.sent < held.sent || (plan.sent == held.sent && plan.sequence <= held.sequence))
+      return false;
+    plans_[i] = plan;
+    return true;
+  }
+  if (count_ == kMaxNeighbours) return false;
+  plans_[count_++] = plan;
+  return true;
+}
+
+bool Neighbours::forget(int vehicle_id) {
+  for (int i = 0; i < count_; ++i) {
+    if (plans_[i].vehicle_id != vehicle_id) continue;
+    plans_[i] = plans_[--count_];
+    return true;
+  }
+  return false;
+}
+
+const NeighbourPlan* Neighbours::find(int vehicle_id) const {
+  for (int i = 0; i < count_; ++i)
+    if (plans_[i].vehicle_id == vehicle_id) return &plans_[i];
+  return nullptr;
+}
+
+}  // namespace dmoc::planner
