@@ -90,7 +90,7 @@ TEST(ConstraintRows, BlocksTileTheRowsAndEachBlockIsWhereTheNlpWritesIt) {
   }
   EXPECT_EQ(rows.row(RowFamily::terminal_rotation), -1);  // yaw only
   EXPECT_EQ(rows.row(RowFamily::initial_velocity_average), -1);
-  EXPECT_EQ(static_cast<int>(nlp.terrain_rows().size()), (N + 1) * body + N * body);
+  EXPECT_EQ(static_cast<int>(nlp.elastic_rows().size()), (N + 1) * body + N * body);
 
   // Every row has Jacobian entries, and each block's entries lie on the variables of its
   // own knots (a block written to another block's rows would show here): a knot block on

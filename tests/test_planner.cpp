@@ -12,6 +12,7 @@
 #include "dmoc/planner/map/distance_field.hpp"
 #include "dmoc/planner/problem/plan_shape.hpp"
 #include "dmoc/planner/solver/solver.hpp"
+#include "nlp_checks.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {
@@ -19,6 +20,9 @@ namespace {
 using namespace dmoc;
 using namespace dmoc::planner;
 
+using dmoc::testing::all_constraints;
+using dmoc::testing::dense_jacobian;
+using dmoc::testing::disturbed_guess;
 using dmoc::testing::scenario_a;
 using dmoc::testing::scenario_b;
 
@@ -55,46 +59,6 @@ ProblemDefinition with_terrain(ProblemDefinition P) {
   P.ceiling = 4.0;
   P.corridor = {true, -1.0, 11.0, -2.0, 7.0};
   return P;
-}
-
-// A point near the straight-line guess with every variable disturbed, so no term is zero.
-Trajectory disturbed_guess(const TrajectoryNlp& nlp, std::mt19937& random) {
-  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-  Trajectory x(nlp.problem().N);
-  nlp.initial_guess(x);
-  for (int k = 0; k <= x.N; ++k) {
-    Knot& knot = x.knots[k];
-    knot.R = knot.R * so3::cay(0.3 * Vector3(uniform(random), uniform(random), uniform(random)));
-    knot.p += 0.3 * Vector3(uniform(random), uniform(random), uniform(random));
-    knot.u += Vector2(2.0 * uniform(random), 0.5 * uniform(random));
-    knot.alpha += 0.2 * Vector2(uniform(random), uniform(random));
-    if (k < x.N || x.knot_velocities())
-      x.Omega[k] = Vector3(uniform(random), uniform(random), uniform(random));
-    if (x.knot_velocities()) x.v[k] += Vector3(uniform(random), uniform(random), uniform(random));
-  }
-  return x;
-}
-
-Eigen::MatrixXd dense_jacobian(const TrajectoryNlp& nlp, const Trajectory& x) {
-  std::vector<double> values(nlp.jacobian_pattern().size());
-  EXPECT_EQ(nlp.evaluate_jacobian(x, values), Status::ok);
-  Eigen::MatrixXd J =
-      Eigen::MatrixXd::Zero(nlp.equality_count() + nlp.inequality_count(), nlp.variable_count());
-  for (std::size_t e = 0; e < values.size(); ++e) {
-    J(nlp.jacobian_pattern()[e].row, nlp.jacobian_pattern()[e].col) += values[e];
-  }
-  return J;
-}
-
-Eigen::VectorXd all_constraints(const TrajectoryNlp& nlp, const Trajectory& x) {
-  std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
-  EXPECT_EQ(nlp.evaluate_constraints(x, c, g), Status::ok);
-  Eigen::VectorXd out(c.size() + g.size());
-  for (std::size_t i = 0; i < c.size(); ++i)
-    out[i] = c[i];
-  for (std::size_t i = 0; i < g.size(); ++i)
-    out[c.size() + i] = g[i];
-  return out;
 }
 
 TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
@@ -136,17 +100,7 @@ TEST(PlannerNlp, JacobianMatchesFiniteDifferences) {
       TrajectoryNlp nlp(problem);
       const Trajectory x = disturbed_guess(nlp, random);
       const Eigen::MatrixXd J = dense_jacobian(nlp, x);
-      Eigen::MatrixXd numeric(J.rows(), J.cols());
-      Trajectory plus(problem.N), minus(problem.N);
-      std::vector<double> direction(nlp.variable_count(), 0.0);
-      const double e = 1e-6;
-      for (int i = 0; i < nlp.variable_count(); ++i) {
-        direction[i] = 1.0;
-        nlp.retract(x, direction, e, plus);
-        nlp.retract(x, direction, -e, minus);
-        direction[i] = 0.0;
-        numeric.col(i) = (all_constraints(nlp, plus) - all_constraints(nlp, minus)) / (2 * e);
-      }
+      const Eigen::MatrixXd numeric = dmoc::testing::numeric_jacobian(nlp, x);
       EXPECT_LT((numeric - J).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, J.cwiseAbs().maxCoeff()));
     }
   }
@@ -190,40 +144,21 @@ TEST_P(PlannerHessian, CostGradientAndHessianMatchFiniteDifferences) {
   for (double& value : y)
     value = uniform(random);
   const double sigma = 0.8;
-  // Gradient of sigma f + y^T [c; g] in tangent coordinates.
-  auto lagrangian_gradient = [&](const Trajectory& point) {
-    std::vector<double> g(n);
-    nlp.cost_gradient(point, g);
-    Eigen::VectorXd out = sigma * Eigen::Map<Eigen::VectorXd>(g.data(), n);
-    out += dense_jacobian(nlp, point).transpose() * Eigen::Map<Eigen::VectorXd>(y.data(), m);
-    return out;
-  };
-  std::vector<double> values(nlp.hessian_pattern().size());
-  ASSERT_EQ(nlp.evaluate_hessian(x, sigma, y, values), Status::ok);
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  for (std::size_t e = 0; e < values.size(); ++e) {
-    const Entry entry = nlp.hessian_pattern()[e];
-    ASSERT_LE(entry.row, entry.col);
-    H(entry.row, entry.col) += values[e];
-    if (entry.row != entry.col) H(entry.col, entry.row) += values[e];
-  }
-  Eigen::MatrixXd numeric(n, n);
+  const Eigen::MatrixXd H = dmoc::testing::dense_hessian(nlp, x, sigma, y);
+  const Eigen::MatrixXd symmetric = dmoc::testing::numeric_hessian(nlp, x, sigma, y);
+  // The cost gradient itself against differences of the cost.
   Trajectory plus(P.N), minus(P.N);
-  std::vector<double> direction(n, 0.0);
+  std::vector<double> direction(n, 0.0), gradient(n);
   const double e = 1e-5;
-  std::vector<double> gradient(n);
   nlp.cost_gradient(x, gradient);
   for (int i = 0; i < n; ++i) {
     direction[i] = 1.0;
     nlp.retract(x, direction, e, plus);
     nlp.retract(x, direction, -e, minus);
     direction[i] = 0.0;
-    numeric.col(i) = (lagrangian_gradient(plus) - lagrangian_gradient(minus)) / (2 * e);
-    // The cost gradient itself against differences of the cost.
     EXPECT_NEAR((nlp.cost(plus) - nlp.cost(minus)) / (2 * e), gradient[i],
                 1e-6 * std::max(1.0, std::abs(gradient[i])));
   }
-  const Eigen::MatrixXd symmetric = 0.5 * (numeric + numeric.transpose());
   EXPECT_LT((symmetric - H).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
 }
 

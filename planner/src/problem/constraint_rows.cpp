@@ -1,5 +1,6 @@
 #include "dmoc/planner/problem/constraint_rows.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dmoc::planner {
@@ -17,8 +18,9 @@ constexpr RowFamily kEnd[] = {RowFamily::final_position,       RowFamily::final_
                               RowFamily::final_velocity_exact, RowFamily::final_velocity_state,
                               RowFamily::terminal_rotation,    RowFamily::terminal_yaw,
                               RowFamily::held_controls,        RowFamily::held_duration};
-constexpr RowFamily kPerKnot[] = {RowFamily::spheres, RowFamily::floor,   RowFamily::tilt,
-                                  RowFamily::terrain, RowFamily::ceiling, RowFamily::corridor};
+constexpr RowFamily kPerKnot[] = {RowFamily::spheres,   RowFamily::floor,   RowFamily::tilt,
+                                  RowFamily::terrain,   RowFamily::ceiling, RowFamily::corridor,
+                                  RowFamily::separation};
 constexpr RowFamily kPerSegment[] = {RowFamily::rate, RowFamily::speed,
                                      RowFamily::midpoint_terrain};
 
@@ -43,6 +45,7 @@ RowSite site(RowFamily family) {
     case RowFamily::terrain:
     case RowFamily::ceiling:
     case RowFamily::corridor:
+    case RowFamily::separation:
       return RowSite::knot;
     default:
       return RowSite::end;
@@ -77,7 +80,8 @@ const char* to_string(RowFamily family) {
                                                   "rate",
                                                   "speed",
                                                   "midpoint_terrain",
-                                                  "terminal_heading"};
+                                                  "terminal_heading",
+                                                  "separation"};
   return names[index_of(family)];
 }
 
@@ -119,6 +123,7 @@ RowSignature row_signature(const ProblemDefinition& P) {
   if (P.Omega_max > 0.0) set(RowFamily::rate, 1);
   if (P.speed_max > 0.0) set(RowFamily::speed, 1);
   if (P.terrain.at_midpoints) set(RowFamily::midpoint_terrain, body);
+  set(RowFamily::separation, std::max(P.separation.capacity, 0));
   return s;
 }
 

@@ -40,6 +40,21 @@ Vector3 NeighbourPlan::position(double t) const {
          (-2 * s3 + 3 * s2) * p[k + 1] + (s3 - s2) * dt * v[k + 1];
 }
 
+Vector3 NeighbourPlan::velocity(double t) const {
+  if (n < 2 || t <= start || t >= end()) return Vector3::Zero();
+  const auto [k, s] = locate(*this, t);
+  const double s2 = s * s;
+  return ((6 * s2 - 6 * s) * p[k] + (6 * s - 6 * s2) * p[k + 1]) / dt +
+         (3 * s2 - 4 * s + 1) * v[k] + (3 * s2 - 2 * s) * v[k + 1];
+}
+
+Vector3 NeighbourPlan::acceleration(double t) const {
+  if (n < 2 || t <= start || t >= end()) return Vector3::Zero();
+  const auto [k, s] = locate(*this, t);
+  return ((12 * s - 6) * p[k] + (6 - 12 * s) * p[k + 1]) / (dt * dt) +
+         ((6 * s - 4) * v[k] + (6 * s - 2) * v[k + 1]) / dt;
+}
+
 Matrix3 NeighbourPlan::attitude(double t) const {
   if (n < 2) return n == 1 ? R[0] : Matrix3::Identity();
   const auto [k, s] = locate(*this, t);

@@ -87,7 +87,7 @@ InteriorPointSolver::InteriorPointSolver(const ProblemDefinition& problem,
   const int m = m_equality_ + m_inequality_;
   multipliers_.resize(n_, m_equality_, m_inequality_);
   if (options_.elastic_penalty > 0.0) {
-    elastic_rows_.assign(nlp_.terrain_rows().begin(), nlp_.terrain_rows().end());
+    elastic_rows_.assign(nlp_.elastic_rows().begin(), nlp_.elastic_rows().end());
   }
   for (auto* v : {&gradient_, &x_values_, &lower_gap_, &upper_gap_, &primal_diagonal_, &dx_,
                   &dz_lower_, &dz_upper_, &dual_residual_, &qp_d_, &qp_lower_gap_, &qp_upper_gap_})

@@ -36,9 +36,11 @@ TrajectoryNlp::TrajectoryNlp(const ProblemDefinition& problem)
     if (std::isfinite(upper_[i])) upper_bounded_.push_back(i);
   }
   for (const RowBlock& b : rows_.inequalities()) {
-    if (b.family != RowFamily::terrain && b.family != RowFamily::midpoint_terrain) continue;
+    if (b.family != RowFamily::terrain && b.family != RowFamily::midpoint_terrain &&
+        b.family != RowFamily::separation)
+      continue;
     for (int j = 0; j < b.size; ++j)
-      terrain_rows_.push_back(b.row + j);
+      elastic_rows_.push_back(b.row + j);
   }
 
   Trajectory guess(problem.N);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dmoc/core/discrete_hessians.hpp"
+#include "dmoc/planner/problem/neighbours.hpp"
 #include "dmoc/planner/transcription/clearance.hpp"
 #include "dmoc/planner/transcription/nlp.hpp"
 #include "nlp_detail.hpp"
@@ -220,6 +221,50 @@ void terminal_heading_row(const RowBlock& b, InequalityPass& e) {
   }
 }
 
+// Separation from neighbour i at knot k: g = |S d| - (distance + r_i), d = p_k - q_i(t_k),
+// t_k = start_time + k h, S = diag(1, 1, 1/vertical_scale). With u = S^T S d / |S d| and
+// H_d = (S^T S - u u^T) / |S d|: dg/dp = u, dg/dh = -k u . q', and the Hessian's
+// pp = H_d, ph = -k H_d q', hh = k^2 (q'^T H_d q' - u . q''). Every slot writes the same
+// blocks (zero when vacant), so the pattern is fixed.
+void separation_rows(const RowBlock& b, InequalityPass& e) {
+  const Separation& separation = e.P.separation;
+  const int k = b.index;
+  const Vector3& p = e.x.knots[k].p;
+  const double t = separation.start_time + k * e.x.h;
+  const Vector3 s(1.0, 1.0, 1.0 / separation.vertical_scale);
+  const int held = separation.neighbours ? separation.neighbours->size() : 0;
+  for (int j = 0; j < b.size; ++j) {
+    const int row = b.row + j;
+    Vector3 u = Vector3::Zero(), q_dot = Vector3::Zero(), q_ddot = Vector3::Zero();
+    Matrix3 H_d = Matrix3::Zero();
+    double value = 1.0;
+    if (j < held) {
+      const NeighbourPlan& neighbour = (*separation.neighbours)[j];
+      const Vector3 d = p - neighbour.position(t);
+      const Vector3 a = s.cwiseProduct(d);
+      const double distance = std::max(a.norm(), 1e-9);
+      value = a.norm() - (separation.distance + neighbour.radius());
+      u = s.cwiseProduct(a) / distance;
+      const Matrix3 StS = s.cwiseProduct(s).asDiagonal();
+      H_d = (StS - u * u.transpose()) / distance;
+      q_dot = neighbour.velocity(t);
+      q_ddot = neighbour.acceleration(t);
+    }
+    if (e.pass == Pass::values) {
+      e.g[row] = value;
+    } else if (e.pass == Pass::jacobian) {
+      e.w->block(e.offset + row, e.v.p(k), u.transpose());
+      e.w->scalar(e.offset + row, e.v.h(), -k * u.dot(q_dot));
+    } else {
+      const double y = e.multiplier(row);
+      e.w->symmetric(e.v.p(k), e.v.p(k), Matrix3(y * H_d));
+      e.w->symmetric(e.v.p(k), e.v.h(), Vector3(-k * y * H_d * q_dot));
+      const double hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(q_ddot));
+      e.w->symmetric(e.v.h(), e.v.h(), Eigen::Matrix<double, 1, 1>(y * hh));
+    }
+  }
+}
+
 void walk(const ConstraintRows& rows, InequalityPass& e) {
   for (const RowBlock& b : rows.inequalities()) {
     switch (b.family) {
@@ -252,6 +297,9 @@ void walk(const ConstraintRows& rows, InequalityPass& e) {
         break;
       case RowFamily::terminal_heading:
         terminal_heading_row(b, e);
+        break;
+      case RowFamily::separation:
+        separation_rows(b, e);
         break;
       default:
         break;  // equality families are not in this list

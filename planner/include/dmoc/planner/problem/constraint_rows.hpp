@@ -43,8 +43,9 @@ enum class RowFamily : std::uint8_t {
   /// With terminal_yaw: the nose's part along the goal heading, >= 0 (the yaw row alone
   /// holds at psi and at psi + pi, nose first or tail first): 1
   terminal_heading,
+  separation,  ///< per knot, one row per neighbour slot (Separation::capacity)
 };
-inline constexpr int kRowFamilyCount = static_cast<int>(RowFamily::terminal_heading) + 1;
+inline constexpr int kRowFamilyCount = static_cast<int>(RowFamily::separation) + 1;
 
 /// Where a family's blocks sit in time: the start (once), each knot, each segment, the
 /// end (once, including the held values).

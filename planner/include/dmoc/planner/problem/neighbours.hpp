@@ -36,6 +36,9 @@ struct NeighbourPlan {
   /// Position at time t: cubic Hermite between samples (their positions and velocities);
   /// before the start and after the end, the end sample's position, held.
   Vector3 position(double t) const;
+  /// The interpolant's first and second time derivatives at t (zero beyond the ends).
+  Vector3 velocity(double t) const;
+  Vector3 acceleration(double t) const;
   /// Attitude at t: the geodesic between samples; held beyond the ends.
   Matrix3 attitude(double t) const;
   /// The hull's largest distance from the body origin (m).

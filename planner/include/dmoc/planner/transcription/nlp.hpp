@@ -96,8 +96,9 @@ class TrajectoryNlp {
   std::span<const int> lower_bounded() const { return lower_bounded_; }
   std::span<const int> upper_bounded() const { return upper_bounded_; }
   /// Inequality rows (0-based among the inequalities) of terrain clearance, at knots and
-  /// midpoints: the rows a window solve makes elastic.
-  std::span<const int> terrain_rows() const { return terrain_rows_; }
+  /// midpoints, and of separation from other vehicles: the rows a window solve makes
+  /// elastic (the exact checks decide what is flown).
+  std::span<const int> elastic_rows() const { return elastic_rows_; }
 
   /// Euclidean value of variable i (delta slots read as 0: they are steps from R_k).
   double value(const Trajectory& x, int i) const;
@@ -172,7 +173,7 @@ class TrajectoryNlp {
   std::vector<Entry> hessian_pattern_;
   std::vector<double> lower_, upper_;
   std::vector<int> lower_bounded_, upper_bounded_;
-  std::vector<int> terrain_rows_;
+  std::vector<int> elastic_rows_;
 };
 
 }  // namespace dmoc::planner

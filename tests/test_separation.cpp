@@ -1,0 +1,135 @@
+// Separation from other vehicles in the optimization (Separation, the `separation` rows):
+// the neighbours' interpolated plans and the rows' derivatives against finite
+// differences, and solved plans that keep their distance.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "dmoc/planner/problem/neighbours.hpp"
+#include "dmoc/planner/solver/solver.hpp"
+#include "nlp_checks.hpp"
+#include "planner_scenarios.hpp"
+
+namespace {
+
+using namespace dmoc;
+using namespace dmoc::planner;
+
+// A neighbour flying p(t) = a + b t + c t^2 (sampled every dt from t = 0 with its
+// velocities), hull a 0.5 m cube.
+NeighbourPlan parabola(int id, const Vector3& a, const Vector3& b, const Vector3& c, int n,
+                       double dt) {
+  NeighbourPlan plan;
+  plan.vehicle_id = id;
+  plan.n = n;
+  plan.dt = dt;
+  for (int k = 0; k < n; ++k) {
+    const double t = k * dt;
+    plan.p[k] = a + b * t + c * t * t;
+    plan.v[k] = b + 2.0 * c * t;
+    plan.R[k] = Matrix3::Identity();
+  }
+  for (int i = 0; i < 8; ++i)
+    plan.hull[i] = 0.25 * Vector3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+  plan.hull_count = 8;
+  return plan;
+}
+
+// Minimum over the knots of |S (p_k - q(t_k))| - (distance + r): >= 0 when separated.
+double separation_margin(const Trajectory& x, const Separation& s) {
+  double margin = 1e9;
+  const Vector3 scale(1.0, 1.0, 1.0 / s.vertical_scale);
+  for (int i = 0; i < s.neighbours->size(); ++i) {
+    const NeighbourPlan& q = (*s.neighbours)[i];
+    for (int k = 0; k <= x.N; ++k) {
+      const Vector3 d = x.knots[k].p - q.position(s.start_time + k * x.h);
+      margin = std::min(margin, scale.cwiseProduct(d).norm() - (s.distance + q.radius()));
+    }
+  }
+  return margin;
+}
+
+TEST(Neighbours, TheInterpolantIsExactOnAParabolaAndItsDerivativesMatchDifferences) {
+  const NeighbourPlan q =
+      parabola(1, Vector3(1, 2, 3), Vector3(2, -1, 0.5), Vector3(0.3, 0.2, -0.4), 9, 0.25);
+  const double e = 1e-6;
+  for (double t : {0.1, 0.37, 1.0, 1.61, 1.99}) {
+    const Vector3 exact =
+        Vector3(1, 2, 3) + Vector3(2, -1, 0.5) * t + Vector3(0.3, 0.2, -0.4) * t * t;
+    EXPECT_LT((q.position(t) - exact).norm(), 1e-12) << t;  // cubic Hermite holds quadratics
+    EXPECT_LT((q.velocity(t) - (q.position(t + e) - q.position(t - e)) / (2 * e)).norm(), 1e-6);
+    EXPECT_LT((q.acceleration(t) - (q.velocity(t + e) - q.velocity(t - e)) / (2 * e)).norm(), 1e-5);
+  }
+  // Held beyond the ends: still, at the end samples.
+  EXPECT_LT((q.position(-1.0) - q.p[0]).norm(), 1e-12);
+  EXPECT_LT((q.position(5.0) - q.p[8]).norm(), 1e-12);
+  EXPECT_EQ(q.velocity(5.0), Vector3::Zero());
+}
+
+TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
+  std::mt19937 random(5);
+  Neighbours neighbours;
+  // One crossing the straight route, one climbing along it, both accelerating; a third
+  // slot vacant. h is free, so the rows' dependence on t_k = start + k h is tested.
+  neighbours.update(
+      parabola(2, Vector3(5, -3, 1), Vector3(0, 2, 0.2), Vector3(0.1, 0.3, 0), 20, 0.3));
+  neighbours.update(
+      parabola(3, Vector3(1, 1, 0), Vector3(2, 1, 0.4), Vector3(-0.2, 0, 0.1), 20, 0.3));
+  for (Transcription transcription : {Transcription::cayley_dmoc, Transcription::hermite_simpson}) {
+    ProblemDefinition P = dmoc::testing::scenario_a(6);
+    P.transcription = transcription;
+    P.separation = {3, &neighbours, 0.4, 1.2, 2.0};
+    TrajectoryNlp nlp(P);
+    EXPECT_EQ(nlp.elastic_rows().size(), 3u * 7u);
+    const Trajectory x = dmoc::testing::disturbed_guess(nlp, random);
+    const Eigen::MatrixXd J = dmoc::testing::dense_jacobian(nlp, x);
+    const Eigen::MatrixXd numeric = dmoc::testing::numeric_jacobian(nlp, x);
+    EXPECT_LT((numeric - J).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, J.cwiseAbs().maxCoeff()));
+    // The h column of the separation rows is not zero: the test sees the time dependence.
+    const int first = nlp.equality_count() + nlp.rows().row(RowFamily::separation, 3);
+    EXPECT_GT(std::abs(J(first, nlp.variables().h())), 1e-3);
+    std::vector<double> y(nlp.equality_count() + nlp.inequality_count());
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    for (double& value : y)
+      value = uniform(random);
+    const Eigen::MatrixXd H = dmoc::testing::dense_hessian(nlp, x, 0.8, y);
+    const Eigen::MatrixXd H_numeric = dmoc::testing::numeric_hessian(nlp, x, 0.8, y);
+    EXPECT_LT((H_numeric - H).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
+  }
+}
+
+// Scenario A (rest to rest over ~11 m) with a neighbour hovering where the vehicle's
+// plan alone passes halfway, then one crossing that point when the vehicle is there:
+// solved plans keep the distance, and the plan alone does not.
+TEST(Separation, APlanKeepsItsDistanceFromAHoveringAndACrossingNeighbour) {
+  ProblemDefinition alone = dmoc::testing::scenario_a(24);
+  InteriorPointSolver solver_alone(alone);
+  Trajectory x_alone(alone.N);
+  solver_alone.nlp().initial_guess(x_alone);
+  ASSERT_EQ(solver_alone.solve(x_alone).status, SolveStatus::converged);
+  const Vector3 middle = x_alone.knots[12].p;
+  const double when = 12 * x_alone.h;
+  for (const bool crossing : {false, true}) {
+    SCOPED_TRACE(crossing ? "crossing" : "hovering");
+    Neighbours neighbours;
+    const Vector3 across(-2.0, 2.0, 0.0);  // m/s, across the route
+    neighbours.update(crossing
+                          ? parabola(7, middle - when * across, across, Vector3::Zero(), 41, 0.25)
+                          : parabola(7, middle, Vector3::Zero(), Vector3::Zero(), 2, 1.0));
+    ProblemDefinition P = alone;
+    P.separation = {2, &neighbours, 0.0, 1.0, 2.0};
+    EXPECT_LT(separation_margin(x_alone, P.separation), -1.0);  // alone it flies through
+    InteriorPointSolver solver(P);
+    Trajectory x(P.N);
+    solver.nlp().initial_guess(x);
+    const SolveSummary summary = solver.solve(x);
+    ASSERT_EQ(summary.status, SolveStatus::converged)
+        << to_string(summary.status) << " after " << summary.iterations;
+    EXPECT_GT(separation_margin(x, P.separation), -1e-6);
+    EXPECT_LT(summary.max_violation, 1e-6);
+  }
+}
+
+}  // namespace
