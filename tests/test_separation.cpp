@@ -62,21 +62,32 @@ TEST(Neighbours, TheInterpolantIsExactOnAParabolaAndItsDerivativesMatchDifferenc
     EXPECT_LT((q.velocity(t) - (q.position(t + e) - q.position(t - e)) / (2 * e)).norm(), 1e-6);
     EXPECT_LT((q.acceleration(t) - (q.velocity(t + e) - q.velocity(t - e)) / (2 * e)).norm(), 1e-5);
   }
-  // Held beyond the ends: still, at the end samples.
-  EXPECT_LT((q.position(-1.0) - q.p[0]).norm(), 1e-12);
-  EXPECT_LT((q.position(5.0) - q.p[8]).norm(), 1e-12);
-  EXPECT_EQ(q.velocity(5.0), Vector3::Zero());
+  // Beyond the ends: straight on at the end samples' velocities.
+  EXPECT_LT((q.position(-1.0) - (q.p[0] - q.v[0])).norm(), 1e-12);
+  EXPECT_LT((q.position(5.0) - (q.p[8] + 3.0 * q.v[8])).norm(), 1e-12);
+  EXPECT_EQ(q.velocity(5.0), q.v[8]);
+  EXPECT_EQ(q.acceleration(5.0), Vector3::Zero());
+  // The allowance: none within the plan while fresh; past the end 1/2 a tau^2; silent
+  // neighbours grow at stale_speed from stale_after on.
+  const NeighbourAllowance policy;
+  EXPECT_EQ(q.allowance(1.0, 0.2, policy), 0.0);
+  double rate = 0.0, curvature = 0.0;
+  EXPECT_NEAR(q.allowance(3.0, 0.2, policy, &rate, &curvature), 0.5 * 7.0, 1e-12);
+  EXPECT_NEAR(rate, 7.0, 1e-12);
+  EXPECT_NEAR(curvature, 7.0, 1e-12);
+  EXPECT_NEAR(q.allowance(1.0, 2.5, policy), 15.0 * 2.0, 1e-12);
 }
 
 TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
   std::mt19937 random(5);
   Neighbours neighbours;
-  // One crossing the straight route, one climbing along it, both accelerating; a third
-  // slot vacant. h is free, so the rows' dependence on t_k = start + k h is tested.
+  // One crossing the straight route, one climbing along it whose plan ends at 1.5 s (later
+  // knots see it flying on, with its allowance), both accelerating; a third slot vacant.
+  // h is free, so the rows' dependence on t_k = start + k h is tested.
   neighbours.update(
       parabola(2, Vector3(5, -3, 1), Vector3(0, 2, 0.2), Vector3(0.1, 0.3, 0), 20, 0.3));
   neighbours.update(
-      parabola(3, Vector3(1, 1, 0), Vector3(2, 1, 0.4), Vector3(-0.2, 0, 0.1), 20, 0.3));
+      parabola(3, Vector3(1, 1, 0), Vector3(2, 1, 0.4), Vector3(-0.2, 0, 0.1), 6, 0.3));
   for (Transcription transcription : {Transcription::cayley_dmoc, Transcription::hermite_simpson}) {
     ProblemDefinition P = dmoc::testing::scenario_a(6);
     P.transcription = transcription;
@@ -84,6 +95,7 @@ TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
     TrajectoryNlp nlp(P);
     EXPECT_EQ(nlp.elastic_rows().size(), 3u * 7u);
     const Trajectory x = dmoc::testing::disturbed_guess(nlp, random);
+    ASSERT_GT(0.4 + x.N * x.h, (*P.separation.neighbours)[1].end() + x.h);  // knots past it
     const Eigen::MatrixXd J = dmoc::testing::dense_jacobian(nlp, x);
     const Eigen::MatrixXd numeric = dmoc::testing::numeric_jacobian(nlp, x);
     EXPECT_LT((numeric - J).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, J.cwiseAbs().maxCoeff()));

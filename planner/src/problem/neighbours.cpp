@@ -34,6 +34,8 @@ const char* to_string(NeighbourState state) {
 
 Vector3 NeighbourPlan::position(double t) const {
   if (n < 2) return n == 1 ? p[0] : Vector3::Zero();
+  if (t < start) return p[0] + (t - start) * v[0];
+  if (t > end()) return p[n - 1] + (t - end()) * v[n - 1];
   const auto [k, s] = locate(*this, t);
   const double s2 = s * s, s3 = s2 * s;
   return (2 * s3 - 3 * s2 + 1) * p[k] + (s3 - 2 * s2 + s) * dt * v[k] +
@@ -41,7 +43,9 @@ Vector3 NeighbourPlan::position(double t) const {
 }
 
 Vector3 NeighbourPlan::velocity(double t) const {
-  if (n < 2 || t <= start || t >= end()) return Vector3::Zero();
+  if (n < 2) return Vector3::Zero();
+  if (t <= start) return v[0];
+  if (t >= end()) return v[n - 1];
   const auto [k, s] = locate(*this, t);
   const double s2 = s * s;
   return ((6 * s2 - 6 * s) * p[k] + (6 * s - 6 * s2) * p[k + 1]) / dt +
@@ -53,6 +57,16 @@ Vector3 NeighbourPlan::acceleration(double t) const {
   const auto [k, s] = locate(*this, t);
   return ((12 * s - 6) * p[k] + (6 - 12 * s) * p[k + 1]) / (dt * dt) +
          ((6 * s - 4) * v[k] + (6 * s - 2) * v[k + 1]) / dt;
+}
+
+double NeighbourPlan::allowance(double t, double now, const NeighbourAllowance& policy,
+                                double* rate, double* curvature) const {
+  const double past_end = std::max(t - end(), 0.0);
+  const double a = policy.end_acceleration;
+  if (rate) *rate = a * past_end;
+  if (curvature) *curvature = past_end > 0.0 ? a : 0.0;
+  const double silent = std::max(now - sent - policy.stale_after, 0.0);
+  return 0.5 * a * past_end * past_end + policy.stale_speed * silent;
 }
 
 Matrix3 NeighbourPlan::attitude(double t) const {

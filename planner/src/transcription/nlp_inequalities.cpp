@@ -221,11 +221,12 @@ void terminal_heading_row(const RowBlock& b, InequalityPass& e) {
   }
 }
 
-// Separation from neighbour i at knot k: g = |S d| - (distance + r_i), d = p_k - q_i(t_k),
-// t_k = start_time + k h, S = diag(1, 1, 1/vertical_scale). With u = S^T S d / |S d| and
-// H_d = (S^T S - u u^T) / |S d|: dg/dp = u, dg/dh = -k u . q', and the Hessian's
-// pp = H_d, ph = -k H_d q', hh = k^2 (q'^T H_d q' - u . q''). Every slot writes the same
-// blocks (zero when vacant), so the pattern is fixed.
+// Separation from neighbour i at knot k: g = |S d| - (distance + r_i + A_i(t_k)),
+// d = p_k - q_i(t_k), t_k = start_time + k h, S = diag(1, 1, 1/vertical_scale), A_i the
+// allowance. With u = S^T S d / |S d| and H_d = (S^T S - u u^T) / |S d|: dg/dp = u,
+// dg/dh = -k (u . q' + A'), and the Hessian's pp = H_d, ph = -k H_d q',
+// hh = k^2 (q'^T H_d q' - u . q'' - A''). Every slot writes the same blocks (zero when
+// vacant), so the pattern is fixed.
 void separation_rows(const RowBlock& b, InequalityPass& e) {
   const Separation& separation = e.P.separation;
   const int k = b.index;
@@ -237,13 +238,15 @@ void separation_rows(const RowBlock& b, InequalityPass& e) {
     const int row = b.row + j;
     Vector3 u = Vector3::Zero(), q_dot = Vector3::Zero(), q_ddot = Vector3::Zero();
     Matrix3 H_d = Matrix3::Zero();
-    double value = 1.0;
+    double value = 1.0, rate = 0.0, curvature = 0.0;
     if (j < held) {
       const NeighbourPlan& neighbour = (*separation.neighbours)[j];
       const Vector3 d = p - neighbour.position(t);
       const Vector3 a = s.cwiseProduct(d);
       const double distance = std::max(a.norm(), 1e-9);
-      value = a.norm() - (separation.distance + neighbour.radius());
+      const double allowance =
+          neighbour.allowance(t, separation.now, separation.allowance, &rate, &curvature);
+      value = a.norm() - (separation.distance + neighbour.radius() + allowance);
       u = s.cwiseProduct(a) / distance;
       const Matrix3 StS = s.cwiseProduct(s).asDiagonal();
       H_d = (StS - u * u.transpose()) / distance;
@@ -254,12 +257,12 @@ void separation_rows(const RowBlock& b, InequalityPass& e) {
       e.g[row] = value;
     } else if (e.pass == Pass::jacobian) {
       e.w->block(e.offset + row, e.v.p(k), u.transpose());
-      e.w->scalar(e.offset + row, e.v.h(), -k * u.dot(q_dot));
+      e.w->scalar(e.offset + row, e.v.h(), -k * (u.dot(q_dot) + rate));
     } else {
       const double y = e.multiplier(row);
       e.w->symmetric(e.v.p(k), e.v.p(k), Matrix3(y * H_d));
       e.w->symmetric(e.v.p(k), e.v.h(), Vector3(-k * y * H_d * q_dot));
-      const double hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(q_ddot));
+      const double hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(q_ddot) - curvature);
       e.w->symmetric(e.v.h(), e.v.h(), Eigen::Matrix<double, 1, 1>(y * hh));
     }
   }

@@ -14,6 +14,16 @@ inline constexpr int kMaxNeighbours = 15;
 inline constexpr int kMaxNeighbourSamples = 41;
 
 enum class NeighbourState { flying, holding, lost };
+
+/// How much farther than its plan says a neighbour may be, as a radius added to its hull:
+/// past its plan's end (it flies on at its end velocity), what turning or braking at
+/// `end_acceleration` adds, 1/2 a (t - end)^2; and once its last message is older than
+/// `stale_after`, what it could have flown at `stale_speed` since, the same at every t.
+struct NeighbourAllowance {
+  double end_acceleration = 7.0;  ///< m/s^2: the envelope's tilt limit, ~g tan(35 deg)
+  double stale_after = 0.5;       ///< s: ten missed messages at 20 Hz
+  double stale_speed = 15.0;      ///< m/s
+};
 const char* to_string(NeighbourState state);
 
 /// One neighbour's latest plan: n samples evenly spaced by dt from `start` (s, the
@@ -34,11 +44,15 @@ struct NeighbourPlan {
 
   double end() const { return start + (n - 1) * dt; }
   /// Position at time t: cubic Hermite between samples (their positions and velocities);
-  /// before the start and after the end, the end sample's position, held.
+  /// before the start and after the end, straight on at the end sample's velocity.
   Vector3 position(double t) const;
-  /// The interpolant's first and second time derivatives at t (zero beyond the ends).
+  /// The path's first and second time derivatives at t.
   Vector3 velocity(double t) const;
   Vector3 acceleration(double t) const;
+  /// The allowance (m) at time t for a planner at time `now`, and its first and second
+  /// derivatives in t when asked for.
+  double allowance(double t, double now, const NeighbourAllowance& policy, double* rate = nullptr,
+                   double* curvature = nullptr) const;
   /// Attitude at t: the geodesic between samples; held beyond the ends.
   Matrix3 attitude(double t) const;
   /// The hull's largest distance from the body origin (m).

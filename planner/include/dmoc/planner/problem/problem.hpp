@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dmoc/core/discrete_dynamics.hpp"
+#include "dmoc/planner/problem/neighbours.hpp"
 
 namespace dmoc::planner {
 
@@ -137,22 +138,23 @@ struct PathReference {
   bool any() const { return enabled() || heading_enabled(); }
 };
 
-class Neighbours;  // neighbours.hpp
-
 /// Separation from other vehicles' broadcast plans (section VI's interaction constraints,
 /// planned decentrally: each vehicle against its neighbours' latest plans). At knot k, at
 /// time t_k = start_time + k h on the neighbours' clock, for each neighbour i:
 /// |S (p_k - q_i(t_k))| >= distance + r_i, S = diag(1, 1, 1 / vertical_scale), q_i its
 /// plan (held beyond its ends), r_i its hull's radius: below and above a vehicle (its
-/// downwash) the distance is vertical_scale times longer. `capacity` rows per knot, fixed
-/// with the problem's structure; rows beyond the neighbours held are constant (1) and
-/// inactive. Elastic in solves with an elastic penalty, like the terrain rows.
+/// downwash) the distance is vertical_scale times longer; r_i grows by the neighbour's
+/// allowance at t_k (past its plan's end, or silent). `capacity` rows per knot, fixed with
+/// the problem's structure; rows beyond the neighbours held are constant (1) and inactive.
+/// Elastic in solves with an elastic penalty, like the terrain rows.
 struct Separation {
   int capacity = 0;
   const Neighbours* neighbours = nullptr;  ///< not owned; must outlive the solver
   double start_time = 0.0;                 ///< t_0 (s)
   double distance = 1.0;                   ///< d_v plus this vehicle's hull radius (m)
   double vertical_scale = 2.0;
+  double now = 0.0;  ///< the planner's time (s): the neighbours' messages' age
+  NeighbourAllowance allowance{};
   bool enabled() const { return capacity > 0; }
 };
 
