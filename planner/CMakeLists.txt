@@ -37,6 +37,7 @@ add_library(dmoc_planner
   src/solver/reference/nlopt_backend.cpp
   src/verify/defect_check.cpp
   src/verify/exact_check.cpp
+  src/verify/separation_check.cpp
   src/guide/global_guide.cpp
   src/refine/coarse_to_fine.cpp
   src/refine/exact_repair.cpp

@@ -9,6 +9,7 @@
 
 #include "dmoc/planner/problem/neighbours.hpp"
 #include "dmoc/planner/solver/solver.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 #include "nlp_checks.hpp"
 #include "planner_scenarios.hpp"
 
@@ -141,6 +142,47 @@ TEST(Separation, APlanKeepsItsDistanceFromAHoveringAndACrossingNeighbour) {
         << to_string(summary.status) << " after " << summary.iterations;
     EXPECT_GT(separation_margin(x, P.separation), -1e-6);
     EXPECT_LT(summary.max_violation, 1e-6);
+    // Hull to hull, swept between samples: the rows' bounding spheres leave the hulls
+    // farther apart than d_v.
+    BodyGeometry body;
+    body.hull_vertex_count = 8;
+    for (int i = 0; i < 8; ++i)
+      body.hull_vertices[i] = Vector3(i & 1 ? 0.4 : -0.6, i & 2 ? 0.2 : -0.2, i & 4 ? 0.15 : -0.15);
+    Separation rows = P.separation;
+    const SeparationCheckResult exact = check_separation(x, body, neighbours, rows, 0.3);
+    EXPECT_TRUE(exact.ok) << exact.min_separation << " at " << exact.min_separation_time;
+    EXPECT_EQ(check_separation(x_alone, body, neighbours, rows, 0.3).ok, false);
+  }
+}
+
+// Two still vehicles: the exact distances between their boxes, across and above (where
+// the downwash metric halves vertical lengths), and a silent neighbour's growth.
+TEST(SeparationCheck, HullsAtRestAreAsFarApartAsTheirBoxesAndASilentOneGrows) {
+  BodyGeometry body;
+  body.hull_vertex_count = 8;
+  for (int i = 0; i < 8; ++i)
+    body.hull_vertices[i] = Vector3(i & 1 ? 0.4 : -0.6, i & 2 ? 0.2 : -0.2, i & 4 ? 0.15 : -0.15);
+  Trajectory x(4);
+  x.N = 4;
+  x.h = 0.25;
+  for (int k = 0; k <= 4; ++k)
+    x.knots[k].p = Vector3::Zero();
+  Separation separation;
+  separation.now = 0.0;
+  for (const bool above : {false, true}) {
+    Neighbours neighbours;
+    neighbours.update(parabola(4, above ? Vector3(0, 0, 3) : Vector3(3, 0, 0), Vector3::Zero(),
+                               Vector3::Zero(), 5, 0.25));
+    const SeparationCheckResult r = check_separation(x, body, neighbours, separation, 1.0);
+    // Across: 3 - 0.25 - 0.4; above: (3 - 0.25 - 0.15) / 2.
+    EXPECT_NEAR(r.min_separation, above ? 1.3 : 2.35, 2e-3);
+    EXPECT_TRUE(r.ok);
+    EXPECT_EQ(r.closest_vehicle, 4);
+    EXPECT_EQ(r.samples, 17);
+    // Silent for 1 s past stale_after: it may be 15 m nearer.
+    Separation later = separation;
+    later.now = 1.5;
+    EXPECT_FALSE(check_separation(x, body, neighbours, later, 1.0).ok);
   }
 }
 

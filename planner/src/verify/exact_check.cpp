@@ -6,10 +6,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ccd_shapes.hpp"
 #include "dmoc/core/option_check.hpp"
 #include "dmoc/planner/problem/trajectory_sampling.hpp"
 
 namespace dmoc::planner {
+
+using detail::hull_center;
+using detail::hull_support;
+using detail::InflatedHull;
 
 std::string ExactCheckOptions::validate() const {
   return OptionCheck("ExactCheckOptions")
@@ -22,42 +27,10 @@ std::string ExactCheckOptions::validate() const {
 
 namespace {
 
-struct InflatedHull {
-  const Vector3* vertices;  // world frame
-  int count;
-  double radius;  // Minkowski sum with a ball of this radius
-};
-
 struct Box {
   Vector3 center;
   double half;
 };
-
-void hull_support(const void* object, const ccd_vec3_t* direction, ccd_vec3_t* out) {
-  const auto* hull = static_cast<const InflatedHull*>(object);
-  const Vector3 d(direction->v[0], direction->v[1], direction->v[2]);
-  int best = 0;
-  double best_dot = hull->vertices[0].dot(d);
-  for (int i = 1; i < hull->count; ++i) {
-    const double dot = hull->vertices[i].dot(d);
-    if (dot > best_dot) {
-      best_dot = dot;
-      best = i;
-    }
-  }
-  const double norm = d.norm();
-  const Vector3 s = hull->vertices[best] + (norm > 0.0 ? hull->radius / norm : 0.0) * d;
-  ccdVec3Set(out, s.x(), s.y(), s.z());
-}
-
-void hull_center(const void* object, ccd_vec3_t* out) {
-  const auto* hull = static_cast<const InflatedHull*>(object);
-  Vector3 c = Vector3::Zero();
-  for (int i = 0; i < hull->count; ++i)
-    c += hull->vertices[i];
-  c /= hull->count;
-  ccdVec3Set(out, c.x(), c.y(), c.z());
-}
 
 void box_support(const void* object, const ccd_vec3_t* direction, ccd_vec3_t* out) {
   const auto* box = static_cast<const Box*>(object);
