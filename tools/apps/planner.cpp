@@ -124,10 +124,22 @@ int parse_options(int argc, char** argv, Options& options) {
   command_line.option("--cpu", options.cpu, "pin to this CPU (-1: not pinned)");
   command_line.choice("--log-level", log_level, {"error", "warn", "info", "debug"},
                       "what the daemon logs");
+  int max_neighbours = -1;
+  command_line.option("--max-neighbours", max_neighbours,
+                      "neighbours planned around (-1: 7 for a vehicle with an id, 0 alone)", -1,
+                      planner::kMaxNeighbours);
+  command_line.option("--separation", horizon.separation_distance,
+                      "d_v: least distance hull to hull from any neighbour (m)", 0.0, 100.0);
   command_line.channels(options.channels, process::uses_state | process::uses_goal |
                                               process::uses_plan | process::uses_status |
-                                              process::uses_map);
+                                              process::uses_map | process::uses_traffic);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  // A vehicle with an id flies in a fleet: it sends its plans as traffic and plans around
+  // its neighbours'.
+  options.service.vehicle_id = options.channels.vehicle;
+  horizon.max_neighbours = max_neighbours >= 0            ? max_neighbours
+                           : options.channels.vehicle > 0 ? 7
+                                                          : 0;
   if (no_hold) options.service.hold = false;
   horizon.defect.attitude_tolerance = defect_attitude_degrees * M_PI / 180.0;
   if (no_refine) horizon.refine_full_plans = false;
@@ -244,6 +256,9 @@ int main(int argc, char** argv) {
   output.status = [&](const planner_status_t& status) {
     bus.publish(options.channels.status, &status);
   };
+  output.traffic = [&](const traffic_t& traffic) {
+    bus.publish(options.channels.traffic, &traffic);
+  };
   output.log = [](int level, const char* text) { logger(level, "%s", text); };
   daemon::PlannerService daemon(options.service, scenario, output);
   bus.subscribe(options.channels.state,
@@ -252,6 +267,9 @@ int main(int argc, char** argv) {
                 [&](const std::uint8_t* data, int size) { daemon.on_goal(data, size); });
   bus.subscribe(options.channels.map,
                 [&](const std::uint8_t* data, int size) { daemon.on_map(data, size); });
+  if (options.service.vehicle_id > 0)
+    bus.subscribe(options.channels.traffic,
+                  [&](const std::uint8_t* data, int size) { daemon.on_traffic(data, size); });
   logger(2, "ready: %s, %.0f Hz, full N = %d, window N = %d over %.1f s, %s windows%s",
          scenario.name.c_str(), options.service.rate, horizon.full_N, horizon.horizon_N,
          horizon.window, to_string(horizon.window_mode), options.lockstep ? ", lockstep" : "");

@@ -139,6 +139,7 @@ std::string RecedingHorizonStructure::validate() const {
       .range("full_N", full_N, 2, 4096)
       .range("horizon_N", horizon_N, 2, 4096)
       .above("window", window, 0.0, 1e4)
+      .range("max_neighbours", max_neighbours, 0, kMaxNeighbours)
       .message();
 }
 
@@ -152,6 +153,13 @@ std::string RecedingHorizonTuning::validate() const {
       .nested("defect", defect.validate())
       .range("disturbance_time_constant", disturbance_time_constant, 0.0)
       .range("disturbance_max", disturbance_max, 0.0, 10.0)
+      .range("separation_distance", separation_distance, 0.0, 100.0)
+      .range("separation_margin", separation_margin, 0.0, 10.0)
+      .range("separation_vertical_scale", separation_vertical_scale, 1.0, 10.0)
+      .range("neighbour_allowance.end_acceleration", neighbour_allowance.end_acceleration, 0.0,
+             100.0)
+      .range("neighbour_allowance.stale_after", neighbour_allowance.stale_after, 0.0, 60.0)
+      .range("neighbour_allowance.stale_speed", neighbour_allowance.stale_speed, 0.0, 200.0)
       .range("plan_start_position_tolerance", plan_start_position_tolerance, 0.0)
       .range("plan_start_velocity_tolerance", plan_start_velocity_tolerance, 0.0)
       .range("full_lead", full_lead, 0.0, 60.0)

@@ -166,6 +166,8 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   admit_initial_position(problem);
   admit_initial_clearance(problem);
   window_reference(start, problem, track);
+  problem.separation.start_time = start;  // the neighbours' plans at the window's times
+  problem.separation.now = t;
   status = window_solver_->update_problem(problem);
   if (status != Status::ok) return 0.0;
   window_guess(start, scratch, problem.boundary.p_initial);

@@ -14,6 +14,7 @@
 #include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/planner/verify/defect_check.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 
 namespace dmoc::daemon {
 
@@ -43,6 +44,7 @@ std::string ServiceOptions::validate() const {
       .above("envelope.max_speed", envelope.max_speed, 0.0)
       .above("envelope.max_rate", envelope.max_rate, 0.0)
       .range("envelope.control_margin", envelope.control_margin, 0.0, 10.0)
+      .range("vehicle_id", vehicle_id, 0, 9999)
       .message();
 }
 
@@ -54,6 +56,8 @@ PlannerService::PlannerService(const ServiceOptions& options, config::Scenario& 
       output_(std::move(output)),
       planner_(std::make_unique<RecedingHorizonPlanner>(scenario.problem, options.horizon)) {
   messages::reserve(plan_);
+  messages::reserve(traffic_in_);
+  messages::reserve(traffic_out_);
 }
 
 void PlannerService::log(int level, const char* format, ...) const {
@@ -344,7 +348,44 @@ double PlannerService::exact_gate(double t, ReplanResult& result) {
   }
   min_clearance_ = exact.min_clearance;
   log_terrain_changes(exact);
+  separation_gate(t, result);
   return exact.min_clearance;
+}
+
+void PlannerService::separation_gate(double t, ReplanResult& result) {
+  // Hull to hull against the neighbours' plans; a new plan that fails it is not flown.
+  const planner::Neighbours& neighbours = planner_->neighbours();
+  if (options_.horizon.max_neighbours == 0 || neighbours.size() == 0) return;
+  Separation separation = planner_->plan_separation();
+  separation.start_time = result.start_time;
+  separation.now = t;
+  const BodyGeometry& body = scenario_.problem.vehicle.body;
+  const double d_v = options_.horizon.separation_distance;
+  SeparationCheckResult check =
+      check_separation(planner_->plan(), body, neighbours, separation, d_v);
+  if (!check.ok && result.source == PlanSource::new_plan) {
+    log(1, "plan comes within %.2f m of vehicle %d at %.2f s (d_v %.2f m): falling back",
+        check.min_separation, check.closest_vehicle, check.min_separation_time, d_v);
+    const SolveSummary summary = result.summary;
+    result = planner_->reject_new_plan(state_, t, "new plan failed the exact separation check");
+    result.summary = summary;
+    separation.start_time = result.start_time;
+    check = check_separation(planner_->plan(), body, neighbours, separation, d_v);
+  }
+  min_separation_ = check.min_separation;
+}
+
+void PlannerService::publish_traffic(std::int64_t t_us, const ReplanResult& result) {
+  if (options_.vehicle_id == 0 || !output_.traffic) return;
+  HelicopterParameters vehicle = scenario_.problem.vehicle;
+  vehicle.external_force = planner_->plan_external_force();  // the model it was made with
+  const std::int8_t state = mode_ == ServiceMode::flying && goal_id_ != 0
+                                ? traffic_t::STATE_FLYING
+                                : traffic_t::STATE_HOLDING;
+  if (messages::to_traffic(
+          vehicle, planner_->plan(), options_.vehicle_id, plan_id_, ++traffic_sequence_, t_us,
+          static_cast<std::int64_t>(std::llround(result.start_time * 1e6)), state, traffic_out_))
+    output_.traffic(traffic_out_);
 }
 
 void PlannerService::log_terrain_changes(const planner::ExactCheckResult& exact) {
@@ -416,6 +457,7 @@ void PlannerService::publish(std::int64_t t_us, const ReplanResult& result, doub
   for (int i = 0; i < 3; ++i)
     plan_.external_force[i] = planner_->plan_external_force()[i];
   if (output_.plan) output_.plan(plan_);
+  publish_traffic(t_us, result);
   status.plan_id = plan_id_;
   status.goal_id = goal_id_;
   status.iterations = result.summary.iterations;

@@ -164,6 +164,21 @@ void PlannerService::on_goal(const void* data, int size) {
       p.z());
 }
 
+void PlannerService::on_traffic(const void* data, int size) {
+  messages::Check reason;
+  if (!messages::decode(data, size, traffic_in_, reason) ||
+      !(reason = messages::check(traffic_in_)).empty()) {
+    log(1, "rejected traffic: %s", reason.c_str());
+    return;
+  }
+  if (traffic_in_.vehicle_id == options_.vehicle_id) return;  // this vehicle's own
+  messages::to_neighbour(traffic_in_, 0, neighbour_);         // the service's clock: utime / 1e6
+  if (!planner_->update_neighbour(neighbour_) &&
+      !planner_->neighbours().find(neighbour_.vehicle_id))
+    log(1, "traffic from vehicle %d ignored: %d neighbours already held", neighbour_.vehicle_id,
+        planner_->neighbours().size());
+}
+
 void PlannerService::on_map(const void* data, int size) {
   map_update_t message;
   messages::Check reason;

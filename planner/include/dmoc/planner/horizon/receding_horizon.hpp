@@ -36,6 +36,9 @@ struct RecedingHorizonStructure {
   double window = 3.0;  ///< window length (s)
   /// Full plans above the continuous-time defect tolerance are solved again at 2 full_N.
   bool refine_full_plans = true;
+  /// Neighbours the windows keep apart from (separation rows per knot for the first this
+  /// many held, up to kMaxNeighbours); 0: a vehicle alone, no rows.
+  int max_neighbours = 0;
 
   /// Empty when every field is in range; else the first that is not, with its range.
   std::string validate() const;
@@ -132,6 +135,15 @@ struct RecedingHorizonTuning {
   /// (closer to the walls), 16-23 of 520 windows failed the exact check without it, 2-4
   /// with it (0-1 unrefined).
   double reference_clearance_margin = 0.05;
+  /// Separation from the neighbours (Separation): d_v hull to hull (m), checked exactly;
+  /// the windows' rows ask for d_v + this vehicle's hull radius + separation_margin
+  /// between its origin and each neighbour's bounding sphere, in the downwash metric
+  /// (vertically separation_vertical_scale times as far); each neighbour grown by its
+  /// allowance.
+  double separation_distance = 1.0;
+  double separation_margin = 0.05;
+  double separation_vertical_scale = 2.0;
+  NeighbourAllowance neighbour_allowance{};
   /// Exact-penalty (L1 + L2) terrain rows in window solves (SolverOptions::elastic_*): a
   /// window near the terrain is never infeasible; the exact check decides what is flown.
   double elastic_penalty = 1e3;
@@ -248,6 +260,13 @@ class RecedingHorizonPlanner {
   const Vector3& goal_correction() const { return estimator_.goal_correction(); }
   /// The plan to fly, starting at result.start_time.
   const Trajectory& plan() const { return plan_; }
+  /// The fleet's latest plans (decoded by the caller, on this planner's clock): the next
+  /// windows keep apart from them (max_neighbours). Neighbours::update's ordering.
+  bool update_neighbour(const NeighbourPlan& plan) { return neighbours_.update(plan); }
+  bool forget_neighbour(int vehicle_id) { return neighbours_.forget(vehicle_id); }
+  const Neighbours& neighbours() const { return neighbours_; }
+  /// The separation of plan() as its rows had it (start time, now, distances).
+  const Separation& plan_separation() const { return window_problem_.separation; }
   /// The external force (HelicopterParameters::external_force) plan() was solved with.
   const Vector3& plan_external_force() const { return plan_force_; }
   const Trajectory& full_plan() const { return full_; }
@@ -302,6 +321,7 @@ class RecedingHorizonPlanner {
   Trajectory iterate_, next_iterate_;  // real-time SQP iterates (plan_ is iterate_ re-integrated)
   bool has_iterate_ = false;
   ProblemDefinition window_problem_;
+  Neighbours neighbours_;
   Multipliers window_good_;                 // multipliers of the last window plan flown
   std::vector<Vector3> reference_plan_;     // the full plan at the window's knots
   std::vector<double> reference_plan_yaw_;  // and its headings

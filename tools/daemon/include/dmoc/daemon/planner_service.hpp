@@ -20,6 +20,9 @@ namespace dmoc::daemon {
 
 struct ServiceOptions {
   planner::RecedingHorizonOptions horizon;
+  /// This vehicle's id in a fleet: with an id (>= 1) every plan flown is sent as traffic
+  /// and the neighbours' traffic is planned around (horizon.max_neighbours); 0: alone.
+  int vehicle_id = 0;
   double rate = 20.0;          ///< replans per second
   double far_from_plan = 2.0;  ///< m: a state this far from the plan replans from scratch
   bool hold = true;            ///< before the first goal, hold the first measured position
@@ -105,6 +108,7 @@ planner::Recovery window_recovery(int failures, bool far, const ServiceOptions& 
 struct ServiceOutput {
   std::function<void(const plan_t&)> plan;
   std::function<void(const planner_status_t&)> status;
+  std::function<void(const traffic_t&)> traffic;         ///< every plan flown, for the neighbours
   std::function<void(int level, const char* text)> log;  ///< 0 error, 1 warn, 2 info, 3 debug
 };
 
@@ -118,6 +122,8 @@ class PlannerService {
   void on_state(const void* data, int size);
   void on_goal(const void* data, int size);
   void on_map(const void* data, int size);
+  /// A neighbour's traffic: kept as its latest plan (this vehicle's own is ignored).
+  void on_traffic(const void* data, int size);
 
   /// One planning cycle at time t_us (replan, exact check, publish plan and status, then
   /// the real-time preparation of the next cycle's step).
@@ -134,6 +140,8 @@ class PlannerService {
 
  private:
   Vector3 clear_of_terrain(const Vector3& p) const;
+  void publish_traffic(std::int64_t t_us, const planner::ReplanResult& result);
+  void separation_gate(double t, planner::ReplanResult& result);
   Vector3 stopping_point(const Vector3& p, const Vector3& v) const;
   void log(int level, const char* format, ...) const;
   /// What the guide did for a full plan, when there is something to say.
@@ -198,6 +206,10 @@ class PlannerService {
   std::int64_t goal_utime_ = 0;
   plan_t plan_{};
   planner_status_t status_{};
+  traffic_t traffic_in_{}, traffic_out_{};  // reserved: decoded and sent without allocating
+  planner::NeighbourPlan neighbour_{};
+  std::int64_t traffic_sequence_ = 0;
+  double min_separation_ = -1.0;  // of the plan published last, to any neighbour
 };
 
 }  // namespace dmoc::daemon
