@@ -76,6 +76,8 @@ target_link_libraries(test_bad_input PRIVATE dmoc_daemon)
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   dmoc_test(test_service_flight test_service_flight.cpp)
   target_link_libraries(test_service_flight PRIVATE dmoc_daemon dmoc_sim)
+  dmoc_test(test_fleet test_fleet.cpp)
+  target_link_libraries(test_fleet PRIVATE dmoc_daemon dmoc_sim)
 endif()
 
 # Processes over udpm in a private network namespace (tools/scripts/flight); serial, since it

@@ -50,17 +50,7 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
   reference_plan_yaw_ = reference_yaw_;
   window_problem_.reference = {reference_.data(), reference_yaw_.data(), options_.track_weight,
                                options_.track_heading_weight};
-  double hull_radius = 0.0;
-  for (int i = 0; i < base.vehicle.body.hull_vertex_count; ++i)
-    hull_radius = std::max(hull_radius, base.vehicle.body.hull_vertices[i].norm());
-  window_problem_.separation = {
-      options_.max_neighbours,
-      &neighbours_,
-      0.0,
-      options_.separation_distance + hull_radius + options_.separation_margin,
-      options_.separation_vertical_scale,
-      0.0,
-      options_.neighbour_allowance};
+  window_separation(0.0, 0.0, window_problem_);
   window_solver_ = std::make_unique<InteriorPointSolver>(window_problem_, window_options);
   window_good_.resize(window_solver_->nlp().variable_count(),
                       window_solver_->nlp().equality_count(),

@@ -56,6 +56,22 @@ void RecedingHorizonPlanner::window_reference(double start, ProblemDefinition& p
                        track ? options_.track_heading_weight : 0.0};
 }
 
+void RecedingHorizonPlanner::window_separation(double start, double t,
+                                               ProblemDefinition& problem) const {
+  // The neighbours' plans at the window's times, aged at t; d_v between hulls asked as
+  // d_v + this hull's radius + a margin from its origin to their bounding spheres.
+  double hull_radius = 0.0;
+  for (int i = 0; i < base_.vehicle.body.hull_vertex_count; ++i)
+    hull_radius = std::max(hull_radius, base_.vehicle.body.hull_vertices[i].norm());
+  problem.separation = {options_.max_neighbours,
+                        &neighbours_,
+                        start,
+                        options_.separation_distance + hull_radius + options_.separation_margin,
+                        options_.separation_vertical_scale,
+                        t,
+                        options_.neighbour_allowance};
+}
+
 void RecedingHorizonPlanner::lead_reference(const ProblemDefinition& problem) {
   // The sampled full plan offset to start where the window starts, the offset fading out
   // (to none at the window's end) with time constant
@@ -166,8 +182,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   admit_initial_position(problem);
   admit_initial_clearance(problem);
   window_reference(start, problem, track);
-  problem.separation.start_time = start;  // the neighbours' plans at the window's times
-  problem.separation.now = t;
+  window_separation(start, t, problem);
   status = window_solver_->update_problem(problem);
   if (status != Status::ok) return 0.0;
   window_guess(start, scratch, problem.boundary.p_initial);

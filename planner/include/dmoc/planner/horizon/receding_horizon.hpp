@@ -293,6 +293,7 @@ class RecedingHorizonPlanner {
                       Status& status, bool track = true);
   void window_reference(double start, ProblemDefinition& problem, bool track);
   void lead_reference(const ProblemDefinition& problem);
+  void window_separation(double start, double t, ProblemDefinition& problem) const;
   void window_terminal(double start, ProblemDefinition& problem) const;
   void window_guess(double start, bool scratch, const Vector3& p_initial);
   ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch,
