@@ -1,7 +1,10 @@
 // Scenarios A and B built in code (the YAML files are tested to match).
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include "dmoc/planner/problem/problem.hpp"
+#include "dmoc/planner/solver/solver.hpp"
 
 namespace dmoc::testing {
 
@@ -24,6 +27,15 @@ inline planner::ProblemDefinition scenario_b(int N) {
   P.sphere_count = 3;
   P.floor = {true, 0.5, 0.5, 0.4, -1.0};
   return P;
+}
+
+/// Scenario A at N knots, solved from its straight-line guess.
+inline planner::Trajectory solved_a(int N) {
+  planner::InteriorPointSolver solver(scenario_a(N));
+  planner::Trajectory x(N);
+  solver.nlp().initial_guess(x);
+  EXPECT_EQ(solver.solve(x).status, planner::SolveStatus::converged);
+  return x;
 }
 
 }  // namespace dmoc::testing

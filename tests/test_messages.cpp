@@ -19,15 +19,8 @@
 namespace {
 
 using namespace dmoc;
+using dmoc::testing::solved_a;
 using messages::encode;
-
-planner::Trajectory solved_a(int N) {
-  planner::InteriorPointSolver solver(dmoc::testing::scenario_a(N));
-  planner::Trajectory x(N);
-  solver.nlp().initial_guess(x);
-  EXPECT_EQ(solver.solve(x).status, planner::SolveStatus::converged);
-  return x;
-}
 
 TEST(Messages, PlanRoundTripKeepsTheTrajectory) {
   const planner::Trajectory x = solved_a(16);

@@ -16,6 +16,7 @@
 namespace {
 
 using namespace dmoc;
+using dmoc::testing::solved_a;
 using messages::encode;
 
 HelicopterParameters boxed_vehicle() {
@@ -27,14 +28,6 @@ HelicopterParameters boxed_vehicle() {
         vehicle.body.hull_vertices[i++] = Vector3(x, y, z);
   vehicle.body.hull_vertex_count = i;
   return vehicle;
-}
-
-planner::Trajectory solved_a(int N) {
-  planner::InteriorPointSolver solver(dmoc::testing::scenario_a(N));
-  planner::Trajectory x(N);
-  solver.nlp().initial_guess(x);
-  EXPECT_EQ(solver.solve(x).status, planner::SolveStatus::converged);
-  return x;
 }
 
 traffic_t traffic_of(const planner::Trajectory& x, const HelicopterParameters& vehicle) {
@@ -78,8 +71,8 @@ TEST(Traffic, AWindowTravelsKnotForKnotAndItsNeighbourSeesThePlan) {
   // cubic Hermite on the sent velocities against the plan's own sampling.
   double knot_error = 0.0, between_error = 0.0, attitude_error = 0.0, curvature = 0.0;
   for (int k = 1; k < x.N; ++k)
-    curvature = std::max(curvature,
-                         (x.knots[k + 1].p - 2.0 * x.knots[k].p + x.knots[k - 1].p).norm());
+    curvature =
+        std::max(curvature, (x.knots[k + 1].p - 2.0 * x.knots[k].p + x.knots[k - 1].p).norm());
   for (int k = 0; k <= x.N; ++k) {
     const double t = k * x.h;
     knot_error = std::max(knot_error, (plan.position(1.5 + t) - x.knots[k].p).norm());

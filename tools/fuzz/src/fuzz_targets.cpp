@@ -75,7 +75,8 @@ goal_t good_goal(std::int64_t utime, const Vector3& p) {
   return g;
 }
 
-plan_t good_plan(std::int64_t utime) {
+// Four segments of hover at 3 m.
+planner::Trajectory hover_trajectory() {
   planner::Trajectory x(4);
   x.N = 4;
   x.h = 0.1;
@@ -83,6 +84,11 @@ plan_t good_plan(std::int64_t utime) {
     x.knots[k].p = Vector3(0.0, 0.0, 3.0);
     x.knots[k].u = Vector2(9.8, 0.0);
   }
+  return x;
+}
+
+plan_t good_plan(std::int64_t utime) {
+  const planner::Trajectory x = hover_trajectory();
   plan_t plan;
   messages::to_plan(x, utime, 1, utime, plan_t::STATUS_OK, plan);
   return plan;
@@ -95,13 +101,7 @@ traffic_t good_traffic(std::int64_t utime) {
   for (int i = 0; i < 8; ++i)
     vehicle.body.hull_vertices[i] =
         Vector3(i & 1 ? 0.4 : -0.6, i & 2 ? 0.2 : -0.2, i & 4 ? 0.15 : -0.15);
-  planner::Trajectory x(4);
-  x.N = 4;
-  x.h = 0.1;
-  for (int k = 0; k <= 4; ++k) {
-    x.knots[k].p = Vector3(0.0, 0.0, 3.0);
-    x.knots[k].u = Vector2(9.8, 0.0);
-  }
+  const planner::Trajectory x = hover_trajectory();
   traffic_t m;
   messages::to_traffic(vehicle, x, 2, 1, 1, utime, utime, traffic_t::STATE_FLYING, m);
   return m;
