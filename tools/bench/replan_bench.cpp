@@ -22,7 +22,9 @@
 #include "dmoc/diagnostics/allocation_counter.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/horizon/receding_horizon.hpp"
+#include "dmoc/planner/problem/trajectory_sampling.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
 #include "dmoc/sim/simulator.hpp"
@@ -64,8 +66,10 @@ struct Flight {
 
 // The daemon's defaults (window N 40 over 3 s) and, as dmoc-planner, the full plan at the
 // scenario's N, at most 128 (refined to 256); no deadlines, so that times are measured.
-RecedingHorizonOptions bench_options(const config::Scenario& scenario, WindowMode mode) {
+RecedingHorizonOptions bench_options(const config::Scenario& scenario, WindowMode mode,
+                                     int neighbours) {
   RecedingHorizonOptions options;
+  options.max_neighbours = neighbours;
   options.full_N = std::clamp(scenario.problem.N, 4, 128);
   options.window_mode = mode;
   options.replan_deadline = 1e3;
@@ -94,10 +98,40 @@ void record(const ReplanResult& r, double feedback, double preparation, double c
   }
 }
 
-Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
+// Neighbour j flies the vehicle's own full plan 6 + 3 j m above it (3 m and more in the
+// downwash metric, clear of the rows' 2.4 m): every row evaluated, none binding. Each
+// sends, at every replan, as a fleet's 20 Hz traffic, the next 3 s of its plan (41
+// samples; at rest at its end once it has ended).
+void update_neighbours(RecedingHorizonPlanner& planner, const HelicopterParameters& vehicle,
+                       int count, double t, std::int64_t sequence) {
+  NeighbourPlan q;
+  const Trajectory& full = planner.full_plan();
+  q.n = kMaxNeighbourSamples;
+  q.dt = 3.0 / (q.n - 1);
+  q.start = t;
+  q.sent = t;
+  q.sequence = sequence;
+  q.hull_count = vehicle.body.hull_vertex_count;
+  for (int i = 0; i < q.hull_count; ++i)
+    q.hull[i] = vehicle.body.hull_vertices[i];
+  for (int j = 0; j < count; ++j) {
+    q.vehicle_id = j + 2;
+    for (int k = 0; k < q.n; ++k) {
+      const double along = t - planner.full_plan_start() + k * q.dt;
+      const ContinuousState s = state_at(vehicle, full, along);
+      q.p[k] = s.p + Vector3(0.0, 0.0, 6.0 + 3.0 * j);
+      q.v[k] = along < full.duration() ? s.v : Vector3::Zero();
+      q.R[k] = s.R;
+    }
+    planner.update_neighbour(q);
+  }
+}
+
+Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds, int neighbours) {
   Flight f;
   f.mode = mode;
-  RecedingHorizonPlanner planner(scenario.problem, bench_options(scenario, mode));
+  const RecedingHorizonOptions options = bench_options(scenario, mode, neighbours);
+  RecedingHorizonPlanner planner(scenario.problem, options);
   const sim::SimulatorOptions wind = sim::default_weather();
   ContinuousState initial;
   initial.p = scenario.problem.boundary.p_initial;
@@ -132,6 +166,7 @@ Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
           std::min(f.min_clearance, hull_clearance(*scenario.map, body, state.R, state.p, check));
     }
     if (i % 50 != 0) continue;
+    if (neighbours > 0) update_neighbours(planner, scenario.problem.vehicle, neighbours, t, i);
     const long before = diagnostics::allocation_count();
     const double cpu_before = cpu_seconds();
     const auto start = Clock::now();
@@ -139,6 +174,15 @@ Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds) {
     const auto solved = Clock::now();
     long allocations = diagnostics::allocation_count() - before;
     ExactCheckResult exact = check_plan(planner.plan(), body, *scenario.map, d_s, check);
+    if (neighbours > 0) {  // and hull to hull against the neighbours, as the daemon checks
+      Separation separation = planner.plan_separation();
+      separation.start_time = r.start_time;
+      separation.now = t;
+      if (!check_separation(planner.plan(), body, planner.neighbours(), separation,
+                            options.separation_distance)
+               .ok)
+        exact.ok = false;
+    }
     if (!exact.ok && r.source == PlanSource::new_plan) {
       ++f.rejected;
       r = planner.reject_new_plan(state, t, "new plan failed the exact clearance check");
@@ -226,6 +270,7 @@ nlohmann::json flight_json(const Flight& f) {
 int main(int argc, char** argv) {
   std::string path = "config/scenarios/canyon.yaml", json, modes = "both";
   double seconds = 20.0;
+  int neighbours = 0;
   process::CommandLine command_line(
       "dmoc-bench-replan",
       "Window replans over the canyon flight, real-time iteration against converged.");
@@ -234,6 +279,9 @@ int main(int argc, char** argv) {
                       "window replans");
   command_line.option("--seconds", seconds, "simulated flight", 1e-3);
   command_line.option("--json", json, "write the results here");
+  command_line.option("--neighbours", neighbours,
+                      "neighbours the windows plan around (each 6 + 3 j m above the vehicle)", 0,
+                      kMaxNeighbours);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   std::vector<WindowMode> run;
   WindowMode one{};
@@ -252,10 +300,11 @@ int main(int argc, char** argv) {
                  loaded.ok ? "the scenario has no terrain map" : loaded.error.c_str());
     return 2;
   }
-  std::printf("window replans over %s (window N = 40 over 3.0 s, 20 Hz)\n", scenario.name.c_str());
+  std::printf("window replans over %s (window N = 40 over 3.0 s, 20 Hz, %d neighbours)\n",
+              scenario.name.c_str(), neighbours);
   std::vector<Flight> flights;
   for (WindowMode mode : run) {
-    flights.push_back(fly(scenario, mode, seconds));
+    flights.push_back(fly(scenario, mode, seconds, neighbours));
     print(flights.back(), seconds);
   }
   if (flights.size() == 2) {

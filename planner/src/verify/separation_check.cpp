@@ -99,9 +99,12 @@ SeparationCheckResult check_separation(const Trajectory& x, const BodyGeometry& 
           (s.cwiseProduct(pose.p - q_p)).norm() - own_radius - q.radius() - grown - sweep;
       if (bound >= result.min_separation && bound >= d_v) continue;
       InflatedHull b{other, place(q.hull.data(), q.hull_count, q.attitude(t), q_p, s, other), 0.0};
+      // Only distances below max(d_v, the smallest so far) change the result: the
+      // bisection searches no farther (most samples cost two GJK calls).
+      const double cap =
+          std::min(options.search_radius, std::max(d_v, result.min_separation)) + sweep;
       const double distance =
-          hull_distance(a, b, grown, options.search_radius, options.tolerance, ccd, result.pairs) -
-          sweep;
+          hull_distance(a, b, grown, cap, options.tolerance, ccd, result.pairs) - sweep;
       if (distance < result.min_separation) {
         result.min_separation = distance;
         result.min_separation_time = along;
