@@ -62,8 +62,6 @@ dmoc_test(test_real_time test_real_time.cpp)
 target_link_libraries(test_real_time PRIVATE dmoc_planner)
 dmoc_test(test_receding_horizon test_receding_horizon.cpp)
 target_link_libraries(test_receding_horizon PRIVATE dmoc_sim dmoc_config dmoc_flight)
-dmoc_test(test_arrival test_arrival.cpp)
-target_link_libraries(test_arrival PRIVATE dmoc_sim dmoc_config dmoc_flight)
 dmoc_test(test_playback test_playback.cpp)
 target_link_libraries(test_playback PRIVATE dmoc_daemon dmoc_process)
 # Options, the service's modes and the disturbance estimator: one executable (one link).
@@ -78,6 +76,10 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   target_link_libraries(test_service_flight PRIVATE dmoc_daemon dmoc_sim)
   dmoc_test(test_fleet test_fleet.cpp)
   target_link_libraries(test_fleet PRIVATE dmoc_daemon dmoc_sim)
+  # Three canyon flights, ~80 s under the sanitizers; the window code they fly is
+  # sanitized by test_receding_horizon's flights.
+  dmoc_test(test_arrival test_arrival.cpp)
+  target_link_libraries(test_arrival PRIVATE dmoc_sim dmoc_config dmoc_flight)
 endif()
 
 # Processes over udpm in a private network namespace (tools/scripts/flight); serial, since it
