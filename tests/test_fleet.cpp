@@ -98,14 +98,17 @@ class Fleet : public ::testing::Test {
   void fly(double seconds) {
     const long steps = std::lround(seconds / 1e-3);
     vehicle_state_t state{};
+    const double vertical_scale = daemon::ServiceOptions{}.horizon.separation_vertical_scale;
+    const Vector3 downwash(1.0, 1.0, 1.0 / vertical_scale);
     for (long i = 1; i <= steps; ++i) {
       for (auto& v : vehicles_)
         ASSERT_TRUE(v->simulator->step());
       for (std::size_t a = 0; a < vehicles_.size(); ++a)
         for (std::size_t b = a + 1; b < vehicles_.size(); ++b)
-          closest_ = std::min(
-              closest_,
-              (vehicles_[a]->simulator->state().p - vehicles_[b]->simulator->state().p).norm());
+          closest_ = std::min(closest_, downwash
+                                            .cwiseProduct(vehicles_[a]->simulator->state().p -
+                                                          vehicles_[b]->simulator->state().p)
+                                            .norm());
       if (i % 10 != 0) continue;
       for (auto& v : vehicles_) {
         v->simulator->state_message(state);
@@ -124,13 +127,6 @@ class Fleet : public ::testing::Test {
 };
 
 config::Scenario* Fleet::scenario_ = nullptr;
-
-double hull_radius(const BodyGeometry& body) {
-  double r = 0.0;
-  for (int i = 0; i < body.hull_vertex_count; ++i)
-    r = std::max(r, body.hull_vertices[i].norm());
-  return r;
-}
 
 // The canyon both ways: two vehicles enter from its ends at 3 m and swap, head on in a
 // canyon 14 m wide. Each plans around the other's traffic: both arrive, and at every 1 ms

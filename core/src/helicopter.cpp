@@ -1,5 +1,6 @@
 #include "dmoc/core/helicopter.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -11,6 +12,13 @@ bool finite_nonnegative(double value) {
   return std::isfinite(value) && value >= 0.0;
 }
 }  // namespace
+
+double hull_radius(const BodyGeometry& body) {
+  double radius = 0.0;
+  for (int i = 0; i < body.hull_vertex_count; ++i)
+    radius = std::max(radius, body.hull_vertices[i].norm());
+  return radius;
+}
 
 Status validate(const HelicopterParameters& parameters) {
   const HelicopterParameters& q = parameters;

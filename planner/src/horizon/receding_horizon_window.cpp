@@ -60,16 +60,14 @@ void RecedingHorizonPlanner::window_separation(double start, double t,
                                                ProblemDefinition& problem) const {
   // The neighbours' plans at the window's times, aged at t; d_v between hulls asked as
   // d_v + this hull's radius + a margin from its origin to their bounding spheres.
-  double hull_radius = 0.0;
-  for (int i = 0; i < base_.vehicle.body.hull_vertex_count; ++i)
-    hull_radius = std::max(hull_radius, base_.vehicle.body.hull_vertices[i].norm());
-  problem.separation = {options_.max_neighbours,
-                        &neighbours_,
-                        start,
-                        options_.separation_distance + hull_radius + options_.separation_margin,
-                        options_.separation_vertical_scale,
-                        t,
-                        options_.neighbour_allowance};
+  problem.separation = {
+      options_.max_neighbours,
+      &neighbours_,
+      start,
+      options_.separation_distance + hull_radius(base_.vehicle.body) + options_.separation_margin,
+      options_.separation_vertical_scale,
+      t,
+      options_.neighbour_allowance};
 }
 
 void RecedingHorizonPlanner::lead_reference(const ProblemDefinition& problem) {

@@ -52,13 +52,6 @@ double hull_distance(InflatedHull& a, InflatedHull& b, double grown, double cap,
   return 0.5 * (low + high);
 }
 
-double hull_radius(const BodyGeometry& body) {
-  double r = 0.0;
-  for (int i = 0; i < body.hull_vertex_count; ++i)
-    r = std::max(r, body.hull_vertices[i].norm());
-  return r;
-}
-
 }  // namespace
 
 SeparationCheckResult check_separation(const Trajectory& x, const BodyGeometry& body,

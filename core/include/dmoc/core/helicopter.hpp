@@ -35,6 +35,9 @@ struct BodyGeometry {
   int hull_vertex_count = 0;
 };
 
+/// The radius of the hull's bounding sphere about the body origin (m).
+double hull_radius(const BodyGeometry& body);
+
 /// Vehicle parameters; defaults are the scenario vehicle (config/vehicle/helicopter.yaml).
 struct HelicopterParameters {
   double m = 1.0;                                            ///< Mass (kg).
