@@ -93,6 +93,10 @@ TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
     ProblemDefinition P = dmoc::testing::scenario_a(6);
     P.transcription = transcription;
     P.separation = {3, &neighbours, 0.4, 1.2, 2.0};
+    // The passing rule's offset and the sweep on the first, the rows scaled.
+    P.separation.offset[0] = Vector3(0.2, -0.4, 0.1);
+    P.separation.sweep[0] = 0.3;
+    P.separation.scale = 7.0;
     TrajectoryNlp nlp(P);
     EXPECT_EQ(nlp.elastic_rows().size(), 3u * 7u);
     const Trajectory x = dmoc::testing::disturbed_guess(nlp, random);
@@ -110,6 +114,25 @@ TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
     const Eigen::MatrixXd H = dmoc::testing::dense_hessian(nlp, x, 0.8, y);
     const Eigen::MatrixXd H_numeric = dmoc::testing::numeric_hessian(nlp, x, 0.8, y);
     EXPECT_LT((H_numeric - H).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
+    // The values: scale (|S (p - q - b)| - (distance + r + |S b| + sweep)); an ignored
+    // neighbour's rows are vacant (constant scale), like the third slot.
+    const Vector3 s(1.0, 1.0, 0.5);
+    const NeighbourPlan& q = neighbours[0];
+    const double t2 = 0.4 + 2 * x.h;
+    const double expected =
+        7.0 * (s.cwiseProduct(x.knots[2].p - q.position(t2) - P.separation.offset[0]).norm() -
+               (1.2 + q.radius() + q.allowance(t2, 0.0, NeighbourAllowance{}) +
+                s.cwiseProduct(P.separation.offset[0]).norm() + 0.3));
+    std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
+    ASSERT_EQ(nlp.evaluate_constraints(x, c, g), Status::ok);
+    const int row = nlp.rows().row(RowFamily::separation, 2);
+    EXPECT_NEAR(g[row], expected, 1e-9);
+    EXPECT_EQ(g[row + 2], 7.0);
+    ProblemDefinition ignoring = P;
+    ignoring.separation.ignored[0] = true;
+    TrajectoryNlp nlp_ignoring(ignoring);
+    ASSERT_EQ(nlp_ignoring.evaluate_constraints(x, c, g), Status::ok);
+    EXPECT_EQ(g[row], 7.0);
   }
 }
 

@@ -31,10 +31,11 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
       next_iterate_(options_.horizon_N) {
   SolverOptions full_options;
   full_options.deadline_seconds = options_.full_deadline;
-  full_solver_ = std::make_unique<CoarseToFineSolver>(
-      with_structure(base, options_.full_N,
-                     options_.clearance_margin + options_.reference_clearance_margin),
-      full_options, 16, 1e-2, options_.refine_full_plans);
+  ProblemDefinition full = with_structure(
+      base, options_.full_N, options_.clearance_margin + options_.reference_clearance_margin);
+  full_separation(0.0, 0.0, full);
+  full_solver_ = std::make_unique<CoarseToFineSolver>(full, full_options, 16, 1e-2,
+                                                      options_.refine_full_plans);
   SolverOptions window_options;
   window_options.deadline_seconds = options_.replan_deadline;
   window_options.max_iterations = 50;
@@ -149,7 +150,9 @@ double RecedingHorizonPlanner::goal_problem(const Vector3& p, double yaw,
   problem.boundary.velocity_final.setZero();
   admit_initial_position(problem);
   admit_initial_clearance(problem);
-  return t + (made_ahead ? lead : options_.latency);
+  const double start = t + (made_ahead ? lead : options_.latency);
+  full_separation(start, t, problem);
+  return start;
 }
 
 bool RecedingHorizonPlanner::solve_goal(const ProblemDefinition& problem, ReplanResult& result) {
@@ -213,6 +216,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   }
   if (refusal) return refuse_goal(state, t, refusal, result);
   has_goal_ = true;
+  full_separation_ = problem.separation;
   goal_ = p;
   goal_yaw_ = yaw;
   estimator_.reset_goal_correction();

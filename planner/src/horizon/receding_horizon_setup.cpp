@@ -156,6 +156,12 @@ std::string RecedingHorizonTuning::validate() const {
       .range("separation_distance", separation_distance, 0.0, 100.0)
       .range("separation_margin", separation_margin, 0.0, 10.0)
       .range("separation_vertical_scale", separation_vertical_scale, 1.0, 10.0)
+      .range("passing_offset", passing_offset, 0.0, 10.0)
+      .above("passing_speed", passing_speed, 0.0, 100.0)
+      .above("separation_scale", separation_scale, 0.0, 1e6)
+      .range("separation_cushion", separation_cushion, 0.0, 100.0)
+      .range("vehicle_id", vehicle_id, 0, 1 << 30)
+      .range("full_separation_margin", full_separation_margin, 0.0, 100.0)
       .range("neighbour_allowance.end_acceleration", neighbour_allowance.end_acceleration, 0.0,
              100.0)
       .range("neighbour_allowance.stale_after", neighbour_allowance.stale_after, 0.0, 60.0)

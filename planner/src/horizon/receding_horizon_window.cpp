@@ -48,6 +48,7 @@ void RecedingHorizonPlanner::window_reference(double start, ProblemDefinition& p
       reference_plan_yaw_[j] = problem.boundary.yaw_final;
     }
   }
+  deconflict_reference(start, problem);
   lead_reference(problem);
   // Recovering (from the full plan or after failed steps), windows only meet the full plan
   // at their end: the way back is theirs to choose.
@@ -68,6 +69,92 @@ void RecedingHorizonPlanner::window_separation(double start, double t,
       options_.separation_vertical_scale,
       t,
       options_.neighbour_allowance};
+  problem.separation.scale = options_.separation_scale;
+  // The passing rule: relative motion from this vehicle's intent (its full plan, at rest
+  // without a goal) and each neighbour's plan, now.
+  Vector3 own_velocity = Vector3::Zero();
+  if (has_goal_) {
+    const double tau = std::clamp(t - full_start_, 0.0, full_.duration());
+    const double step = 0.05;
+    own_velocity = (sample(full_, tau + step).p - sample(full_, tau - step).p) / (2.0 * step);
+  }
+  const int held = std::min(neighbours_.size(), options_.max_neighbours);
+  const Vector3 downwash(1.0, 1.0, 1.0 / options_.separation_vertical_scale);
+  const double h = problem.duration / options_.horizon_N;
+  for (int j = 0; j < held; ++j) {
+    Vector3 w = own_velocity - neighbours_[j].velocity(t);
+    problem.separation.sweep[j] = 0.5 * h * downwash.cwiseProduct(w).norm();
+    w.z() = 0.0;
+    const double speed = w.norm();
+    const double scale = speed > 1e-9 ? options_.passing_offset *
+                                            std::min(1.0, speed / options_.passing_speed) / speed
+                                      : 0.0;
+    problem.separation.offset[j] = scale * Vector3::UnitZ().cross(w);
+  }
+}
+
+bool RecedingHorizonPlanner::has_right_of_way(const NeighbourPlan& neighbour) const {
+  return neighbour.vehicle_id < options_.vehicle_id;
+}
+
+void RecedingHorizonPlanner::full_separation(double start, double t,
+                                             ProblemDefinition& problem) const {
+  // The priority rule: rows against the neighbours with the right of way (a lower id),
+  // d_v plus what windows may stray from the plan; none against a neighbour already
+  // within reach at the start (no plan from there keeps the rows: windows part them).
+  problem.separation = {options_.max_neighbours,
+                        &neighbours_,
+                        start,
+                        options_.separation_distance + hull_radius(base_.vehicle.body) +
+                            options_.separation_margin + options_.full_separation_margin,
+                        options_.separation_vertical_scale,
+                        t,
+                        options_.neighbour_allowance};
+  const Vector3 s(1.0, 1.0, 1.0 / options_.separation_vertical_scale);
+  const Vector3& p0 = problem.boundary.p_initial;
+  const double duration = std::max(problem.guess.duration, 1e-3);
+  const double own_speed = (problem.boundary.p_final - p0).norm() / duration;
+  const double h = duration / problem.N;
+  const int held = std::min(neighbours_.size(), options_.max_neighbours);
+  for (int j = 0; j < held; ++j) {
+    const NeighbourPlan& q = neighbours_[j];
+    const double reach = problem.separation.distance + q.radius() +
+                         q.allowance(start, t, options_.neighbour_allowance);
+    problem.separation.ignored[j] = options_.vehicle_id == 0 || !has_right_of_way(q) ||
+                                    s.cwiseProduct(p0 - q.position(start)).norm() < reach;
+    problem.separation.sweep[j] = 0.5 * h * (own_speed + s.cwiseProduct(q.velocity(start)).norm());
+  }
+}
+
+void RecedingHorizonPlanner::deconflict_reference(double start, ProblemDefinition& problem) {
+  // The full plan where it runs through a neighbour (offset by the passing rule) moved
+  // radially out of it to the rows' distance and a cushion, in the downwash metric, and
+  // the window's end with it: tracking then leads the way the rows push, and the window's
+  // end is never inside a neighbour (an end on the full plan there would be infeasible).
+  const Separation& separation = problem.separation;
+  const int held = std::min(neighbours_.size(), separation.capacity);
+  if (held == 0) return;
+  const int N = problem.N;
+  const double h = problem.duration / N;
+  const Vector3 s(1.0, 1.0, 1.0 / separation.vertical_scale);
+  for (int j = 1; j <= N; ++j) {
+    const double t_j = start + j * h;
+    for (int i = 0; i < held; ++i) {
+      const NeighbourPlan& neighbour = neighbours_[i];
+      const Vector3 center = neighbour.position(t_j) + separation.offset[i];
+      const double need = separation.distance + neighbour.radius() +
+                          neighbour.allowance(t_j, separation.now, separation.allowance) +
+                          s.cwiseProduct(separation.offset[i]).norm() + separation.sweep[i] +
+                          options_.separation_cushion;
+      Vector3 a = s.cwiseProduct(reference_plan_[j] - center);
+      if (a.norm() >= need) continue;
+      // Straight at it: away from the offset (to the right of the relative motion).
+      if (a.norm() < 1e-6) a = -s.cwiseProduct(separation.offset[i]);
+      if (a.norm() < 1e-6) a = Vector3::UnitY();
+      reference_plan_[j] = center + (need / a.norm()) * a.cwiseQuotient(s);
+    }
+  }
+  problem.boundary.p_final = reference_plan_[N];
 }
 
 void RecedingHorizonPlanner::lead_reference(const ProblemDefinition& problem) {
@@ -179,8 +266,8 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   }
   admit_initial_position(problem);
   admit_initial_clearance(problem);
-  window_reference(start, problem, track);
   window_separation(start, t, problem);
+  window_reference(start, problem, track);
   status = window_solver_->update_problem(problem);
   if (status != Status::ok) return 0.0;
   window_guess(start, scratch, problem.boundary.p_initial);

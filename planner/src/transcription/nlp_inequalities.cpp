@@ -221,12 +221,12 @@ void terminal_heading_row(const RowBlock& b, InequalityPass& e) {
   }
 }
 
-// Separation from neighbour i at knot k: g = |S d| - (distance + r_i + A_i(t_k)),
-// d = p_k - q_i(t_k), t_k = start_time + k h, S = diag(1, 1, 1/vertical_scale), A_i the
-// allowance. With u = S^T S d / |S d| and H_d = (S^T S - u u^T) / |S d|: dg/dp = u,
-// dg/dh = -k (u . q' + A'), and the Hessian's pp = H_d, ph = -k H_d q',
-// hh = k^2 (q'^T H_d q' - u . q'' - A''). Every slot writes the same blocks (zero when
-// vacant), so the pattern is fixed.
+// Separation from neighbour i at knot k: g = |S d| - (distance + r_i + A_i(t_k) + |S b_i| + w_i),
+// d = p_k - q_i(t_k) - b_i (b_i its constant offset, w_i its sweep), each row times
+// Separation::scale; t_k = start_time + k h, S = diag(1, 1, 1/vertical_scale), A_i the allowance.
+// With u = S^T S d / |S d| and H_d = (S^T S - u u^T) / |S d|: dg/dp = u, dg/dh = -k (u . q' + A'),
+// and the Hessian's pp = H_d, ph = -k H_d q', hh = k^2 (q'^T H_d q' - u . q'' - A''). Every slot
+// writes the same blocks (zero when vacant), so the pattern is fixed.
 void separation_rows(const RowBlock& b, InequalityPass& e) {
   const Separation& separation = e.P.separation;
   const int k = b.index;
@@ -239,27 +239,29 @@ void separation_rows(const RowBlock& b, InequalityPass& e) {
     Vector3 u = Vector3::Zero(), q_dot = Vector3::Zero(), q_ddot = Vector3::Zero();
     Matrix3 H_d = Matrix3::Zero();
     double value = 1.0, rate = 0.0, curvature = 0.0;
-    if (j < held) {
+    if (j < held && !separation.ignored[j]) {
       const NeighbourPlan& neighbour = (*separation.neighbours)[j];
-      const Vector3 d = p - neighbour.position(t);
+      const Vector3 d = p - (neighbour.position(t) + separation.offset[j]);
       const Vector3 a = s.cwiseProduct(d);
       const double distance = std::max(a.norm(), 1e-9);
       const double allowance =
           neighbour.allowance(t, separation.now, separation.allowance, &rate, &curvature);
-      value = a.norm() - (separation.distance + neighbour.radius() + allowance);
+      value = a.norm() - (separation.distance + neighbour.radius() + allowance +
+                          s.cwiseProduct(separation.offset[j]).norm() + separation.sweep[j]);
       u = s.cwiseProduct(a) / distance;
       const Matrix3 StS = s.cwiseProduct(s).asDiagonal();
       H_d = (StS - u * u.transpose()) / distance;
       q_dot = neighbour.velocity(t);
       q_ddot = neighbour.acceleration(t);
     }
+    const double c = separation.scale;
     if (e.pass == Pass::values) {
-      e.g[row] = value;
+      e.g[row] = c * value;
     } else if (e.pass == Pass::jacobian) {
-      e.w->block(e.offset + row, e.v.p(k), u.transpose());
-      e.w->scalar(e.offset + row, e.v.h(), -k * (u.dot(q_dot) + rate));
+      e.w->block(e.offset + row, e.v.p(k), c * u.transpose());
+      e.w->scalar(e.offset + row, e.v.h(), -c * k * (u.dot(q_dot) + rate));
     } else {
-      const double y = e.multiplier(row);
+      const double y = c * e.multiplier(row);
       e.w->symmetric(e.v.p(k), e.v.p(k), Matrix3(y * H_d));
       e.w->symmetric(e.v.p(k), e.v.h(), Vector3(-k * y * H_d * q_dot));
       const double hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(q_ddot) - curvature);

@@ -18,6 +18,7 @@ std::string SeparationCheckOptions::validate() const {
       .range("substeps", substeps, 1, 1000)
       .above("tolerance", tolerance, 0.0, 1.0)
       .above("search_radius", search_radius, 0.0, 1e3)
+      .range("from", from, -1e9, 1e9)
       .message();
 }
 
@@ -73,6 +74,7 @@ SeparationCheckResult check_separation(const Trajectory& x, const BodyGeometry& 
   Vector3 own[kMaxHullVertices], other[kMaxHullVertices];
   for (int n = 0; n < samples; ++n) {
     const double along = n * dt;
+    if (along + dt < options.from) continue;
     const double t = separation.start_time + along;
     const Knot pose = sample(x, along);
     // The velocity over the samples either side (one-sided at the ends).
@@ -82,7 +84,7 @@ SeparationCheckResult check_separation(const Trajectory& x, const BodyGeometry& 
         own, place(body.hull_vertices.data(), body.hull_vertex_count, pose.R, pose.p, s, own), 0.0};
     for (int i = 0; i < neighbours.size(); ++i) {
       const NeighbourPlan& q = neighbours[i];
-      if (q.hull_count == 0) continue;
+      if (q.hull_count == 0 || (i < kMaxNeighbours && separation.ignored[i])) continue;
       const double grown = q.allowance(t, separation.now, separation.allowance);
       const Vector3 q_p = q.position(t);
       // The sweep between samples: half a sample's closing at the relative speed (scaled).

@@ -24,6 +24,8 @@ std::string ServiceOptions::validate() const {
   constexpr double inf = OptionCheck::infinity;
   return OptionCheck("ServiceOptions")
       .nested("horizon", horizon.validate())
+      .range("traffic_horizon", traffic_horizon, 0.0, 60.0)
+      .range("yield_interval", yield_interval, 0.0, 60.0)
       .range("rate", rate, 0.1, 1000.0)
       .above("far_from_plan", far_from_plan, 0.0, inf)
       .above("hold_deceleration", hold_deceleration, 0.0)
@@ -48,13 +50,21 @@ std::string ServiceOptions::validate() const {
       .message();
 }
 
+namespace {
+// The planner's options, with this vehicle's id for the priority rule.
+ServiceOptions with_identity(ServiceOptions options) {
+  options.horizon.vehicle_id = options.vehicle_id;
+  return options;
+}
+}  // namespace
+
 PlannerService::PlannerService(const ServiceOptions& options, config::Scenario& scenario,
                                ServiceOutput output)
-    : options_(options),
+    : options_(with_identity(options)),
       options_error_(options.validate()),
       scenario_(scenario),
       output_(std::move(output)),
-      planner_(std::make_unique<RecedingHorizonPlanner>(scenario.problem, options.horizon)) {
+      planner_(std::make_unique<RecedingHorizonPlanner>(scenario.problem, options_.horizon)) {
   messages::reserve(plan_);
   messages::reserve(traffic_in_);
   messages::reserve(traffic_out_);
@@ -195,7 +205,7 @@ void PlannerService::cycle(std::int64_t t_us) {
   ReplanResult result = mode_ == ServiceMode::planning ? solve_full(t_us, t, start, status)
                                                        : solve_window(t, far, status);
   const auto solved = std::chrono::steady_clock::now();
-  const double min_clearance = exact_gate(t, result);
+  const double min_clearance = exact_gate(t, status.kind == planner_status_t::KIND_FULL, result);
   char text[planner_status_t::TEXT_SIZE];
   status_text(status, result, text);
   const auto checked = std::chrono::steady_clock::now();
@@ -259,6 +269,8 @@ bool PlannerService::decide(std::int64_t t_us, double t) {
   if (mode_ == ServiceMode::flying && failures_ >= options_.failures_before_full_plan) {
     log(1, "%d failed replans: planning goal %lld again from the vehicle's state", failures_,
         static_cast<long long>(goal_id_));
+    mode_ = next_mode(mode_, ServiceEvent::windows_failing);
+  } else if (mode_ == ServiceMode::flying && full_plan_yields(t)) {
     mode_ = next_mode(mode_, ServiceEvent::windows_failing);
   }
   if (mode_ == ServiceMode::planning && goal_arrival_ > 0.0 &&
@@ -327,9 +339,13 @@ ReplanResult PlannerService::solve_window(double t, bool far, planner_status_t& 
   return result;
 }
 
-double PlannerService::exact_gate(double t, ReplanResult& result) {
-  // The exact check of what will be published; a new plan that fails it is not flown.
-  if (!scenario_.map) return -1.0;
+double PlannerService::exact_gate(double t, bool full, ReplanResult& result) {
+  // The exact checks of what will be published; a new plan that fails one is not flown.
+  // Without a map only the separation check runs.
+  if (!scenario_.map) {
+    separation_gate(t, full, result);
+    return -1.0;
+  }
   ExactCheckOptions check;
   check.substeps = options_.check_substeps;
   check.recover_from_start = true;  // as the optimizer's rows (admit_initial_clearance)
@@ -348,15 +364,46 @@ double PlannerService::exact_gate(double t, ReplanResult& result) {
   }
   min_clearance_ = exact.min_clearance;
   log_terrain_changes(exact);
-  separation_gate(t, result);
+  separation_gate(t, full, result);
   return exact.min_clearance;
 }
 
-void PlannerService::separation_gate(double t, ReplanResult& result) {
+bool PlannerService::full_plan_yields(double t) {
+  // The priority rule: a full plan that a neighbour with the right of way now crosses is
+  // made again around it (at most every yield_interval s).
+  if (!right_of_way_heard_ || goal_id_ == 0 || t - last_yield_ < options_.yield_interval)
+    return false;
+  right_of_way_heard_ = false;
+  const Trajectory& full = planner_->full_plan();
+  Separation separation = planner_->full_plan_separation();
+  separation.start_time = planner_->full_plan_start();
+  separation.now = t;
+  const planner::Neighbours& neighbours = planner_->neighbours();
+  for (int i = 0; i < neighbours.size() && i < planner::kMaxNeighbours; ++i)
+    separation.ignored[i] = !planner_->has_right_of_way(neighbours[i]);
+  SeparationCheckOptions check;
+  check.from = t - separation.start_time;
+  const SeparationCheckResult result =
+      check_separation(full, scenario_.problem.vehicle.body, neighbours, separation,
+                       options_.horizon.separation_distance, check);
+  if (result.ok) return false;
+  last_yield_ = t;
+  ++yields_;
+  log(1,
+      "vehicle %d, which has the right of way, crosses the full plan at %.2f s: planning goal "
+      "%lld again around it",
+      result.closest_vehicle, result.first_violation_time, static_cast<long long>(goal_id_));
+  return true;
+}
+
+void PlannerService::separation_gate(double t, bool full, ReplanResult& result) {
   // Hull to hull against the neighbours' plans; a new plan that fails it is not flown.
   const planner::Neighbours& neighbours = planner_->neighbours();
   if (options_.horizon.max_neighbours == 0 || neighbours.size() == 0) return;
-  Separation separation = planner_->plan_separation();
+  // A new full plan is held to the priority rule (its rows'); windows to every neighbour.
+  Separation separation = full && result.source == PlanSource::new_plan
+                              ? planner_->full_plan_separation()
+                              : planner_->plan_separation();
   separation.start_time = result.start_time;
   separation.now = t;
   const BodyGeometry& body = scenario_.problem.vehicle.body;
@@ -382,9 +429,14 @@ void PlannerService::publish_traffic(std::int64_t t_us, const ReplanResult& resu
   const std::int8_t state = mode_ == ServiceMode::flying && goal_id_ != 0
                                 ? traffic_t::STATE_FLYING
                                 : traffic_t::STATE_HOLDING;
+  // The plan flown, continued by the full plan it rejoins at its end (windows end on it).
+  const bool continued = state == traffic_t::STATE_FLYING && planner_->has_goal() &&
+                         result.source != planner::PlanSource::hover;
   if (messages::to_traffic(
           vehicle, planner_->plan(), options_.vehicle_id, plan_id_, ++traffic_sequence_, t_us,
-          static_cast<std::int64_t>(std::llround(result.start_time * 1e6)), state, traffic_out_))
+          static_cast<std::int64_t>(std::llround(result.start_time * 1e6)), state, traffic_out_,
+          continued ? &planner_->full_plan() : nullptr,
+          planner_->full_plan_start() - result.start_time, options_.traffic_horizon))
     output_.traffic(traffic_out_);
 }
 

@@ -95,7 +95,8 @@ void reserve(traffic_t& m) {
 
 bool to_traffic(const HelicopterParameters& vehicle, const planner::Trajectory& x, int vehicle_id,
                 std::int64_t plan_id, std::int64_t sequence, std::int64_t utime,
-                std::int64_t start_utime, std::int8_t state, traffic_t& m) {
+                std::int64_t start_utime, std::int8_t state, traffic_t& m,
+                const planner::Trajectory* then, double then_offset, double horizon) {
   const BodyGeometry& body = vehicle.body;
   if (x.N < 1 || body.hull_vertex_count < 1 || body.hull_vertex_count > traffic_t::MAX_HULL)
     return false;
@@ -110,13 +111,22 @@ bool to_traffic(const HelicopterParameters& vehicle, const planner::Trajectory& 
   for (int i = 0; i < body.hull_vertex_count; ++i)
     for (int j = 0; j < 3; ++j)
       m.hull[i].p[j] = static_cast<float>(body.hull_vertices[i][j]);
-  const int n = std::min(x.N + 1, static_cast<int>(traffic_t::MAX_SAMPLES));
-  const double dt = x.duration() / (n - 1);
+  const bool continued =
+      then && then->N >= 1 && then_offset + then->duration() > x.duration() && horizon > 0.0;
+  const int n = continued ? traffic_t::MAX_SAMPLES
+                          : std::min(x.N + 1, static_cast<int>(traffic_t::MAX_SAMPLES));
+  const double span =
+      continued ? std::min(then_offset + then->duration(), std::max(horizon, x.duration()))
+                : x.duration();
+  const double dt = span / (n - 1);
   m.n = static_cast<std::int16_t>(n);
   m.dt = static_cast<float>(dt);
   m.samples.resize(n);
   for (int k = 0; k < n; ++k) {
-    const ContinuousState s = planner::state_at(vehicle, x, k * dt);
+    const double t = k * dt;
+    const ContinuousState s = continued && t > x.duration()
+                                  ? planner::state_at(vehicle, *then, t - then_offset)
+                                  : planner::state_at(vehicle, x, t);
     Eigen::Quaterniond q(s.R);
     q.normalize();
     if (q.w() < 0.0) q.coeffs() = -q.coeffs();

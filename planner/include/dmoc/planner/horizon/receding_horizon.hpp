@@ -144,6 +144,27 @@ struct RecedingHorizonTuning {
   double separation_margin = 0.05;
   double separation_vertical_scale = 2.0;
   NeighbourAllowance neighbour_allowance{};
+  /// The passing rule (the rules of the air): each neighbour is planned around as if it
+  /// were passing_offset (m) to the left of the pair's relative motion, horizontally
+  /// (Separation::offset; full strength from passing_speed m/s of relative speed, less
+  /// below it). Two vehicles head on both turn right and pass left side to left side; in
+  /// a crossing, the one with the other on its right passes behind it. Without it a
+  /// symmetric meeting is a saddle: the windows cannot choose a side. 0: none.
+  double passing_offset = 0.5;
+  double passing_speed = 1.0;
+  /// The windows' separation rows are scaled by this (Separation::scale): at the elastic
+  /// penalty a metre of violation at one knot costs ~30 times what tracking the full plan
+  /// 2.4 m off it (d_v and both hulls) saves there.
+  double separation_scale = 30.0;
+  /// The windows' reference (the full plan) is moved this far (m) beyond the rows'
+  /// distance out of any neighbour it runs through, and the window's end with it.
+  double separation_cushion = 0.5;
+  /// This vehicle's id (0: alone). The priority rule: a neighbour with a lower id has the
+  /// right of way; full plans keep clear of those neighbours' plans (hard rows), not of the
+  /// others', which must keep clear of this one's. Windows keep clear of every neighbour.
+  int vehicle_id = 0;
+  /// Added to d_v in full plans' rows (m): what windows may stray from their full plan.
+  double full_separation_margin = 0.5;
   /// Exact-penalty (L1 + L2) terrain rows in window solves (SolverOptions::elastic_*): a
   /// window near the terrain is never infeasible; the exact check decides what is flown.
   double elastic_penalty = 1e3;
@@ -270,6 +291,11 @@ class RecedingHorizonPlanner {
   /// The external force (HelicopterParameters::external_force) plan() was solved with.
   const Vector3& plan_external_force() const { return plan_force_; }
   const Trajectory& full_plan() const { return full_; }
+  /// The priority rule: a neighbour with a lower id has the right of way over this vehicle
+  /// (RecedingHorizonOptions::vehicle_id).
+  bool has_right_of_way(const NeighbourPlan& neighbour) const;
+  /// The separation rows of the full plan (the priority rule's: Separation::ignored).
+  const Separation& full_plan_separation() const { return full_separation_; }
   double full_plan_start() const { return full_start_; }
   /// The solvers, for iteration callbacks and diagnostics.
   InteriorPointSolver& window_solver() { return *window_solver_; }
@@ -294,6 +320,8 @@ class RecedingHorizonPlanner {
   void window_reference(double start, ProblemDefinition& problem, bool track);
   void lead_reference(const ProblemDefinition& problem);
   void window_separation(double start, double t, ProblemDefinition& problem) const;
+  void deconflict_reference(double start, ProblemDefinition& problem);
+  void full_separation(double start, double t, ProblemDefinition& problem) const;
   void window_terminal(double start, ProblemDefinition& problem) const;
   void window_guess(double start, bool scratch, const Vector3& p_initial);
   ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch,
@@ -317,6 +345,7 @@ class RecedingHorizonPlanner {
   DisturbanceEstimator estimator_;  // the disturbance force and the goal integral
   std::unique_ptr<CoarseToFineSolver> full_solver_;
   std::unique_ptr<InteriorPointSolver> window_solver_;
+  Separation full_separation_{};
   Trajectory full_, plan_, candidate_;
   FallbackPlan previous_;              // the plan flown before plan_
   Trajectory iterate_, next_iterate_;  // real-time SQP iterates (plan_ is iterate_ re-integrated)

@@ -155,6 +155,19 @@ struct Separation {
   double vertical_scale = 2.0;
   double now = 0.0;  ///< the planner's time (s): the neighbours' messages' age
   NeighbourAllowance allowance{};
+  /// Where neighbour i is planned around: at q_i(t_k) + offset[i], constant over a solve,
+  /// with |S offset[i]| added to the distance (so |S (p_k - q_i)| >= distance + r_i still
+  /// holds). The passing rule's bias (RecedingHorizonOptions::passing_offset); 0: none.
+  std::array<Vector3, kMaxNeighbours> offset{};
+  /// Added to neighbour i's distance besides |S offset[i]| (m), constant over a solve: what
+  /// the pair can close between knots (half a segment at their relative speed).
+  std::array<double, kMaxNeighbours> sweep{};
+  /// Neighbours not planned around here (their rows vacant, and the check skips them):
+  /// those without right of way over this vehicle, in a full plan.
+  std::array<bool, kMaxNeighbours> ignored{};
+  /// Each row is multiplied by this: with an elastic penalty rho a metre of violation costs
+  /// scale rho, which must outweigh what tracking a reference through a neighbour gains.
+  double scale = 1.0;
   bool enabled() const { return capacity > 0; }
 };
 

@@ -19,6 +19,7 @@ struct SeparationCheckOptions {
   int substeps = 4;            ///< samples per segment (plus the final knot)
   double tolerance = 1e-3;     ///< of the bisection on distance (m)
   double search_radius = 5.0;  ///< separations above this are reported as this
+  double from = 0.0;           ///< s along the plan: earlier samples are not checked
   std::string validate() const;
 };
 

@@ -23,6 +23,11 @@ struct ServiceOptions {
   /// This vehicle's id in a fleet: with an id (>= 1) every plan flown is sent as traffic
   /// and the neighbours' traffic is planned around (horizon.max_neighbours); 0: alone.
   int vehicle_id = 0;
+  /// Traffic carries the plan flown continued by the full plan, up to this far ahead (s).
+  double traffic_horizon = 10.0;
+  /// The priority rule's replans (RecedingHorizonOptions::vehicle_id): a full plan crossed
+  /// by a neighbour with the right of way is made again, at most this often (s).
+  double yield_interval = 0.5;
   double rate = 20.0;          ///< replans per second
   double far_from_plan = 2.0;  ///< m: a state this far from the plan replans from scratch
   bool hold = true;            ///< before the first goal, hold the first measured position
@@ -137,11 +142,13 @@ class PlannerService {
   std::int64_t goal_id() const { return goal_id_; }
   ServiceMode mode() const { return mode_; }
   const planner::RecedingHorizonPlanner& planner() const { return *planner_; }
+  /// Full plans made again around a neighbour with the right of way (the priority rule).
+  int yields() const { return yields_; }
 
  private:
   Vector3 clear_of_terrain(const Vector3& p) const;
   void publish_traffic(std::int64_t t_us, const planner::ReplanResult& result);
-  void separation_gate(double t, planner::ReplanResult& result);
+  void separation_gate(double t, bool full, planner::ReplanResult& result);
   Vector3 stopping_point(const Vector3& p, const Vector3& v) const;
   void log(int level, const char* format, ...) const;
   /// What the guide did for a full plan, when there is something to say.
@@ -154,6 +161,7 @@ class PlannerService {
   // the plan made ahead has not started), the solve, the exact gate, the status, publishing.
   bool fresh_state(std::int64_t t_us, planner_status_t& status);
   bool decide(std::int64_t t_us, double t);
+  bool full_plan_yields(double t);
   /// No goal: the target is a hold at p (goal id 0, no arrival time).
   void set_hold_target(const Vector3& p, double yaw);
   void begin_hold(const Vector3& p, double yaw);
@@ -163,7 +171,7 @@ class PlannerService {
   planner::ReplanResult solve_window(double t, bool far, planner_status_t& status);
   /// The exact check of the plan to publish: a new plan that fails it falls back. Returns
   /// the published plan's exact clearance (-1 without a map).
-  double exact_gate(double t, planner::ReplanResult& result);
+  double exact_gate(double t, bool full, planner::ReplanResult& result);
   void log_terrain_changes(const planner::ExactCheckResult& exact);
   void status_text(const planner_status_t& status, const planner::ReplanResult& result,
                    char (&text)[planner_status_t::TEXT_SIZE]) const;
@@ -209,6 +217,9 @@ class PlannerService {
   traffic_t traffic_in_{}, traffic_out_{};  // reserved: decoded and sent without allocating
   planner::NeighbourPlan neighbour_{};
   std::int64_t traffic_sequence_ = 0;
+  bool right_of_way_heard_ = false;  // new traffic from a neighbour with the right of way
+  double last_yield_ = -1e9;         // when the goal was last planned again around one
+  int yields_ = 0;
   double min_separation_ = -1.0;  // of the plan published last, to any neighbour
 };
 

@@ -84,11 +84,16 @@ double plan_dynamics_residual(const HelicopterParameters& vehicle, const plan_t&
 
 /// What a vehicle flies, as traffic for its neighbours: x's knots when they fit
 /// (N + 1 <= MAX_SAMPLES), else x resampled evenly on MAX_SAMPLES samples; velocities from
-/// state_at; the vehicle's hull. False when x or the hull cannot be sent (no knots, no
-/// hull, more than MAX_HULL vertices). Allocation-free after reserve().
+/// state_at; the vehicle's hull. With `then` (the plan x rejoins at its end, starting
+/// then_offset s after x): x continued by it, MAX_SAMPLES samples over at most `horizon`
+/// s, so that neighbours see the intent beyond the flown window. False when x or the hull
+/// cannot be sent (no knots, no hull, more than MAX_HULL vertices). Allocation-free after
+/// reserve().
 bool to_traffic(const HelicopterParameters& vehicle, const planner::Trajectory& x, int vehicle_id,
                 std::int64_t plan_id, std::int64_t sequence, std::int64_t utime,
-                std::int64_t start_utime, std::int8_t state, traffic_t& message);
+                std::int64_t start_utime, std::int8_t state, traffic_t& message,
+                const planner::Trajectory* then = nullptr, double then_offset = 0.0,
+                double horizon = 10.0);
 
 /// A checked traffic message as a neighbour's plan, its times in seconds after
 /// utime_zero (the planner's clock).
