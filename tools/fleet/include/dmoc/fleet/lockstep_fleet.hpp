@@ -1,0 +1,119 @@
+// A fleet flown in one process, in lockstep: each vehicle a PlannerService (as
+// dmoc-planner --vehicle N runs it) and a Simulator (as dmoc-sim), every message passed as
+// bytes through the services' decoders, each planner's traffic handed to every other
+// planner (or to a delivery hook). One clock: the simulators step together at 1 kHz,
+// states go to the planners at 100 Hz, every planner cycles on them. It records what the
+// fleet's tool reports: the flown states, arrivals, replans and the closest approach.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "dmoc/config/fleet_config.hpp"
+#include "dmoc/config/scenario_config.hpp"
+#include "dmoc/daemon/planner_service.hpp"
+#include "dmoc/sim/options.hpp"
+
+namespace dmoc::sim {
+class Simulator;
+}
+
+namespace dmoc::fleet {
+
+struct FlownSample {
+  double t = 0.0;  ///< s since the fleet's start
+  Matrix3 R = Matrix3::Identity();
+  Vector3 p = Vector3::Zero();
+  Vector3 v = Vector3::Zero();
+};
+
+struct VehicleRecord {
+  int id = 0;
+  std::vector<FlownSample> flown;  ///< at the states' rate (100 Hz)
+  double goal_time = -1.0;         ///< when its last goal was sent (s)
+  double arrived_time = -1.0;      ///< first within tolerance of it, slower than 0.3 m/s
+  double path_length = 0.0;        ///< flown, from the first goal
+  int plans = 0, fallbacks = 0;
+  int holds = 0;                  ///< cycles that published a hold while a goal was set (stops)
+  std::vector<double> replan_ms;  ///< window replans (solve time, wall clock)
+  int counted_replans = 0, allocating_replans = 0;
+  int yields = 0;  ///< full plans made again around a neighbour with the right of way
+};
+
+struct LockstepFleetOptions {
+  /// Every planner's options (vehicle_id is set per vehicle); max_neighbours -1 takes
+  /// dmoc-planner's default with an id, 7.
+  daemon::ServiceOptions service = [] {
+    daemon::ServiceOptions options = daemon::lockstep_options(daemon::ServiceOptions{});
+    options.horizon.max_neighbours = -1;
+    return options;
+  }();
+  double dt = 1e-3;            ///< simulator step (s)
+  int state_every = 10;        ///< steps between states sent (10: 100 Hz)
+  double settle_before = 1.0;  ///< s of hovering before the first goals
+  bool keep_flown = true;      ///< record the flown states (the report's and monitor's input)
+  /// Traffic made in a cycle reaches the others once every planner has cycled, as over a
+  /// network where they plan at once (false: at once, so later planners in a cycle see
+  /// the earlier ones' new plans, a priority order the network does not give).
+  bool deliver_after_cycle = true;
+  /// Every planner's log lines, with its vehicle's id (none by default).
+  std::function<void(int id, int level, const char* text)> log;
+  std::function<void(int id, const planner_status_t& status)> status;  ///< every status
+};
+
+class LockstepFleet {
+ public:
+  /// Traffic from vehicle `from` (an index) on its way to everyone else: the default
+  /// delivers it at once to every other planner.
+  using Delivery = std::function<void(int from, const std::vector<std::uint8_t>& bytes)>;
+
+  LockstepFleet(config::Scenario& scenario, const HelicopterParameters& sim_vehicle,
+                const sim::SimulatorOptions& sim_options, const LockstepFleetOptions& options);
+  ~LockstepFleet();
+
+  /// The scenario is shared by every planner and must outlive the fleet.
+  /// Adds vehicle `vehicle.id` at its start, at rest.
+  void add(const config::FleetVehicle& vehicle);
+  void set_delivery(Delivery delivery) { delivery_ = std::move(delivery); }
+  /// Hands bytes to vehicle `index`'s planner as traffic.
+  void deliver(int index, const std::vector<std::uint8_t>& bytes);
+
+  /// Flies the fleet's schedule: settle_before s of hovering, then every goal at its time,
+  /// until every vehicle has arrived at its last goal (and `settle` s more) or `timeout` s
+  /// after the last goal. False if a simulator failed to integrate.
+  bool run(const config::Fleet& fleet, double settle = 1.0);
+  /// Seconds of flight; goals due in them are sent.
+  bool fly(double seconds);
+  void send_goal(int index, const Vector3& p, double yaw);
+
+  int size() const { return static_cast<int>(vehicles_.size()); }
+  const VehicleRecord& record(int index) const;  ///< (yields as of now)
+  const ContinuousState& state(int index) const;
+  double time() const;  ///< s since the fleet's start
+  /// The closest two vehicles' centres came at any simulator step, in the downwash metric
+  /// (vertical lengths divided by the separation rows' vertical scale), and when.
+  double closest_centres() const { return closest_; }
+  double closest_time() const { return closest_time_; }
+  bool all_arrived() const;
+
+ private:
+  struct Vehicle;
+  void step_all(bool& ok);
+  config::Scenario& scenario_;
+  HelicopterParameters sim_vehicle_;
+  sim::SimulatorOptions sim_options_;
+  LockstepFleetOptions options_;
+  std::vector<std::unique_ptr<Vehicle>> vehicles_;
+  Delivery delivery_;
+  std::vector<std::pair<int, std::vector<std::uint8_t>>> in_flight_;
+  long steps_ = 0;
+  double closest_ = 1e9, closest_time_ = -1.0, tolerance_ = 0.5;
+};
+
+/// p50 and p99 of values (0 when empty).
+double percentile(std::vector<double> values, double fraction);
+
+}  // namespace dmoc::fleet
