@@ -1,9 +1,14 @@
-// dmoc-bench-fleet: fleets flown in one process in lockstep (LockstepFleet), over seeds:
-// each vehicle's arrival, travel time against its solo flight, the closest approach, and
-// replan times.
-#include <cmath>
+// dmoc-bench-fleet: fleets flown in one process in lockstep (LockstepFleet), planners
+// cycling at once and traffic delivered after each cycle, over seeds (start and goal
+// jitter, wind): per fleet size, separation violations (the closest centres in the
+// downwash metric against d_v plus both hulls' radii, at every 1 ms step), arrivals, the
+// travel time against each vehicle's solo flight, yields, holds, fallbacks, window replan
+// times. Medians over the runs; the JSON has every run.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <cstdio>
-#include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -11,117 +16,124 @@
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/sim_config.hpp"
 #include "dmoc/fleet/lockstep_fleet.hpp"
-#include "dmoc/messages/messages.hpp"
 #include "dmoc/process/process.hpp"
+#include "median.hpp"
 
 namespace {
 
 using namespace dmoc;
 
+struct Setup {
+  config::Fleet fleet;
+  config::Scenario scenario;
+  HelicopterParameters vehicle;
+  sim::SimulatorOptions sim_options;
+};
+
 struct Run {
   double closest = 0.0;
-  int arrived = 0;
+  int arrived = 0, yields = 0, holds = 0, fallbacks = 0, plans = 0;
   std::vector<double> travel, replan_ms;
 };
 
-Run fly(config::Scenario& scenario, const config::Fleet& fleet, const HelicopterParameters& vehicle,
-        const sim::SimulatorOptions& sim_options, int only = -1) {
-  fleet::LockstepFleetOptions options;
-  if (std::getenv("DMOC_FLEET_CONVERGED"))
-    options.service.horizon.window_mode = planner::WindowMode::converged;
-  if (const char* scale = std::getenv("DMOC_FLEET_SCALE"))
-    options.service.horizon.separation_scale = std::atof(scale);
-  if (const char* end = std::getenv("DMOC_FLEET_END"))
-    options.service.horizon.neighbour_allowance.end_acceleration = std::atof(end);
-  if (const char* cushion = std::getenv("DMOC_FLEET_CUSHION"))
-    options.service.horizon.separation_cushion = std::atof(cushion);
-  if (const char* offset = std::getenv("DMOC_FLEET_OFFSET"))
-    options.service.horizon.passing_offset = std::atof(offset);
-  if (std::getenv("DMOC_FLEET_STATUS"))
-    options.status = [](int id, const planner_status_t& status) {
-      std::fprintf(stderr, "vehicle %d status: %.2f kind %d it %d viol %.3g cost %.4g %s\n", id,
-                   1e-6 * static_cast<double>(status.utime), status.kind, status.iterations,
-                   status.max_violation, status.cost, status.text);
-    };
-  if (std::getenv("DMOC_FLEET_LOG"))
-    options.log = [](int id, int level, const char* text) {
-      if (level <= 1) std::fprintf(stderr, "vehicle %d: %s\n", id, text);
-    };
-  fleet::LockstepFleet lockstep(scenario, vehicle, sim_options, options);
-  for (int i = 0; i < static_cast<int>(fleet.vehicles.size()); ++i)
-    if (only < 0 || only == i) lockstep.add(fleet.vehicles[static_cast<std::size_t>(i)]);
-  if (std::getenv("DMOC_FLEET_TRAFFIC"))
-    lockstep.set_delivery([&lockstep](int from, const std::vector<std::uint8_t>& bytes) {
-      traffic_t t;
-      messages::reserve(t);
-      messages::Check why;
-      if (messages::decode(bytes.data(), static_cast<int>(bytes.size()), t, why) &&
-          lockstep.time() > 0.95 && lockstep.time() < 1.4) {
-        std::printf("traffic from %d at %.2f: start %.3f dt %.3f n %d state %d:", from + 1,
-                    lockstep.time(), 1e-6 * static_cast<double>(t.start_utime), t.dt, t.n, t.state);
-        for (int k = 0; k < t.n; k += 8)
-          std::printf(" (%.1f %.1f %.1f)", t.samples[k].p[0], t.samples[k].p[1], t.samples[k].p[2]);
-        std::printf("\n");
-      }
-      for (int j = 0; j < lockstep.size(); ++j)
-        if (j != from) lockstep.deliver(j, bytes);
-    });
-  lockstep.run(fleet);
+Run fly(Setup& s, int only = -1) {
+  fleet::LockstepFleet lockstep(s.scenario, s.vehicle, s.sim_options, {});
+  for (int i = 0; i < static_cast<int>(s.fleet.vehicles.size()); ++i)
+    if (only < 0 || only == i) lockstep.add(s.fleet.vehicles[static_cast<std::size_t>(i)]);
+  lockstep.run(s.fleet);
   Run run;
   run.closest = lockstep.closest_centres();
-  if (std::getenv("DMOC_FLEET_CLOSEST")) {
-    const double tc = lockstep.closest_time();
-    for (int i = 0; i < lockstep.size(); ++i)
-      for (const auto& s : lockstep.record(i).flown)
-        if (std::abs(s.t - tc) < 0.6)
-          std::printf("    %d t %.2f p %.2f %.2f %.2f v %.2f %.2f %.2f\n", i + 1, s.t, s.p.x(),
-                      s.p.y(), s.p.z(), s.v.x(), s.v.y(), s.v.z());
-  }
   for (int i = 0; i < lockstep.size(); ++i) {
     const fleet::VehicleRecord& r = lockstep.record(i);
-    if (r.arrived_time >= 0.0) ++run.arrived;
+    run.arrived += r.arrived_time >= 0.0;
     run.travel.push_back(r.arrived_time >= 0.0 ? r.arrived_time - r.goal_time : -1.0);
     run.replan_ms.insert(run.replan_ms.end(), r.replan_ms.begin(), r.replan_ms.end());
-    std::printf("  vehicle %d: arrived %s %.2f s, path %.1f m, holds %d, fallbacks %d of %d\n",
-                r.id, r.arrived_time >= 0 ? "yes" : "NO", run.travel.back(), r.path_length, r.holds,
-                r.fallbacks, r.plans);
+    run.yields += r.yields;
+    run.holds += r.holds > 0;
+    run.fallbacks += r.fallbacks;
+    run.plans += r.plans;
   }
   return run;
+}
+
+bool load(const std::string& path, int vehicles, int seed, Setup& s) {
+  config::LoadResult loaded =
+      config::load_fleet(path, {vehicles, static_cast<std::uint64_t>(seed)}, s.fleet);
+  if (loaded.ok)
+    loaded = config::load_scenario(s.fleet.scenario, s.scenario,
+                                   config::LoadOptions{config::default_map_cache()});
+  ContinuousState initial;
+  if (loaded.ok) loaded = config::load_simulator(s.fleet.sim, s.vehicle, s.sim_options, initial);
+  if (!loaded.ok) std::fprintf(stderr, "dmoc-bench-fleet: %s\n", loaded.error.c_str());
+  s.sim_options.wind.seed = static_cast<unsigned>(seed);
+  return loaded.ok;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string path = "config/fleets/circle.yaml";
-  int vehicles = 0, seeds = 1;
-  bool solo = false;
-  process::CommandLine command_line("dmoc-bench-fleet", "fleets flown in lockstep in one process");
+  std::string path = "config/fleets/circle.yaml", sizes = "2,4,8", json_path;
+  int seeds = 10;
+  process::CommandLine command_line("dmoc-bench-fleet",
+                                    "fleets flown in lockstep in one process, over seeds");
   command_line.positional("fleet", path, "fleet YAML", false);
-  command_line.option("--vehicles", vehicles, "how many (0: the file's)", 0, 16);
+  command_line.option("--vehicles", sizes, "fleet sizes, comma-separated");
   command_line.option("--seeds", seeds, "seeds 1..n", 1, 1000);
-  command_line.flag("--solo", solo, "also fly each vehicle alone");
+  command_line.option("--json", json_path, "every run, as JSON");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
-  for (int seed = 1; seed <= seeds; ++seed) {
-    config::Fleet fleet;
-    config::LoadResult loaded =
-        config::load_fleet(path, {vehicles, static_cast<std::uint64_t>(seed)}, fleet);
-    if (!loaded.ok) return std::fprintf(stderr, "%s\n", loaded.error.c_str()), 1;
-    config::Scenario scenario;
-    loaded = config::load_scenario(fleet.scenario, scenario,
-                                   config::LoadOptions{config::default_map_cache()});
-    if (!loaded.ok) return std::fprintf(stderr, "%s\n", loaded.error.c_str()), 1;
-    HelicopterParameters vehicle;
-    sim::SimulatorOptions sim_options;
-    ContinuousState initial;
-    loaded = config::load_simulator(fleet.sim, vehicle, sim_options, initial);
-    if (!loaded.ok) return std::fprintf(stderr, "%s\n", loaded.error.c_str()), 1;
-    sim_options.wind.seed = static_cast<unsigned>(seed);
-    std::printf("seed %d, %zu vehicles\n", seed, fleet.vehicles.size());
-    const Run run = fly(scenario, fleet, vehicle, sim_options);
-    std::printf("  closest centres %.2f m; arrived %d\n", run.closest, run.arrived);
-    if (solo)
-      for (int i = 0; i < static_cast<int>(fleet.vehicles.size()); ++i)
-        fly(scenario, fleet, vehicle, sim_options, i);
+  nlohmann::json runs = nlohmann::json::array();
+  std::printf(
+      "| K | runs | violations | arrived | travel / solo (median, worst) | closest (m) | "
+      "yields / vehicle | held | fallbacks | replan p50 / p99 (ms) |\n"
+      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& size : process::split_list(sizes)) {
+    const int K = std::stoi(size);
+    int violations = 0, arrived = 0, vehicles = 0, held = 0, fallbacks = 0, plans = 0, yields = 0;
+    std::vector<double> ratios, closest, replan_ms;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      Setup s;
+      if (!load(path, K, seed, s)) return 1;
+      const double bound = daemon::ServiceOptions{}.horizon.separation_distance +
+                           2.0 * hull_radius(s.scenario.problem.vehicle.body);
+      const Run run = fly(s);
+      std::vector<double> solo;
+      for (int i = 0; i < K; ++i) {
+        solo.push_back(fly(s, i).travel[0]);
+        if (run.travel[i] > 0.0 && solo.back() > 0.0) ratios.push_back(run.travel[i] / solo.back());
+      }
+      violations += run.closest < bound;
+      arrived += run.arrived;
+      vehicles += K;
+      held += run.holds;
+      yields += run.yields;
+      fallbacks += run.fallbacks;
+      plans += run.plans;
+      closest.push_back(run.closest);
+      replan_ms.insert(replan_ms.end(), run.replan_ms.begin(), run.replan_ms.end());
+      runs.push_back({{"vehicles", K},
+                      {"seed", seed},
+                      {"closest_centres", run.closest},
+                      {"bound", bound},
+                      {"arrived", run.arrived},
+                      {"travel", run.travel},
+                      {"solo", solo},
+                      {"yields", run.yields},
+                      {"held", run.holds},
+                      {"fallbacks", run.fallbacks},
+                      {"plans", run.plans}});
+      std::fprintf(stderr, "K %d seed %d: closest %.2f m, arrived %d of %d\n", K, seed, run.closest,
+                   run.arrived, K);
+    }
+    std::printf(
+        "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %d | %.1f %% | "
+        "%.2f / %.2f |\n",
+        K, seeds, violations, arrived, vehicles, ratios.empty() ? 0.0 : bench::median(ratios),
+        ratios.empty() ? 0.0 : *std::max_element(ratios.begin(), ratios.end()),
+        bench::median(closest), *std::min_element(closest.begin(), closest.end()),
+        static_cast<double>(yields) / vehicles, held, plans ? 100.0 * fallbacks / plans : 0.0,
+        fleet::percentile(replan_ms, 0.5), fleet::percentile(replan_ms, 0.99));
+    std::fflush(stdout);
   }
+  if (!json_path.empty()) std::ofstream(json_path) << runs.dump(1) << "\n";
   return 0;
 }
