@@ -111,6 +111,11 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
            COMMAND ${PROJECT_SOURCE_DIR}/tests/restart_test.sh $<TARGET_FILE_DIR:dmoc-planner>)
   set_tests_properties(restarts_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                      TIMEOUT 240)
+  # Two vehicles swap places over udpm across a bridge of namespaces (tools/scripts/fleet).
+  add_test(NAME fleet_swap_over_udpm
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/fleet_test.sh $<TARGET_FILE_DIR:dmoc-planner>)
+  set_tests_properties(fleet_swap_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                                                       TIMEOUT 120)
 endif()
 # Release only, as dmoc-study (both run it): the sanitized build skips them (plots are
 # Python's; the study's orders are the maths the core and planner suites run sanitized).

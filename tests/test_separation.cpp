@@ -206,6 +206,21 @@ TEST(SeparationCheck, HullsAtRestAreAsFarApartAsTheirBoxesAndASilentOneGrows) {
     Separation later = separation;
     later.now = 1.5;
     EXPECT_FALSE(check_separation(x, body, neighbours, later, 1.0).ok);
+    // One ignored (no right of way over this vehicle) is not checked.
+    later.ignored[0] = true;
+    EXPECT_TRUE(check_separation(x, body, neighbours, later, 1.0).ok);
+    // The monitors' distance, the same body both ways: across 3 - 0.6 - 0.4, above
+    // (3 - 0.15 - 0.15) / 2; rotated half a turn across, 3 - 0.4 - 0.4; capped far away.
+    const Vector3 other = above ? Vector3(0, 0, 3) : Vector3(3, 0, 0);
+    const Matrix3 I = Matrix3::Identity();
+    EXPECT_NEAR(hull_separation(body, I, Vector3::Zero(), body, I, other, 2.0), above ? 1.35 : 2.0,
+                2e-3);
+    if (!above) {
+      const Matrix3 turned = Eigen::AngleAxisd(M_PI, Vector3::UnitZ()).toRotationMatrix();
+      EXPECT_NEAR(hull_separation(body, I, Vector3::Zero(), body, turned, other, 2.0), 2.2, 2e-3);
+    }
+    EXPECT_EQ(hull_separation(body, I, Vector3::Zero(), body, I, 10.0 * other, 2.0, 4.0), 4.0);
+    EXPECT_EQ(hull_separation(body, I, Vector3::Zero(), body, I, 0.1 * other, 2.0), 0.0);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/sim_config.hpp"
@@ -25,9 +26,10 @@ struct Options {
   std::string url;
   process::Channels channels;
   bool lockstep = false;
-  double duration = 0.0;  // 0: until stopped
-  std::string control;    // overrides the config's simulator.control when set
-  std::string scenario;   // the vehicle starts at its start when set
+  double duration = 0.0;      // 0: until stopped
+  std::string control;        // overrides the config's simulator.control when set
+  std::string scenario;       // the vehicle starts at its start when set
+  std::vector<double> start;  // x, y, z [, yaw]: or here, at rest and level
 };
 
 // Plans and lockstep steps from the bus: a plan is decoded into a reserved message (no
@@ -113,6 +115,12 @@ int load(const Options& options, HelicopterParameters& vehicle, sim::SimulatorOp
       return 2;
     }
   }
+  if (!options.start.empty()) {
+    initial = ContinuousState{};
+    initial.p = Vector3(options.start[0], options.start[1], options.start[2]);
+    const double yaw = options.start.size() > 3 ? options.start[3] : 0.0;
+    initial.R = Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix();
+  }
   if (!options.control.empty() &&
       !sim::parse_vehicle_control(options.control, sim_options.control)) {
     std::fprintf(stderr, "dmoc-sim: --control must be tracking or open_loop, not '%s'\n",
@@ -184,6 +192,8 @@ int main(int argc, char** argv) {
   command_line.option("--scenario", options.scenario,
                       "start the vehicle at this scenario's start (position, attitude, "
                       "velocities) instead of simulator.initial");
+  command_line.numbers("--start", options.start,
+                       "x,y,z[,yaw]: start here, at rest and level (a fleet's vehicle)", 3, 4);
   command_line.channels(options.channels,
                         process::uses_state | process::uses_plan | process::uses_sim_step);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;

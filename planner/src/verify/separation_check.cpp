@@ -113,4 +113,24 @@ SeparationCheckResult check_separation(const Trajectory& x, const BodyGeometry& 
   return result;
 }
 
+double hull_separation(const BodyGeometry& a, const Matrix3& R_a, const Vector3& p_a,
+                       const BodyGeometry& b, const Matrix3& R_b, const Vector3& p_b,
+                       double vertical_scale, double cap, double tolerance) {
+  if (a.hull_vertex_count == 0 || b.hull_vertex_count == 0) return cap;
+  const Vector3 s(1.0, 1.0, 1.0 / vertical_scale);
+  if (s.cwiseProduct(p_a - p_b).norm() - hull_radius(a) - hull_radius(b) >= cap) return cap;
+  ccd_t ccd;
+  CCD_INIT(&ccd);
+  ccd.support1 = ccd.support2 = hull_support;
+  ccd.center1 = ccd.center2 = hull_center;
+  ccd.max_iterations = 200;
+  Vector3 world_a[kMaxHullVertices], world_b[kMaxHullVertices];
+  InflatedHull hull_a{
+      world_a, place(a.hull_vertices.data(), a.hull_vertex_count, R_a, p_a, s, world_a), 0.0};
+  InflatedHull hull_b{
+      world_b, place(b.hull_vertices.data(), b.hull_vertex_count, R_b, p_b, s, world_b), 0.0};
+  int pairs = 0;
+  return hull_distance(hull_a, hull_b, 0.0, cap, tolerance, ccd, pairs);
+}
+
 }  // namespace dmoc::planner

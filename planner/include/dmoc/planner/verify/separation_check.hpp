@@ -41,4 +41,11 @@ SeparationCheckResult check_separation(const Trajectory& x, const BodyGeometry& 
                                        const Neighbours& neighbours, const Separation& separation,
                                        double d_v, const SeparationCheckOptions& options = {});
 
+/// Two hulls' distance at poses (R_a, p_a) and (R_b, p_b) in the downwash metric (every
+/// vertex scaled by S = diag(1, 1, 1 / vertical_scale)), to `tolerance`, reported as `cap`
+/// when farther; 0 when they touch. For monitors of flown states.
+double hull_separation(const BodyGeometry& a, const Matrix3& R_a, const Vector3& p_a,
+                       const BodyGeometry& b, const Matrix3& R_b, const Vector3& p_b,
+                       double vertical_scale, double cap = 10.0, double tolerance = 1e-3);
+
 }  // namespace dmoc::planner

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The fleet over udpm: two vehicles swap places on the circle (tools/scripts/fleet), each
+# vehicle's simulator and planner in a namespace of its own, joined by a bridge (ttl=1).
+# Both arrive at their own goals (a goal for one moves that one only: each mission waits
+# for its own vehicle at its own goal), traffic crossed the bridge both ways, every
+# message decoded, and the separation monitor found no instant below d_v.
+# usage: tests/fleet_test.sh BIN_DIR   (exit 77: skipped)
+set -euo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bin=$1
+cd "$top"
+if ! unshare -n true 2>/dev/null && ! unshare -rn true 2>/dev/null; then
+  echo "fleet test: network namespaces are not available here; skipped" >&2
+  exit 77
+fi
+out=$(mktemp -d /tmp/dmoc-fleet-test.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+status=0
+DMOC_BIN=$bin tools/scripts/fleet --fleet config/fleets/circle.yaml --vehicles 2 --seed 1 \
+  --output "$out" --timeout 20 || status=$?
+if [[ $status -ne 0 ]]; then
+  echo "fleet test: the fleet failed ($status)" >&2
+  cat "$out"/*.log "$out"/vehicle_*/*.log >&2 || true
+  exit 1
+fi
+"$bin/dmoc-log-check" "$out/fleet.lcmlog" --vehicle config/vehicle/helicopter.yaml \
+  --expect DMOC_STATE_1:80 --expect DMOC_STATE_2:80 --expect DMOC_TRAFFIC:20
+/usr/bin/python3 - "$out/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+sep = s["separation"]
+assert sep["violations"] == 0 and sep["min_separation_m"] >= sep["d_v_m"], sep
+for v in s["vehicles"]:
+    assert v["arrived"], v
+    assert v["undecodable_states"] == 0, v
+    assert v["report"]["undecodable_messages"] == 0, v["report"]
+    assert v["report"]["arrived"], v["report"]
+print("fleet test: closest %.2f m, arrived in %s s" % (
+    sep["min_separation_m"], [round(v["arrival_time_s"], 2) for v in s["vehicles"]]))
+PY
