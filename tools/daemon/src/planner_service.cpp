@@ -37,6 +37,8 @@ std::string ServiceOptions::validate() const {
       .range("failures_before_scratch", failures_before_scratch, failures_before_converged, 1e6)
       .range("failures_before_full_plan", failures_before_full_plan, failures_before_scratch, 1e6)
       .range("goal_attempts", goal_attempts, 1, 1000)
+      .range("goal_retry_interval", goal_retry_interval, 0.0, 3600.0)
+      .range("goal_patience", goal_patience, 0.0, 3600.0)
       .above("max_state_jump", max_state_jump, 0.0)
       .range("clock_reset_states", clock_reset_states, 1, 1000)
       .above("max_state_age", max_state_age, 0.0, inf)
@@ -202,8 +204,11 @@ void PlannerService::cycle(std::int64_t t_us) {
     publish_pending(status, t_us, t);
     return;
   }
-  ReplanResult result = mode_ == ServiceMode::planning ? solve_full(t_us, t, start, status)
-                                                       : solve_window(t, far, status);
+  // Waiting to try a goal again, the windows hold (the planner has no goal meanwhile).
+  const bool waiting = mode_ == ServiceMode::planning && t < goal_retry_at_;
+  ReplanResult result = mode_ == ServiceMode::planning && !waiting
+                            ? solve_full(t_us, t, start, status)
+                            : solve_window(t, far, status);
   const auto solved = std::chrono::steady_clock::now();
   const double min_clearance = exact_gate(t, status.kind == planner_status_t::KIND_FULL, result);
   char text[planner_status_t::TEXT_SIZE];
@@ -308,14 +313,29 @@ ReplanResult PlannerService::solve_full(std::int64_t t_us, double t,
   if (result.source == PlanSource::new_plan) {
     mode_ = next_mode(mode_, ServiceEvent::plan_accepted);
     goal_attempts_ = 0;
+    goal_first_failure_ = goal_retry_at_ = -1.0;
   } else if (++goal_attempts_ < options_.goal_attempts) {
     mode_ = next_mode(mode_, ServiceEvent::plan_refused);  // e.g. cut by its deadline
     log(1, "goal %lld: %s; trying again", static_cast<long long>(goal_id_), result.reason);
+  } else if (goal_id_ != 0 && planner_->neighbours().size() > 0 &&
+             (goal_first_failure_ < 0.0 || t - goal_first_failure_ < options_.goal_patience)) {
+    // Neighbours may be in the way: hold, say so, and try again.
+    if (goal_first_failure_ < 0.0) {
+      goal_first_failure_ = t;
+      log(1,
+          "goal %lld: %s; holding and trying again every %.1f s (neighbours may be in the "
+          "way)",
+          static_cast<long long>(goal_id_), result.reason, options_.goal_retry_interval);
+    }
+    mode_ = next_mode(mode_, ServiceEvent::plan_refused);
+    goal_attempts_ = 0;
+    goal_retry_at_ = t + options_.goal_retry_interval;
   } else {
     mode_ = next_mode(mode_, ServiceEvent::goal_refused);
     log(1, "goal %lld refused after %d attempts: %s", static_cast<long long>(goal_id_),
         goal_attempts_, result.reason);
     goal_attempts_ = 0;
+    goal_first_failure_ = goal_retry_at_ = -1.0;
   }
   return result;
 }

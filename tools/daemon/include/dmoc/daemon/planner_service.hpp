@@ -61,6 +61,11 @@ struct ServiceOptions {
   int failures_before_full_plan = 10;
   /// Full plans tried for a goal (one per cycle) before it is refused.
   int goal_attempts = 3;
+  /// With neighbours, a goal whose attempts all failed is not refused at once: the vehicle
+  /// holds (and its traffic says so) and tries again every goal_retry_interval s, for
+  /// goal_patience s, since the neighbours in its way move on.
+  double goal_retry_interval = 1.0;
+  double goal_patience = 30.0;
   /// A state more than this ahead of the last accepted one (s), or not after it, is
   /// rejected, unless clock_reset_states such states in a row agree with each other (the
   /// vehicle's clock was reset or jumped).
@@ -202,6 +207,8 @@ class PlannerService {
   int clock_streak_ = 0;              // such states in a row that agree
   long prepare_allocations_ = 0;      // heap allocations during it
   int goal_attempts_ = 0;             // failed full plans for the current goal
+  double goal_first_failure_ = -1.0;  // when its attempts first all failed (-1: not yet)
+  double goal_retry_at_ = -1.0;       // holding until then, then planning it again
   bool has_state_ = false, has_plan_ = false;
   bool recovering_ = false;      ///< the last plan started inside d_s (logged on change)
   bool inside_terrain_ = false;  ///< the vehicle's hull is in the terrain (logged on change)
