@@ -46,6 +46,7 @@ dmoc_tool(dmoc-flight-report flight_report.cpp dmoc_messages dmoc_config dmoc_fl
 dmoc_tool(dmoc-mission mission.cpp dmoc_messages)
 dmoc_tool(dmoc-fleet-report fleet_report.cpp dmoc_fleet nlohmann_json::nlohmann_json)
 dmoc_tool(dmoc-fleet-plan fleet_plan.cpp dmoc_config)
+dmoc_tool(dmoc-fleet-clock fleet_clock.cpp dmoc_messages)
 dmoc_tool(dmoc-log-check log_check.cpp dmoc_messages dmoc_config)
 if(DMOC_ONLY_TESTED_TOOLS)
   set_target_properties(dmoc-simulate dmoc-terrain dmoc-study dmoc-dem-scenario
