@@ -11,6 +11,7 @@
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/sim_config.hpp"
 #include "dmoc/fleet/lockstep_fleet.hpp"
+#include "dmoc/messages/messages.hpp"
 
 namespace {
 
@@ -109,6 +110,45 @@ TEST(Fleet, FourVehiclesCrossTheCircleByThePriorityRule) {
   EXPECT_GE(yields, 1);                     // the others planned around it
   std::printf("closest %.2f m at %.2f s (bound %.2f)\n", lockstep.closest_centres(),
               lockstep.closest_time(), bound);
+}
+
+// A vehicle that holds (no safe plan to its goal: traffic STATE_HOLDING) has the right of
+// way over everyone: vehicle 1, which no other id outranks, flies across the circle, and
+// once on its way vehicle 9 is heard holding at the centre: the full plan is made again
+// around it (without the holder's right of way it would not be: id 1 yields to nobody),
+// the hulls keeping d_v.
+TEST(Fleet, AVehicleThatHoldsIsPlannedAroundByEveryone) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  const double bound = centre_bound(run.scenario);
+  fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, {});
+  lockstep.add(run.fleet.vehicles[0]);
+  const Vector3 centre(0.0, 0.0, 5.0);
+  planner::Trajectory hover(2);
+  hover.N = 2;
+  hover.h = 1.5;
+  for (auto& knot : hover.knots) {
+    knot.p = centre;
+    knot.u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
+  }
+  traffic_t holding;
+  messages::reserve(holding);
+  std::int64_t sequence = 0;
+  double closest = 1e9;
+  while (lockstep.time() < 20.0 && !(lockstep.all_arrived() && lockstep.time() > 12.0)) {
+    const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
+    ASSERT_TRUE(messages::to_traffic(run.vehicle, hover, 9, 1, ++sequence, utime, utime,
+                                     traffic_t::STATE_HOLDING, holding));
+    if (lockstep.time() > 1.5) lockstep.deliver(0, messages::encode(holding));  // goal at 1 s
+    ASSERT_TRUE(lockstep.fly(0.05));
+    const Vector3 d = lockstep.state(0).p - centre;
+    closest = std::min(closest, Vector3(d.x(), d.y(), 0.5 * d.z()).norm());
+  }
+  const fleet::VehicleRecord& r = lockstep.record(0);
+  EXPECT_GE(r.arrived_time, 0.0);
+  EXPECT_GE(r.yields, 1);
+  EXPECT_GE(closest, bound);
+  std::printf("closest to the holder %.2f m (bound %.2f), %d yields, arrived after %.2f s\n",
+              closest, bound, r.yields, r.arrived_time - r.goal_time);
 }
 
 }  // namespace

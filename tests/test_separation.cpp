@@ -77,6 +77,12 @@ TEST(Neighbours, TheInterpolantIsExactOnAParabolaAndItsDerivativesMatchDifferenc
   EXPECT_NEAR(rate, 7.0, 1e-12);
   EXPECT_NEAR(curvature, 7.0, 1e-12);
   EXPECT_NEAR(q.allowance(1.0, 2.5, policy), 15.0 * 2.0, 1e-12);
+  // One that holds stays past its plan's end: only its silence grows it.
+  NeighbourPlan holding = q;
+  holding.state = NeighbourState::holding;
+  EXPECT_EQ(holding.allowance(3.0, 0.2, policy, &rate, &curvature), 0.0);
+  EXPECT_EQ(rate, 0.0);
+  EXPECT_NEAR(holding.allowance(3.0, 2.5, policy), 15.0 * 2.0, 1e-12);
 }
 
 TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {

@@ -94,7 +94,7 @@ void RecedingHorizonPlanner::window_separation(double start, double t,
 }
 
 bool RecedingHorizonPlanner::has_right_of_way(const NeighbourPlan& neighbour) const {
-  return neighbour.vehicle_id < options_.vehicle_id;
+  return neighbour.state == NeighbourState::holding || neighbour.vehicle_id < options_.vehicle_id;
 }
 
 void RecedingHorizonPlanner::full_separation(double start, double t,

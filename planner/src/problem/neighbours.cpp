@@ -62,7 +62,8 @@ Vector3 NeighbourPlan::acceleration(double t) const {
 double NeighbourPlan::allowance(double t, double now, const NeighbourAllowance& policy,
                                 double* rate, double* curvature) const {
   const double past_end = std::max(t - end(), 0.0);
-  const double a = policy.end_acceleration;
+  // A vehicle that holds stays where it holds until it sends a plan.
+  const double a = state == NeighbourState::holding ? 0.0 : policy.end_acceleration;
   if (rate) *rate = a * past_end;
   if (curvature) *curvature = past_end > 0.0 ? a : 0.0;
   const double silent = std::max(now - sent - policy.stale_after, 0.0);

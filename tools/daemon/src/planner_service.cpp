@@ -334,6 +334,8 @@ ReplanResult PlannerService::solve_full(std::int64_t t_us, double t,
     mode_ = next_mode(mode_, ServiceEvent::goal_refused);
     log(1, "goal %lld refused after %d attempts: %s", static_cast<long long>(goal_id_),
         goal_attempts_, result.reason);
+    // Its traffic says it holds until the next goal: it found no safe plan.
+    refused_with_neighbours_ = goal_id_ != 0 && planner_->neighbours().size() > 0;
     goal_attempts_ = 0;
     goal_first_failure_ = goal_retry_at_ = -1.0;
   }
@@ -446,11 +448,13 @@ void PlannerService::publish_traffic(std::int64_t t_us, const ReplanResult& resu
   if (options_.vehicle_id == 0 || !output_.traffic) return;
   HelicopterParameters vehicle = scenario_.problem.vehicle;
   vehicle.external_force = planner_->plan_external_force();  // the model it was made with
-  const std::int8_t state = mode_ == ServiceMode::flying && goal_id_ != 0
-                                ? traffic_t::STATE_FLYING
-                                : traffic_t::STATE_HOLDING;
+  // Holding: a goal without a safe plan, waiting to try again or refused (every neighbour
+  // plans around it); station keeping without a goal is flying its hold plan.
+  const std::int8_t state = goal_retry_at_ > 0.0 || refused_with_neighbours_
+                                ? traffic_t::STATE_HOLDING
+                                : traffic_t::STATE_FLYING;
   // The plan flown, continued by the full plan it rejoins at its end (windows end on it).
-  const bool continued = state == traffic_t::STATE_FLYING && planner_->has_goal() &&
+  const bool continued = mode_ == ServiceMode::flying && goal_id_ != 0 && planner_->has_goal() &&
                          result.source != planner::PlanSource::hover;
   if (messages::to_traffic(
           vehicle, planner_->plan(), options_.vehicle_id, plan_id_, ++traffic_sequence_, t_us,

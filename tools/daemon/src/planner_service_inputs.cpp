@@ -161,6 +161,7 @@ void PlannerService::on_goal(const void* data, int size) {
   mode_ = next_mode(mode_, ServiceEvent::goal);
   goal_attempts_ = 0;
   goal_first_failure_ = goal_retry_at_ = -1.0;
+  refused_with_neighbours_ = false;
   log(2, "goal %lld: (%.1f, %.1f, %.1f)", static_cast<long long>(message.goal_id), p.x(), p.y(),
       p.z());
 }

@@ -159,9 +159,10 @@ struct RecedingHorizonTuning {
   /// The windows' reference (the full plan) is moved this far (m) beyond the rows'
   /// distance out of any neighbour it runs through, and the window's end with it.
   double separation_cushion = 0.5;
-  /// This vehicle's id (0: alone). The priority rule: a neighbour with a lower id has the
-  /// right of way; full plans keep clear of those neighbours' plans (hard rows), not of the
-  /// others', which must keep clear of this one's. Windows keep clear of every neighbour.
+  /// This vehicle's id (0: alone). The priority rule: a neighbour that holds, or has a
+  /// lower id, has the right of way; full plans keep clear of those neighbours' plans (hard rows),
+  /// not of the others', which must keep clear of this one's. Windows keep clear of every
+  /// neighbour.
   int vehicle_id = 0;
   /// Added to d_v in full plans' rows (m): what windows may stray from their full plan.
   double full_separation_margin = 0.5;
@@ -291,8 +292,8 @@ class RecedingHorizonPlanner {
   /// The external force (HelicopterParameters::external_force) plan() was solved with.
   const Vector3& plan_external_force() const { return plan_force_; }
   const Trajectory& full_plan() const { return full_; }
-  /// The priority rule: a neighbour with a lower id has the right of way over this vehicle
-  /// (RecedingHorizonOptions::vehicle_id).
+  /// The priority rule: a neighbour that holds (no safe plan to its goal yet), or has a
+  /// lower id, has the right of way over this vehicle (RecedingHorizonOptions::vehicle_id).
   bool has_right_of_way(const NeighbourPlan& neighbour) const;
   /// The separation rows of the full plan (the priority rule's: Separation::ignored).
   const Separation& full_plan_separation() const { return full_separation_; }

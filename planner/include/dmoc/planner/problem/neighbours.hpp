@@ -17,8 +17,9 @@ enum class NeighbourState { flying, holding, lost };
 
 /// How much farther than its plan says a neighbour may be, as a radius added to its hull:
 /// past its plan's end (it flies on at its end velocity), what turning or braking at
-/// `end_acceleration` adds, 1/2 a (t - end)^2; and once its last message is older than
-/// `stale_after`, what it could have flown at `stale_speed` since, the same at every t.
+/// `end_acceleration` adds, 1/2 a (t - end)^2 (none for a neighbour that holds: it stays
+/// until it sends a plan); and once its last message is older than `stale_after`, what it
+/// could have flown at `stale_speed` since, the same at every t.
 struct NeighbourAllowance {
   double end_acceleration = 7.0;  ///< m/s^2: the envelope's tilt limit, ~g tan(35 deg)
   double stale_after = 0.5;       ///< s: ten missed messages at 20 Hz

@@ -201,14 +201,15 @@ class PlannerService {
   bool tracking_plan_ = false;  ///< state_'s vehicle tracks the plan (MODE_TRACKING)
   std::int64_t state_utime_ = 0, plan_id_ = 0, goal_id_ = 0, next_cycle_ = 0;
   ServiceMode mode_ = ServiceMode::idle;
-  int failures_ = 0;                  // consecutive cycles without a new plan
-  std::int64_t prepare_us_ = 0;       // the last preparation (real time)
-  std::int64_t clock_candidate_ = 0;  // the last state that broke time order
-  int clock_streak_ = 0;              // such states in a row that agree
-  long prepare_allocations_ = 0;      // heap allocations during it
-  int goal_attempts_ = 0;             // failed full plans for the current goal
-  double goal_first_failure_ = -1.0;  // when its attempts first all failed (-1: not yet)
-  double goal_retry_at_ = -1.0;       // holding until then, then planning it again
+  int failures_ = 0;                      // consecutive cycles without a new plan
+  std::int64_t prepare_us_ = 0;           // the last preparation (real time)
+  std::int64_t clock_candidate_ = 0;      // the last state that broke time order
+  int clock_streak_ = 0;                  // such states in a row that agree
+  long prepare_allocations_ = 0;          // heap allocations during it
+  int goal_attempts_ = 0;                 // failed full plans for the current goal
+  double goal_first_failure_ = -1.0;      // when its attempts first all failed (-1: not yet)
+  double goal_retry_at_ = -1.0;           // holding until then, then planning it again
+  bool refused_with_neighbours_ = false;  // the last goal found no safe plan among them
   bool has_state_ = false, has_plan_ = false;
   bool recovering_ = false;      ///< the last plan started inside d_s (logged on change)
   bool inside_terrain_ = false;  ///< the vehicle's hull is in the terrain (logged on change)
