@@ -59,16 +59,7 @@ void RecedingHorizonPlanner::window_reference(double start, ProblemDefinition& p
 
 void RecedingHorizonPlanner::window_separation(double start, double t,
                                                ProblemDefinition& problem) const {
-  // The neighbours' plans at the window's times, aged at t; d_v between hulls asked as
-  // d_v + this hull's radius + a margin from its origin to their bounding spheres.
-  problem.separation = {
-      options_.max_neighbours,
-      &neighbours_,
-      start,
-      options_.separation_distance + hull_radius(base_.vehicle.body) + options_.separation_margin,
-      options_.separation_vertical_scale,
-      t,
-      options_.neighbour_allowance};
+  problem.separation = separation_head(start, t, 0.0);
   problem.separation.scale = options_.separation_scale;
   // The passing rule: relative motion from this vehicle's intent (its full plan, at rest
   // without a goal) and each neighbour's plan, now.
@@ -93,8 +84,27 @@ void RecedingHorizonPlanner::window_separation(double start, double t,
   }
 }
 
+Separation RecedingHorizonPlanner::separation_head(double start, double t, double margin) const {
+  // The neighbours' plans from `start`, aged at t; d_v between hulls asked as d_v + this
+  // hull's radius + a margin from its origin to their bounding spheres (+ `margin`).
+  return {options_.max_neighbours,
+          &neighbours_,
+          start,
+          options_.separation_distance + hull_radius(base_.vehicle.body) +
+              options_.separation_margin + margin,
+          options_.separation_vertical_scale,
+          t,
+          options_.neighbour_allowance};
+}
+
 bool RecedingHorizonPlanner::has_right_of_way(const NeighbourPlan& neighbour) const {
   return neighbour.state == NeighbourState::holding || neighbour.vehicle_id < options_.vehicle_id;
+}
+
+void RecedingHorizonPlanner::ignore_without_right_of_way(Separation& separation) const {
+  const int held = std::min(neighbours_.size(), separation.capacity);
+  for (int j = 0; j < held; ++j)
+    separation.ignored[j] = options_.vehicle_id == 0 || !has_right_of_way(neighbours_[j]);
 }
 
 void RecedingHorizonPlanner::full_separation(double start, double t,
@@ -102,15 +112,9 @@ void RecedingHorizonPlanner::full_separation(double start, double t,
   // The priority rule: rows against the neighbours with the right of way (a lower id),
   // d_v plus what windows may stray from the plan; none against a neighbour already
   // within reach at the start (no plan from there keeps the rows: windows part them).
-  problem.separation = {options_.max_neighbours,
-                        &neighbours_,
-                        start,
-                        options_.separation_distance + hull_radius(base_.vehicle.body) +
-                            options_.separation_margin + options_.full_separation_margin,
-                        options_.separation_vertical_scale,
-                        t,
-                        options_.neighbour_allowance};
-  const Vector3 s(1.0, 1.0, 1.0 / options_.separation_vertical_scale);
+  problem.separation = separation_head(start, t, options_.full_separation_margin);
+  ignore_without_right_of_way(problem.separation);
+  const Vector3 s = problem.separation.downwash();
   const Vector3& p0 = problem.boundary.p_initial;
   const double duration = std::max(problem.guess.duration, 1e-3);
   const double own_speed = (problem.boundary.p_final - p0).norm() / duration;
@@ -120,8 +124,8 @@ void RecedingHorizonPlanner::full_separation(double start, double t,
     const NeighbourPlan& q = neighbours_[j];
     const double reach = problem.separation.distance + q.radius() +
                          q.allowance(start, t, options_.neighbour_allowance);
-    problem.separation.ignored[j] = options_.vehicle_id == 0 || !has_right_of_way(q) ||
-                                    s.cwiseProduct(p0 - q.position(start)).norm() < reach;
+    problem.separation.ignored[j] =
+        problem.separation.ignored[j] || s.cwiseProduct(p0 - q.position(start)).norm() < reach;
     problem.separation.sweep[j] = 0.5 * h * (own_speed + s.cwiseProduct(q.velocity(start)).norm());
   }
 }
@@ -136,16 +140,12 @@ void RecedingHorizonPlanner::deconflict_reference(double start, ProblemDefinitio
   if (held == 0) return;
   const int N = problem.N;
   const double h = problem.duration / N;
-  const Vector3 s(1.0, 1.0, 1.0 / separation.vertical_scale);
+  const Vector3 s = separation.downwash();
   for (int j = 1; j <= N; ++j) {
     const double t_j = start + j * h;
     for (int i = 0; i < held; ++i) {
-      const NeighbourPlan& neighbour = neighbours_[i];
-      const Vector3 center = neighbour.position(t_j) + separation.offset[i];
-      const double need = separation.distance + neighbour.radius() +
-                          neighbour.allowance(t_j, separation.now, separation.allowance) +
-                          s.cwiseProduct(separation.offset[i]).norm() + separation.sweep[i] +
-                          options_.separation_cushion;
+      const Vector3 center = neighbours_[i].position(t_j) + separation.offset[i];
+      const double need = separation.required(i, t_j) + options_.separation_cushion;
       Vector3 a = s.cwiseProduct(reference_plan_[j] - center);
       if (a.norm() >= need) continue;
       // Straight at it: away from the offset (to the right of the relative motion).

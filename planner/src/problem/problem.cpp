@@ -4,6 +4,12 @@
 
 namespace dmoc::planner {
 
+double Separation::required(int i, double t, double* rate, double* curvature) const {
+  const NeighbourPlan& neighbour = (*neighbours)[i];
+  return distance + neighbour.radius() + neighbour.allowance(t, now, allowance, rate, curvature) +
+         downwash().cwiseProduct(offset[i]).norm() + sweep[i];
+}
+
 double AnalyticFloor::height(double x, double y) const {
   return amplitude * std::sin(frequency_x * x) * std::cos(frequency_y * y) + offset;
 }

@@ -232,7 +232,7 @@ void separation_rows(const RowBlock& b, InequalityPass& e) {
   const int k = b.index;
   const Vector3& p = e.x.knots[k].p;
   const double t = separation.start_time + k * e.x.h;
-  const Vector3 s(1.0, 1.0, 1.0 / separation.vertical_scale);
+  const Vector3 s = separation.downwash();
   const int held = separation.neighbours ? separation.neighbours->size() : 0;
   for (int j = 0; j < b.size; ++j) {
     const int row = b.row + j;
@@ -244,10 +244,7 @@ void separation_rows(const RowBlock& b, InequalityPass& e) {
       const Vector3 d = p - (neighbour.position(t) + separation.offset[j]);
       const Vector3 a = s.cwiseProduct(d);
       const double distance = std::max(a.norm(), 1e-9);
-      const double allowance =
-          neighbour.allowance(t, separation.now, separation.allowance, &rate, &curvature);
-      value = a.norm() - (separation.distance + neighbour.radius() + allowance +
-                          s.cwiseProduct(separation.offset[j]).norm() + separation.sweep[j]);
+      value = a.norm() - separation.required(j, t, &rate, &curvature);
       u = s.cwiseProduct(a) / distance;
       const Matrix3 StS = s.cwiseProduct(s).asDiagonal();
       H_d = (StS - u * u.transpose()) / distance;

@@ -401,8 +401,7 @@ bool PlannerService::full_plan_yields(double t) {
   separation.start_time = planner_->full_plan_start();
   separation.now = t;
   const planner::Neighbours& neighbours = planner_->neighbours();
-  for (int i = 0; i < neighbours.size() && i < planner::kMaxNeighbours; ++i)
-    separation.ignored[i] = !planner_->has_right_of_way(neighbours[i]);
+  planner_->ignore_without_right_of_way(separation);
   SeparationCheckOptions check;
   check.from = t - separation.start_time;
   const SeparationCheckResult result =

@@ -295,6 +295,9 @@ class RecedingHorizonPlanner {
   /// The priority rule: a neighbour that holds (no safe plan to its goal yet), or has a
   /// lower id, has the right of way over this vehicle (RecedingHorizonOptions::vehicle_id).
   bool has_right_of_way(const NeighbourPlan& neighbour) const;
+  /// Marks in `separation` the neighbours held without the right of way as ignored (all of
+  /// them for vehicle 0, which has no identity in a fleet).
+  void ignore_without_right_of_way(Separation& separation) const;
   /// The separation rows of the full plan (the priority rule's: Separation::ignored).
   const Separation& full_plan_separation() const { return full_separation_; }
   double full_plan_start() const { return full_start_; }
@@ -320,6 +323,7 @@ class RecedingHorizonPlanner {
                       Status& status, bool track = true);
   void window_reference(double start, ProblemDefinition& problem, bool track);
   void lead_reference(const ProblemDefinition& problem);
+  Separation separation_head(double start, double t, double margin) const;
   void window_separation(double start, double t, ProblemDefinition& problem) const;
   void deconflict_reference(double start, ProblemDefinition& problem);
   void full_separation(double start, double t, ProblemDefinition& problem) const;

@@ -169,6 +169,12 @@ struct Separation {
   /// scale rho, which must outweigh what tracking a reference through a neighbour gains.
   double scale = 1.0;
   bool enabled() const { return capacity > 0; }
+  /// S's diagonal.
+  Vector3 downwash() const { return {1.0, 1.0, 1.0 / vertical_scale}; }
+  /// What |S (p - q_i(t) - offset[i])| must reach for the neighbour held in slot i at time t:
+  /// distance + r_i + A_i(t) + |S offset[i]| + sweep[i]; A_i's first and second
+  /// t-derivatives when asked for.
+  double required(int i, double t, double* rate = nullptr, double* curvature = nullptr) const;
 };
 
 /// A spherical obstacle: |p_k - center| >= radius at every knot.
