@@ -18,19 +18,12 @@
 #include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
+#include "dmoc/process/statistics.hpp"
 
 namespace {
 
 using namespace dmoc;
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double position = q * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(position);
-  const double s = position - i;
-  return i + 1 < v.size() ? (1 - s) * v[i] + s * v[i + 1] : v[i];
-}
+using process::percentile;
 
 // Position of a plan at time t_us, from its knots (linear between knots).
 Vector3 plan_position(const plan_t& plan, std::int64_t t_us) {

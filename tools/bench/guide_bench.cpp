@@ -14,12 +14,12 @@
 #include "dmoc/planner/refine/coarse_to_fine.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
-#include "median.hpp"
+#include "dmoc/process/statistics.hpp"
 
 namespace {
 
 using namespace dmoc;
-using bench::median;
+using process::median;
 using Clock = std::chrono::steady_clock;
 
 struct Solve {

@@ -14,12 +14,12 @@
 #include "dmoc/planner/solver/reference/reference_solvers.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
-#include "median.hpp"
+#include "dmoc/process/statistics.hpp"
 
 namespace {
 
 using namespace dmoc;
-using bench::median;
+using process::median;
 using namespace dmoc::planner;
 
 struct Cell {

@@ -27,23 +27,18 @@
 #include "dmoc/planner/verify/separation_check.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
+#include "dmoc/process/statistics.hpp"
 #include "dmoc/sim/simulator.hpp"
 
 namespace {
 
 using namespace dmoc;
+using process::percentile;
 using namespace dmoc::planner;
 using Clock = std::chrono::steady_clock;
 
 double milliseconds(Clock::time_point from, Clock::time_point to) {
   return std::chrono::duration<double, std::milli>(to - from).count();
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, std::max<std::size_t>(rank, 1) - 1)];
 }
 
 double cpu_seconds() {

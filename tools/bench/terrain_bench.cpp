@@ -16,13 +16,13 @@
 #include "dmoc/planner/transcription/clearance.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
+#include "dmoc/process/statistics.hpp"
 #include "dmoc/terrain/terrain.hpp"
-#include "median.hpp"
 
 namespace {
 
 using namespace dmoc;
-using bench::median;
+using process::median;
 using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point start) {
