@@ -9,7 +9,6 @@
 
 #include "dmoc/config/fleet_config.hpp"
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/config/sim_config.hpp"
 #include "dmoc/fleet/lockstep_fleet.hpp"
 #include "dmoc/messages/messages.hpp"
 
@@ -21,30 +20,13 @@ std::string source(const std::string& path) {
   return std::string(DMOC_SOURCE_DIR) + "/" + path;
 }
 
-struct FleetRun {
-  config::Fleet fleet;
-  config::Scenario scenario;
-  HelicopterParameters vehicle;
-  sim::SimulatorOptions sim_options;
-
+struct FleetRun : fleet::FleetSetup {
   explicit FleetRun(const std::string& file, int vehicles, std::uint64_t seed = 0) {
-    config::LoadResult loaded = config::load_fleet(source(file), {vehicles, seed}, fleet);
-    EXPECT_TRUE(loaded.ok) << loaded.error;
-    loaded =
-        config::load_scenario(fleet.scenario, scenario, config::LoadOptions{DMOC_TEST_MAP_CACHE});
-    EXPECT_TRUE(loaded.ok) << loaded.error;
-    ContinuousState initial;
-    loaded = config::load_simulator(fleet.sim, vehicle, sim_options, initial);
+    const config::LoadResult loaded = fleet::load_fleet_setup(
+        source(file), {vehicles, seed}, config::LoadOptions{DMOC_TEST_MAP_CACHE}, *this);
     EXPECT_TRUE(loaded.ok) << loaded.error;
   }
 };
-
-// The closest two hulls may come, as centres in the downwash metric: d_v plus both
-// hulls' radii (a lower bound on the hulls' distance is the centres' less the radii).
-double centre_bound(const config::Scenario& scenario) {
-  const double d_v = daemon::ServiceOptions{}.horizon.separation_distance;
-  return d_v + 2.0 * hull_radius(scenario.problem.vehicle.body);
-}
 
 // The canyon both ways: two vehicles enter from its ends at 3 m and swap, head on in a
 // canyon 14 m wide. Each plans around the other's traffic: both arrive, and at every 1 ms
@@ -52,7 +34,7 @@ double centre_bound(const config::Scenario& scenario) {
 // (max_neighbours 0) they pass closer than that.
 TEST(Fleet, TwoVehiclesSwapEndsOfTheCanyonKeepingTheirDistance) {
   FleetRun run("config/fleets/canyon.yaml", 2);
-  const double bound = centre_bound(run.scenario);
+  const double bound = run.centre_bound();
   for (const int max_neighbours : {0, 7}) {
     SCOPED_TRACE(max_neighbours);
     fleet::LockstepFleetOptions options;
@@ -88,7 +70,7 @@ TEST(Fleet, TwoVehiclesSwapEndsOfTheCanyonKeepingTheirDistance) {
 // keep d_v at every 1 ms step.
 TEST(Fleet, FourVehiclesCrossTheCircleByThePriorityRule) {
   FleetRun run("config/fleets/circle.yaml", 4, 1);
-  const double bound = centre_bound(run.scenario);
+  const double bound = run.centre_bound();
   fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, {});
   for (const auto& v : run.fleet.vehicles)
     lockstep.add(v);
@@ -119,7 +101,7 @@ TEST(Fleet, FourVehiclesCrossTheCircleByThePriorityRule) {
 // the hulls keeping d_v.
 TEST(Fleet, AVehicleThatHoldsIsPlannedAroundByEveryone) {
   FleetRun run("config/fleets/circle.yaml", 2, 1);
-  const double bound = centre_bound(run.scenario);
+  const double bound = run.centre_bound();
   fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, {});
   lockstep.add(run.fleet.vehicles[0]);
   const Vector3 centre(0.0, 0.0, 5.0);

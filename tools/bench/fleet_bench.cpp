@@ -14,21 +14,15 @@
 
 #include "dmoc/config/fleet_config.hpp"
 #include "dmoc/config/scenario_config.hpp"
-#include "dmoc/config/sim_config.hpp"
 #include "dmoc/fleet/lockstep_fleet.hpp"
 #include "dmoc/process/process.hpp"
-#include "median.hpp"
+#include "dmoc/process/statistics.hpp"
 
 namespace {
 
 using namespace dmoc;
 
-struct Setup {
-  config::Fleet fleet;
-  config::Scenario scenario;
-  HelicopterParameters vehicle;
-  sim::SimulatorOptions sim_options;
-};
+using Setup = fleet::FleetSetup;
 
 struct Run {
   double closest = 0.0;
@@ -57,15 +51,10 @@ Run fly(Setup& s, int only = -1) {
 }
 
 bool load(const std::string& path, int vehicles, int seed, Setup& s) {
-  config::LoadResult loaded =
-      config::load_fleet(path, {vehicles, static_cast<std::uint64_t>(seed)}, s.fleet);
-  if (loaded.ok)
-    loaded = config::load_scenario(s.fleet.scenario, s.scenario,
-                                   config::LoadOptions{config::default_map_cache()});
-  ContinuousState initial;
-  if (loaded.ok) loaded = config::load_simulator(s.fleet.sim, s.vehicle, s.sim_options, initial);
+  const config::LoadResult loaded =
+      fleet::load_fleet_setup(path, {vehicles, static_cast<std::uint64_t>(seed)},
+                              config::LoadOptions{config::default_map_cache()}, s);
   if (!loaded.ok) std::fprintf(stderr, "dmoc-bench-fleet: %s\n", loaded.error.c_str());
-  s.sim_options.wind.seed = static_cast<unsigned>(seed);
   return loaded.ok;
 }
 
@@ -93,8 +82,7 @@ int main(int argc, char** argv) {
     for (int seed = 1; seed <= seeds; ++seed) {
       Setup s;
       if (!load(path, K, seed, s)) return 1;
-      const double bound = daemon::ServiceOptions{}.horizon.separation_distance +
-                           2.0 * hull_radius(s.scenario.problem.vehicle.body);
+      const double bound = s.centre_bound();
       const Run run = fly(s);
       std::vector<double> solo;
       for (int i = 0; i < K; ++i) {
@@ -127,11 +115,11 @@ int main(int argc, char** argv) {
     std::printf(
         "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %d | %.1f %% | "
         "%.2f / %.2f |\n",
-        K, seeds, violations, arrived, vehicles, ratios.empty() ? 0.0 : bench::median(ratios),
+        K, seeds, violations, arrived, vehicles, ratios.empty() ? 0.0 : process::median(ratios),
         ratios.empty() ? 0.0 : *std::max_element(ratios.begin(), ratios.end()),
-        bench::median(closest), *std::min_element(closest.begin(), closest.end()),
+        process::median(closest), *std::min_element(closest.begin(), closest.end()),
         static_cast<double>(yields) / vehicles, held, plans ? 100.0 * fallbacks / plans : 0.0,
-        fleet::percentile(replan_ms, 0.5), fleet::percentile(replan_ms, 0.99));
+        process::percentile(replan_ms, 0.5), process::percentile(replan_ms, 0.99));
     std::fflush(stdout);
   }
   if (!json_path.empty()) std::ofstream(json_path) << runs.dump(1) << "\n";

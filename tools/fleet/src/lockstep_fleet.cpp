@@ -3,12 +3,29 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dmoc/config/sim_config.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/sim/simulator.hpp"
 
 namespace dmoc::fleet {
 
 using messages::encode;
+
+double FleetSetup::centre_bound(const daemon::ServiceOptions& options) const {
+  return options.horizon.separation_distance + 2.0 * hull_radius(scenario.problem.vehicle.body);
+}
+
+config::LoadResult load_fleet_setup(const std::string& path,
+                                    const config::FleetSelection& selection,
+                                    const config::LoadOptions& map, FleetSetup& setup) {
+  config::LoadResult loaded = config::load_fleet(path, selection, setup.fleet);
+  if (loaded.ok) loaded = config::load_scenario(setup.fleet.scenario, setup.scenario, map);
+  ContinuousState initial;
+  if (loaded.ok)
+    loaded = config::load_simulator(setup.fleet.sim, setup.vehicle, setup.sim_options, initial);
+  if (selection.seed != 0) setup.sim_options.wind.seed = static_cast<unsigned>(selection.seed);
+  return loaded;
+}
 
 struct LockstepFleet::Vehicle {
   config::FleetVehicle plan_of_goals;
@@ -94,9 +111,7 @@ void LockstepFleet::send_goal(int index, const Vector3& p, double yaw) {
 }
 
 const VehicleRecord& LockstepFleet::record(int index) const {
-  Vehicle& v = *vehicles_[static_cast<std::size_t>(index)];
-  v.record.yields = v.planner->yields();
-  return v.record;
+  return vehicles_[static_cast<std::size_t>(index)]->record;
 }
 
 const ContinuousState& LockstepFleet::state(int index) const {
@@ -159,8 +174,10 @@ bool LockstepFleet::fly(double seconds) {
       const auto bytes = encode(message);
       v.planner->on_state(bytes.data(), static_cast<int>(bytes.size()));
     }
-    for (auto& v : vehicles_)
+    for (auto& v : vehicles_) {
       v->planner->cycle_on_state_time();
+      v->record.yields = v->planner->yields();
+    }
     for (const auto& [from, bytes] : in_flight_)
       delivery_(from, bytes);
     in_flight_.clear();
@@ -183,15 +200,6 @@ bool LockstepFleet::run(const config::Fleet& fleet, double settle) {
     if (time() >= latest + settle) break;
   }
   return true;
-}
-
-double percentile(std::vector<double> values, double fraction) {
-  if (values.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(
-      std::clamp(std::ceil(fraction * static_cast<double>(values.size())) - 1.0, 0.0,
-                 static_cast<double>(values.size() - 1)));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
 }
 
 }  // namespace dmoc::fleet

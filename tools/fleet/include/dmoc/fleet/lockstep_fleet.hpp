@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -22,6 +23,24 @@ class Simulator;
 }
 
 namespace dmoc::fleet {
+
+/// A fleet file with what its vehicles share: the scenario (terrain, problem) and the
+/// simulator's model and options.
+struct FleetSetup {
+  config::Fleet fleet;
+  config::Scenario scenario;
+  HelicopterParameters vehicle;
+  sim::SimulatorOptions sim_options;
+  /// The closest two vehicles' centres may come in the downwash metric: d_v plus both
+  /// hulls' radii (the hulls' distance is at least the centres' less the radii).
+  double centre_bound(const daemon::ServiceOptions& options = {}) const;
+};
+
+/// Loads a fleet file, its scenario (maps cached as `map` says) and simulator; a nonzero
+/// selection seed also seeds the wind.
+config::LoadResult load_fleet_setup(const std::string& path,
+                                    const config::FleetSelection& selection,
+                                    const config::LoadOptions& map, FleetSetup& setup);
 
 struct FlownSample {
   double t = 0.0;  ///< s since the fleet's start
@@ -90,7 +109,7 @@ class LockstepFleet {
   void send_goal(int index, const Vector3& p, double yaw);
 
   int size() const { return static_cast<int>(vehicles_.size()); }
-  const VehicleRecord& record(int index) const;  ///< (yields as of now)
+  const VehicleRecord& record(int index) const;
   const ContinuousState& state(int index) const;
   double time() const;  ///< s since the fleet's start
   /// The closest two vehicles' centres came at any simulator step, in the downwash metric
@@ -112,8 +131,5 @@ class LockstepFleet {
   long steps_ = 0;
   double closest_ = 1e9, closest_time_ = -1.0, tolerance_ = 0.5;
 };
-
-/// p50 and p99 of values (0 when empty).
-double percentile(std::vector<double> values, double fraction);
 
 }  // namespace dmoc::fleet
