@@ -12,10 +12,9 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin=$1
 cd "$top"
-if ! unshare -n true 2>/dev/null && ! unshare -rn true 2>/dev/null; then
-  echo "fleet test: network namespaces are not available here; skipped" >&2
-  exit 77
-fi
+# shellcheck source=tests/namespace.sh
+source tests/namespace.sh
+dmoc_require_namespaces "fleet test"
 out=$(mktemp -d /tmp/dmoc-fleet-test.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 status=0

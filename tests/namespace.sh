@@ -2,6 +2,15 @@
 # private network namespace (exit 77 where there is none), then brings up loopback with a
 # multicast route and sets url (udpm, ttl=0), out (a scratch folder) and pids (stopped
 # with SIGINT, and out removed, on exit; DMOC_KEEP_OUTPUT=DIR keeps a copy there).
+# dmoc_require_namespaces NAME exits 77 unless namespaces can be made here (for the tests
+# whose scripts make their own).
+dmoc_require_namespaces() {
+  if ! unshare -n true 2>/dev/null && ! unshare -rn true 2>/dev/null; then
+    echo "$1: network namespaces are not available here; skipped" >&2
+    exit 77
+  fi
+}
+
 dmoc_enter_namespace() {
   if [[ -z "${DMOC_IN_NAMESPACE:-}" ]]; then
     local namespace

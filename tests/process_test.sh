@@ -8,10 +8,9 @@ set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin=$1 min_plan_hz=${2:-15} planner_args=${3:-}
 cd "$top"
-if ! unshare -n true 2>/dev/null && ! unshare -rn true 2>/dev/null; then
-  echo "process test: network namespaces are not available here; skipped" >&2
-  exit 77
-fi
+# shellcheck source=tests/namespace.sh
+source tests/namespace.sh
+dmoc_require_namespaces "process test"
 out=$(mktemp -d /tmp/dmoc-process-test.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 status=0
