@@ -545,3 +545,49 @@ TEST(RecedingHorizon, AVehicleThatDriftedAboveTheCeilingStillGetsPlans) {
 }
 
 }  // namespace
+
+// Vehicle 2's goal where vehicle 1 hovers (its plan ends at rest there): refused at once,
+// without a solve. Where vehicle 3 hovers (no right of way over 2) it is planned; where
+// vehicle 1's plan ends in flight (it may go on anywhere) it is solved for, not refused.
+TEST(RecedingHorizon, AGoalWhereANeighbourWithTheRightOfWayStaysIsRefusedAtOnce) {
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  options.vehicle_id = 2;
+  options.max_neighbours = 3;
+  const Vector3 goal(10, 5, 2);
+  auto neighbour = [&](int id, const Vector3& velocity) {
+    NeighbourPlan plan;
+    plan.vehicle_id = id;
+    plan.n = 2;
+    plan.dt = 1.0;
+    plan.p = {goal - velocity, goal};
+    plan.v = {velocity, velocity};
+    plan.R = {Matrix3::Identity(), Matrix3::Identity()};
+    plan.hull = {Vector3(0.3, 0.3, 0.1), Vector3(-0.3, -0.3, -0.1)};
+    plan.hull_count = 2;
+    return plan;
+  };
+  struct Case {
+    int id;
+    Vector3 velocity;
+    bool taken;
+  };
+  for (const Case& c : {Case{1, Vector3::Zero(), true}, Case{3, Vector3::Zero(), false},
+                        Case{1, Vector3(0.0, 0.0, 3.0), false}}) {
+    SCOPED_TRACE(c.id);
+    RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+    ASSERT_TRUE(planner.update_neighbour(neighbour(c.id, c.velocity)));
+    const ReplanResult result = planner.set_goal(goal, 0.0, ContinuousState{}, 0.0);
+    const bool taken =
+        std::string(result.reason) == "the goal is where a neighbour with the right of way stays";
+    EXPECT_EQ(taken, c.taken) << result.reason;
+    if (c.taken) {
+      EXPECT_NE(result.source, PlanSource::new_plan);
+      EXPECT_EQ(result.summary.iterations, 0);
+    } else {
+      EXPECT_GT(result.summary.iterations, 0);
+    }
+    if (c.id == 3) {
+      EXPECT_EQ(result.source, PlanSource::new_plan) << result.reason;
+    }
+  }
+}

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "dmoc/planner/problem/neighbours.hpp"
+#include "dmoc/planner/problem/trajectory_sampling.hpp"
 #include "dmoc/planner/solver/solver.hpp"
 #include "dmoc/planner/verify/separation_check.hpp"
 #include "nlp_checks.hpp"
@@ -18,18 +19,18 @@ namespace {
 using namespace dmoc;
 using namespace dmoc::planner;
 
-// A neighbour flying p(t) = a + b t + c t^2 (sampled every dt from t = 0 with its
+// A neighbour flying p(t) = a + b t + c t^2 + d t^3 (sampled every dt from t = 0 with its
 // velocities), hull a 0.5 m cube.
 NeighbourPlan parabola(int id, const Vector3& a, const Vector3& b, const Vector3& c, int n,
-                       double dt) {
+                       double dt, const Vector3& d = Vector3::Zero()) {
   NeighbourPlan plan;
   plan.vehicle_id = id;
   plan.n = n;
   plan.dt = dt;
   for (int k = 0; k < n; ++k) {
     const double t = k * dt;
-    plan.p[k] = a + b * t + c * t * t;
-    plan.v[k] = b + 2.0 * c * t;
+    plan.p[k] = a + b * t + c * t * t + d * t * t * t;
+    plan.v[k] = b + 2.0 * c * t + 3.0 * d * t * t;
     plan.R[k] = Matrix3::Identity();
   }
   for (int i = 0; i < 8; ++i)
@@ -63,6 +64,20 @@ TEST(Neighbours, TheInterpolantIsExactOnAParabolaAndItsDerivativesMatchDifferenc
     EXPECT_LT((q.velocity(t) - (q.position(t + e) - q.position(t - e)) / (2 * e)).norm(), 1e-6);
     EXPECT_LT((q.acceleration(t) - (q.velocity(t + e) - q.velocity(t - e)) / (2 * e)).norm(), 1e-5);
   }
+  // A cubic's jerk, 6 d (cubic Hermite holds cubics too), and one bent between samples
+  // against differences (constant between them).
+  const Vector3 d(0.2, -0.1, 0.3);
+  const NeighbourPlan cubic =
+      parabola(1, Vector3(1, 2, 3), Vector3(2, -1, 0.5), Vector3::Zero(), 9, 0.25, d);
+  NeighbourPlan bent = q;
+  bent.p[3] += Vector3(0.1, -0.2, 0.05);
+  for (double t : {0.6, 0.8, 0.9}) {
+    EXPECT_LT((cubic.jerk(t) - 6.0 * d).norm(), 1e-9) << t;
+    const Vector3 jerk = (bent.acceleration(t + e) - bent.acceleration(t - e)) / (2 * e);
+    EXPECT_GT(bent.jerk(t).norm(), 1.0);
+    EXPECT_LT((bent.jerk(t) - jerk).norm(), 1e-4 * bent.jerk(t).norm()) << t;
+  }
+  EXPECT_EQ(bent.jerk(5.0), Vector3::Zero());
   // Beyond the ends: straight on at the end samples' velocities.
   EXPECT_LT((q.position(-1.0) - (q.p[0] - q.v[0])).norm(), 1e-12);
   EXPECT_LT((q.position(5.0) - (q.p[8] + 3.0 * q.v[8])).norm(), 1e-12);
@@ -83,6 +98,14 @@ TEST(Neighbours, TheInterpolantIsExactOnAParabolaAndItsDerivativesMatchDifferenc
   EXPECT_EQ(holding.allowance(3.0, 0.2, policy, &rate, &curvature), 0.0);
   EXPECT_EQ(rate, 0.0);
   EXPECT_NEAR(holding.allowance(3.0, 2.5, policy), 15.0 * 2.0, 1e-12);
+  // So does one whose plan ends at rest (a plan to a goal, or a hold); one just faster
+  // than rest_speed at its end flies on, growing.
+  NeighbourPlan at_rest = q;
+  at_rest.v[8] = Vector3(0.0, 0.0, 0.99 * policy.rest_speed);
+  EXPECT_EQ(at_rest.allowance(3.0, 0.2, policy, &rate, &curvature), 0.0);
+  EXPECT_EQ(curvature, 0.0);
+  at_rest.v[8] = Vector3(0.0, 0.0, 1.01 * policy.rest_speed);
+  EXPECT_NEAR(at_rest.allowance(3.0, 0.2, policy), 0.5 * 7.0, 1e-12);
 }
 
 TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
@@ -90,56 +113,65 @@ TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
   Neighbours neighbours;
   // One crossing the straight route, one climbing along it whose plan ends at 1.5 s (later
   // knots see it flying on, with its allowance), both accelerating; a third slot vacant.
-  // h is free, so the rows' dependence on t_k = start + k h is tested.
-  neighbours.update(
-      parabola(2, Vector3(5, -3, 1), Vector3(0, 2, 0.2), Vector3(0.1, 0.3, 0), 20, 0.3));
+  // h is free, so the rows' dependence on t_k = start + k h is tested. The first flies a
+  // cubic (its jerk is not zero: the segment sweep's d2e/dh2 sees it).
+  neighbours.update(parabola(2, Vector3(5, -3, 1), Vector3(0, 2, 0.2), Vector3(0.1, 0.3, 0), 20,
+                             0.3, Vector3(0.05, -0.04, 0.03)));
   neighbours.update(
       parabola(3, Vector3(1, 1, 0), Vector3(2, 1, 0.4), Vector3(-0.2, 0, 0.1), 6, 0.3));
-  for (Transcription transcription : {Transcription::cayley_dmoc, Transcription::hermite_simpson}) {
-    ProblemDefinition P = dmoc::testing::scenario_a(6);
-    P.transcription = transcription;
-    P.separation = {3, &neighbours, 0.4, 1.2, 2.0};
-    // The passing rule's offset and the sweep on the first, the rows scaled.
-    P.separation.offset[0] = Vector3(0.2, -0.4, 0.1);
-    P.separation.sweep[0] = 0.3;
-    P.separation.scale = 7.0;
-    TrajectoryNlp nlp(P);
-    EXPECT_EQ(nlp.elastic_rows().size(), 3u * 7u);
-    const Trajectory x = dmoc::testing::disturbed_guess(nlp, random);
-    ASSERT_GT(0.4 + x.N * x.h, (*P.separation.neighbours)[1].end() + x.h);  // knots past it
-    const Eigen::MatrixXd J = dmoc::testing::dense_jacobian(nlp, x);
-    const Eigen::MatrixXd numeric = dmoc::testing::numeric_jacobian(nlp, x);
-    EXPECT_LT((numeric - J).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, J.cwiseAbs().maxCoeff()));
-    // The h column of the separation rows is not zero: the test sees the time dependence.
-    const int first = nlp.equality_count() + nlp.rows().row(RowFamily::separation, 3);
-    EXPECT_GT(std::abs(J(first, nlp.variables().h())), 1e-3);
-    std::vector<double> y(nlp.equality_count() + nlp.inequality_count());
-    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-    for (double& value : y)
-      value = uniform(random);
-    const Eigen::MatrixXd H = dmoc::testing::dense_hessian(nlp, x, 0.8, y);
-    const Eigen::MatrixXd H_numeric = dmoc::testing::numeric_hessian(nlp, x, 0.8, y);
-    EXPECT_LT((H_numeric - H).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
-    // The values: scale (|S (p - q - b)| - (distance + r + |S b| + sweep)); an ignored
-    // neighbour's rows are vacant (constant scale), like the third slot.
-    const Vector3 s(1.0, 1.0, 0.5);
-    const NeighbourPlan& q = neighbours[0];
-    const double t2 = 0.4 + 2 * x.h;
-    const double expected =
-        7.0 * (s.cwiseProduct(x.knots[2].p - q.position(t2) - P.separation.offset[0]).norm() -
-               (1.2 + q.radius() + q.allowance(t2, 0.0, NeighbourAllowance{}) +
-                s.cwiseProduct(P.separation.offset[0]).norm() + 0.3));
-    std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
-    ASSERT_EQ(nlp.evaluate_constraints(x, c, g), Status::ok);
-    const int row = nlp.rows().row(RowFamily::separation, 2);
-    EXPECT_NEAR(g[row], expected, 1e-9);
-    EXPECT_EQ(g[row + 2], 7.0);
-    ProblemDefinition ignoring = P;
-    ignoring.separation.ignored[0] = true;
-    TrajectoryNlp nlp_ignoring(ignoring);
-    ASSERT_EQ(nlp_ignoring.evaluate_constraints(x, c, g), Status::ok);
-    EXPECT_EQ(g[row], 7.0);
-  }
+  for (const bool segment_sweep : {false, true})
+    for (Transcription transcription :
+         {Transcription::cayley_dmoc, Transcription::hermite_simpson}) {
+      SCOPED_TRACE(segment_sweep ? "segment sweep" : "constant sweep");
+      ProblemDefinition P = dmoc::testing::scenario_a(6);
+      P.transcription = transcription;
+      P.separation = {3, &neighbours, 0.4, 1.2, 2.0};
+      P.separation.segment_sweep = segment_sweep;
+      // The passing rule's offset and the sweep on the first, the rows scaled.
+      P.separation.offset[0] = Vector3(0.2, -0.4, 0.1);
+      P.separation.sweep[0] = 0.3;
+      P.separation.scale = 7.0;
+      TrajectoryNlp nlp(P);
+      EXPECT_EQ(nlp.elastic_rows().size(), 3u * 7u);
+      const Trajectory x = dmoc::testing::disturbed_guess(nlp, random);
+      ASSERT_GT(0.4 + x.N * x.h, (*P.separation.neighbours)[1].end() + x.h);  // knots past it
+      const Eigen::MatrixXd J = dmoc::testing::dense_jacobian(nlp, x);
+      const Eigen::MatrixXd numeric = dmoc::testing::numeric_jacobian(nlp, x);
+      EXPECT_LT((numeric - J).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, J.cwiseAbs().maxCoeff()));
+      // The h column of the separation rows is not zero: the test sees the time dependence.
+      const int first = nlp.equality_count() + nlp.rows().row(RowFamily::separation, 3);
+      EXPECT_GT(std::abs(J(first, nlp.variables().h())), 1e-3);
+      std::vector<double> y(nlp.equality_count() + nlp.inequality_count());
+      std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+      for (double& value : y)
+        value = uniform(random);
+      const Eigen::MatrixXd H = dmoc::testing::dense_hessian(nlp, x, 0.8, y);
+      const Eigen::MatrixXd H_numeric = dmoc::testing::numeric_hessian(nlp, x, 0.8, y);
+      EXPECT_LT((H_numeric - H).cwiseAbs().maxCoeff(),
+                1e-5 * std::max(1.0, H.cwiseAbs().maxCoeff()));
+      // The values: scale (|S (p - q - b)| - (distance + r + |S b| + sweep)); an ignored
+      // neighbour's rows are vacant (constant scale), like the third slot.
+      const Vector3 s(1.0, 1.0, 0.5);
+      const NeighbourPlan& q = neighbours[0];
+      const double t2 = 0.4 + 2 * x.h;
+      // With the segment sweep, less half the relative motion over knots 2 to 3 (smoothed).
+      const Vector3 e = s.cwiseProduct(x.knots[3].p - x.knots[2].p - x.h * q.velocity(t2));
+      const double segment = segment_sweep ? 0.5 * std::sqrt(e.squaredNorm() + 0.05 * 0.05) : 0.0;
+      const double expected =
+          7.0 * (s.cwiseProduct(x.knots[2].p - q.position(t2) - P.separation.offset[0]).norm() -
+                 (1.2 + q.radius() + q.allowance(t2, 0.0, NeighbourAllowance{}) +
+                  s.cwiseProduct(P.separation.offset[0]).norm() + 0.3 + segment));
+      std::vector<double> c(nlp.equality_count()), g(nlp.inequality_count());
+      ASSERT_EQ(nlp.evaluate_constraints(x, c, g), Status::ok);
+      const int row = nlp.rows().row(RowFamily::separation, 2);
+      EXPECT_NEAR(g[row], expected, 1e-9);
+      EXPECT_EQ(g[row + 2], 7.0);
+      ProblemDefinition ignoring = P;
+      ignoring.separation.ignored[0] = true;
+      TrajectoryNlp nlp_ignoring(ignoring);
+      ASSERT_EQ(nlp_ignoring.evaluate_constraints(x, c, g), Status::ok);
+      EXPECT_EQ(g[row], 7.0);
+    }
 }
 
 // Scenario A (rest to rest over ~11 m) with a neighbour hovering where the vehicle's
@@ -182,6 +214,81 @@ TEST(Separation, APlanKeepsItsDistanceFromAHoveringAndACrossingNeighbour) {
     EXPECT_TRUE(exact.ok) << exact.min_separation << " at " << exact.min_separation_time;
     EXPECT_EQ(check_separation(x_alone, body, neighbours, rows, 0.3).ok, false);
   }
+}
+
+// A neighbour flying the same plan alongside, 1.6 m to its left: with the segment sweep
+// (full plans) it costs nothing, the plan is the solo one; a constant sweep from both
+// speeds rules the solo plan out. Then one flying the plan backwards, head on: the
+// plan keeps the distance between knots too, at every segment's midpoint.
+TEST(Separation, TheSegmentSweepLetsANeighbourFlyAlongsideAndHoldsBetweenKnots) {
+  const Trajectory x_alone = dmoc::testing::solved_a(24);
+  const ProblemDefinition alone = dmoc::testing::scenario_a(24);
+  const Vector3 route = alone.boundary.p_final - alone.boundary.p_initial;
+  const Vector3 left = Vector3(-route.y(), route.x(), 0.0).normalized();
+  auto follow = [&](int id, const Vector3& offset, bool backwards) {
+    NeighbourPlan plan = parabola(id, Vector3::Zero(), Vector3::Zero(), Vector3::Zero(), 25, 0.0);
+    plan.dt = x_alone.h;
+    const double T = x_alone.duration(), e = 1e-5;
+    for (int k = 0; k < plan.n; ++k) {
+      const double t = backwards ? T - k * plan.dt : k * plan.dt;
+      plan.p[k] = sample(x_alone, t).p + offset;
+      const double sign = backwards ? -1.0 : 1.0;
+      plan.v[k] =
+          sign * (sample(x_alone, std::min(t + e, T)).p - sample(x_alone, std::max(t - e, 0.0)).p) /
+          (std::min(t + e, T) - std::max(t - e, 0.0));
+    }
+    return plan;
+  };
+  for (const bool segment_sweep : {true, false}) {
+    SCOPED_TRACE(segment_sweep ? "segment sweep" : "constant sweep");
+    Neighbours neighbours;
+    neighbours.update(follow(3, 1.6 * left, false));
+    ProblemDefinition P = alone;
+    P.separation = {1, &neighbours, 0.0, 1.0, 2.0};
+    P.separation.segment_sweep = segment_sweep;
+    if (!segment_sweep) {  // half a segment at both speeds (the mean speed, each)
+      const double speed = route.norm() / x_alone.duration();
+      P.separation.sweep[0] = 0.5 * x_alone.h * 2.0 * speed;
+    }
+    // The solo plan against the rows: clear with the segment sweep, not with the constant.
+    InteriorPointSolver solver(P);
+    std::vector<double> c(solver.nlp().equality_count()), g(solver.nlp().inequality_count());
+    ASSERT_EQ(solver.nlp().evaluate_constraints(x_alone, c, g), Status::ok);
+    double least = 1e9;
+    for (int k = 0; k <= x_alone.N; ++k)
+      least = std::min(least, g[solver.nlp().rows().row(RowFamily::separation, k)]);
+    if (!segment_sweep) {
+      EXPECT_LT(least, 0.0);
+      continue;
+    }
+    EXPECT_GT(least, 0.1);
+    Trajectory x(P.N);
+    solver.nlp().initial_guess(x);
+    ASSERT_EQ(solver.solve(x).status, SolveStatus::converged);
+    double moved = 0.0;
+    for (int k = 0; k <= x.N; ++k)
+      moved = std::max(moved, (x.knots[k].p - x_alone.knots[k].p).norm());
+    EXPECT_LT(moved, 1e-3);
+  }
+  Neighbours neighbours;
+  neighbours.update(follow(4, Vector3::Zero(), true));
+  ProblemDefinition P = alone;
+  P.separation = {1, &neighbours, 0.0, 1.0, 2.0};
+  P.separation.segment_sweep = true;
+  InteriorPointSolver solver(P);
+  Trajectory x(P.N);
+  solver.nlp().initial_guess(x);
+  ASSERT_EQ(solver.solve(x).status, SolveStatus::converged);
+  const NeighbourPlan& q = neighbours[0];
+  const Vector3 s(1.0, 1.0, 0.5);
+  double midpoint_margin = 1e9;
+  for (int k = 0; k < x.N; ++k) {
+    const double t = (k + 0.5) * x.h;
+    const Vector3 d = 0.5 * (x.knots[k].p + x.knots[k + 1].p) - q.position(t);
+    midpoint_margin = std::min(midpoint_margin, s.cwiseProduct(d).norm() - (1.0 + q.radius()));
+  }
+  EXPECT_GT(midpoint_margin, -0.02);
+  EXPECT_GT(separation_margin(x, P.separation), 0.0);
 }
 
 // Two still vehicles: the exact distances between their boxes, across and above (where

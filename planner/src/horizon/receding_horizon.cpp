@@ -206,8 +206,10 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   const double duration = arrival > 0.0 ? arrival - (start - t - options_.latency) : 0.0;
   problem.duration = duration;
   const char* refusal = nullptr;
-  if (arrival > 0.0 &&
-      !(duration / options_.full_N >= base_.h_min && duration / options_.full_N <= base_.h_max)) {
+  if (goal_taken(problem)) {
+    refusal = "the goal is where a neighbour with the right of way stays";
+  } else if (arrival > 0.0 && !(duration / options_.full_N >= base_.h_min &&
+                                duration / options_.full_N <= base_.h_max)) {
     refusal = "arrival time outside what the h range allows";
   } else if (full_solver_->update_problem(problem) != Status::ok) {
     refusal = "goal problem is invalid or has the wrong structure";

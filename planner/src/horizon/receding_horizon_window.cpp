@@ -97,6 +97,21 @@ Separation RecedingHorizonPlanner::separation_head(double start, double t, doubl
           options_.neighbour_allowance};
 }
 
+bool RecedingHorizonPlanner::goal_taken(const ProblemDefinition& problem) const {
+  // No plan can end where a neighbour planned around stays (it holds, or its plan ends at
+  // rest there) until that neighbour moves: refused at once, not after a failed solve.
+  const Separation& separation = problem.separation;
+  const int held = std::min(neighbours_.size(), separation.capacity);
+  for (int j = 0; j < held; ++j) {
+    const NeighbourPlan& q = neighbours_[j];
+    if (separation.ignored[j] || q.n == 0 || !q.stays_at_end(separation.allowance)) continue;
+    const double end = std::max(q.end(), separation.start_time);
+    const Vector3 apart = problem.boundary.p_final - q.position(end);
+    if (separation.downwash().cwiseProduct(apart).norm() < separation.required(j, end)) return true;
+  }
+  return false;
+}
+
 bool RecedingHorizonPlanner::has_right_of_way(const NeighbourPlan& neighbour) const {
   return neighbour.state == NeighbourState::holding || neighbour.vehicle_id < options_.vehicle_id;
 }
@@ -112,13 +127,14 @@ void RecedingHorizonPlanner::full_separation(double start, double t,
   // The priority rule: rows against the neighbours with the right of way (a lower id),
   // d_v plus what windows may stray from the plan; none against a neighbour already
   // within reach at the start (no plan from there keeps the rows: windows part them).
+  // What the pair closes between knots is the iterate's own segments' (segment_sweep): a
+  // constant guess from both speeds made a neighbour flying alongside, or waiting at the
+  // goal, unreachable.
   problem.separation = separation_head(start, t, options_.full_separation_margin);
+  problem.separation.segment_sweep = true;
   ignore_without_right_of_way(problem.separation);
   const Vector3 s = problem.separation.downwash();
   const Vector3& p0 = problem.boundary.p_initial;
-  const double duration = std::max(problem.guess.duration, 1e-3);
-  const double own_speed = (problem.boundary.p_final - p0).norm() / duration;
-  const double h = duration / problem.N;
   const int held = std::min(neighbours_.size(), options_.max_neighbours);
   for (int j = 0; j < held; ++j) {
     const NeighbourPlan& q = neighbours_[j];
@@ -126,7 +142,6 @@ void RecedingHorizonPlanner::full_separation(double start, double t,
                          q.allowance(start, t, options_.neighbour_allowance);
     problem.separation.ignored[j] =
         problem.separation.ignored[j] || s.cwiseProduct(p0 - q.position(start)).norm() < reach;
-    problem.separation.sweep[j] = 0.5 * h * (own_speed + s.cwiseProduct(q.velocity(start)).norm());
   }
 }
 

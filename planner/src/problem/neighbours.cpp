@@ -59,15 +59,25 @@ Vector3 NeighbourPlan::acceleration(double t) const {
          ((6 * s - 4) * v[k] + (6 * s - 2) * v[k + 1]) / dt;
 }
 
+Vector3 NeighbourPlan::jerk(double t) const {
+  if (n < 2 || t <= start || t >= end()) return Vector3::Zero();
+  const auto [k, s] = locate(*this, t);
+  return 12.0 * (p[k] - p[k + 1]) / (dt * dt * dt) + 6.0 * (v[k] + v[k + 1]) / (dt * dt);
+}
+
 double NeighbourPlan::allowance(double t, double now, const NeighbourAllowance& policy,
                                 double* rate, double* curvature) const {
   const double past_end = std::max(t - end(), 0.0);
-  // A vehicle that holds stays where it holds until it sends a plan.
-  const double a = state == NeighbourState::holding ? 0.0 : policy.end_acceleration;
+  // A vehicle that stays at its plan's end does so until it sends another plan.
+  const double a = stays_at_end(policy) ? 0.0 : policy.end_acceleration;
   if (rate) *rate = a * past_end;
   if (curvature) *curvature = past_end > 0.0 ? a : 0.0;
   const double silent = std::max(now - sent - policy.stale_after, 0.0);
   return 0.5 * a * past_end * past_end + policy.stale_speed * silent;
+}
+
+bool NeighbourPlan::stays_at_end(const NeighbourAllowance& policy) const {
+  return state == NeighbourState::holding || (n > 0 && v[n - 1].norm() <= policy.rest_speed);
 }
 
 Matrix3 NeighbourPlan::attitude(double t) const {

@@ -221,48 +221,97 @@ void terminal_heading_row(const RowBlock& b, InequalityPass& e) {
   }
 }
 
-// Separation from neighbour i at knot k: g = |S d| - (distance + r_i + A_i(t_k) + |S b_i| + w_i),
-// d = p_k - q_i(t_k) - b_i (b_i its constant offset, w_i its sweep), each row times
-// Separation::scale; t_k = start_time + k h, S = diag(1, 1, 1/vertical_scale), A_i the allowance.
-// With u = S^T S d / |S d| and H_d = (S^T S - u u^T) / |S d|: dg/dp = u, dg/dh = -k (u . q' + A'),
-// and the Hessian's pp = H_d, ph = -k H_d q', hh = k^2 (q'^T H_d q' - u . q'' - A''). Every slot
-// writes the same blocks (zero when vacant), so the pattern is fixed.
+// Separation from neighbour i at knot k: g = |S d| - (R_i(t_k) + w), d = p_k - q_i(t_k) - b_i,
+// R_i = distance + r_i + A_i + |S b_i| + sweep_i (Separation::required), each row times
+// Separation::scale; t_k = start_time + k h, S = diag(1, 1, 1/vertical_scale). With
+// u = S^T S d / |S d|, H_d = (S^T S - u u^T) / |S d|: dg/dp_k = u, dg/dh = -k (u . q' + R'),
+// and the Hessian's pp = H_d, ph = -k H_d q', hh = k^2 (q'^T H_d q' - u . q'' - R'').
+// With a segment sweep, w = |S e|_eps / 2, e = sigma (p_k - p_o) - h q'(t_k), o = k + 1
+// (sigma = -1) or, at k = N, k - 1 (sigma = 1): de/dp_k = sigma I, de/dp_o = -sigma I,
+// de/dh = eta = -q' - k h q'', d2e/dh2 = -2 k q'' - k^2 h q'''; w's derivatives are u_e / 2
+// and H_e / 2 (u_e, H_e as u, H_d, for e) chained through these. Every slot writes the same
+// blocks (zero when vacant), so the pattern is fixed.
+struct SeparationRow {
+  double value = 1.0;
+  Vector3 dp = Vector3::Zero(), dp_other = Vector3::Zero();
+  double dh = 0.0;
+  Matrix3 pp = Matrix3::Zero(), pp_other = Matrix3::Zero(), other_other = Matrix3::Zero();
+  Vector3 ph = Vector3::Zero(), other_h = Vector3::Zero();
+  double hh = 0.0;
+};
+
+void separation_segment(const Separation& separation, const NeighbourPlan& neighbour, int k,
+                        double t, double h, const Vector3& p, const Vector3& p_other, double sigma,
+                        SeparationRow& r) {
+  constexpr double eps = 0.05;  // m: the smoothing of |S e| at no relative motion
+  const Vector3 s = separation.downwash();
+  const Vector3 q_dot = neighbour.velocity(t), q_ddot = neighbour.acceleration(t);
+  const Vector3 a = s.cwiseProduct(sigma * (p - p_other) - h * q_dot);
+  const double norm = std::sqrt(a.squaredNorm() + eps * eps);
+  const Vector3 u = s.cwiseProduct(a) / norm;
+  const Matrix3 H = (Matrix3(s.cwiseProduct(s).asDiagonal()) - u * u.transpose()) / norm;
+  const Vector3 eta = -q_dot - k * h * q_ddot;
+  const Vector3 e_hh = -2.0 * k * q_ddot - k * k * h * neighbour.jerk(t);
+  r.value -= 0.5 * norm;
+  r.dp -= 0.5 * sigma * u;
+  r.dp_other += 0.5 * sigma * u;
+  r.dh -= 0.5 * u.dot(eta);
+  r.pp -= 0.5 * H;
+  r.pp_other += 0.5 * H;
+  r.other_other -= 0.5 * H;
+  r.ph -= 0.5 * sigma * H * eta;
+  r.other_h += 0.5 * sigma * H * eta;
+  r.hh -= 0.5 * (eta.dot(H * eta) + u.dot(e_hh));
+}
+
+void separation_row(const Separation& separation, int j, int k, double h, const Vector3& p,
+                    const Vector3& p_other, double sigma, SeparationRow& r) {
+  const NeighbourPlan& neighbour = (*separation.neighbours)[j];
+  const double t = separation.start_time + k * h;
+  const Vector3 s = separation.downwash();
+  const Vector3 a = s.cwiseProduct(p - (neighbour.position(t) + separation.offset[j]));
+  const double distance = std::max(a.norm(), 1e-9);
+  double rate = 0.0, curvature = 0.0;
+  r.value = a.norm() - separation.required(j, t, &rate, &curvature);
+  const Vector3 u = s.cwiseProduct(a) / distance;
+  const Matrix3 H_d = (Matrix3(s.cwiseProduct(s).asDiagonal()) - u * u.transpose()) / distance;
+  const Vector3 q_dot = neighbour.velocity(t);
+  r.dp = u;
+  r.dh = -k * (u.dot(q_dot) + rate);
+  r.pp = H_d;
+  r.ph = -k * H_d * q_dot;
+  r.hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(neighbour.acceleration(t)) - curvature);
+  if (separation.segment_sweep)
+    separation_segment(separation, neighbour, k, t, h, p, p_other, sigma, r);
+}
+
 void separation_rows(const RowBlock& b, InequalityPass& e) {
   const Separation& separation = e.P.separation;
-  const int k = b.index;
+  const int k = b.index, N = e.x.N;
+  const int other = k < N ? k + 1 : k - 1;  // the segment's other knot
+  const double sigma = k < N ? -1.0 : 1.0;
   const Vector3& p = e.x.knots[k].p;
-  const double t = separation.start_time + k * e.x.h;
-  const Vector3 s = separation.downwash();
   const int held = separation.neighbours ? separation.neighbours->size() : 0;
   for (int j = 0; j < b.size; ++j) {
     const int row = b.row + j;
-    Vector3 u = Vector3::Zero(), q_dot = Vector3::Zero(), q_ddot = Vector3::Zero();
-    Matrix3 H_d = Matrix3::Zero();
-    double value = 1.0, rate = 0.0, curvature = 0.0;
-    if (j < held && !separation.ignored[j]) {
-      const NeighbourPlan& neighbour = (*separation.neighbours)[j];
-      const Vector3 d = p - (neighbour.position(t) + separation.offset[j]);
-      const Vector3 a = s.cwiseProduct(d);
-      const double distance = std::max(a.norm(), 1e-9);
-      value = a.norm() - separation.required(j, t, &rate, &curvature);
-      u = s.cwiseProduct(a) / distance;
-      const Matrix3 StS = s.cwiseProduct(s).asDiagonal();
-      H_d = (StS - u * u.transpose()) / distance;
-      q_dot = neighbour.velocity(t);
-      q_ddot = neighbour.acceleration(t);
-    }
+    SeparationRow r;
+    if (j < held && !separation.ignored[j])
+      separation_row(separation, j, k, e.x.h, p, e.x.knots[other].p, sigma, r);
     const double c = separation.scale;
     if (e.pass == Pass::values) {
-      e.g[row] = c * value;
+      e.g[row] = c * r.value;
     } else if (e.pass == Pass::jacobian) {
-      e.w->block(e.offset + row, e.v.p(k), c * u.transpose());
-      e.w->scalar(e.offset + row, e.v.h(), -c * k * (u.dot(q_dot) + rate));
+      e.w->block(e.offset + row, e.v.p(k), c * r.dp.transpose());
+      e.w->block(e.offset + row, e.v.p(other), c * r.dp_other.transpose());
+      e.w->scalar(e.offset + row, e.v.h(), c * r.dh);
     } else {
       const double y = c * e.multiplier(row);
-      e.w->symmetric(e.v.p(k), e.v.p(k), Matrix3(y * H_d));
-      e.w->symmetric(e.v.p(k), e.v.h(), Vector3(-k * y * H_d * q_dot));
-      const double hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(q_ddot) - curvature);
-      e.w->symmetric(e.v.h(), e.v.h(), Eigen::Matrix<double, 1, 1>(y * hh));
+      e.w->symmetric(e.v.p(k), e.v.p(k), Matrix3(y * r.pp));
+      e.w->symmetric(e.v.p(k), e.v.p(other), Matrix3(y * r.pp_other));
+      e.w->symmetric(e.v.p(other), e.v.p(other), Matrix3(y * r.other_other));
+      e.w->symmetric(e.v.p(k), e.v.h(), Vector3(y * r.ph));
+      e.w->symmetric(e.v.p(other), e.v.h(), Vector3(y * r.other_h));
+      e.w->symmetric(e.v.h(), e.v.h(), Eigen::Matrix<double, 1, 1>(y * r.hh));
     }
   }
 }

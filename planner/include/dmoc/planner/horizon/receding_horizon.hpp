@@ -327,6 +327,9 @@ class RecedingHorizonPlanner {
   void window_separation(double start, double t, ProblemDefinition& problem) const;
   void deconflict_reference(double start, ProblemDefinition& problem);
   void full_separation(double start, double t, ProblemDefinition& problem) const;
+  /// The full plan's goal is within reach of a neighbour its rows keep from, where that
+  /// neighbour stays (NeighbourPlan::stays_at_end).
+  bool goal_taken(const ProblemDefinition& problem) const;
   void window_terminal(double start, ProblemDefinition& problem) const;
   void window_guess(double start, bool scratch, const Vector3& p_initial);
   ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch,

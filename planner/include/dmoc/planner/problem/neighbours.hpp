@@ -24,6 +24,10 @@ struct NeighbourAllowance {
   double end_acceleration = 7.0;  ///< m/s^2: the envelope's tilt limit, ~g tan(35 deg)
   double stale_after = 0.5;       ///< s: ten missed messages at 20 Hz
   double stale_speed = 15.0;      ///< m/s
+  /// A plan whose last sample is this slow (m/s) ends at rest: its vehicle holds there
+  /// (every dmoc plan to a goal or a hold does) until it sends another plan, so it does
+  /// not grow past its end. A plan cut at the traffic horizon in flight does.
+  double rest_speed = 0.1;
 };
 const char* to_string(NeighbourState state);
 
@@ -50,10 +54,14 @@ struct NeighbourPlan {
   /// The path's first and second time derivatives at t.
   Vector3 velocity(double t) const;
   Vector3 acceleration(double t) const;
+  /// The third derivative (constant between samples; zero beyond the ends).
+  Vector3 jerk(double t) const;
   /// The allowance (m) at time t for a planner at time `now`, and its first and second
   /// derivatives in t when asked for.
   double allowance(double t, double now, const NeighbourAllowance& policy, double* rate = nullptr,
                    double* curvature = nullptr) const;
+  /// It stays at its plan's end: it holds, or its plan ends at rest.
+  bool stays_at_end(const NeighbourAllowance& policy) const;
   /// Attitude at t: the geodesic between samples; held beyond the ends.
   Matrix3 attitude(double t) const;
   /// The hull's largest distance from the body origin (m).

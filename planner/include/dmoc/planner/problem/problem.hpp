@@ -165,6 +165,12 @@ struct Separation {
   /// Neighbours not planned around here (their rows vacant, and the check skips them):
   /// those without right of way over this vehicle, in a full plan.
   std::array<bool, kMaxNeighbours> ignored{};
+  /// What the pair closes between knots, from the iterate itself (full plans): each row's
+  /// distance grows by half its segment's relative motion,
+  /// w_k = |S ((p_{k+1} - p_k) - h q_i'(t_k))|_eps / 2 (the last knot: its segment before),
+  /// in place of a constant guess of it in `sweep`: a neighbour flying alongside costs no
+  /// extra distance, a head-on one half their closing per segment.
+  bool segment_sweep = false;
   /// Each row is multiplied by this: with an elastic penalty rho a metre of violation costs
   /// scale rho, which must outweigh what tracking a reference through a neighbour gains.
   double scale = 1.0;
