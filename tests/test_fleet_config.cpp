@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "dmoc/config/fleet_config.hpp"
+#include "dmoc/config/scenario_config.hpp"
 
 namespace {
 
@@ -111,14 +113,27 @@ TEST(FleetConfig, BadFilesAreRefusedNamingTheKey) {
   EXPECT_FALSE(config::load_fleet("/no/such/fleet.yaml", {}, fleet).ok);
 }
 
-TEST(FleetConfig, TheFleetsInConfigLoad) {
-  for (const char* name : {"circle", "canyon"}) {
+TEST(FleetConfig, TheFleetsInConfigLoadWithTheirScenarios) {
+  int count = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(DMOC_SOURCE_DIR) + "/config/fleets")) {
+    SCOPED_TRACE(entry.path().string());
     Fleet fleet;
-    const config::LoadResult loaded = config::load_fleet(
-        std::string(DMOC_SOURCE_DIR) + "/config/fleets/" + name + ".yaml", {}, fleet);
-    EXPECT_TRUE(loaded.ok) << loaded.error;
+    config::LoadResult loaded = config::load_fleet(entry.path().string(), {}, fleet);
+    ASSERT_TRUE(loaded.ok) << loaded.error;
     EXPECT_GE(fleet.vehicles.size(), 2u);
+    config::Scenario scenario;
+    loaded =
+        config::load_scenario(fleet.scenario, scenario, config::LoadOptions{DMOC_TEST_MAP_CACHE});
+    EXPECT_TRUE(loaded.ok) << loaded.error;
+    ++count;
+    if (entry.path().stem() != "retarget") continue;
+    for (const auto& vehicle : fleet.vehicles) {  // goals changed 4 s in
+      ASSERT_EQ(vehicle.goals.size(), 2u);
+      EXPECT_EQ(vehicle.goals[1].at, 4.0);
+    }
   }
+  EXPECT_GE(count, 4);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-# The canyon both ways: vehicles enter from both ends 3 m up, two abreast at most (the
-# floor is 14 m wide), and swap. Take 2 (one from each end) or 4.
+# The canyon both ways: vehicles enter from both ends and swap; take 2 (one from each end,
+# 3 m up) or 4 (two from each end, 3 and 10 m up: stacked 7 m apart, 3.5 m in the downwash
+# metric, clear of the 3 m full plans keep; 5 m would put each goal inside the other's).
 fleet:
   name: canyon
   scenario: ../scenarios/canyon.yaml
@@ -7,6 +8,6 @@ fleet:
   vehicles:
     - {start: [0.0, 0.0, 3.0], yaw: 0.0, goals: [{p: [120.0, 0.0, 3.0], yaw: 0.0}]}
     - {start: [120.0, 0.0, 3.0], yaw: 3.14159265, goals: [{p: [0.0, 0.0, 3.0], yaw: 3.14159265}]}
-    - {start: [0.0, 0.0, 8.0], yaw: 0.0, goals: [{p: [120.0, 0.0, 8.0], yaw: 0.0}]}
-    - {start: [120.0, 0.0, 8.0], yaw: 3.14159265, goals: [{p: [0.0, 0.0, 8.0], yaw: 3.14159265}]}
+    - {start: [0.0, 0.0, 10.0], yaw: 0.0, goals: [{p: [120.0, 0.0, 10.0], yaw: 0.0}]}
+    - {start: [120.0, 0.0, 10.0], yaw: 3.14159265, goals: [{p: [0.0, 0.0, 10.0], yaw: 3.14159265}]}
   timeout: 60.0
