@@ -1,7 +1,8 @@
 // dmoc-fleet-plan: a fleet file expanded for tools/scripts/fleet, one directory per
-// vehicle: DIR/vehicle_N/start ("x y z yaw") and DIR/vehicle_N/goals (one "x y z yaw" per
-// line, in order), DIR/ids, and the scenario and simulator paths in DIR/scenario, DIR/sim.
-// What each vehicle's processes are given: its own entry, nothing of the others.
+// vehicle: DIR/vehicle_N/start ("x y z yaw") and DIR/vehicle_N/goals (one "x y z yaw at"
+// per line, in order; at: s after the first goal, 0: on arrival at the one before), DIR/ids, and
+// the scenario and simulator paths in DIR/scenario, DIR/sim. What each vehicle's processes are
+// given: its own entry, nothing of the others.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
     start << v.start.x() << " " << v.start.y() << " " << v.start.z() << " " << v.yaw << "\n";
     std::ofstream goals(dir + "/goals");
     for (const auto& g : v.goals)
-      goals << g.p.x() << " " << g.p.y() << " " << g.p.z() << " " << g.yaw << "\n";
+      goals << g.p.x() << " " << g.p.y() << " " << g.p.z() << " " << g.yaw << " " << g.at << "\n";
     if (!start || !goals)
       return std::fprintf(stderr, "dmoc-fleet-plan: cannot write %s\n", dir.c_str()), 1;
     ids << v.id << "\n";

@@ -1,7 +1,8 @@
 // dmoc-mission: flies goals against a running dmoc-planner and dmoc-sim. Waits for the
 // planner to hold position, sends the goal, and watches the vehicle until it has arrived
 // (within --tolerance of the goal, slower than 0.3 m/s) and settled for --settle s, or
-// until --timeout passes without arrival; then the next goal (--then), if any. While it
+// until --timeout passes without arrival; then the next goal (--then), if any, or, for a
+// goal given --then-at T, T s after the first goal was sent, arrived or not. While it
 // settles the vehicle must stay within --hold-tolerance of the goal. --duplicate-after s
 // sends each goal a second time, s after the first (as a client resending until
 // acknowledged does).
@@ -39,6 +40,7 @@ struct Options {
   int step_ms = 10;
   long id = 1;
   std::vector<std::array<double, 4>> goals;  ///< x, y, z, yaw; flown in order
+  std::vector<double> at;  ///< s after the first goal each is sent (< 0: on arrival)
 };
 
 class Mission {
@@ -64,6 +66,7 @@ class Mission {
     for (std::size_t i = 0; i < options_.goals.size(); ++i) {
       goal_ = options_.goals[i];
       goal_id_ = options_.id + static_cast<long>(i);
+      next_at_ = i + 1 < options_.goals.size() ? options_.at[i + 1] : -1.0;
       if (const int status = fly(); status != 0) return status;
     }
     return 0;
@@ -79,6 +82,7 @@ class Mission {
   int fly() {
     send_goal();
     const std::int64_t goal_sent = state_utime_;
+    if (first_sent_ == 0) first_sent_ = goal_sent;
     std::int64_t arrived = 0;
     double last_send_wall = wall(), worst_hold = 0.0;
     bool duplicated = options_.duplicate_after < 0.0;
@@ -91,6 +95,11 @@ class Mission {
       if (status_goal_ != goal_id_ && !options_.lockstep && wall() - last_send_wall > 0.5) {
         send_goal();  // not acknowledged yet (real time only: lockstep has no losses)
         last_send_wall = wall();
+      }
+      if (next_at_ >= 0.0 && 1e-6 * static_cast<double>(state_utime_ - first_sent_) >= next_at_) {
+        std::printf("goal %ld changed %.2f s after it was sent\n", goal_id_, flying);
+        std::fflush(stdout);
+        return 0;
       }
       const double distance = (p_ - goal()).norm();
       if (arrived == 0 && distance < options_.tolerance && v_.norm() < 0.3) {
@@ -206,7 +215,8 @@ class Mission {
     };
   }
   std::int64_t state_utime_ = 0, plan_utime_ = 0, next_cycle_ = 0, last_status_plan_ = 0,
-               status_goal_ = 0;
+               status_goal_ = 0, first_sent_ = 0;
+  double next_at_ = -1.0;
   Vector3 p_ = Vector3::Zero(), v_ = Vector3::Zero();
   std::array<double, 4> goal_{};
   long goal_id_ = 0;
@@ -246,6 +256,10 @@ int main(int argc, char** argv) {
   command_line.option("--id", options.id, "the first goal's id");
   command_line.positionals("goal", first, "x y z [yaw]", 3, 4);
   command_line.repeated("--then", then, "a further goal, \"x y z [yaw]\" (repeatable)");
+  std::vector<std::string> then_at;
+  command_line.repeated("--then-at", then_at,
+                        "a further goal sent T s after the first, arrived or not: \"T x y z "
+                        "[yaw]\" (repeatable; after every --then)");
   command_line.channels(options.channels, process::uses_state | process::uses_goal |
                                               process::uses_plan | process::uses_status |
                                               process::uses_sim_step);
@@ -253,12 +267,26 @@ int main(int argc, char** argv) {
   std::array<double, 4> goal = {first[0], first[1], first[2], first.size() > 3 ? first[3] : 0.0};
   bool ok = std::isfinite(goal[0] + goal[1] + goal[2] + goal[3]);
   options.goals.push_back(goal);
+  options.at.push_back(-1.0);
   for (const std::string& text : then) {
     ok = ok && parse_goal(text, goal);
     options.goals.push_back(goal);
+    options.at.push_back(-1.0);
+  }
+  double last_at = 0.0;
+  for (const std::string& text : then_at) {
+    std::vector<double> values;
+    ok = ok && process::parse_numbers(text, values, 4, 5) && values[0] > last_at;
+    if (!ok) break;
+    last_at = values[0];
+    goal = {values[1], values[2], values[3], values.size() > 4 ? values[4] : 0.0};
+    options.goals.push_back(goal);
+    options.at.push_back(values[0]);
   }
   if (!ok) {
-    std::fprintf(stderr, "dmoc-mission: a goal is x y z [yaw], each a finite number\n");
+    std::fprintf(stderr,
+                 "dmoc-mission: a goal is x y z [yaw], each a finite number; --then-at's T "
+                 "comes first and grows from goal to goal\n");
     return 2;
   }
   dmoc::messages::SafeBus bus(options.url);  // dmoc's checked receive path for udpm

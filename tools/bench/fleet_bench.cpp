@@ -30,8 +30,22 @@ struct Run {
   std::vector<double> travel, replan_ms;
 };
 
-Run fly(Setup& s, int only = -1) {
-  fleet::LockstepFleet lockstep(s.scenario, s.vehicle, s.sim_options, {});
+// Every full plan's outcome, to stderr: when, which vehicle, its SQP iterations and time.
+void trace_full_plans(fleet::LockstepFleetOptions& options, const fleet::LockstepFleet*& clock) {
+  options.status = [&clock](int id, const planner_status_t& status) {
+    if (status.kind != planner_status_t::KIND_FULL) return;
+    std::fprintf(stderr, "t %6.2f vehicle %d: full plan, %d iterations, %.0f ms, status %d: %s\n",
+                 clock ? clock->time() : 0.0, id, status.iterations, 1e-3 * status.solve_us,
+                 status.status, reinterpret_cast<const char*>(status.text));
+  };
+}
+
+Run fly(Setup& s, int only = -1, bool trace = false) {
+  fleet::LockstepFleetOptions options;
+  const fleet::LockstepFleet* clock = nullptr;
+  if (trace) trace_full_plans(options, clock);
+  fleet::LockstepFleet lockstep(s.scenario, s.vehicle, s.sim_options, options);
+  clock = &lockstep;
   for (int i = 0; i < static_cast<int>(s.fleet.vehicles.size()); ++i)
     if (only < 0 || only == i) lockstep.add(s.fleet.vehicles[static_cast<std::size_t>(i)]);
   lockstep.run(s.fleet);
@@ -63,12 +77,14 @@ bool load(const std::string& path, int vehicles, int seed, Setup& s) {
 int main(int argc, char** argv) {
   std::string path = "config/fleets/circle.yaml", sizes = "2,4,8", json_path;
   int seeds = 10;
+  bool trace = false;
   process::CommandLine command_line("dmoc-bench-fleet",
                                     "fleets flown in lockstep in one process, over seeds");
   command_line.positional("fleet", path, "fleet YAML", false);
   command_line.option("--vehicles", sizes, "fleet sizes, comma-separated");
   command_line.option("--seeds", seeds, "seeds 1..n", 1, 1000);
   command_line.option("--json", json_path, "every run, as JSON");
+  command_line.flag("--trace", trace, "every fleet full plan's outcome, to stderr");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   nlohmann::json runs = nlohmann::json::array();
   std::printf(
@@ -83,7 +99,7 @@ int main(int argc, char** argv) {
       Setup s;
       if (!load(path, K, seed, s)) return 1;
       const double bound = s.centre_bound();
-      const Run run = fly(s);
+      const Run run = fly(s, -1, trace);
       std::vector<double> solo;
       for (int i = 0; i < K; ++i) {
         solo.push_back(fly(s, i).travel[0]);

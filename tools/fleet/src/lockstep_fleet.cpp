@@ -159,7 +159,13 @@ bool LockstepFleet::fly(double seconds) {
       const ContinuousState& s = v.simulator->state();
       const auto& goals = v.plan_of_goals.goals;
       const double since_goals = t - options_.settle_before;
-      while (v.next_goal < goals.size() && since_goals >= goals[v.next_goal].at) {
+      // The first goal and those with a time when it comes; the others on arrival at the
+      // goal before.
+      auto due = [&](const config::FleetGoal& goal) {
+        if (v.next_goal == 0 || goal.at > 0.0) return since_goals >= goal.at;
+        return (s.p - goals[v.next_goal - 1].p).norm() < tolerance_ && s.v.norm() < 0.3;
+      };
+      while (v.next_goal < goals.size() && due(goals[v.next_goal])) {
         send_goal(index, goals[v.next_goal].p, goals[v.next_goal].yaw);
         if (++v.next_goal == goals.size()) v.record.goal_time = t;
       }
