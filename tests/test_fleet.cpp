@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "dmoc/config/fleet_config.hpp"
 #include "dmoc/config/scenario_config.hpp"
@@ -134,3 +135,52 @@ TEST(Fleet, AVehicleThatHoldsIsPlannedAroundByEveryone) {
 }
 
 }  // namespace
+
+// A neighbour heard late, head on 4 m ahead at 8 m/s: no window keeps clear of it, nor does
+// the plan flown instead, so the vehicle stops (publishes hover plans) and brakes; with
+// stop_within 0 it flies on.
+TEST(Fleet, AVehicleStopsWhenEvenItsFallbackMeetsANeighbourSoon) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  std::vector<double> end_speed;
+  for (const double stop_within : {1.5, 0.0}) {
+    SCOPED_TRACE(stop_within);
+    fleet::LockstepFleetOptions options;
+    options.service.stop_within = stop_within;
+    int stops = 0;  // hover plans published for the rule
+    options.status = [&stops](int, const planner_status_t& status) {
+      stops += std::string(reinterpret_cast<const char*>(status.text)) ==
+               "the plan flown instead failed the separation check";
+    };
+    fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+    lockstep.add(run.fleet.vehicles[0]);
+    ASSERT_TRUE(lockstep.fly(4.0));  // the goal at 1 s; at speed by 4 s
+    const Vector3 v = lockstep.state(0).v;
+    ASSERT_GT(v.norm(), 3.0);
+    const Vector3 ahead = lockstep.state(0).p + 4.0 * v.normalized();
+    planner::Trajectory intruder(2);
+    intruder.N = 2;
+    intruder.h = 1.0;
+    traffic_t message;
+    messages::reserve(message);
+    for (int i = 0; i < 10; ++i) {
+      const double t = lockstep.time();
+      for (int k = 0; k <= 2; ++k) {
+        intruder.knots[k].p = ahead - 8.0 * v.normalized() * (t - 4.0 + k);
+        intruder.knots[k].u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
+      }
+      const auto utime = static_cast<std::int64_t>(std::llround((1.0 + t) * 1e6));
+      ASSERT_TRUE(messages::to_traffic(run.vehicle, intruder, 9, 1, i + 1, utime, utime,
+                                       traffic_t::STATE_FLYING, message));
+      lockstep.deliver(0, messages::encode(message));
+      ASSERT_TRUE(lockstep.fly(0.05));
+    }
+    std::printf("stop_within %.1f: %d stops, %d hover plans, %.2f m/s at the end\n", stop_within,
+                stops, lockstep.record(0).stops, lockstep.state(0).v.norm());
+    if (stop_within > 0.0)
+      EXPECT_GE(stops, 1);
+    else
+      EXPECT_EQ(stops, 0);
+    end_speed.push_back(lockstep.state(0).v.norm());
+  }
+  EXPECT_LT(end_speed[0], end_speed[1] - 0.5);  // braking, not flying on
+}

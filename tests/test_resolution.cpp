@@ -139,6 +139,26 @@ TEST(Resolution, CoarseToFineFindsTheColdOptimum) {
   }
 }
 
+TEST(Resolution, ACoarseToFineDeadlineIsTheBudgetOfAllLevels) {
+  // Scenario A over three levels: with no budget the first level stops at its deadline and
+  // no finer level runs (the coarsest level's iterate is returned); with an ample one it
+  // solves as without a deadline.
+  const ProblemDefinition P = dmoc::testing::scenario_a(64);
+  CoarseToFineSolver solver(P, SolverOptions{}, 8);
+  Trajectory x(P.N);
+  const CoarseToFineSummary& none = solver.solve(x, 0.0);
+  EXPECT_EQ(none.final.status, SolveStatus::deadline);
+  EXPECT_LE(none.level_iterations[0], 1);
+  for (std::size_t l = 1; l < none.level_iterations.size(); ++l)
+    EXPECT_EQ(none.level_iterations[l], 0) << l;
+  EXPECT_EQ(x.N, none.level_N[0]);
+  const CoarseToFineSummary& ample = solver.solve(x, 60.0);
+  ASSERT_EQ(ample.final.status, SolveStatus::converged);
+  EXPECT_EQ(x.N, P.N);
+  const int iterations = ample.final.iterations;
+  EXPECT_EQ(solver.solve(x).final.iterations, iterations);
+}
+
 TEST(Resolution, CoarseToFineLevelsShareTheDurationRangeNotTheStep) {
   // A 67 m flight whose optimum lasts longer than 16 h_max: a 16-knot level with the
   // target's h range could not reach the goal in time.

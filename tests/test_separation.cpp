@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "dmoc/planner/horizon/receding_horizon.hpp"
 #include "dmoc/planner/problem/neighbours.hpp"
 #include "dmoc/planner/problem/trajectory_sampling.hpp"
 #include "dmoc/planner/solver/solver.hpp"
@@ -335,6 +336,26 @@ TEST(SeparationCheck, HullsAtRestAreAsFarApartAsTheirBoxesAndASilentOneGrows) {
     EXPECT_EQ(hull_separation(body, I, Vector3::Zero(), body, I, 10.0 * other, 2.0, 4.0), 4.0);
     EXPECT_EQ(hull_separation(body, I, Vector3::Zero(), body, I, 0.1 * other, 2.0), 0.0);
   }
+}
+
+// The priority rule: lower ids have the right of way, and so do vehicles that hold over
+// one that does not; among vehicles that hold the ids decide (two holding where each
+// other's goals are would otherwise wait for each other).
+TEST(Separation, HoldersHaveTheRightOfWayOverVehiclesThatDoNotHold) {
+  RecedingHorizonOptions options;
+  options.vehicle_id = 3;
+  options.max_neighbours = 2;
+  RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+  NeighbourPlan lower = parabola(1, Vector3::Zero(), Vector3::Zero(), Vector3::Zero(), 2, 1.0);
+  NeighbourPlan higher = parabola(5, Vector3::Zero(), Vector3::Zero(), Vector3::Zero(), 2, 1.0);
+  EXPECT_TRUE(planner.has_right_of_way(lower));
+  EXPECT_FALSE(planner.has_right_of_way(higher));
+  higher.state = NeighbourState::holding;
+  EXPECT_TRUE(planner.has_right_of_way(higher));
+  planner.set_holding(true);
+  EXPECT_FALSE(planner.has_right_of_way(higher));
+  lower.state = NeighbourState::holding;
+  EXPECT_TRUE(planner.has_right_of_way(lower));
 }
 
 }  // namespace

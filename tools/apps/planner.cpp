@@ -98,6 +98,8 @@ int parse_options(int argc, char** argv, Options& options) {
   command_line.option("--first-window-deadline", horizon.first_window_deadline,
                       "deadline of the first window from a full plan (s)");
   command_line.option("--full-deadline", horizon.full_deadline, "full plan deadline (s)");
+  command_line.option("--full-deadline-with-neighbours", horizon.full_deadline_with_neighbours,
+                      "full plan deadline while neighbours are heard (s)");
   command_line.option("--defect-position", horizon.defect.position_tolerance,
                       "a full plan flying further off its knots (m per segment) is flagged in "
                       "its status and solved again at twice N (unless --no-refine)",

@@ -157,7 +157,11 @@ double RecedingHorizonPlanner::goal_problem(const Vector3& p, double yaw,
 
 bool RecedingHorizonPlanner::solve_goal(const ProblemDefinition& problem, ReplanResult& result) {
   const auto solve_start = std::chrono::steady_clock::now();
-  result.summary = full_solver_->solve(full_).final;
+  const double deadline =
+      neighbours_.size() > 0 && options_.max_neighbours > 0
+          ? std::min(options_.full_deadline, options_.full_deadline_with_neighbours)
+          : options_.full_deadline;
+  result.summary = full_solver_->solve(full_, deadline).final;
   if (result.summary.status != SolveStatus::converged) return false;
   // The continuous-time defect check: a plan that flies off its knots between them is
   // solved again at 2 N, in what is left of the deadline.
@@ -165,7 +169,7 @@ bool RecedingHorizonPlanner::solve_goal(const ProblemDefinition& problem, Replan
   if (!options_.refine_full_plans || result.defect.status != Status::ok || result.defect.ok)
     return true;
   const double left =
-      options_.full_deadline -
+      deadline -
       std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   if (left <= 0.0) return true;
   const SolveSummary refined = full_solver_->refine(full_, left);
@@ -206,7 +210,7 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   const double duration = arrival > 0.0 ? arrival - (start - t - options_.latency) : 0.0;
   problem.duration = duration;
   const char* refusal = nullptr;
-  if (goal_taken(problem)) {
+  if (goal_taken(problem.boundary.p_final, problem.separation)) {  // at once, not by a solve
     refusal = "the goal is where a neighbour with the right of way stays";
   } else if (arrival > 0.0 && !(duration / options_.full_N >= base_.h_min &&
                                 duration / options_.full_N <= base_.h_max)) {
@@ -435,6 +439,15 @@ ReplanResult RecedingHorizonPlanner::reject_new_plan(const ContinuousState& stat
     result.start_time = plan_start_;
     return result;
   }
+  hover_plan(state, t, result);
+  return result;
+}
+
+ReplanResult RecedingHorizonPlanner::stop(const ContinuousState& state, double t,
+                                          const char* reason) {
+  ReplanResult result;
+  result.reason = reason;
+  keep_previous();
   hover_plan(state, t, result);
   return result;
 }

@@ -150,6 +150,7 @@ std::string RecedingHorizonTuning::validate() const {
       .above("replan_deadline", replan_deadline, 0.0, inf)
       .above("first_window_deadline", first_window_deadline, 0.0, inf)
       .above("full_deadline", full_deadline, 0.0, inf)
+      .above("full_deadline_with_neighbours", full_deadline_with_neighbours, 0.0, inf)
       .nested("defect", defect.validate())
       .range("disturbance_time_constant", disturbance_time_constant, 0.0)
       .range("disturbance_max", disturbance_max, 0.0, 10.0)

@@ -97,23 +97,23 @@ Separation RecedingHorizonPlanner::separation_head(double start, double t, doubl
           options_.neighbour_allowance};
 }
 
-bool RecedingHorizonPlanner::goal_taken(const ProblemDefinition& problem) const {
+bool RecedingHorizonPlanner::goal_taken(const Vector3& goal, const Separation& separation) const {
   // No plan can end where a neighbour planned around stays (it holds, or its plan ends at
-  // rest there) until that neighbour moves: refused at once, not after a failed solve.
-  const Separation& separation = problem.separation;
+  // rest there) until that neighbour moves.
   const int held = std::min(neighbours_.size(), separation.capacity);
   for (int j = 0; j < held; ++j) {
     const NeighbourPlan& q = neighbours_[j];
     if (separation.ignored[j] || q.n == 0 || !q.stays_at_end(separation.allowance)) continue;
     const double end = std::max(q.end(), separation.start_time);
-    const Vector3 apart = problem.boundary.p_final - q.position(end);
+    const Vector3 apart = goal - q.position(end);
     if (separation.downwash().cwiseProduct(apart).norm() < separation.required(j, end)) return true;
   }
   return false;
 }
 
 bool RecedingHorizonPlanner::has_right_of_way(const NeighbourPlan& neighbour) const {
-  return neighbour.state == NeighbourState::holding || neighbour.vehicle_id < options_.vehicle_id;
+  return (neighbour.state == NeighbourState::holding && !holding_) ||
+         neighbour.vehicle_id < options_.vehicle_id;
 }
 
 void RecedingHorizonPlanner::ignore_without_right_of_way(Separation& separation) const {

@@ -89,28 +89,42 @@ void CoarseToFineSolver::set_iteration_callback(
     level->set_iteration_callback(callback);
 }
 
-const CoarseToFineSummary& CoarseToFineSolver::solve(Trajectory& x) {
+const CoarseToFineSummary& CoarseToFineSolver::solve(Trajectory& x, double deadline_seconds) {
   const auto start = std::chrono::steady_clock::now();
   int total_iterations = 0;
   SolveSummary summary;
+  std::size_t solved = 0;  // levels solved (the deadline may stop before the target)
   for (std::size_t l = 0; l < levels_.size(); ++l) {
     InteriorPointSolver& solver = *levels_[l];
     Trajectory& level_x = solutions_[l];
+    double left = -1.0;  // this level's deadline
+    if (deadline_seconds >= 0.0) {
+      left = deadline_seconds -
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (left <= 0.0 && l > 0) {
+        summary.status = SolveStatus::deadline;
+        std::fill(summary_.level_iterations.begin() + static_cast<std::ptrdiff_t>(l),
+                  summary_.level_iterations.end(), 0);
+        break;
+      }
+      left = std::max(left, 0.0);
+    }
     if (l == 0) {
       solver.nlp().initial_guess(level_x);
-      summary = solver.solve(level_x);
+      summary = solver.solve_cold(level_x, left);
     } else {
       const Trajectory& coarse = solutions_[l - 1];
       const double T = coarse.duration();
       resample(coarse, 0.0, T, summary_.level_N[l], level_x);
       resample_multipliers(levels_[l - 1]->nlp(), levels_[l - 1]->multipliers(), coarse, 0.0, T,
                            solver.nlp(), solver.multipliers());
-      summary = solver.solve(level_x, true);
+      summary = solver.solve(level_x, WarmStart{solver.options().mu_warm, left});
     }
     summary_.level_iterations[l] = summary.iterations;
     total_iterations += summary.iterations;
+    solved = l + 1;
   }
-  x.assign(solutions_.back());
+  x.assign(solutions_[solved - 1]);
   solved_ = true;
   refined_ = false;
   summary.iterations = total_iterations;

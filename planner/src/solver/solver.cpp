@@ -262,6 +262,11 @@ SolveSummary InteriorPointSolver::solve(Trajectory& x) {
   return solve_from(x, false, options_.mu_initial, options_.deadline_seconds);
 }
 
+SolveSummary InteriorPointSolver::solve_cold(Trajectory& x, double deadline_seconds) {
+  return solve_from(x, false, options_.mu_initial,
+                    deadline_seconds < 0.0 ? options_.deadline_seconds : deadline_seconds);
+}
+
 SolveSummary InteriorPointSolver::solve(Trajectory& x, const WarmStart& warm) {
   return solve_from(
       x, true, warm.mu,

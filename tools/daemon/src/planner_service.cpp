@@ -25,6 +25,7 @@ std::string ServiceOptions::validate() const {
   return OptionCheck("ServiceOptions")
       .nested("horizon", horizon.validate())
       .range("traffic_horizon", traffic_horizon, 0.0, 60.0)
+      .range("stop_within", stop_within, 0.0, 60.0)
       .range("yield_interval", yield_interval, 0.0, 60.0)
       .range("rate", rate, 0.1, 1000.0)
       .above("far_from_plan", far_from_plan, 0.0, inf)
@@ -305,6 +306,7 @@ ReplanResult PlannerService::solve_full(std::int64_t t_us, double t,
   const int kind = goal_id_ != 0;  // a goal's plan, or a hold's
   planner_->set_full_lead(full_lead(kind));
   status.kind = planner_status_t::KIND_FULL;
+  planner_->set_holding(holding());
   const ReplanResult result =
       planner_->set_goal(goal_, goal_yaw_, state_, t, std::max(arrival, 0.0));
   log_guide(result.guide);
@@ -339,6 +341,7 @@ ReplanResult PlannerService::solve_full(std::int64_t t_us, double t,
     goal_attempts_ = 0;
     goal_first_failure_ = goal_retry_at_ = -1.0;
   }
+  planner_->set_holding(holding());  // as its traffic will say, for the yields
   return result;
 }
 
@@ -440,7 +443,29 @@ void PlannerService::separation_gate(double t, bool full, ReplanResult& result) 
     separation.start_time = result.start_time;
     check = check_separation(planner_->plan(), body, neighbours, separation, d_v);
   }
+  if (result.source != PlanSource::hover && soon_below_d_v(t, check, result)) {
+    // What would be flown instead (the previous plan, shifted) crosses a neighbour soon:
+    // stop rather than fly on into it; the neighbours plan around a vehicle at rest.
+    log(1, "the plan flown instead comes within %.2f m of vehicle %d at %.2f s: stopping",
+        check.min_separation, check.closest_vehicle, check.min_separation_time);
+    const SolveSummary summary = result.summary;
+    result = planner_->stop(state_, t, "the plan flown instead failed the separation check");
+    result.summary = summary;
+    separation = planner_->plan_separation();
+    separation.start_time = result.start_time;
+    separation.now = t;
+    check = check_separation(planner_->plan(), body, neighbours, separation, d_v);
+  }
   min_separation_ = check.min_separation;
+}
+
+bool PlannerService::soon_below_d_v(double t, const SeparationCheckResult& check,
+                                    const ReplanResult& result) const {
+  // Its first violation is before now + stop_within; one in the part already flown counts
+  // too (the neighbour's plan is now where this one just was: measured in real time with
+  // eight vehicles, stopping only for violations ahead let two of six runs collide).
+  return options_.stop_within > 0.0 && !check.ok &&
+         check.first_violation_time - (t - result.start_time) < options_.stop_within;
 }
 
 void PlannerService::publish_traffic(std::int64_t t_us, const ReplanResult& result) {
@@ -449,9 +474,7 @@ void PlannerService::publish_traffic(std::int64_t t_us, const ReplanResult& resu
   vehicle.external_force = planner_->plan_external_force();  // the model it was made with
   // Holding: a goal without a safe plan, waiting to try again or refused (every neighbour
   // plans around it); station keeping without a goal is flying its hold plan.
-  const std::int8_t state = goal_retry_at_ > 0.0 || refused_with_neighbours_
-                                ? traffic_t::STATE_HOLDING
-                                : traffic_t::STATE_FLYING;
+  const std::int8_t state = holding() ? traffic_t::STATE_HOLDING : traffic_t::STATE_FLYING;
   // The plan flown, continued by the full plan it rejoins at its end (windows end on it).
   const bool continued = mode_ == ServiceMode::flying && goal_id_ != 0 && planner_->has_goal() &&
                          result.source != planner::PlanSource::hover;

@@ -83,6 +83,7 @@ void LockstepFleet::add(const config::FleetVehicle& vehicle) {
     if (status.plan_id != self->made.plan_id || status.plan_id == 0) return;
     ++r.plans;
     if (self->made.status != plan_t::STATUS_OK) ++r.fallbacks;
+    if (self->made.status == plan_t::STATUS_HOVER && status.goal_id != 0) ++r.stops;
     self->simulator->set_plan(self->made);
   };
   output.traffic = [this, index](const traffic_t& traffic) {

@@ -53,6 +53,9 @@ struct RecedingHorizonTuning {
   /// is checked; cut at replan_deadline on a loaded machine, such windows failed in a row.
   double first_window_deadline = 0.15;
   double full_deadline = 2.0;  ///< per full plan (s), its refinement included
+  /// Per full plan while neighbours are held (s; at most full_deadline): a full plan
+  /// blocks the windows, and the traffic they answer, for as long as it takes.
+  double full_deadline_with_neighbours = 0.3;
   /// The continuous-time defect check of every full plan (defect_check.hpp); one above
   /// its tolerances is solved again at 2 N (half the h range, the same durations) when
   /// refine_full_plans, within what is left of full_deadline, and replaced when that
@@ -253,6 +256,9 @@ class RecedingHorizonPlanner {
   /// The caller's check (e.g. exact clearance) refused the plan just made at time t: go
   /// back to the plan flown before it, shifted, or hover. Allocation-free.
   ReplanResult reject_new_plan(const ContinuousState& state, double t, const char* reason);
+  /// A plan that stops: the hover plan at the vehicle's position (the last resort when the
+  /// plan flown instead of a rejected one fails a check too). Source hover.
+  ReplanResult stop(const ContinuousState& state, double t, const char* reason);
 
   /// The controls the vehicle reports applying with the next state (its flight
   /// controller's output: the plan's controls plus its feedback). The disturbance estimate
@@ -292,9 +298,16 @@ class RecedingHorizonPlanner {
   /// The external force (HelicopterParameters::external_force) plan() was solved with.
   const Vector3& plan_external_force() const { return plan_force_; }
   const Trajectory& full_plan() const { return full_; }
-  /// The priority rule: a neighbour that holds (no safe plan to its goal yet), or has a
-  /// lower id, has the right of way over this vehicle (RecedingHorizonOptions::vehicle_id).
+  /// The priority rule: a neighbour with a lower id has the right of way over this vehicle
+  /// (RecedingHorizonOptions::vehicle_id), and so does one that holds (no safe plan to its
+  /// goal yet) while this one does not: among vehicles that hold, the ids decide, so two
+  /// that hold where each other's goals are cannot wait for each other.
   bool has_right_of_way(const NeighbourPlan& neighbour) const;
+  /// A goal within reach of a neighbour that `separation` keeps from (not ignored), where
+  /// that neighbour stays (NeighbourPlan::stays_at_end): no plan can end there yet.
+  bool goal_taken(const Vector3& goal, const Separation& separation) const;
+  /// This vehicle holds (its traffic says so; set by its service).
+  void set_holding(bool holding) { holding_ = holding; }
   /// Marks in `separation` the neighbours held without the right of way as ignored (all of
   /// them for vehicle 0, which has no identity in a fleet).
   void ignore_without_right_of_way(Separation& separation) const;
@@ -327,9 +340,7 @@ class RecedingHorizonPlanner {
   void window_separation(double start, double t, ProblemDefinition& problem) const;
   void deconflict_reference(double start, ProblemDefinition& problem);
   void full_separation(double start, double t, ProblemDefinition& problem) const;
-  /// The full plan's goal is within reach of a neighbour its rows keep from, where that
-  /// neighbour stays (NeighbourPlan::stays_at_end).
-  bool goal_taken(const ProblemDefinition& problem) const;
+
   void window_terminal(double start, ProblemDefinition& problem) const;
   void window_guess(double start, bool scratch, const Vector3& p_initial);
   ReplanResult replan_converged(const ContinuousState& state, double t, bool scratch,
@@ -374,6 +385,7 @@ class RecedingHorizonPlanner {
   PlanOrigin origin_ = PlanOrigin::hover;
   double full_start_ = 0.0, plan_start_ = 0.0;
   bool has_goal_ = false, has_plan_ = false;
+  bool holding_ = false;
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0;
   // The applied controls reported with the next state (for the disturbance estimate).

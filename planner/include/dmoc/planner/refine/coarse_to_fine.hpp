@@ -33,8 +33,9 @@ class CoarseToFineSolver {
   /// Same structure, new data (goal, start, obstacles) for every level.
   Status update_problem(const ProblemDefinition& problem);
   /// Solves from the straight-line guess at the coarsest level; x (capacity >= N) receives
-  /// the target-level solution.
-  const CoarseToFineSummary& solve(Trajectory& x);
+  /// the target-level solution. deadline_seconds >= 0: the wall-clock budget of all levels
+  /// together (status deadline when it runs out); < 0: each level the solver options'.
+  const CoarseToFineSummary& solve(Trajectory& x, double deadline_seconds = -1.0);
   /// The remedy for a plan above the continuous-time defect tolerance: the refinement
   /// level solved warm from the last solve's solution and multipliers, resampled. On
   /// convergence x (capacity >= 2 N) receives it; otherwise x is left as it was. Without

@@ -146,6 +146,8 @@ class InteriorPointSolver {
 
   /// Solves to convergence from x (in: initial guess; out: best iterate), cold.
   SolveSummary solve(Trajectory& x);
+  /// The same within this solve's wall-clock deadline (s; < 0: SolverOptions::deadline_seconds).
+  SolveSummary solve_cold(Trajectory& x, double deadline_seconds);
   /// Warm: from the stored multipliers (of the last solve, or set through multipliers())
   /// with the barrier at warm.mu.
   SolveSummary solve(Trajectory& x, const WarmStart& warm);

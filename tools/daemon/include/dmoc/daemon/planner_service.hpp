@@ -15,6 +15,7 @@
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/planner/horizon/receding_horizon.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 
 namespace dmoc::daemon {
 
@@ -25,6 +26,11 @@ struct ServiceOptions {
   int vehicle_id = 0;
   /// Traffic carries the plan flown continued by the full plan, up to this far ahead (s).
   double traffic_horizon = 10.0;
+  /// When the plan flown instead of one that failed the separation check (the previous,
+  /// shifted) comes within d_v of a neighbour sooner than this (s), the vehicle stops (a
+  /// hover plan) rather than fly on: braking from 8 m/s at the tilt limit takes ~1.2 s.
+  /// 0: never.
+  double stop_within = 1.5;
   /// The priority rule's replans (RecedingHorizonOptions::vehicle_id): a full plan crossed
   /// by a neighbour with the right of way is made again, at most this often (s).
   double yield_interval = 0.5;
@@ -103,6 +109,7 @@ inline ServiceOptions lockstep_options(ServiceOptions options) {
   options.horizon.replan_deadline = std::numeric_limits<double>::infinity();
   options.horizon.first_window_deadline = std::numeric_limits<double>::infinity();
   options.horizon.full_deadline = std::numeric_limits<double>::infinity();
+  options.horizon.full_deadline_with_neighbours = std::numeric_limits<double>::infinity();
   // A solve takes no time on the vehicle's clock: plans land when they are made.
   options.full_lead_factor = 0.0;
   options.full_lead_min = 0.0;
@@ -166,6 +173,9 @@ class PlannerService {
   // the plan made ahead has not started), the solve, the exact gate, the status, publishing.
   bool fresh_state(std::int64_t t_us, planner_status_t& status);
   bool decide(std::int64_t t_us, double t);
+  /// The plan checked comes within d_v of a neighbour before now + stop_within.
+  bool soon_below_d_v(double t, const planner::SeparationCheckResult& check,
+                      const planner::ReplanResult& result) const;
   bool full_plan_yields(double t);
   /// No goal: the target is a hold at p (goal id 0, no arrival time).
   void set_hold_target(const Vector3& p, double yaw);
@@ -210,6 +220,8 @@ class PlannerService {
   double goal_first_failure_ = -1.0;      // when its attempts first all failed (-1: not yet)
   double goal_retry_at_ = -1.0;           // holding until then, then planning it again
   bool refused_with_neighbours_ = false;  // the last goal found no safe plan among them
+  // A goal without a safe plan: waiting to try again, or refused among neighbours.
+  bool holding() const { return goal_retry_at_ > 0.0 || refused_with_neighbours_; }
   bool has_state_ = false, has_plan_ = false;
   bool recovering_ = false;      ///< the last plan started inside d_s (logged on change)
   bool inside_terrain_ = false;  ///< the vehicle's hull is in the terrain (logged on change)

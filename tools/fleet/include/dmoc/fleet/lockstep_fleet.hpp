@@ -56,7 +56,8 @@ struct VehicleRecord {
   double arrived_time = -1.0;      ///< first within tolerance of it, slower than 0.3 m/s
   double path_length = 0.0;        ///< flown, from the first goal
   int plans = 0, fallbacks = 0;
-  int holds = 0;                  ///< cycles that published a hold while a goal was set (stops)
+  int holds = 0;  ///< cycles without a goal flown once one was sent (waiting to try it again)
+  int stops = 0;  ///< hover plans published with a goal (the vehicle stopped)
   std::vector<double> replan_ms;  ///< window replans (solve time, wall clock)
   int counted_replans = 0, allocating_replans = 0;
   int yields = 0;  ///< full plans made again around a neighbour with the right of way
