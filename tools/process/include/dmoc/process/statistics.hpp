@@ -13,8 +13,8 @@ namespace dmoc::process {
 inline double percentile(std::vector<double> values, double fraction) {
   if (values.empty()) return 0.0;
   const double rank = std::ceil(fraction * static_cast<double>(values.size())) - 1.0;
-  const auto k = static_cast<std::size_t>(
-      std::clamp(rank, 0.0, static_cast<double>(values.size() - 1)));
+  const auto k =
+      static_cast<std::size_t>(std::clamp(rank, 0.0, static_cast<double>(values.size() - 1)));
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
   return values[k];
 }
