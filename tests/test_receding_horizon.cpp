@@ -553,6 +553,7 @@ TEST(RecedingHorizon, AGoalWhereANeighbourWithTheRightOfWayStaysIsRefusedAtOnce)
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
   options.vehicle_id = 2;
   options.max_neighbours = 3;
+  options.full_deadline_with_neighbours = std::numeric_limits<double>::infinity();  // no clock
   const Vector3 goal(10, 5, 2);
   auto neighbour = [&](int id, const Vector3& velocity) {
     NeighbourPlan plan;
