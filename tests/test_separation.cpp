@@ -348,14 +348,13 @@ TEST(Separation, HoldersHaveTheRightOfWayOverVehiclesThatDoNotHold) {
   RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
   NeighbourPlan lower = parabola(1, Vector3::Zero(), Vector3::Zero(), Vector3::Zero(), 2, 1.0);
   NeighbourPlan higher = parabola(5, Vector3::Zero(), Vector3::Zero(), Vector3::Zero(), 2, 1.0);
-  EXPECT_TRUE(planner.has_right_of_way(lower));
-  EXPECT_FALSE(planner.has_right_of_way(higher));
+  EXPECT_TRUE(planner.has_right_of_way(lower, false));
+  EXPECT_FALSE(planner.has_right_of_way(higher, false));
   higher.state = NeighbourState::holding;
-  EXPECT_TRUE(planner.has_right_of_way(higher));
-  planner.set_holding(true);
-  EXPECT_FALSE(planner.has_right_of_way(higher));
+  EXPECT_TRUE(planner.has_right_of_way(higher, false));
+  EXPECT_FALSE(planner.has_right_of_way(higher, true));  // both hold: the ids decide
   lower.state = NeighbourState::holding;
-  EXPECT_TRUE(planner.has_right_of_way(lower));
+  EXPECT_TRUE(planner.has_right_of_way(lower, true));
 }
 
 }  // namespace

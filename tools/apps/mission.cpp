@@ -222,12 +222,14 @@ class Mission {
   long goal_id_ = 0;
 };
 
-// "x y z [yaw]" (spaces or commas) into a goal.
-bool parse_goal(const std::string& text, std::array<double, 4>& goal) {
+// "x y z [yaw]" (spaces or commas) into a goal; with `at`, "T x y z [yaw]".
+bool parse_goal(const std::string& text, std::array<double, 4>& goal, double* at = nullptr) {
   std::vector<double> values;
-  if (!process::parse_numbers(text, values, 3, 4)) return false;
+  const int first = at ? 1 : 0;
+  if (!process::parse_numbers(text, values, 3 + first, 4 + first)) return false;
+  if (at) *at = values[0];
   goal = {0, 0, 0, 0};
-  std::copy(values.begin(), values.end(), goal.begin());
+  std::copy(values.begin() + first, values.end(), goal.begin());
   return true;
 }
 
@@ -275,13 +277,11 @@ int main(int argc, char** argv) {
   }
   double last_at = 0.0;
   for (const std::string& text : then_at) {
-    std::vector<double> values;
-    ok = ok && process::parse_numbers(text, values, 4, 5) && values[0] > last_at;
-    if (!ok) break;
-    last_at = values[0];
-    goal = {values[1], values[2], values[3], values.size() > 4 ? values[4] : 0.0};
+    double at = 0.0;
+    ok = ok && parse_goal(text, goal, &at) && at > last_at;
+    last_at = at;
     options.goals.push_back(goal);
-    options.at.push_back(values[0]);
+    options.at.push_back(at);
   }
   if (!ok) {
     std::fprintf(stderr,

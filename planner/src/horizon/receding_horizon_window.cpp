@@ -104,22 +104,21 @@ bool RecedingHorizonPlanner::goal_taken(const Vector3& goal, const Separation& s
   for (int j = 0; j < held; ++j) {
     const NeighbourPlan& q = neighbours_[j];
     if (separation.ignored[j] || q.n == 0 || !q.stays_at_end(separation.allowance)) continue;
-    const double end = std::max(q.end(), separation.start_time);
-    const Vector3 apart = goal - q.position(end);
-    if (separation.downwash().cwiseProduct(apart).norm() < separation.required(j, end)) return true;
+    if (separation.within_reach(j, goal, std::max(q.end(), separation.start_time))) return true;
   }
   return false;
 }
 
-bool RecedingHorizonPlanner::has_right_of_way(const NeighbourPlan& neighbour) const {
-  return (neighbour.state == NeighbourState::holding && !holding_) ||
+bool RecedingHorizonPlanner::has_right_of_way(const NeighbourPlan& neighbour, bool holding) const {
+  return (neighbour.state == NeighbourState::holding && !holding) ||
          neighbour.vehicle_id < options_.vehicle_id;
 }
 
-void RecedingHorizonPlanner::ignore_without_right_of_way(Separation& separation) const {
+void RecedingHorizonPlanner::ignore_without_right_of_way(Separation& separation,
+                                                         bool holding) const {
   const int held = std::min(neighbours_.size(), separation.capacity);
   for (int j = 0; j < held; ++j)
-    separation.ignored[j] = options_.vehicle_id == 0 || !has_right_of_way(neighbours_[j]);
+    separation.ignored[j] = options_.vehicle_id == 0 || !has_right_of_way(neighbours_[j], holding);
 }
 
 void RecedingHorizonPlanner::full_separation(double start, double t,
@@ -132,17 +131,12 @@ void RecedingHorizonPlanner::full_separation(double start, double t,
   // goal, unreachable.
   problem.separation = separation_head(start, t, options_.full_separation_margin);
   problem.separation.segment_sweep = true;
-  ignore_without_right_of_way(problem.separation);
-  const Vector3 s = problem.separation.downwash();
-  const Vector3& p0 = problem.boundary.p_initial;
+  ignore_without_right_of_way(problem.separation, holding_);
+  Separation& separation = problem.separation;
   const int held = std::min(neighbours_.size(), options_.max_neighbours);
-  for (int j = 0; j < held; ++j) {
-    const NeighbourPlan& q = neighbours_[j];
-    const double reach = problem.separation.distance + q.radius() +
-                         q.allowance(start, t, options_.neighbour_allowance);
-    problem.separation.ignored[j] =
-        problem.separation.ignored[j] || s.cwiseProduct(p0 - q.position(start)).norm() < reach;
-  }
+  for (int j = 0; j < held; ++j)
+    separation.ignored[j] =
+        separation.ignored[j] || separation.within_reach(j, problem.boundary.p_initial, start);
 }
 
 void RecedingHorizonPlanner::deconflict_reference(double start, ProblemDefinition& problem) {
@@ -159,10 +153,10 @@ void RecedingHorizonPlanner::deconflict_reference(double start, ProblemDefinitio
   for (int j = 1; j <= N; ++j) {
     const double t_j = start + j * h;
     for (int i = 0; i < held; ++i) {
-      const Vector3 center = neighbours_[i].position(t_j) + separation.offset[i];
       const double need = separation.required(i, t_j) + options_.separation_cushion;
-      Vector3 a = s.cwiseProduct(reference_plan_[j] - center);
+      Vector3 a = separation.apart(i, reference_plan_[j], t_j);
       if (a.norm() >= need) continue;
+      const Vector3 center = neighbours_[i].position(t_j) + separation.offset[i];
       // Straight at it: away from the offset (to the right of the relative motion).
       if (a.norm() < 1e-6) a = -s.cwiseProduct(separation.offset[i]);
       if (a.norm() < 1e-6) a = Vector3::UnitY();

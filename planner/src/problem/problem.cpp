@@ -10,6 +10,10 @@ double Separation::required(int i, double t, double* rate, double* curvature) co
          downwash().cwiseProduct(offset[i]).norm() + sweep[i];
 }
 
+Vector3 Separation::apart(int i, const Vector3& p, double t) const {
+  return downwash().cwiseProduct(p - (*neighbours)[i].position(t) - offset[i]);
+}
+
 double AnalyticFloor::height(double x, double y) const {
   return amplitude * std::sin(frequency_x * x) * std::cos(frequency_y * y) + offset;
 }

@@ -240,12 +240,17 @@ struct SeparationRow {
   double hh = 0.0;
 };
 
+// The neighbour's plan at t_k, evaluated once per row.
+struct NeighbourMotion {
+  Vector3 q_dot, q_ddot;
+};
+
 void separation_segment(const Separation& separation, const NeighbourPlan& neighbour, int k,
-                        double t, double h, const Vector3& p, const Vector3& p_other, double sigma,
-                        SeparationRow& r) {
+                        double t, double h, const NeighbourMotion& motion, const Vector3& p,
+                        const Vector3& p_other, double sigma, SeparationRow& r) {
   constexpr double eps = 0.05;  // m: the smoothing of |S e| at no relative motion
   const Vector3 s = separation.downwash();
-  const Vector3 q_dot = neighbour.velocity(t), q_ddot = neighbour.acceleration(t);
+  const Vector3 &q_dot = motion.q_dot, &q_ddot = motion.q_ddot;
   const Vector3 a = s.cwiseProduct(sigma * (p - p_other) - h * q_dot);
   const double norm = std::sqrt(a.squaredNorm() + eps * eps);
   const Vector3 u = s.cwiseProduct(a) / norm;
@@ -275,14 +280,15 @@ void separation_row(const Separation& separation, int j, int k, double h, const 
   r.value = a.norm() - separation.required(j, t, &rate, &curvature);
   const Vector3 u = s.cwiseProduct(a) / distance;
   const Matrix3 H_d = (Matrix3(s.cwiseProduct(s).asDiagonal()) - u * u.transpose()) / distance;
-  const Vector3 q_dot = neighbour.velocity(t);
+  const NeighbourMotion motion{neighbour.velocity(t), neighbour.acceleration(t)};
+  const Vector3& q_dot = motion.q_dot;
   r.dp = u;
   r.dh = -k * (u.dot(q_dot) + rate);
   r.pp = H_d;
   r.ph = -k * H_d * q_dot;
-  r.hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(neighbour.acceleration(t)) - curvature);
+  r.hh = k * k * (q_dot.dot(H_d * q_dot) - u.dot(motion.q_ddot) - curvature);
   if (separation.segment_sweep)
-    separation_segment(separation, neighbour, k, t, h, p, p_other, sigma, r);
+    separation_segment(separation, neighbour, k, t, h, motion, p, p_other, sigma, r);
 }
 
 void separation_rows(const RowBlock& b, InequalityPass& e) {

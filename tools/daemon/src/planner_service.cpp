@@ -341,7 +341,6 @@ ReplanResult PlannerService::solve_full(std::int64_t t_us, double t,
     goal_attempts_ = 0;
     goal_first_failure_ = goal_retry_at_ = -1.0;
   }
-  planner_->set_holding(holding());  // as its traffic will say, for the yields
   return result;
 }
 
@@ -404,7 +403,7 @@ bool PlannerService::full_plan_yields(double t) {
   separation.start_time = planner_->full_plan_start();
   separation.now = t;
   const planner::Neighbours& neighbours = planner_->neighbours();
-  planner_->ignore_without_right_of_way(separation);
+  planner_->ignore_without_right_of_way(separation, holding());
   SeparationCheckOptions check;
   check.from = t - separation.start_time;
   const SeparationCheckResult result =

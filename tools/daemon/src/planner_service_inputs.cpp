@@ -177,7 +177,7 @@ void PlannerService::on_traffic(const void* data, int size) {
   messages::to_neighbour(traffic_in_, 0, neighbour_);         // the service's clock: utime / 1e6
   if (planner_->update_neighbour(neighbour_)) {
     // A plan with the right of way over this vehicle's: is the full plan still clear of it?
-    if (planner_->has_right_of_way(neighbour_)) right_of_way_heard_ = true;
+    if (planner_->has_right_of_way(neighbour_, holding())) right_of_way_heard_ = true;
   } else if (!planner_->neighbours().find(neighbour_.vehicle_id)) {
     log(1, "traffic from vehicle %d ignored: %d neighbours already held", neighbour_.vehicle_id,
         planner_->neighbours().size());

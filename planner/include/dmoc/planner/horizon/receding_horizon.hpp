@@ -300,17 +300,19 @@ class RecedingHorizonPlanner {
   const Trajectory& full_plan() const { return full_; }
   /// The priority rule: a neighbour with a lower id has the right of way over this vehicle
   /// (RecedingHorizonOptions::vehicle_id), and so does one that holds (no safe plan to its
-  /// goal yet) while this one does not: among vehicles that hold, the ids decide, so two
-  /// that hold where each other's goals are cannot wait for each other.
-  bool has_right_of_way(const NeighbourPlan& neighbour) const;
+  /// goal yet) while this one does not (`holding`): among vehicles that hold, the ids
+  /// decide, so two that hold where each other's goals are cannot wait for each other.
+  bool has_right_of_way(const NeighbourPlan& neighbour, bool holding) const;
   /// A goal within reach of a neighbour that `separation` keeps from (not ignored), where
   /// that neighbour stays (NeighbourPlan::stays_at_end): no plan can end there yet.
   bool goal_taken(const Vector3& goal, const Separation& separation) const;
-  /// This vehicle holds (its traffic says so; set by its service).
+  /// Whether this vehicle holds (its traffic says so) for the full plans solved next: set
+  /// by its service before set_goal.
   void set_holding(bool holding) { holding_ = holding; }
-  /// Marks in `separation` the neighbours held without the right of way as ignored (all of
-  /// them for vehicle 0, which has no identity in a fleet).
-  void ignore_without_right_of_way(Separation& separation) const;
+  /// Marks in `separation` the neighbours held without the right of way over this vehicle
+  /// (holding or not) as ignored (all of them for vehicle 0, which has no identity in a
+  /// fleet).
+  void ignore_without_right_of_way(Separation& separation, bool holding) const;
   /// The separation rows of the full plan (the priority rule's: Separation::ignored).
   const Separation& full_plan_separation() const { return full_separation_; }
   double full_plan_start() const { return full_start_; }

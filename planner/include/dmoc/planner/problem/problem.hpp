@@ -181,6 +181,12 @@ struct Separation {
   /// distance + r_i + A_i(t) + |S offset[i]| + sweep[i]; A_i's first and second
   /// t-derivatives when asked for.
   double required(int i, double t, double* rate = nullptr, double* curvature = nullptr) const;
+  /// S (p - q_i(t) - offset[i]): how far p is from neighbour i at time t, scaled.
+  Vector3 apart(int i, const Vector3& p, double t) const;
+  /// |apart(i, p, t)| < required(i, t) + extra: p is inside what neighbour i may reach.
+  bool within_reach(int i, const Vector3& p, double t, double extra = 0.0) const {
+    return apart(i, p, t).norm() < required(i, t) + extra;
+  }
 };
 
 /// A spherical obstacle: |p_k - center| >= radius at every knot.
