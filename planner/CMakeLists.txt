@@ -34,6 +34,8 @@ add_library(dmoc_planner
   src/solver/solver_steps.cpp
   src/solver/reference/chart.cpp
   src/solver/reference/ipopt_backend.cpp
+  src/solver/reference/joint_ipopt.cpp
+  src/solver/reference/joint_nlp.cpp
   src/solver/reference/nlopt_backend.cpp
   src/verify/defect_check.cpp
   src/verify/exact_check.cpp

@@ -6,7 +6,8 @@
 # each vehicle's simulator and planner in a namespace of its own, joined by a bridge
 # (ttl=1). All arrive at their own goals (a goal for one moves that one only: each mission
 # waits for its own vehicle at its own goal), traffic crossed the bridge, every message
-# decoded, and the separation monitor found no instant below d_v.
+# decoded, the separation monitor found no instant below d_v, and the summary sets the
+# flown cost (18) against the joint reference's (the four planned as one NLP).
 # usage: tests/fleet_test.sh BIN_DIR   (exit 77: skipped)
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -38,6 +39,13 @@ for v in s["vehicles"]:
     assert v["undecodable_states"] == 0, v
     assert v["report"]["undecodable_messages"] == 0, v["report"]
     assert v["report"]["arrived"], v["report"]
-print("fleet test: closest %.2f m, arrived in %s s" % (
-    sep["min_separation_m"], [round(v["arrival_time_s"], 2) for v in s["vehicles"]]))
+    assert v["cost"] > 0, v
+cost = s["cost"]
+assert cost["reference"] == "converged", cost
+assert abs(cost["flown"] - sum(v["cost"] for v in s["vehicles"])) < 1e-6 * cost["flown"], cost
+assert cost["joint_closest_m"] >= 2.4, cost  # d_v plus both hulls' radii, 2.42 m
+assert abs(cost["flown_over_joint"] - cost["flown"] / cost["joint"]) < 1e-12, cost
+print("fleet test: closest %.2f m, arrived in %s s, cost %.3f of the joint reference's" % (
+    sep["min_separation_m"], [round(v["arrival_time_s"], 2) for v in s["vehicles"]],
+    cost["flown_over_joint"]))
 PY

@@ -83,7 +83,7 @@ TEST(Fleet, FourVehiclesCrossTheCircleByThePriorityRule) {
     EXPECT_GE(r.arrived_time, 0.0) << "vehicle " << r.id;
     EXPECT_LT((lockstep.state(i).p - run.fleet.vehicles[i].goals.back().p).norm(),
               run.fleet.tolerance);
-    EXPECT_EQ(r.holds, 0) << "vehicle " << r.id;
+    EXPECT_EQ(r.waiting_cycles, 0) << "vehicle " << r.id;
     EXPECT_EQ(r.allocating_replans, 0);
     if (i > 0) yields += r.yields;
     std::printf("vehicle %d: arrived after %.2f s, path %.1f m, %d yields, %d fallbacks of %d\n",
@@ -146,11 +146,6 @@ TEST(Fleet, AVehicleStopsWhenEvenItsFallbackMeetsANeighbourSoon) {
     SCOPED_TRACE(stop_within);
     fleet::LockstepFleetOptions options;
     options.service.stop_within = stop_within;
-    int stops = 0;  // hover plans published for the rule
-    options.status = [&stops](int, const planner_status_t& status) {
-      stops += std::string(reinterpret_cast<const char*>(status.text)) ==
-               "the plan flown instead failed the separation check";
-    };
     fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
     lockstep.add(run.fleet.vehicles[0]);
     ASSERT_TRUE(lockstep.fly(4.0));  // the goal at 1 s; at speed by 4 s
@@ -174,8 +169,9 @@ TEST(Fleet, AVehicleStopsWhenEvenItsFallbackMeetsANeighbourSoon) {
       lockstep.deliver(0, messages::encode(message));
       ASSERT_TRUE(lockstep.fly(0.05));
     }
-    std::printf("stop_within %.1f: %d stops, %d hover plans, %.2f m/s at the end\n", stop_within,
-                stops, lockstep.record(0).stops, lockstep.state(0).v.norm());
+    const int stops = lockstep.record(0).stops;  // hover plans published with a goal
+    std::printf("stop_within %.1f: %d stops, %.2f m/s at the end\n", stop_within, stops,
+                lockstep.state(0).v.norm());
     if (stop_within > 0.0)
       EXPECT_GE(stops, 1);
     else

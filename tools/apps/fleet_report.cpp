@@ -4,7 +4,9 @@
 // libccd, in the downwash metric, at every state of either), which pair and when; and per
 // vehicle, arrival at its last goal and the time from its first, path length and stops,
 // with what dmoc-flight-report wrote for it (DIR/vehicle_N/summary.json: clearance,
-// replan times, fallbacks), when present. Exit 0 when no two vehicles came within d_v.
+// replan times, fallbacks), when present; the flown cost (18) of each vehicle from its
+// first goal to arrival, and for 2 to 4 vehicles with one goal each, the fleet's joint
+// reference (dmoc-solve --fleet) against it. Exit 0 when no two vehicles came within d_v.
 #include <lcm/lcm-cpp.hpp>
 
 #include <cmath>
@@ -15,6 +17,7 @@
 
 #include "dmoc/config/fleet_config.hpp"
 #include "dmoc/config/scenario_config.hpp"
+#include "dmoc/fleet/fleet_reference.hpp"
 #include "dmoc/fleet/separation_monitor.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/process/json.hpp"
@@ -27,6 +30,7 @@ using namespace dmoc;
 struct Flight {
   std::vector<fleet::TimedState> states;
   std::vector<Vector3> velocities;
+  std::vector<fleet::ControlSample> controls;  // t: s since the first goal's utime (set later)
   std::int64_t first_goal = 0;
   int bad = 0;
 };
@@ -46,6 +50,9 @@ void read_log(lcm::LogFile& log, const config::Fleet& fleet, std::vector<Flight>
           const ContinuousState s = messages::to_state(state);
           f.states.push_back({state.utime, s.R, s.p});
           f.velocities.push_back(s.v);
+          f.controls.push_back({1e-6 * static_cast<double>(state.utime),
+                                Vector2(state.u_c, state.u_psi),
+                                Vector2(state.alpha_p, state.alpha_r)});
         }
       } else if (event->channel == process::vehicle_channel(process::channel::goal, id) &&
                  f.first_goal == 0 && messages::decode(event->data, event->datalen, goal, reason)) {
@@ -58,7 +65,8 @@ void read_log(lcm::LogFile& log, const config::Fleet& fleet, std::vector<Flight>
 // Arrival (within tolerance of the last goal, slower than 0.3 m/s), path length and stops
 // (slower than 0.2 m/s, farther than the tolerance from the goal, after moving) from the
 // first goal on.
-nlohmann::json vehicle_json(const config::FleetVehicle& v, const Flight& f, double tolerance) {
+nlohmann::json vehicle_json(const config::FleetVehicle& v, const Flight& f, double tolerance,
+                            const planner::CostWeights& weights) {
   const Vector3 goal = v.goals.back().p;
   double length = 0.0, arrival = -1.0;
   int stops = 0;
@@ -76,13 +84,43 @@ nlohmann::json vehicle_json(const config::FleetVehicle& v, const Flight& f, doub
       moving = false;
     }
   }
+  std::vector<fleet::ControlSample> flown;
+  const double first = 1e-6 * static_cast<double>(f.first_goal);
+  for (const fleet::ControlSample& c : f.controls)
+    if (arrival >= 0.0 && c.t >= first && c.t <= first + arrival) flown.push_back(c);
   return {{"vehicle", v.id},
           {"arrived", arrival >= 0.0},
+          {"cost", arrival >= 0.0 ? nlohmann::json(fleet::control_cost(flown, weights)) : nullptr},
           {"arrival_time_s", arrival},
           {"path_length_m", length},
           {"stops", stops},
           {"states", f.states.size()},
           {"undecodable_states", f.bad}};
+}
+
+// The flown cost of the fleet against its joint reference's, when there is one.
+nlohmann::json cost_json(const std::string& path, const config::FleetSelection& selection,
+                         double d_v, const nlohmann::json& rows) {
+  double flown = 0.0;
+  for (const nlohmann::json& v : rows) {
+    if (!v["cost"].is_number()) return {{"reference", "not every vehicle arrived"}};
+    flown += v["cost"].get<double>();
+  }
+  fleet::FleetSetup setup;
+  const config::LoadResult loaded = fleet::load_fleet_setup(
+      path, selection, config::LoadOptions{config::default_map_cache()}, setup);
+  if (!loaded.ok) return {{"reference", loaded.error}};
+  fleet::FleetReferenceOptions options;
+  options.separation_distance = d_v;
+  const fleet::FleetReference r = fleet::solve_fleet_reference(setup, options);
+  if (!r.error.empty()) return {{"flown", flown}, {"reference", r.error}};
+  const planner::SolveSummary& joint = r.joint.summary;
+  nlohmann::json out = {{"flown", flown},
+                        {"joint", joint.cost},
+                        {"reference", planner::to_string(joint.status)},
+                        {"joint_closest_m", r.joint.closest}};
+  if (joint.status == planner::SolveStatus::converged) out["flown_over_joint"] = flown / joint.cost;
+  return out;
 }
 
 nlohmann::json read_json(const std::string& path) {
@@ -171,7 +209,8 @@ int main(int argc, char** argv) {
                            {"d_v_m", d_v}};
   nlohmann::json rows = nlohmann::json::array();
   for (std::size_t i = 0; i < flights.size(); ++i) {
-    nlohmann::json v = vehicle_json(fleet.vehicles[i], flights[i], fleet.tolerance);
+    nlohmann::json v = vehicle_json(fleet.vehicles[i], flights[i], fleet.tolerance,
+                                    fleet::paper_weights(scenario.problem.weights));
     double closest = monitor.cap;
     for (const fleet::PairSeparation& p : report.pairs)
       if (p.vehicle_a == ids[i] || p.vehicle_b == ids[i])
@@ -181,6 +220,7 @@ int main(int argc, char** argv) {
     rows.push_back(v);
   }
   summary["vehicles"] = rows;
+  summary["cost"] = cost_json(fleet_path, {vehicles, seed}, d_v, rows);
   if (!process::write_json_file(output + "/summary.json", summary))
     return std::fprintf(stderr, "dmoc-fleet-report: cannot write %s\n", output.c_str()), 1;
   write_table(output + "/table.md", summary);

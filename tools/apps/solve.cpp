@@ -1,5 +1,6 @@
 // dmoc-solve: one-shot offline solve of a scenario file. Prints an iteration table and a
-// summary; optionally writes the result as JSON.
+// summary; optionally writes the result as JSON. With --fleet, a fleet file's vehicles
+// planned jointly (solve_fleet.cpp).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include "dmoc/planner/verify/defect_check.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
 #include "dmoc/process/process.hpp"
+#include "solve_fleet.hpp"
 
 namespace {
 
@@ -39,6 +41,8 @@ struct Options {
   std::string json;
   bool quiet = false;
   bool no_guide = false;
+  bool fleet = false;
+  FleetSolveOptions fleet_options;
 };
 
 /// The command line; -1 to go on, else the exit code.
@@ -48,7 +52,8 @@ int parse(int argc, char** argv, Options& options) {
       "One-shot offline solve of a scenario: an iteration table, a summary, and optionally the "
       "result as JSON.");
   std::string solver = "sqp";
-  command_line.positional("scenario", options.scenario, "scenario YAML");
+  command_line.positional("scenario", options.scenario,
+                          "scenario YAML (a fleet YAML with --fleet)");
   command_line.option("--N", options.N, "knots (0: the scenario's)", 0, config::kMaxScenarioN);
   command_line.choice("--solver", solver, {"sqp", "ipopt", "nlopt"}, "the NLP solver");
   command_line.flag("--coarse-to-fine", options.coarse_to_fine, "solve 16 -> 32 -> ... -> N (sqp)");
@@ -75,6 +80,14 @@ int parse(int argc, char** argv, Options& options) {
                     "the global guide's route");
   command_line.option("--json", options.json, "write the result here");
   command_line.flag("--quiet", options.quiet, "no iteration table");
+  command_line.flag("--fleet", options.fleet,
+                    "the YAML is a fleet: plan its vehicles (2 to 4, one goal each) jointly, "
+                    "one NLP with pairwise separation rows (IPOPT), and each alone");
+  command_line.option("--vehicles", options.fleet_options.vehicles,
+                      "with --fleet: how many (0: the file's)", 0, 16);
+  command_line.option("--seed", options.fleet_options.seed, "with --fleet: the circle's offsets");
+  command_line.option("--separation", options.fleet_options.separation,
+                      "with --fleet: d_v, hull to hull (m)", 0.0, 100.0);
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   if (options.N == 1) {
     std::fprintf(stderr, "dmoc-solve: --N needs at least 2 knots\n");
@@ -448,6 +461,15 @@ void print_terrain(const config::Scenario& scenario, const Clearance& clearance)
 int main(int argc, char** argv) {
   Options options;
   if (const int code = parse(argc, argv, options); code >= 0) return code;
+  if (options.fleet) {
+    FleetSolveOptions& fleet = options.fleet_options;
+    fleet.path = options.scenario;
+    fleet.N = options.N;
+    fleet.json = options.json;
+    if (options.max_iterations != SolverOptions{}.max_iterations)
+      fleet.max_iterations = options.max_iterations;
+    return solve_fleet(fleet);
+  }
   SolverOptions solver_options;
   solver_options.max_iterations = options.max_iterations;
   if (const std::string error = solver_options.validate(); !error.empty()) return fail(error);

@@ -3,17 +3,21 @@
 // jitter, wind): per fleet size, separation violations (the closest centres in the
 // downwash metric against d_v plus both hulls' radii, at every 1 ms step), arrivals, the
 // travel time against each vehicle's solo flight, yields, holds, fallbacks, window replan
-// times. Medians over the runs; the JSON has every run.
+// times; with --cost (K <= 4), the fleet's flown cost (18) against its joint reference
+// (one NLP, dmoc-solve --fleet), and each solo flight's against its own plan alone.
+// Medians over the runs; the JSON has every run.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "dmoc/config/fleet_config.hpp"
 #include "dmoc/config/scenario_config.hpp"
+#include "dmoc/fleet/fleet_reference.hpp"
 #include "dmoc/fleet/lockstep_fleet.hpp"
 #include "dmoc/process/process.hpp"
 #include "dmoc/process/statistics.hpp"
@@ -28,6 +32,7 @@ struct Run {
   double closest = 0.0;
   int arrived = 0, yields = 0, holds = 0, fallbacks = 0, plans = 0;
   std::vector<double> travel, replan_ms;
+  std::vector<double> cost;  ///< flown cost (18) from the last goal to arrival (-1: none)
 };
 
 // Every full plan's outcome, to stderr: when, which vehicle, its SQP iterations and time.
@@ -55,9 +60,14 @@ Run fly(Setup& s, int only = -1, bool trace = false) {
     const fleet::VehicleRecord& r = lockstep.record(i);
     run.arrived += r.arrived_time >= 0.0;
     run.travel.push_back(r.arrived_time >= 0.0 ? r.arrived_time - r.goal_time : -1.0);
+    const planner::CostWeights weights = fleet::paper_weights(s.scenario.problem.weights);
+    run.cost.push_back(
+        r.arrived_time >= 0.0
+            ? fleet::control_cost(fleet::flown_controls(r, r.goal_time, r.arrived_time), weights)
+            : -1.0);
     run.replan_ms.insert(run.replan_ms.end(), r.replan_ms.begin(), r.replan_ms.end());
     run.yields += r.yields;
-    run.holds += r.holds > 0;
+    run.holds += r.waiting_cycles > 0;
     run.fallbacks += r.fallbacks;
     run.plans += r.plans;
   }
@@ -72,12 +82,97 @@ bool load(const std::string& path, int vehicles, int seed, Setup& s) {
   return loaded.ok;
 }
 
+// One fleet size over the seeds: its table row, every run into `runs`.
+struct Cell {
+  int violations = 0, arrived = 0, vehicles = 0, held = 0, fallbacks = 0, plans = 0, yields = 0;
+  std::vector<double> ratios, closest, replan_ms, cost_ratios, solo_cost_ratios;
+};
+
+// The flown cost against the joint reference's (fleet) and each solo flight's against its
+// plan alone; empty (-1) where a flight did not arrive or the reference did not converge.
+void compare_costs(const Setup& s, const Run& run, const std::vector<Run>& solo, Cell& cell,
+                   nlohmann::json& json) {
+  fleet::FleetReferenceOptions options;
+  options.separation_distance = daemon::ServiceOptions{}.horizon.separation_distance;
+  const fleet::FleetReference reference = fleet::solve_fleet_reference(s, options);
+  double flown = 0.0, solo_flown = 0.0, solo_plans = 0.0;
+  bool all =
+      reference.error.empty() && reference.joint.summary.status == planner::SolveStatus::converged;
+  for (std::size_t i = 0; all && i < run.cost.size(); ++i) {
+    all = run.cost[i] > 0.0 && solo[i].cost[0] > 0.0;
+    flown += run.cost[i];
+    solo_flown += all ? solo[i].cost[0] : 0.0;
+    solo_plans += all ? reference.solo_costs[i] : 0.0;
+  }
+  json["cost_flown"] = run.cost;
+  json["cost_joint"] = reference.joint.costs;
+  json["cost_solo_plans"] = reference.solo_costs;
+  json["joint_status"] = reference.error.empty()
+                             ? planner::to_string(reference.joint.summary.status)
+                             : reference.error;
+  if (!all) return;
+  cell.cost_ratios.push_back(flown / reference.joint.summary.cost);
+  cell.solo_cost_ratios.push_back(solo_flown / solo_plans);
+}
+
+Cell measure(const std::string& path, int K, int seeds, bool trace, bool cost,
+             nlohmann::json& runs) {
+  Cell cell;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    Setup s;
+    if (!load(path, K, seed, s)) std::exit(1);
+    const double bound = s.centre_bound();
+    const Run run = fly(s, -1, trace);
+    std::vector<double> solo;
+    std::vector<Run> solo_runs;
+    for (int i = 0; i < K; ++i) {
+      solo_runs.push_back(fly(s, i));
+      solo.push_back(solo_runs.back().travel[0]);
+      if (run.travel[i] > 0.0 && solo.back() > 0.0)
+        cell.ratios.push_back(run.travel[i] / solo.back());
+    }
+    cell.violations += run.closest < bound;
+    cell.arrived += run.arrived;
+    cell.vehicles += K;
+    cell.held += run.holds;
+    cell.yields += run.yields;
+    cell.fallbacks += run.fallbacks;
+    cell.plans += run.plans;
+    cell.closest.push_back(run.closest);
+    cell.replan_ms.insert(cell.replan_ms.end(), run.replan_ms.begin(), run.replan_ms.end());
+    nlohmann::json json = {{"vehicles", K},
+                           {"seed", seed},
+                           {"closest_centres", run.closest},
+                           {"bound", bound},
+                           {"arrived", run.arrived},
+                           {"travel", run.travel},
+                           {"solo", solo},
+                           {"yields", run.yields},
+                           {"held", run.holds},
+                           {"fallbacks", run.fallbacks},
+                           {"plans", run.plans}};
+    if (cost && K <= fleet::kMaxReferenceVehicles) compare_costs(s, run, solo_runs, cell, json);
+    runs.push_back(json);
+    std::fprintf(stderr, "K %d seed %d: closest %.2f m, arrived %d of %d\n", K, seed, run.closest,
+                 run.arrived, K);
+  }
+  return cell;
+}
+
+double median_or_zero(const std::vector<double>& values) {
+  return values.empty() ? 0.0 : process::median(values);
+}
+
+double worst(const std::vector<double>& values) {
+  return values.empty() ? 0.0 : *std::max_element(values.begin(), values.end());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string path = "config/fleets/circle.yaml", sizes = "2,4,8", json_path;
   int seeds = 10;
-  bool trace = false;
+  bool trace = false, cost = false;
   process::CommandLine command_line("dmoc-bench-fleet",
                                     "fleets flown in lockstep in one process, over seeds");
   command_line.positional("fleet", path, "fleet YAML", false);
@@ -85,57 +180,28 @@ int main(int argc, char** argv) {
   command_line.option("--seeds", seeds, "seeds 1..n", 1, 1000);
   command_line.option("--json", json_path, "every run, as JSON");
   command_line.flag("--trace", trace, "every fleet full plan's outcome, to stderr");
+  command_line.flag("--cost", cost,
+                    "K <= 4: the flown cost against the joint reference's, and solo flights' "
+                    "against their plans");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
   nlohmann::json runs = nlohmann::json::array();
   std::printf(
       "| K | runs | violations | arrived | travel / solo (median, worst) | closest (m) | "
-      "yields / vehicle | held | fallbacks | replan p50 / p99 (ms) |\n"
-      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "yields / vehicle | held | fallbacks | replan p50 / p99 (ms) | cost flown / joint "
+      "(median, worst) | solo flown / plan |\n"
+      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& size : process::split_list(sizes)) {
     const int K = std::stoi(size);
-    int violations = 0, arrived = 0, vehicles = 0, held = 0, fallbacks = 0, plans = 0, yields = 0;
-    std::vector<double> ratios, closest, replan_ms;
-    for (int seed = 1; seed <= seeds; ++seed) {
-      Setup s;
-      if (!load(path, K, seed, s)) return 1;
-      const double bound = s.centre_bound();
-      const Run run = fly(s, -1, trace);
-      std::vector<double> solo;
-      for (int i = 0; i < K; ++i) {
-        solo.push_back(fly(s, i).travel[0]);
-        if (run.travel[i] > 0.0 && solo.back() > 0.0) ratios.push_back(run.travel[i] / solo.back());
-      }
-      violations += run.closest < bound;
-      arrived += run.arrived;
-      vehicles += K;
-      held += run.holds;
-      yields += run.yields;
-      fallbacks += run.fallbacks;
-      plans += run.plans;
-      closest.push_back(run.closest);
-      replan_ms.insert(replan_ms.end(), run.replan_ms.begin(), run.replan_ms.end());
-      runs.push_back({{"vehicles", K},
-                      {"seed", seed},
-                      {"closest_centres", run.closest},
-                      {"bound", bound},
-                      {"arrived", run.arrived},
-                      {"travel", run.travel},
-                      {"solo", solo},
-                      {"yields", run.yields},
-                      {"held", run.holds},
-                      {"fallbacks", run.fallbacks},
-                      {"plans", run.plans}});
-      std::fprintf(stderr, "K %d seed %d: closest %.2f m, arrived %d of %d\n", K, seed, run.closest,
-                   run.arrived, K);
-    }
+    const Cell c = measure(path, K, seeds, trace, cost, runs);
     std::printf(
         "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %d | %.1f %% | "
-        "%.2f / %.2f |\n",
-        K, seeds, violations, arrived, vehicles, ratios.empty() ? 0.0 : process::median(ratios),
-        ratios.empty() ? 0.0 : *std::max_element(ratios.begin(), ratios.end()),
-        process::median(closest), *std::min_element(closest.begin(), closest.end()),
-        static_cast<double>(yields) / vehicles, held, plans ? 100.0 * fallbacks / plans : 0.0,
-        process::percentile(replan_ms, 0.5), process::percentile(replan_ms, 0.99));
+        "%.2f / %.2f | %.3f, %.3f | %.3f |\n",
+        K, seeds, c.violations, c.arrived, c.vehicles, median_or_zero(c.ratios), worst(c.ratios),
+        process::median(c.closest), *std::min_element(c.closest.begin(), c.closest.end()),
+        static_cast<double>(c.yields) / c.vehicles, c.held,
+        c.plans ? 100.0 * c.fallbacks / c.plans : 0.0, process::percentile(c.replan_ms, 0.5),
+        process::percentile(c.replan_ms, 0.99), median_or_zero(c.cost_ratios), worst(c.cost_ratios),
+        median_or_zero(c.solo_cost_ratios));
     std::fflush(stdout);
   }
   if (!json_path.empty()) std::ofstream(json_path) << runs.dump(1) << "\n";

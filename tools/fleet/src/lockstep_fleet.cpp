@@ -3,29 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dmoc/config/sim_config.hpp"
 #include "dmoc/messages/messages.hpp"
 #include "dmoc/sim/simulator.hpp"
 
 namespace dmoc::fleet {
 
 using messages::encode;
-
-double FleetSetup::centre_bound(const daemon::ServiceOptions& options) const {
-  return options.horizon.separation_distance + 2.0 * hull_radius(scenario.problem.vehicle.body);
-}
-
-config::LoadResult load_fleet_setup(const std::string& path,
-                                    const config::FleetSelection& selection,
-                                    const config::LoadOptions& map, FleetSetup& setup) {
-  config::LoadResult loaded = config::load_fleet(path, selection, setup.fleet);
-  if (loaded.ok) loaded = config::load_scenario(setup.fleet.scenario, setup.scenario, map);
-  ContinuousState initial;
-  if (loaded.ok)
-    loaded = config::load_simulator(setup.fleet.sim, setup.vehicle, setup.sim_options, initial);
-  if (selection.seed != 0) setup.sim_options.wind.seed = static_cast<unsigned>(selection.seed);
-  return loaded;
-}
 
 struct LockstepFleet::Vehicle {
   config::FleetVehicle plan_of_goals;
@@ -79,7 +62,7 @@ void LockstepFleet::add(const config::FleetVehicle& vehicle) {
       if (status.allocations >= 0) ++r.counted_replans;
       if (status.allocations > 0) ++r.allocating_replans;
     }
-    if (status.goal_id == 0 && self->next_goal > 0 && r.arrived_time < 0.0) ++r.holds;
+    if (status.goal_id == 0 && self->next_goal > 0 && r.arrived_time < 0.0) ++r.waiting_cycles;
     if (status.plan_id != self->made.plan_id || status.plan_id == 0) return;
     ++r.plans;
     if (self->made.status != plan_t::STATUS_OK) ++r.fallbacks;
@@ -176,8 +159,10 @@ bool LockstepFleet::fly(double seconds) {
       if (r.goal_time >= 0.0 && r.arrived_time < 0.0 &&
           (s.p - goals.back().p).norm() < tolerance_ && s.v.norm() < 0.3)
         r.arrived_time = t;
-      if (options_.keep_flown) r.flown.push_back({t, s.R, s.p, s.v});
       v.simulator->state_message(message);
+      if (options_.keep_flown)
+        r.flown.push_back({t, s.R, s.p, s.v, Vector2(message.u_c, message.u_psi),
+                           Vector2(message.alpha_p, message.alpha_r)});
       const auto bytes = encode(message);
       v.planner->on_state(bytes.data(), static_cast<int>(bytes.size()));
     }

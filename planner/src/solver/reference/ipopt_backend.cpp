@@ -6,6 +6,7 @@
 
 #include "dmoc/planner/solver/reference/chart.hpp"
 #include "dmoc/planner/solver/reference/reference_solvers.hpp"
+#include "ipopt_common.hpp"
 
 namespace dmoc::planner {
 
@@ -181,23 +182,8 @@ SolveSummary solve_with_ipopt(const ProblemDefinition& problem, Trajectory& x,
   const auto start = std::chrono::steady_clock::now();
   SolveSummary summary;
   TrajectoryNlp nlp(problem);
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", 0);
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetNumericValue("tol", options.primal_tolerance);
-  app->Options()->SetNumericValue("constr_viol_tol", options.primal_tolerance);
-  app->Options()->SetNumericValue("dual_inf_tol", options.dual_tolerance);
-  app->Options()->SetNumericValue("compl_inf_tol", options.complementarity_tolerance);
-  app->Options()->SetNumericValue("acceptable_tol", options.primal_tolerance);
-  app->Options()->SetIntegerValue("max_iter", options.max_iterations);
-  app->Options()->SetNumericValue("bound_relax_factor", 0.0);  // equalities exactly, not +-1e-8
-  app->Options()->SetNumericValue("warm_start_bound_push", 1e-9);
-  app->Options()->SetNumericValue("warm_start_slack_bound_push", 1e-9);
-  app->Options()->SetNumericValue("warm_start_mult_bound_push", 1e-9);
-  if (std::isfinite(options.deadline_seconds)) {
-    app->Options()->SetNumericValue("max_cpu_time", options.deadline_seconds);
-  }
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = detail::ipopt_application(options);
+  if (!Ipopt::IsValid(app)) {
     summary.status = SolveStatus::numerical_failure;
     return summary;
   }
@@ -213,30 +199,11 @@ SolveSummary solve_with_ipopt(const ProblemDefinition& problem, Trajectory& x,
     Ipopt::SmartPtr<TrajectoryTnlp> tnlp = new TrajectoryTnlp(nlp, x, callback, warm);
     tnlp->iterations_offset = summary.iterations;
     tnlp->start = start;
-    if (warm) {
-      app->Options()->SetStringValue("warm_start_init_point", "yes");
-      app->Options()->SetNumericValue("mu_init", 1e-9);
-    }
+    if (warm) detail::ipopt_warm_start(*app);
     app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(tnlp)));
     if (Ipopt::IsValid(app->Statistics()))
       summary.iterations += app->Statistics()->IterationCount();
-    switch (tnlp->return_status) {
-      case Ipopt::SUCCESS:
-        summary.status = SolveStatus::converged;
-        break;
-      case Ipopt::MAXITER_EXCEEDED:
-        summary.status = SolveStatus::iteration_limit;
-        break;
-      case Ipopt::CPUTIME_EXCEEDED:
-        summary.status = SolveStatus::deadline;
-        break;
-      case Ipopt::LOCAL_INFEASIBILITY:
-        summary.status = SolveStatus::locally_infeasible;
-        break;
-      default:
-        summary.status = SolveStatus::numerical_failure;
-        break;
-    }
+    summary.status = detail::solve_status(tnlp->return_status);
     if (multipliers) *multipliers = tnlp->solution;
     if (summary.status != SolveStatus::converged || tnlp->step_norm < 1e-9) break;
     previous = tnlp->solution;

@@ -13,10 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "dmoc/config/fleet_config.hpp"
-#include "dmoc/config/scenario_config.hpp"
 #include "dmoc/daemon/planner_service.hpp"
-#include "dmoc/sim/options.hpp"
+#include "dmoc/fleet/fleet_setup.hpp"
 
 namespace dmoc::sim {
 class Simulator;
@@ -24,29 +22,13 @@ class Simulator;
 
 namespace dmoc::fleet {
 
-/// A fleet file with what its vehicles share: the scenario (terrain, problem) and the
-/// simulator's model and options.
-struct FleetSetup {
-  config::Fleet fleet;
-  config::Scenario scenario;
-  HelicopterParameters vehicle;
-  sim::SimulatorOptions sim_options;
-  /// The closest two vehicles' centres may come in the downwash metric: d_v plus both
-  /// hulls' radii (the hulls' distance is at least the centres' less the radii).
-  double centre_bound(const daemon::ServiceOptions& options = {}) const;
-};
-
-/// Loads a fleet file, its scenario (maps cached as `map` says) and simulator; a nonzero
-/// selection seed also seeds the wind.
-config::LoadResult load_fleet_setup(const std::string& path,
-                                    const config::FleetSelection& selection,
-                                    const config::LoadOptions& map, FleetSetup& setup);
-
 struct FlownSample {
   double t = 0.0;  ///< s since the fleet's start
   Matrix3 R = Matrix3::Identity();
   Vector3 p = Vector3::Zero();
   Vector3 v = Vector3::Zero();
+  Vector2 u = Vector2::Zero();  ///< the controls applied (the simulator's state message)
+  Vector2 alpha = Vector2::Zero();
 };
 
 struct VehicleRecord {
@@ -56,8 +38,8 @@ struct VehicleRecord {
   double arrived_time = -1.0;      ///< first within tolerance of it, slower than 0.3 m/s
   double path_length = 0.0;        ///< flown, from the first goal
   int plans = 0, fallbacks = 0;
-  int holds = 0;  ///< cycles without a goal flown once one was sent (waiting to try it again)
-  int stops = 0;  ///< hover plans published with a goal (the vehicle stopped)
+  int waiting_cycles = 0;  ///< cycles without a goal flown once one was sent (to try it again)
+  int stops = 0;           ///< hover plans published with a goal (the vehicle stopped)
   std::vector<double> replan_ms;  ///< window replans (solve time, wall clock)
   int counted_replans = 0, allocating_replans = 0;
   int yields = 0;  ///< full plans made again around a neighbour with the right of way
