@@ -548,7 +548,9 @@ TEST(RecedingHorizon, AVehicleThatDriftedAboveTheCeilingStillGetsPlans) {
 
 // Vehicle 2's goal where vehicle 1 hovers (its plan ends at rest there): refused at once,
 // without a solve. Where vehicle 3 hovers (no right of way over 2) it is planned; where
-// vehicle 1's plan ends in flight (it may go on anywhere) it is not refused as taken.
+// vehicle 1's plan ends in flight (it may go on anywhere) it is not refused as taken but
+// solved for (and no plan is found: at any arrival time the goal is within what vehicle 1
+// may reach by then).
 TEST(RecedingHorizon, AGoalWhereANeighbourWithTheRightOfWayStaysIsRefusedAtOnce) {
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
   options.vehicle_id = 2;
@@ -581,6 +583,9 @@ TEST(RecedingHorizon, AGoalWhereANeighbourWithTheRightOfWayStaysIsRefusedAtOnce)
     const bool taken =
         std::string(result.reason) == "the goal is where a neighbour with the right of way stays";
     EXPECT_EQ(taken, c.taken) << result.reason;
+    if (!c.taken) {
+      EXPECT_GT(result.summary.iterations, 0);  // solved for, not refused
+    }
     if (c.taken) {
       EXPECT_NE(result.source, PlanSource::new_plan);
       EXPECT_EQ(result.summary.iterations, 0);

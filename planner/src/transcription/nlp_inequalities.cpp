@@ -229,7 +229,8 @@ void terminal_heading_row(const RowBlock& b, InequalityPass& e) {
 // With a segment sweep, w = |S e|_eps / 2, e = sigma (p_k - p_o) - h q'(t_k), o = k + 1
 // (sigma = -1) or, at k = N, k - 1 (sigma = 1): de/dp_k = sigma I, de/dp_o = -sigma I,
 // de/dh = eta = -q' - k h q'', d2e/dh2 = -2 k q'' - k^2 h q'''; w's derivatives are u_e / 2
-// and H_e / 2 (u_e, H_e as u, H_d, for e) chained through these. Every slot writes the same
+// and H_e / 2 (u_e, H_e as u, H_d, for e) chained through these; for k < N the row also
+// keeps the allowance's growth over the half segment ahead. Every slot writes the same
 // blocks (zero when vacant), so the pattern is fixed.
 struct SeparationRow {
   double value = 1.0;
@@ -240,9 +241,11 @@ struct SeparationRow {
   double hh = 0.0;
 };
 
-// The neighbour's plan at t_k, evaluated once per row.
+// The neighbour's plan at t_k, evaluated once per row, and its allowance's rate A' and
+// curvature A''.
 struct NeighbourMotion {
   Vector3 q_dot, q_ddot;
+  double rate = 0.0, curvature = 0.0;
 };
 
 void separation_segment(const Separation& separation, const NeighbourPlan& neighbour, int k,
@@ -267,6 +270,13 @@ void separation_segment(const Separation& separation, const NeighbourPlan& neigh
   r.ph -= 0.5 * sigma * H * eta;
   r.other_h += 0.5 * sigma * H * eta;
   r.hh -= 0.5 * (eta.dot(H * eta) + u.dot(e_hh));
+  // The allowance's growth over the first half of the segment ahead (the row at k + 1
+  // holds the second half, A being increasing): g = h A'/2 + h^2 A''/8 at t_k, A''' = 0.
+  if (sigma < 0.0) {
+    r.value -= 0.5 * h * motion.rate + 0.125 * h * h * motion.curvature;
+    r.dh -= 0.5 * motion.rate + (0.5 * k + 0.25) * h * motion.curvature;
+    r.hh -= (k + 0.25) * motion.curvature;
+  }
 }
 
 void separation_row(const Separation& separation, int j, int k, double h, const Vector3& p,
@@ -280,7 +290,7 @@ void separation_row(const Separation& separation, int j, int k, double h, const 
   r.value = a.norm() - separation.required(j, t, &rate, &curvature);
   const Vector3 u = s.cwiseProduct(a) / distance;
   const Matrix3 H_d = (Matrix3(s.cwiseProduct(s).asDiagonal()) - u * u.transpose()) / distance;
-  const NeighbourMotion motion{neighbour.velocity(t), neighbour.acceleration(t)};
+  const NeighbourMotion motion{neighbour.velocity(t), neighbour.acceleration(t), rate, curvature};
   const Vector3& q_dot = motion.q_dot;
   r.dp = u;
   r.dh = -k * (u.dot(q_dot) + rate);

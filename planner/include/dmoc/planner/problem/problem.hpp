@@ -169,7 +169,9 @@ struct Separation {
   /// distance grows by half its segment's relative motion,
   /// w_k = |S ((p_{k+1} - p_k) - h q_i'(t_k))|_eps / 2 (the last knot: its segment before),
   /// in place of a constant guess of it in `sweep`: a neighbour flying alongside costs no
-  /// extra distance, a head-on one half their closing per segment.
+  /// extra distance, a head-on one half their closing per segment. The row at k < N also
+  /// keeps what the neighbour's allowance grows over the half segment ahead,
+  /// h A'(t_k) / 2 + h^2 A''(t_k) / 8 (past its plan's end; A between knots is then held).
   bool segment_sweep = false;
   /// Each row is multiplied by this: with an elastic penalty rho a metre of violation costs
   /// scale rho, which must outweigh what tracking a reference through a neighbour gains.
