@@ -4,7 +4,8 @@
 // downwash metric against d_v plus both hulls' radii, at every 1 ms step), arrivals, the
 // travel time against each vehicle's solo flight, yields, holds, fallbacks, window replan
 // times; with --cost (K <= 4), the fleet's flown cost (18) against its joint reference
-// (one NLP, dmoc-solve --fleet), and each solo flight's against its own plan alone.
+// (one NLP, dmoc-solve --fleet), and each solo flight's against its own plan alone; the
+// traffic's bus load per simulated second and its largest message.
 // Medians over the runs; the JSON has every run.
 #include <nlohmann/json.hpp>
 
@@ -32,7 +33,9 @@ struct Run {
   double closest = 0.0;
   int arrived = 0, yields = 0, holds = 0, fallbacks = 0, plans = 0;
   std::vector<double> travel, replan_ms;
-  std::vector<double> cost;  ///< flown cost (18) from the last goal to arrival (-1: none)
+  std::vector<double> cost;   ///< flown cost (18) from the last goal to arrival (-1: none)
+  double traffic_rate = 0.0;  ///< bytes of traffic per simulated second, all planners
+  int largest_traffic = 0;    ///< bytes
 };
 
 // Every full plan's outcome, to stderr: when, which vehicle, its SQP iterations and time.
@@ -56,6 +59,8 @@ Run fly(Setup& s, int only = -1, bool trace = false) {
   lockstep.run(s.fleet);
   Run run;
   run.closest = lockstep.closest_centres();
+  run.traffic_rate = static_cast<double>(lockstep.traffic().bytes) / lockstep.time();
+  run.largest_traffic = lockstep.traffic().largest;
   for (int i = 0; i < lockstep.size(); ++i) {
     const fleet::VehicleRecord& r = lockstep.record(i);
     run.arrived += r.arrived_time >= 0.0;
@@ -85,7 +90,8 @@ bool load(const std::string& path, int vehicles, int seed, Setup& s) {
 // One fleet size over the seeds: its table row, every run into `runs`.
 struct Cell {
   int violations = 0, arrived = 0, vehicles = 0, held = 0, fallbacks = 0, plans = 0, yields = 0;
-  std::vector<double> ratios, closest, replan_ms, cost_ratios, solo_cost_ratios;
+  std::vector<double> ratios, closest, replan_ms, cost_ratios, solo_cost_ratios, traffic_rates;
+  int largest_traffic = 0;
 };
 
 // The flown cost against the joint reference's (fleet) and each solo flight's against its
@@ -139,6 +145,8 @@ Cell measure(const std::string& path, int K, int seeds, bool trace, bool cost,
     cell.fallbacks += run.fallbacks;
     cell.plans += run.plans;
     cell.closest.push_back(run.closest);
+    cell.traffic_rates.push_back(run.traffic_rate);
+    cell.largest_traffic = std::max(cell.largest_traffic, run.largest_traffic);
     cell.replan_ms.insert(cell.replan_ms.end(), run.replan_ms.begin(), run.replan_ms.end());
     nlohmann::json json = {{"vehicles", K},
                            {"seed", seed},
@@ -150,7 +158,9 @@ Cell measure(const std::string& path, int K, int seeds, bool trace, bool cost,
                            {"yields", run.yields},
                            {"held", run.holds},
                            {"fallbacks", run.fallbacks},
-                           {"plans", run.plans}};
+                           {"plans", run.plans},
+                           {"traffic_bytes_per_s", run.traffic_rate},
+                           {"largest_traffic_bytes", run.largest_traffic}};
     if (cost && K <= fleet::kMaxReferenceVehicles) compare_costs(s, run, solo_runs, cell, json);
     runs.push_back(json);
     std::fprintf(stderr, "K %d seed %d: closest %.2f m, arrived %d of %d\n", K, seed, run.closest,
@@ -188,20 +198,21 @@ int main(int argc, char** argv) {
   std::printf(
       "| K | runs | violations | arrived | travel / solo (median, worst) | closest (m) | "
       "yields / vehicle | held | fallbacks | replan p50 / p99 (ms) | cost flown / joint "
-      "(median, worst) | solo flown / plan |\n"
-      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "(median, worst) | solo flown / plan | traffic (kB/s; largest, B) |\n"
+      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& size : process::split_list(sizes)) {
     const int K = std::stoi(size);
     const Cell c = measure(path, K, seeds, trace, cost, runs);
     std::printf(
         "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %d | %.1f %% | "
-        "%.2f / %.2f | %.3f, %.3f | %.3f |\n",
+        "%.2f / %.2f | %.3f, %.3f | %.3f | %.1f; %d |\n",
         K, seeds, c.violations, c.arrived, c.vehicles, median_or_zero(c.ratios), worst(c.ratios),
         process::median(c.closest), *std::min_element(c.closest.begin(), c.closest.end()),
         static_cast<double>(c.yields) / c.vehicles, c.held,
         c.plans ? 100.0 * c.fallbacks / c.plans : 0.0, process::percentile(c.replan_ms, 0.5),
         process::percentile(c.replan_ms, 0.99), median_or_zero(c.cost_ratios), worst(c.cost_ratios),
-        median_or_zero(c.solo_cost_ratios));
+        median_or_zero(c.solo_cost_ratios), 1e-3 * median_or_zero(c.traffic_rates),
+        c.largest_traffic);
     std::fflush(stdout);
   }
   if (!json_path.empty()) std::ofstream(json_path) << runs.dump(1) << "\n";

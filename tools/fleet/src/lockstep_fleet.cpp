@@ -70,10 +70,14 @@ void LockstepFleet::add(const config::FleetVehicle& vehicle) {
     self->simulator->set_plan(self->made);
   };
   output.traffic = [this, index](const traffic_t& traffic) {
+    std::vector<std::uint8_t> bytes = encode(traffic);
+    ++traffic_.messages;
+    traffic_.bytes += static_cast<long>(bytes.size());
+    traffic_.largest = std::max(traffic_.largest, static_cast<int>(bytes.size()));
     if (options_.deliver_after_cycle)
-      in_flight_.emplace_back(index, encode(traffic));
+      in_flight_.emplace_back(index, std::move(bytes));
     else
-      delivery_(index, encode(traffic));
+      delivery_(index, bytes);
   };
   output.log = [this, id = vehicle.id](int level, const char* text) {
     if (options_.log) options_.log(id, level, text);

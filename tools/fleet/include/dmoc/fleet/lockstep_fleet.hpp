@@ -100,6 +100,13 @@ class LockstepFleet {
   double closest_centres() const { return closest_; }
   double closest_time() const { return closest_time_; }
   bool all_arrived() const;
+  /// Traffic sent by all the planners: messages, bytes (each one LCM message's payload;
+  /// one UDP datagram each, with LCM's header of the channel name and 8 bytes more).
+  struct TrafficCount {
+    long messages = 0, bytes = 0;
+    int largest = 0;
+  };
+  const TrafficCount& traffic() const { return traffic_; }
 
  private:
   struct Vehicle;
@@ -112,6 +119,7 @@ class LockstepFleet {
   Delivery delivery_;
   std::vector<std::pair<int, std::vector<std::uint8_t>>> in_flight_;
   long steps_ = 0;
+  TrafficCount traffic_;
   double closest_ = 1e9, closest_time_ = -1.0, tolerance_ = 0.5;
 };
 
