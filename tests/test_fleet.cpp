@@ -180,3 +180,59 @@ TEST(Fleet, AVehicleStopsWhenEvenItsFallbackMeetsANeighbourSoon) {
   }
   EXPECT_LT(end_speed[0], end_speed[1] - 0.5);  // braking, not flying on
 }
+
+// Vehicle 2's goal is where vehicle 1 (faked) stays: refused, vehicle 2 holds and tries
+// again every goal_retry_interval (5 s here). Half a second after a refusal vehicle 1's
+// plan goes elsewhere: vehicle 2 tries at once (goal_retry_soonest after its last attempt)
+// and plans; told to wait the interval out, it has no plan 2 s later.
+TEST(Fleet, AHeldGoalIsTriedAgainWhenTheNeighbourOnItMovesOn) {
+  FleetRun run("config/fleets/circle.yaml", 2, 0);
+  const Vector3 goal = run.fleet.vehicles[1].goals.back().p;  // vehicle 1's start
+  for (const double soonest : {0.2, 5.0}) {
+    SCOPED_TRACE(soonest);
+    fleet::LockstepFleetOptions options;
+    options.service.goal_retry_interval = 5.0;
+    options.service.goal_retry_soonest = soonest;
+    double refused = -1.0, planned = -1.0, moved_at = -1.0;
+    const fleet::LockstepFleet* clock = nullptr;
+    options.status = [&](int, const planner_status_t& status) {
+      if (status.kind != planner_status_t::KIND_FULL || !clock) return;
+      if (status.status != 0 && moved_at < 0.0) refused = clock->time();
+      if (status.status == 0 && moved_at >= 0.0 && planned < 0.0) planned = clock->time();
+    };
+    fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+    clock = &lockstep;
+    lockstep.add(run.fleet.vehicles[1]);
+    planner::Trajectory neighbour(2);
+    neighbour.N = 2;
+    neighbour.h = 1.0;
+    traffic_t message;
+    messages::reserve(message);
+    std::int64_t sequence = 0;
+    while (lockstep.time() < 12.0 && planned < 0.0) {
+      // Staying at the goal; once moved, a plan to a point 8 m away, at rest there.
+      const bool moved = moved_at >= 0.0;
+      for (int k = 0; k <= 2; ++k) {
+        neighbour.knots[k].p = goal + (moved && k > 0 ? Vector3(0.0, 8.0, 0.0) : Vector3::Zero());
+        neighbour.knots[k].u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
+      }
+      const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
+      ASSERT_TRUE(messages::to_traffic(run.vehicle, neighbour, 1, moved ? 2 : 1, ++sequence, utime,
+                                       utime, traffic_t::STATE_FLYING, message));
+      lockstep.deliver(0, messages::encode(message));
+      ASSERT_TRUE(lockstep.fly(0.05));
+      if (!moved && refused > 0.0 && lockstep.time() >= refused + 0.5) moved_at = lockstep.time();
+    }
+    ASSERT_GT(refused, 0.0) << "the goal was never refused while the neighbour stayed on it";
+    ASSERT_GT(moved_at, 0.0);
+    std::printf(
+        "goal_retry_soonest %.1f: refused at %.2f s, moved on at %.2f s, planned at %.2f s\n",
+        soonest, refused, moved_at, planned);
+    if (soonest < 1.0) {
+      EXPECT_GT(planned, moved_at);
+      EXPECT_LT(planned, moved_at + 0.25);  // the first cycle after its traffic
+    } else {
+      EXPECT_TRUE(planned < 0.0 || planned > moved_at + 2.0);
+    }
+  }
+}

@@ -39,6 +39,7 @@ std::string ServiceOptions::validate() const {
       .range("failures_before_full_plan", failures_before_full_plan, failures_before_scratch, 1e6)
       .range("goal_attempts", goal_attempts, 1, 1000)
       .range("goal_retry_interval", goal_retry_interval, 0.0, 3600.0)
+      .range("goal_retry_soonest", goal_retry_soonest, 0.0, 3600.0)
       .range("goal_patience", goal_patience, 0.0, 3600.0)
       .above("max_state_jump", max_state_jump, 0.0)
       .range("clock_reset_states", clock_reset_states, 1, 1000)
@@ -205,7 +206,13 @@ void PlannerService::cycle(std::int64_t t_us) {
     publish_pending(status, t_us, t);
     return;
   }
-  // Waiting to try a goal again, the windows hold (the planner has no goal meanwhile).
+  // Waiting to try a goal again, the windows hold (the planner has no goal meanwhile);
+  // sooner when a neighbour that stayed moves on.
+  if (neighbour_moved_on_ && goal_retry_at_ > 0.0) {
+    goal_retry_at_ = std::min(goal_retry_at_, goal_retry_at_ - options_.goal_retry_interval +
+                                                  options_.goal_retry_soonest);
+  }
+  neighbour_moved_on_ = false;
   const bool waiting = mode_ == ServiceMode::planning && t < goal_retry_at_;
   ReplanResult result = mode_ == ServiceMode::planning && !waiting
                             ? solve_full(t_us, t, start, status)

@@ -175,7 +175,17 @@ void PlannerService::on_traffic(const void* data, int size) {
   }
   if (traffic_in_.vehicle_id == options_.vehicle_id) return;  // this vehicle's own
   messages::to_neighbour(traffic_in_, 0, neighbour_);         // the service's clock: utime / 1e6
+  const planner::NeighbourAllowance& allowance = options_.horizon.neighbour_allowance;
+  const planner::NeighbourPlan* held = planner_->neighbours().find(neighbour_.vehicle_id);
+  // Where it stayed (its plan's end), if it did: a vehicle whose goal that was tries again
+  // when the neighbour no longer stays there.
+  const bool stayed = held && held->stays_at_end(allowance);
+  const Vector3 stayed_at = stayed ? held->position(held->end()) : Vector3::Zero();
   if (planner_->update_neighbour(neighbour_)) {
+    constexpr double moved = 1.0;  // m
+    if (stayed && (!neighbour_.stays_at_end(allowance) ||
+                   (neighbour_.position(neighbour_.end()) - stayed_at).norm() > moved))
+      neighbour_moved_on_ = true;
     // A plan with the right of way over this vehicle's: is the full plan still clear of it?
     if (planner_->has_right_of_way(neighbour_, holding())) right_of_way_heard_ = true;
   } else if (!planner_->neighbours().find(neighbour_.vehicle_id)) {

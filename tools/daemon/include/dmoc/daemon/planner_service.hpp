@@ -72,6 +72,10 @@ struct ServiceOptions {
   /// goal_patience s, since the neighbours in its way move on.
   double goal_retry_interval = 1.0;
   double goal_patience = 30.0;
+  /// A neighbour that stayed at its plan's end (holding, or at rest there) and now goes
+  /// elsewhere may have left the way: the goal is tried again this soon after the last
+  /// attempt (s) instead of waiting out goal_retry_interval.
+  double goal_retry_soonest = 0.2;
   /// A state more than this ahead of the last accepted one (s), or not after it, is
   /// rejected, unless clock_reset_states such states in a row agree with each other (the
   /// vehicle's clock was reset or jumped).
@@ -238,6 +242,7 @@ class PlannerService {
   planner::NeighbourPlan neighbour_{};
   std::int64_t traffic_sequence_ = 0;
   bool right_of_way_heard_ = false;  // new traffic from a neighbour with the right of way
+  bool neighbour_moved_on_ = false;  // a neighbour that stayed at its plan's end goes elsewhere
   double last_yield_ = -1e9;         // when the goal was last planned again around one
   int yields_ = 0;
   double min_separation_ = -1.0;  // of the plan published last, to any neighbour
