@@ -38,8 +38,13 @@ struct Run {
   int largest_traffic = 0;    ///< bytes
 };
 
-// Every full plan's outcome, to stderr: when, which vehicle, its SQP iterations and time.
+// Every full plan's outcome, to stderr: when, which vehicle, its SQP iterations and time;
+// and the planners' warnings (why a plan fell back).
 void trace_full_plans(fleet::LockstepFleetOptions& options, const fleet::LockstepFleet*& clock) {
+  options.log = [&clock](int id, int level, const char* text) {
+    if (level <= 1)
+      std::fprintf(stderr, "t %6.2f vehicle %d: %s\n", clock ? clock->time() : 0.0, id, text);
+  };
   options.status = [&clock](int id, const planner_status_t& status) {
     if (status.kind != planner_status_t::KIND_FULL) return;
     std::fprintf(stderr, "t %6.2f vehicle %d: full plan, %d iterations, %.0f ms, status %d: %s\n",
@@ -50,6 +55,10 @@ void trace_full_plans(fleet::LockstepFleetOptions& options, const fleet::Lockste
 
 Run fly(Setup& s, int only = -1, bool trace = false) {
   fleet::LockstepFleetOptions options;
+  // Rows for every other vehicle of the fleet (up to 15): the exact check covers them all,
+  // and a plan blind to one it is checked against fails the check.
+  const int others = static_cast<int>(s.fleet.vehicles.size()) - 1;
+  if (only < 0) options.service.horizon.max_neighbours = std::min(others, planner::kMaxNeighbours);
   const fleet::LockstepFleet* clock = nullptr;
   if (trace) trace_full_plans(options, clock);
   fleet::LockstepFleet lockstep(s.scenario, s.vehicle, s.sim_options, options);
