@@ -130,10 +130,10 @@ void compare_costs(const Setup& s, const Run& run, const std::vector<Run>& solo,
   cell.solo_cost_ratios.push_back(solo_flown / solo_plans);
 }
 
-Cell measure(const std::string& path, int K, int seeds, bool trace, bool cost,
+Cell measure(const std::string& path, int K, int first_seed, int seeds, bool trace, bool cost,
              nlohmann::json& runs) {
   Cell cell;
-  for (int seed = 1; seed <= seeds; ++seed) {
+  for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
     Setup s;
     if (!load(path, K, seed, s)) std::exit(1);
     const double bound = s.centre_bound();
@@ -190,13 +190,14 @@ double worst(const std::vector<double>& values) {
 
 int main(int argc, char** argv) {
   std::string path = "config/fleets/circle.yaml", sizes = "2,4,8", json_path;
-  int seeds = 10;
+  int seeds = 10, first_seed = 1;
   bool trace = false, cost = false;
   process::CommandLine command_line("dmoc-bench-fleet",
                                     "fleets flown in lockstep in one process, over seeds");
   command_line.positional("fleet", path, "fleet YAML", false);
   command_line.option("--vehicles", sizes, "fleet sizes, comma-separated");
-  command_line.option("--seeds", seeds, "seeds 1..n", 1, 1000);
+  command_line.option("--seeds", seeds, "how many seeds", 1, 1000);
+  command_line.option("--first-seed", first_seed, "the first seed", 1, 1000000);
   command_line.option("--json", json_path, "every run, as JSON");
   command_line.flag("--trace", trace, "every fleet full plan's outcome, to stderr");
   command_line.flag("--cost", cost,
@@ -211,7 +212,7 @@ int main(int argc, char** argv) {
       "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& size : process::split_list(sizes)) {
     const int K = std::stoi(size);
-    const Cell c = measure(path, K, seeds, trace, cost, runs);
+    const Cell c = measure(path, K, first_seed, seeds, trace, cost, runs);
     std::printf(
         "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %d | %.1f %% | "
         "%.2f / %.2f | %.3f, %.3f | %.3f | %.1f; %d |\n",
