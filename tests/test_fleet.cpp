@@ -183,12 +183,12 @@ TEST(Fleet, AVehicleStopsWhenEvenItsFallbackMeetsANeighbourSoon) {
 
 // Vehicle 2's goal is where vehicle 1 (faked) stays: refused, vehicle 2 holds and tries
 // again every goal_retry_interval (5 s here). Half a second after a refusal vehicle 1's
-// plan goes elsewhere: vehicle 2 tries at once (goal_retry_soonest after its last attempt)
-// and plans; told to wait the interval out, it has no plan 2 s later.
+// plan goes elsewhere: with goal_retry_soonest, vehicle 2 tries at once (that long after
+// its last attempt) and plans; without (the default), it has no plan 2 s later.
 TEST(Fleet, AHeldGoalIsTriedAgainWhenTheNeighbourOnItMovesOn) {
   FleetRun run("config/fleets/circle.yaml", 2, 0);
   const Vector3 goal = run.fleet.vehicles[1].goals.back().p;  // vehicle 1's start
-  for (const double soonest : {0.2, 5.0}) {
+  for (const double soonest : {0.2, 0.0}) {
     SCOPED_TRACE(soonest);
     fleet::LockstepFleetOptions options;
     options.service.goal_retry_interval = 5.0;
@@ -228,7 +228,7 @@ TEST(Fleet, AHeldGoalIsTriedAgainWhenTheNeighbourOnItMovesOn) {
     std::printf(
         "goal_retry_soonest %.1f: refused at %.2f s, moved on at %.2f s, planned at %.2f s\n",
         soonest, refused, moved_at, planned);
-    if (soonest < 1.0) {
+    if (soonest > 0.0) {
       EXPECT_GT(planned, moved_at);
       EXPECT_LT(planned, moved_at + 0.25);  // the first cycle after its traffic
     } else {

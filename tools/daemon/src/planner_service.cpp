@@ -208,7 +208,7 @@ void PlannerService::cycle(std::int64_t t_us) {
   }
   // Waiting to try a goal again, the windows hold (the planner has no goal meanwhile);
   // sooner when a neighbour that stayed moves on.
-  if (neighbour_moved_on_ && goal_retry_at_ > 0.0) {
+  if (neighbour_moved_on_ && goal_retry_at_ > 0.0 && options_.goal_retry_soonest > 0.0) {
     goal_retry_at_ = std::min(goal_retry_at_, goal_retry_at_ - options_.goal_retry_interval +
                                                   options_.goal_retry_soonest);
   }

@@ -74,8 +74,10 @@ struct ServiceOptions {
   double goal_patience = 30.0;
   /// A neighbour that stayed at its plan's end (holding, or at rest there) and now goes
   /// elsewhere may have left the way: the goal is tried again this soon after the last
-  /// attempt (s) instead of waiting out goal_retry_interval.
-  double goal_retry_soonest = 0.2;
+  /// attempt (s) instead of waiting out goal_retry_interval. 0: off, the default: in real
+  /// time on 2 cores it shortened travel but set more vehicles moving on stale traffic
+  /// (contacts in the crossing and retarget fleets that fly clear without it).
+  double goal_retry_soonest = 0.0;
   /// A state more than this ahead of the last accepted one (s), or not after it, is
   /// rejected, unless clock_reset_states such states in a row agree with each other (the
   /// vehicle's clock was reset or jumped).
