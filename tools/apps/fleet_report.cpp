@@ -99,17 +99,12 @@ nlohmann::json vehicle_json(const config::FleetVehicle& v, const Flight& f, doub
 }
 
 // The flown cost of the fleet against its joint reference's, when there is one.
-nlohmann::json cost_json(const std::string& path, const config::FleetSelection& selection,
-                         double d_v, const nlohmann::json& rows) {
+nlohmann::json cost_json(const fleet::FleetSetup& setup, double d_v, const nlohmann::json& rows) {
   double flown = 0.0;
   for (const nlohmann::json& v : rows) {
     if (!v["cost"].is_number()) return {{"reference", "not every vehicle arrived"}};
     flown += v["cost"].get<double>();
   }
-  fleet::FleetSetup setup;
-  const config::LoadResult loaded = fleet::load_fleet_setup(
-      path, selection, config::LoadOptions{config::default_map_cache()}, setup);
-  if (!loaded.ok) return {{"reference", loaded.error}};
   fleet::FleetReferenceOptions options;
   options.separation_distance = d_v;
   const fleet::FleetReference r = fleet::solve_fleet_reference(setup, options);
@@ -177,10 +172,11 @@ int main(int argc, char** argv) {
   command_line.option("--separation", d_v, "d_v (m)", 0.0, 100.0);
   command_line.option("--output", output, "where summary.json and table.md go");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
-  config::Fleet fleet;
-  config::LoadResult loaded = config::load_fleet(fleet_path, {vehicles, seed}, fleet);
-  config::Scenario scenario;
-  if (loaded.ok) loaded = config::load_scenario(fleet.scenario, scenario);
+  fleet::FleetSetup setup;  // the fleet, its scenario (maps cached) and simulated vehicle
+  const config::LoadResult loaded = fleet::load_fleet_setup(
+      fleet_path, {vehicles, seed}, config::LoadOptions{config::default_map_cache()}, setup);
+  const config::Fleet& fleet = setup.fleet;
+  const config::Scenario& scenario = setup.scenario;
   if (!loaded.ok) return std::fprintf(stderr, "dmoc-fleet-report: %s\n", loaded.error.c_str()), 2;
   lcm::LogFile log(log_path, "r");
   if (!log.good())
@@ -220,7 +216,7 @@ int main(int argc, char** argv) {
     rows.push_back(v);
   }
   summary["vehicles"] = rows;
-  summary["cost"] = cost_json(fleet_path, {vehicles, seed}, d_v, rows);
+  summary["cost"] = cost_json(setup, d_v, rows);
   if (!process::write_json_file(output + "/summary.json", summary))
     return std::fprintf(stderr, "dmoc-fleet-report: cannot write %s\n", output.c_str()), 1;
   write_table(output + "/table.md", summary);

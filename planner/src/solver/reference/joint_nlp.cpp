@@ -59,24 +59,21 @@ JointNlp::JointNlp(std::span<const ProblemDefinition> problems, const JointSepar
     jacobian_pattern_.push_back({link_row(a), variable_offset(a) + vehicle(a).variables().h()});
     jacobian_pattern_.push_back({link_row(a), variable_offset(0) + vehicle(0).variables().h()});
   }
-  int row = pair_row_;
-  for (int a = 0; a < K; ++a)
-    for (int b = a + 1; b < K; ++b)
-      for (int i = 0; i < instants_; ++i, ++row) {
-        int k = 0;
-        double c[4];
-        coefficients(i, k, c);
-        const VariableLayout& v = vehicle(a).variables();
-        const int columns[4] = {variable_offset(a) + v.p(k), variable_offset(a) + v.p(k + 1),
-                                variable_offset(b) + v.p(k), variable_offset(b) + v.p(k + 1)};
-        for (int t = 0; t < 4; ++t)
-          for (int m = 0; m < 3; ++m)
-            jacobian_pattern_.push_back({row, columns[t] + m});
-        for (int t = 0; t < 4; ++t)
-          for (int u = t; u < 4; ++u)
-            for (int m = 0; m < 3; ++m)
-              hessian_pattern_.push_back({columns[t] + m, columns[u] + m});
-      }
+  for_each_pair_instant([this](int a, int b, int i, int row) {
+    int k = 0;
+    double c[4];
+    coefficients(i, k, c);
+    const VariableLayout& v = vehicle(a).variables();
+    const int columns[4] = {variable_offset(a) + v.p(k), variable_offset(a) + v.p(k + 1),
+                            variable_offset(b) + v.p(k), variable_offset(b) + v.p(k + 1)};
+    for (int t = 0; t < 4; ++t)
+      for (int m = 0; m < 3; ++m)
+        jacobian_pattern_.push_back({row, columns[t] + m});
+    for (int t = 0; t < 4; ++t)
+      for (int u = t; u < 4; ++u)
+        for (int m = 0; m < 3; ++m)
+          hessian_pattern_.push_back({columns[t] + m, columns[u] + m});
+  });
 }
 
 JointNlp::~JointNlp() = default;
@@ -150,13 +147,10 @@ Status JointNlp::evaluate_rows(std::span<const Trajectory> x, std::span<double> 
     rows[static_cast<std::size_t>(link_row(a))] = x[static_cast<std::size_t>(a)].h - x[0].h;
   const Vector3 S2 = downwash_squared();
   const double D = pair_distance();
-  int row = pair_row_;
-  for (int a = 0; a < vehicles(); ++a)
-    for (int b = a + 1; b < vehicles(); ++b)
-      for (int i = 0; i < instants_; ++i, ++row) {
-        const Vector3 d = chord(x, a, b, i);
-        rows[static_cast<std::size_t>(row)] = (d.dot(S2.cwiseProduct(d)) - D * D) / (2.0 * D);
-      }
+  for_each_pair_instant([&](int a, int b, int i, int row) {
+    const Vector3 d = chord(x, a, b, i);
+    rows[static_cast<std::size_t>(row)] = (d.dot(S2.cwiseProduct(d)) - D * D) / (2.0 * D);
+  });
   return Status::ok;
 }
 
@@ -175,17 +169,15 @@ Status JointNlp::evaluate_jacobian(std::span<const Trajectory> x, std::span<doub
   }
   const Vector3 S2 = downwash_squared();
   const double D = pair_distance();
-  for (int a = 0; a < vehicles(); ++a)
-    for (int b = a + 1; b < vehicles(); ++b)
-      for (int i = 0; i < instants_; ++i) {
-        int k = 0;
-        double c[4];
-        coefficients(i, k, c);
-        const Vector3 gradient = S2.cwiseProduct(chord(x, a, b, i)) / D;
-        for (int t = 0; t < 4; ++t)
-          for (int m = 0; m < 3; ++m)
-            values[e++] = c[t] * gradient[m];
-      }
+  for_each_pair_instant([&](int a, int b, int i, int) {
+    int k = 0;
+    double c[4];
+    coefficients(i, k, c);
+    const Vector3 gradient = S2.cwiseProduct(chord(x, a, b, i)) / D;
+    for (int t = 0; t < 4; ++t)
+      for (int m = 0; m < 3; ++m)
+        values[e++] = c[t] * gradient[m];
+  });
   return Status::ok;
 }
 
@@ -204,34 +196,29 @@ Status JointNlp::evaluate_hessian(std::span<const Trajectory> x, double sigma,
                   vehicle(vehicles() - 1).hessian_pattern().size();
   const Vector3 S2 = downwash_squared();
   const double D = pair_distance();
-  int row = pair_row_;
-  for (int a = 0; a < vehicles(); ++a)
-    for (int b = a + 1; b < vehicles(); ++b)
-      for (int i = 0; i < instants_; ++i, ++row) {
-        int k = 0;
-        double c[4];
-        coefficients(i, k, c);
-        const double weight = y[static_cast<std::size_t>(row)] / D;
-        for (int t = 0; t < 4; ++t)
-          for (int u = t; u < 4; ++u)
-            for (int m = 0; m < 3; ++m)
-              values[e++] = weight * c[t] * c[u] * S2[m];
-      }
+  for_each_pair_instant([&](int, int, int i, int row) {
+    int k = 0;
+    double c[4];
+    coefficients(i, k, c);
+    const double weight = y[static_cast<std::size_t>(row)] / D;
+    for (int t = 0; t < 4; ++t)
+      for (int u = t; u < 4; ++u)
+        for (int m = 0; m < 3; ++m)
+          values[e++] = weight * c[t] * c[u] * S2[m];
+  });
   return Status::ok;
 }
 
 double JointNlp::closest(std::span<const Trajectory> x, int* a_closest, int* b_closest) const {
   const Vector3 S(1.0, 1.0, 1.0 / separation_.vertical_scale);
   double least = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < vehicles(); ++a)
-    for (int b = a + 1; b < vehicles(); ++b)
-      for (int i = 0; i < instants_; ++i) {
-        const double d = S.cwiseProduct(chord(x, a, b, i)).norm();
-        if (d >= least) continue;
-        least = d;
-        if (a_closest) *a_closest = a;
-        if (b_closest) *b_closest = b;
-      }
+  for_each_pair_instant([&](int a, int b, int i, int) {
+    const double d = S.cwiseProduct(chord(x, a, b, i)).norm();
+    if (d >= least) return;
+    least = d;
+    if (a_closest) *a_closest = a;
+    if (b_closest) *b_closest = b;
+  });
   return least;
 }
 

@@ -76,6 +76,15 @@ class JointNlp {
   // The instant's chord coefficients on p_a,k, p_a,k+1, p_b,k, p_b,k+1.
   void coefficients(int i, int& k, double c[4]) const;
   Vector3 chord(std::span<const Trajectory> x, int a, int b, int i) const;
+  /// f(a, b, i, row) for every pair a < b and instant i, in row order.
+  template <class F>
+  void for_each_pair_instant(F&& f) const {
+    int row = pair_row_;
+    for (int a = 0; a < vehicles(); ++a)
+      for (int b = a + 1; b < vehicles(); ++b)
+        for (int i = 0; i < instants_; ++i, ++row)
+          f(a, b, i, row);
+  }
   Vector3 downwash_squared() const;  ///< S^2's diagonal
   double pair_distance() const;      ///< D, kept above 0
 
