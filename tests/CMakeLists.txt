@@ -1,10 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The suites are grouped into a few executables by the libraries they test; with the unity
+# build (tools/scripts/setup) each group's files compile together, GoogleTest and Eigen
+# parsed once per batch instead of once per file.
 function(dmoc_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LIBRARIES")
+  add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE dmoc_core GTest::gtest GTest::gtest_main dmoc_warnings
-                                        dmoc_allocation_counter)
+                                        dmoc_allocation_counter ${arg_LIBRARIES})
   # DMOC_TEST_MAP_CACHE: the suites that load the canyon share its built map (it is
   # written atomically; ScenarioConfig tests the cache itself).
   target_compile_definitions(${name} PRIVATE DMOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -12,80 +16,37 @@ function(dmoc_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-dmoc_test(test_so3 test_so3.cpp)
-dmoc_test(test_helicopter test_helicopter.cpp)
-dmoc_test(test_discrete_dynamics test_discrete_dynamics.cpp)
-dmoc_test(test_discrete_hessians test_discrete_hessians.cpp)
-dmoc_test(test_forward_simulation test_forward_simulation.cpp)
-dmoc_test(test_allocation test_allocation.cpp)
-dmoc_test(test_vehicle_config test_vehicle_config.cpp)
-target_link_libraries(test_vehicle_config PRIVATE dmoc_config)
-dmoc_test(test_planner test_planner.cpp)
-target_link_libraries(test_planner PRIVATE dmoc_planner)
-dmoc_test(test_constraint_rows test_constraint_rows.cpp)
-target_link_libraries(test_constraint_rows PRIVATE dmoc_planner)
-dmoc_test(test_transcriptions test_transcriptions.cpp)
-target_link_libraries(test_transcriptions PRIVATE dmoc_planner)
-dmoc_test(test_defect_check test_defect_check.cpp)
-target_link_libraries(test_defect_check PRIVATE dmoc_planner)
-dmoc_test(test_backends test_backends.cpp)
-target_link_libraries(test_backends PRIVATE dmoc_planner)
-dmoc_test(test_resolution test_resolution.cpp)
-target_link_libraries(test_resolution PRIVATE dmoc_planner)
-dmoc_test(test_scenario_config test_scenario_config.cpp)
-target_link_libraries(test_scenario_config PRIVATE dmoc_planner dmoc_config)
-dmoc_test(test_fleet_config test_fleet_config.cpp)
-target_link_libraries(test_fleet_config PRIVATE dmoc_config)
-dmoc_test(test_distance_field test_distance_field.cpp)
-dmoc_test(test_turned_field test_turned_field.cpp)
-target_link_libraries(test_turned_field PRIVATE dmoc_planner)
-target_link_libraries(test_distance_field PRIVATE dmoc_planner)
-dmoc_test(test_terrain test_terrain.cpp)
-target_link_libraries(test_terrain PRIVATE dmoc_planner dmoc_terrain)
-dmoc_test(test_canyon test_canyon.cpp)
-target_link_libraries(test_canyon PRIVATE dmoc_planner dmoc_config yaml-cpp)
-dmoc_test(test_ridges test_ridges.cpp)
-target_link_libraries(test_ridges PRIVATE dmoc_planner dmoc_config yaml-cpp)
-dmoc_test(test_guide test_guide.cpp)
-target_link_libraries(test_guide PRIVATE dmoc_planner dmoc_config yaml-cpp)
-dmoc_test(test_field_corridor test_field_corridor.cpp)
-target_link_libraries(test_field_corridor PRIVATE dmoc_daemon dmoc_planner dmoc_config yaml-cpp)
-dmoc_test(test_messages test_messages.cpp)
-target_link_libraries(test_messages PRIVATE dmoc_sim dmoc_process)
-dmoc_test(test_joint_reference test_joint_reference.cpp)
-target_link_libraries(test_joint_reference PRIVATE dmoc_planner)
-dmoc_test(test_separation test_separation.cpp)
-target_link_libraries(test_separation PRIVATE dmoc_planner)
-dmoc_test(test_traffic test_traffic.cpp)
-target_link_libraries(test_traffic PRIVATE dmoc_messages)
-dmoc_test(test_fuzz test_fuzz.cpp)
-target_link_libraries(test_fuzz PRIVATE dmoc_fuzz)
-dmoc_test(test_tracking_controller test_tracking_controller.cpp)
-target_link_libraries(test_tracking_controller PRIVATE dmoc_sim)
-dmoc_test(test_real_time test_real_time.cpp)
-target_link_libraries(test_real_time PRIVATE dmoc_planner)
-dmoc_test(test_receding_horizon test_receding_horizon.cpp)
-target_link_libraries(test_receding_horizon PRIVATE dmoc_sim dmoc_config dmoc_flight)
-dmoc_test(test_playback test_playback.cpp)
-target_link_libraries(test_playback PRIVATE dmoc_daemon dmoc_process)
-# Options, the service's modes and the disturbance estimator: one executable (one link).
-dmoc_test(test_parts test_options.cpp test_service_mode.cpp test_disturbance_estimator.cpp)
-target_link_libraries(test_parts PRIVATE dmoc_daemon)
-dmoc_test(test_fleet_reference test_fleet_reference.cpp)
-target_link_libraries(test_fleet_reference PRIVATE dmoc_fleet)
-dmoc_test(test_bad_input test_bad_input.cpp)
-target_link_libraries(test_bad_input PRIVATE dmoc_daemon)
+# The core: SO(3), the helicopter, the integrator (10-17) and its derivatives.
+dmoc_test(test_core SOURCES test_so3.cpp test_helicopter.cpp test_discrete_dynamics.cpp
+                            test_discrete_hessians.cpp test_forward_simulation.cpp
+                            test_allocation.cpp)
+# The planner: transcriptions, the solver and its backends, rows, fields, separation.
+dmoc_test(test_planner SOURCES test_planner.cpp test_constraint_rows.cpp test_transcriptions.cpp
+                               test_defect_check.cpp test_backends.cpp test_resolution.cpp
+                               test_distance_field.cpp test_turned_field.cpp
+                               test_joint_reference.cpp test_separation.cpp test_real_time.cpp
+                       LIBRARIES dmoc_planner)
+# Configuration files, terrains and the scenarios flown over them.
+dmoc_test(test_scenarios SOURCES test_vehicle_config.cpp test_scenario_config.cpp
+                                 test_fleet_config.cpp test_terrain.cpp test_canyon.cpp
+                                 test_ridges.cpp test_guide.cpp
+                         LIBRARIES dmoc_planner dmoc_config dmoc_terrain yaml-cpp)
+# The daemon, its messages, the simulator's controller, playback and hostile input.
+dmoc_test(test_daemon SOURCES test_messages.cpp test_traffic.cpp test_fuzz.cpp
+                              test_tracking_controller.cpp test_playback.cpp test_options.cpp
+                              test_service_mode.cpp test_disturbance_estimator.cpp
+                              test_bad_input.cpp test_field_corridor.cpp
+                      LIBRARIES dmoc_daemon dmoc_sim dmoc_process dmoc_fuzz dmoc_config yaml-cpp)
+# Receding-horizon flights and the joint reference of a fleet.
+dmoc_test(test_flights SOURCES test_receding_horizon.cpp test_fleet_reference.cpp
+                       LIBRARIES dmoc_sim dmoc_config dmoc_flight dmoc_fleet)
 # Lockstep flights of the daemon's core with the simulated vehicle, ~70 s simulated at 1 kHz
-# (Release only, as the soak: the sanitized build solves ~20x slower).
+# (Release only, as the soak: the sanitized build solves ~20x slower). The arrival flights:
+# three canyon flights, ~80 s under the sanitizers; the window code they fly is sanitized by
+# test_flights.
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
-  dmoc_test(test_service_flight test_service_flight.cpp)
-  target_link_libraries(test_service_flight PRIVATE dmoc_daemon dmoc_sim)
-  dmoc_test(test_fleet test_fleet.cpp)
-  target_link_libraries(test_fleet PRIVATE dmoc_fleet)
-  # Three canyon flights, ~80 s under the sanitizers; the window code they fly is
-  # sanitized by test_receding_horizon's flights.
-  dmoc_test(test_arrival test_arrival.cpp)
-  target_link_libraries(test_arrival PRIVATE dmoc_sim dmoc_config dmoc_flight)
+  dmoc_test(test_lockstep_flights SOURCES test_service_flight.cpp test_fleet.cpp test_arrival.cpp
+                                  LIBRARIES dmoc_daemon dmoc_sim dmoc_fleet dmoc_config dmoc_flight)
 endif()
 
 # Processes over udpm in a private network namespace (tools/scripts/flight); serial, since it

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "config_text.hpp"
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/config/yaml_reader.hpp"
 #include "dmoc/daemon/planner_service.hpp"
@@ -21,9 +22,9 @@
 
 namespace {
 
-using namespace dmoc;
+using dmoc::testing::kScenarios;
 
-const std::string kScenarios = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/";
+using namespace dmoc;
 
 // Ridges across x on a 400 m square at 1 m; a diagonal flight over them, 453 m, with the
 // field given by `field` (a field_box or field_corridor line).

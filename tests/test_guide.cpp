@@ -9,6 +9,7 @@
 #include <cmath>
 #include <string>
 
+#include "config_text.hpp"
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/guide/global_guide.hpp"
 #include "dmoc/planner/refine/coarse_to_fine.hpp"
@@ -17,12 +18,12 @@
 
 namespace {
 
+using dmoc::testing::kScenarios;
+
 using namespace dmoc;
 using planner::GuideOptions;
 using planner::GuideResult;
 using planner::GuideStatus;
-
-const std::string kScenarios = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/";
 
 config::Scenario load(const std::string& name) {
   config::Scenario scenario;

@@ -8,15 +8,17 @@
 #include <fstream>
 #include <sstream>
 
+#include "config_text.hpp"
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/solver/solver.hpp"
 #include "planner_scenarios.hpp"
 
 namespace {
 
-using namespace dmoc;
-const std::string kScenarios = std::string(DMOC_SOURCE_DIR) + "/config/scenarios/";
+using dmoc::testing::kScenarios;
+using dmoc::testing::replace;
 
+using namespace dmoc;
 std::string read(const std::string& path) {
   std::ifstream file(path);
   std::ostringstream text;
@@ -26,12 +28,6 @@ std::string read(const std::string& path) {
 
 config::LoadResult parse_b(const std::string& text, config::Scenario& scenario) {
   return config::parse_scenario(text, "b.yaml", kScenarios, scenario);
-}
-
-std::string replace(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
 }
 
 TEST(ScenarioConfig, ShippedScenariosMatchTheIssue) {

@@ -19,7 +19,7 @@ namespace {
 
 using namespace dmoc;
 
-const std::string kGood =
+const std::string kGoodDem =
     "ncols 4\n"
     "nrows 3\n"
     "xllcorner 10.0\n"
@@ -32,7 +32,7 @@ const std::string kGood =
 
 TEST(EsriAscii, ParsesHeaderRowsAndOrientation) {
   terrain::HeightGrid grid;
-  const terrain::ParseResult result = terrain::parse_esri_ascii(kGood, "good.asc", grid);
+  const terrain::ParseResult result = terrain::parse_esri_ascii(kGoodDem, "good.asc", grid);
   ASSERT_TRUE(result.ok) << result.error;
   EXPECT_EQ(grid.columns, 4);
   EXPECT_EQ(grid.rows, 3);
@@ -106,7 +106,7 @@ TEST(Terrain, RidgesAreSeededWithTheirLowestPointAtZero) {
 
 TEST(Terrain, OctreeHasGroundBelowAndFreeSpaceAbove) {
   terrain::HeightGrid grid;
-  ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);
+  ASSERT_TRUE(terrain::parse_esri_ascii(kGoodDem, "good.asc", grid).ok);
   terrain::OctreeOptions options;
   options.resolution = 0.5;
   options.z_min = -2.0;
@@ -153,7 +153,7 @@ TEST(Terrain, AZRangeThatCutsTheTerrainIsToldWithTheNumbers) {
 
 TEST(Terrain, MapsBuiltElsewhereLoadAsTheyAre) {
   terrain::HeightGrid grid;
-  ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);
+  ASSERT_TRUE(terrain::parse_esri_ascii(kGoodDem, "good.asc", grid).ok);
   const auto tree = terrain::build_octree(grid, terrain::OctreeOptions{});
   const std::string dir = ::testing::TempDir();
   ASSERT_TRUE(tree->writeBinaryConst(dir + "/map.bt"));
@@ -288,7 +288,7 @@ TEST(Terrain, TheSurfaceShellGivesTheVolumesFieldAndExactClearance) {
 
 TEST(Terrain, BinaryMapsAreWrittenAsOctoMapWritesThemAndQuietly) {
   terrain::HeightGrid grid;
-  ASSERT_TRUE(terrain::parse_esri_ascii(kGood, "good.asc", grid).ok);
+  ASSERT_TRUE(terrain::parse_esri_ascii(kGoodDem, "good.asc", grid).ok);
   auto ours = terrain::build_octree(grid, terrain::OctreeOptions{});
   auto theirs = terrain::build_octree(grid, terrain::OctreeOptions{});
   const std::string dir = ::testing::TempDir();

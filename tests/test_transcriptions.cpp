@@ -28,14 +28,14 @@ ProblemDefinition trapezoidal(ProblemDefinition P) {
   return P;
 }
 
-struct Solved {
+struct Transcribed {
   Trajectory x;
   SolveSummary summary;
 };
 
-Solved solve(const ProblemDefinition& P) {
+Transcribed solve(const ProblemDefinition& P) {
   InteriorPointSolver solver(P);
-  Solved s{Trajectory(P.N), {}};
+  Transcribed s{Trajectory(P.N), {}};
   solver.nlp().initial_guess(s.x);
   s.summary = solver.solve(s.x);
   return s;
@@ -56,7 +56,7 @@ TEST(Transcriptions, EachTranscriptionIsTheSameNlpForIpoptAndTheSqp) {
        {trapezoidal(dmoc::testing::scenario_a(24)), exponential(dmoc::testing::scenario_a(24)),
         hermite_simpson(dmoc::testing::scenario_a(24))}) {
     SCOPED_TRACE(to_string(P.transcription));
-    const Solved sqp = solve(P);
+    const Transcribed sqp = solve(P);
     ASSERT_EQ(sqp.summary.status, SolveStatus::converged);
     EXPECT_EQ(sqp.x.transcription, P.transcription);
     EXPECT_LT(sqp.summary.max_violation, 1e-8);
@@ -80,7 +80,7 @@ TEST(Transcriptions, ExponentialDmocIsCheckedWithItsOwnLegendreTransform) {
   // The defect check and state_at read an exponential-map plan's velocities through
   // dexp^-1: read as a Cayley plan, the same knots fly further off themselves.
   const ProblemDefinition P = exponential(dmoc::testing::scenario_a(32));
-  const Solved s = solve(P);
+  const Transcribed s = solve(P);
   ASSERT_EQ(s.summary.status, SolveStatus::converged);
   const DefectCheckResult own = check_defects(P.vehicle, s.x);
   Trajectory misread = s.x;
@@ -105,9 +105,9 @@ TEST(Transcriptions, CollocationAndDmocApproachTheSameOptimumAsNGrows) {
   double gap[2], exponential_gap[2];
   int i = 0;
   for (int N : {16, 64}) {
-    const Solved dmoc = solve(dmoc::testing::scenario_b(N));
-    const Solved collocation = solve(trapezoidal(dmoc::testing::scenario_b(N)));
-    const Solved exp_dmoc = solve(exponential(dmoc::testing::scenario_b(N)));
+    const Transcribed dmoc = solve(dmoc::testing::scenario_b(N));
+    const Transcribed collocation = solve(trapezoidal(dmoc::testing::scenario_b(N)));
+    const Transcribed exp_dmoc = solve(exponential(dmoc::testing::scenario_b(N)));
     ASSERT_EQ(dmoc.summary.status, SolveStatus::converged);
     ASSERT_EQ(collocation.summary.status, SolveStatus::converged);
     ASSERT_EQ(exp_dmoc.summary.status, SolveStatus::converged);
@@ -122,7 +122,7 @@ TEST(Transcriptions, CollocationAndDmocApproachTheSameOptimumAsNGrows) {
 
 TEST(Transcriptions, CollocationKnotVelocitiesAreWhatTheConsumersRead) {
   const ProblemDefinition P = trapezoidal(dmoc::testing::scenario_a(64));
-  const Solved s = solve(P);
+  const Transcribed s = solve(P);
   ASSERT_EQ(s.summary.status, SolveStatus::converged);
   // The defect check flies each segment from the knot's own velocities: a converged
   // plan at N = 64 is within tolerance (0.3 mm, 0.28 deg measured).
@@ -150,7 +150,7 @@ TEST(Transcriptions, CollocationCoarseToFineFindsTheColdOptimum) {
   for (const ProblemDefinition& P : {trapezoidal(dmoc::testing::scenario_b(64)),
                                      hermite_simpson(dmoc::testing::scenario_b(64))}) {
     SCOPED_TRACE(to_string(P.transcription));
-    const Solved cold = solve(P);
+    const Transcribed cold = solve(P);
     ASSERT_EQ(cold.summary.status, SolveStatus::converged);
     CoarseToFineSolver solver(P, SolverOptions{}, 16);
     Trajectory x(P.N);

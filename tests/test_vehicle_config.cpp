@@ -4,15 +4,18 @@
 #include <random>
 #include <string>
 
+#include "config_text.hpp"
 #include "dmoc/config/sim_config.hpp"
 #include "dmoc/config/vehicle_config.hpp"
 
 namespace {
 
+using dmoc::testing::replace;
+
 using dmoc::HelicopterParameters;
 using dmoc::config::parse_vehicle;
 
-const std::string kGood = R"(vehicle:
+const std::string kGoodVehicle = R"(vehicle:
   mass: 1.5
   inertia: [0.05, 0.07, 0.06]
   d_t: 0.25
@@ -26,12 +29,6 @@ const std::string kGood = R"(vehicle:
       - {center: [0.1, 0.0, 0.0], radius: 0.4}
     hull: [[0.5, 0.3, 0.2], [-0.5, 0.3, 0.2], [0.0, -0.3, -0.2]]
 )";
-
-std::string replace(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
-}
 
 TEST(VehicleConfig, ShippedVehicleLoads) {
   HelicopterParameters vehicle;
@@ -137,7 +134,7 @@ TEST(VehicleConfig, BadLimitsAndShapingNameTheKey) {
 
 TEST(VehicleConfig, ParsesEveryField) {
   HelicopterParameters vehicle;
-  const auto result = parse_vehicle(kGood, "good.yaml", vehicle);
+  const auto result = parse_vehicle(kGoodVehicle, "good.yaml", vehicle);
   ASSERT_TRUE(result.ok) << result.error;
   EXPECT_EQ(vehicle.m, 1.5);
   EXPECT_EQ(vehicle.inertia(2, 2), 0.06);
@@ -168,7 +165,7 @@ TEST(VehicleConfig, MalformedInputNamesTheKeyAndLeavesParametersAlone) {
   for (const Malformed& c : cases) {
     HelicopterParameters vehicle;
     vehicle.m = 42.0;
-    const auto result = parse_vehicle(replace(kGood, c.from, c.to), "good.yaml", vehicle);
+    const auto result = parse_vehicle(replace(kGoodVehicle, c.from, c.to), "good.yaml", vehicle);
     EXPECT_FALSE(result.ok) << c.to;
     EXPECT_NE(result.error.find(c.expected), std::string::npos)
         << "error was: " << result.error << "\nexpected: " << c.expected;
