@@ -296,6 +296,49 @@ TEST(RecedingHorizon, HoversWithoutAGoal) {
   EXPECT_NEAR(planner.plan().knots[3].u[0], 9.8, 1e-12);
 }
 
+// A stop from 8 m/s brakes along the velocity at stop_deceleration and hovers where the
+// vehicle comes to rest (v^2 / 2a ahead), tilted against the velocity meanwhile; stopped
+// again there, at rest, it keeps that point.
+TEST(RecedingHorizon, AStopFromSpeedBrakesAlongTheVelocityThenHoversWhereItComesToRest) {
+  const ProblemDefinition P = dmoc::testing::scenario_a(16);
+  const RecedingHorizonOptions options;
+  RecedingHorizonPlanner planner(P, options);
+  ContinuousState state;
+  state.p = Vector3(1, 2, 3);
+  state.v = Vector3(6.4, -4.8, 0.0);  // 8 m/s
+  const ReplanResult stop = planner.stop(state, 0.0, "test");
+  EXPECT_EQ(stop.source, PlanSource::hover);
+  EXPECT_DOUBLE_EQ(stop.start_time, options.latency);
+  const Trajectory& plan = planner.plan();
+  const double a = options.stop_deceleration, speed = 8.0;
+  const Vector3 d = state.v / speed;
+  ASSERT_GT(plan.duration(), speed / a);  // at rest before the plan ends
+  EXPECT_LT((plan.knots[plan.N].p - (state.p + speed * speed / (2 * a) * d)).norm(), 1e-12);
+  EXPECT_LT((plan.knots[0].p - (state.p + options.latency * state.v)).norm(), 1e-3);
+  // Tilted against the velocity at atan(a / g), at the thrust that decelerates; level at rest.
+  const Vector3 z_braking = plan.knots[1].R.col(2);
+  EXPECT_NEAR(std::acos(z_braking.z()), std::atan(a / P.vehicle.g), 1e-9);
+  EXPECT_NEAR(z_braking.head<2>().normalized().dot(-d.head<2>()), 1.0, 1e-9);
+  EXPECT_NEAR(plan.knots[1].u[0], P.vehicle.m * std::hypot(P.vehicle.g, a), 1e-9);
+  EXPECT_NEAR(plan.knots[plan.N].R(2, 2), 1.0, 1e-12);
+  EXPECT_NEAR(plan.knots[plan.N].u[0], P.vehicle.m * P.vehicle.g, 1e-12);
+  // Its velocity falls at a along d (the discrete velocities of (15)-(17), to O(h)).
+  double last_speed = 1e9;
+  for (double t = 0.0; t < speed / a - 0.2; t += 0.1) {
+    const ContinuousState at = state_at(P.vehicle, plan, t);
+    EXPECT_NEAR(at.v.dot(d), speed - a * (t + options.latency), 0.05 * speed) << t;
+    EXPECT_LT(at.v.norm(), last_speed);
+    last_speed = at.v.norm();
+  }
+  // At rest near that point later: the same point, level, at hover thrust.
+  ContinuousState rest;
+  rest.p = plan.knots[plan.N].p + Vector3(0.3, 0.0, -0.2);
+  const Vector3 kept = plan.knots[plan.N].p;
+  planner.stop(rest, 5.0, "test");
+  for (int k = 0; k <= planner.plan().N; ++k)
+    ASSERT_EQ(planner.plan().knots[k].p, kept) << k;
+}
+
 // Scenario A's planner made small (full N 32, windows of 24 knots over 2 s, converged).
 RecedingHorizonOptions small_converged_options() {
   RecedingHorizonOptions options;

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "dmoc/messages/messages.hpp"
+#include "dmoc/planner/horizon/receding_horizon.hpp"
 #include "dmoc/planner/solver/solver.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "dmoc/sim/tracking_controller.hpp"
@@ -314,6 +315,27 @@ TEST(TrackingController, APlanThatStartsLaterWaitsForItsStart) {
 }
 
 }  // namespace
+
+// The planner's stop from 8 m/s, flown by the tracking controller from that state: the
+// vehicle follows the braking and comes to rest where the plan does, within 0.1 m (a level
+// hover at the point where the stop began was overshot by 6.8 m).
+TEST(TrackingController, AStopFromSpeedIsFlownAlongItsBrakingToItsPoint) {
+  const planner::ProblemDefinition P = dmoc::testing::scenario_a(16);
+  const planner::RecedingHorizonOptions options;
+  planner::RecedingHorizonPlanner planner(P, options);
+  ContinuousState moving;
+  moving.p = Vector3(0.0, 0.0, 5.0);
+  moving.v = Vector3(8.0, 0.0, 0.0);
+  ASSERT_EQ(planner.stop(moving, -options.latency, "test").source, planner::PlanSource::hover);
+  plan_t plan;
+  ASSERT_TRUE(messages::to_plan(planner.plan(), kStart, 1, kStart, plan_t::STATUS_HOVER, plan));
+  const Flown flown =
+      fly(plan, P.vehicle, sim::default_weather(), sim::VehicleControl::tracking, moving);
+  RecordProperty("stop_max_error_m", std::to_string(flown.max_error));
+  RecordProperty("stop_end_error_m", std::to_string(flown.end_error));
+  EXPECT_LT(flown.max_error, 0.25);
+  EXPECT_LT(flown.end_error, 0.2);
+}
 
 // Upset recovery: a vehicle pitched far from what it is asked to do must keep thrust, as
 // this model's roll and pitch torques come only from the main rotor's (F_Omega): cutting

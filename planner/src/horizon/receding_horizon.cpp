@@ -452,29 +452,79 @@ ReplanResult RecedingHorizonPlanner::stop(const ContinuousState& state, double t
   return result;
 }
 
+namespace {
+
+// The deceleration of a stop: stop_deceleration, kept to the tighter tilt bound (at 80 %
+// of it, room for the tracking controller).
+double braking_deceleration(const ProblemDefinition& problem, double wanted) {
+  double tilt = 0.0;
+  for (const double bound : {problem.tilt_max, problem.envelope.tilt_max})
+    if (bound > 0.0) tilt = tilt > 0.0 ? std::min(tilt, bound) : bound;
+  return tilt > 0.0 ? std::min(wanted, problem.vehicle.g * std::tan(0.8 * std::min(tilt, 1.5)))
+                    : wanted;
+}
+
+}  // namespace
+
 void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
                                         ReplanResult& result) {
-  // Hold the current position and heading, level, at hover thrust (the state's own tilt,
-  // held, would accelerate the vehicle sideways: a vehicle braking hard, tracking this,
-  // was flown into the ground); after a hover, within 1 m of it, that hover's point (a
-  // run of fallbacks must not ratchet the vehicle away).
-  const bool keep =
-      origin_ == PlanOrigin::hover && has_plan_ && (state.p - plan_.knots[0].p).norm() < 1.0;
-  const Vector3 p = keep ? plan_.knots[0].p : state.p;
-  const Matrix3 R =
-      keep ? plan_.knots[0].R : Matrix3(Eigen::AngleAxisd(so3::heading(state.R), Vector3::UnitZ()));
+  // A stop: braking along the velocity, body z tilted against it at the thrust that
+  // decelerates, then hovering level at the heading where the vehicle comes to rest (a
+  // level hover at the current point, flown from speed, was overshot by metres into what
+  // the stop was for; the state's own tilt, held, was flown into the ground). At rest,
+  // within 1 m of a previous hover's point, that point (a run of fallbacks must not
+  // ratchet the vehicle away); a stop still braking as planned goes on as it is.
+  const double start = t + options_.latency;
+  const Vector3 v = state.v.allFinite() ? state.v : Vector3::Zero();
+  const double speed = v.norm();
+  if (origin_ == PlanOrigin::hover && has_plan_ && start - plan_start_ < plan_.duration() &&
+      (state.p - sample(plan_, start - plan_start_).p).norm() < 1.0 &&
+      (plan_.knots[0].p - plan_.knots[plan_.N].p).norm() > 0.0) {
+    result.source = PlanSource::hover;
+    result.start_time = plan_start_;
+    prepared_ = false;
+    has_iterate_ = false;
+    return;
+  }
+  const bool keep = origin_ == PlanOrigin::hover && has_plan_ && speed < 1.0 &&
+                    (state.p - plan_.knots[plan_.N].p).norm() < 1.0;
+  const Matrix3 level = keep ? plan_.knots[plan_.N].R
+                             : Matrix3(Eigen::AngleAxisd(so3::heading(state.R), Vector3::UnitZ()));
+  const double a = braking_deceleration(base_, options_.stop_deceleration);
+  const Vector3 d = keep || !(speed > 1e-3) ? Vector3::Zero() : Vector3(v / speed);
+  const double t_rest = d.isZero() ? 0.0 : speed / a;
+  const Vector3 p_rest =
+      keep ? plan_.knots[plan_.N].p : Vector3(state.p + 0.5 * speed * t_rest * d);
+  const double m = base_.vehicle.m, g = base_.vehicle.g;
+  const Vector3 thrust = g * Vector3::UnitZ() - a * d;  // per unit mass, while braking
+  const Matrix3 braking =
+      Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), thrust).toRotationMatrix() * level;
   const int N = options_.horizon_N;
   plan_.N = N;
   plan_.h = options_.window / N;
   for (int k = 0; k <= N; ++k) {
+    const double e = (start - t) + k * plan_.h;  // since the state's time
+    const bool slowing = e < t_rest;
     Knot& knot = plan_.knots[k];
-    knot.R = R;
-    knot.p = p;
-    knot.u = Vector2(base_.vehicle.m * base_.vehicle.g, 0.0);
+    knot.R = slowing ? braking : level;
+    knot.p = slowing ? Vector3(state.p + e * v - 0.5 * a * e * e * d) : p_rest;
+    knot.u = Vector2(m * (slowing ? thrust.norm() : g), 0.0);
     knot.alpha.setZero();
-    if (k < N) plan_.Omega[k].setZero();
+    if (plan_.knot_velocities()) plan_.v[k] = slowing ? Vector3(v - a * e * d) : Vector3::Zero();
   }
-  plan_start_ = t + options_.latency;
+  // The body rates: of each segment by (10), or at the knots (collocation: at rest in attitude
+  // but for the one step from braking to level).
+  for (int k = 0; k <= N; ++k) {
+    if (plan_.knot_velocities() || k == N) {
+      if (plan_.knot_velocities()) plan_.Omega[k].setZero();
+      continue;
+    }
+    const Matrix3 Q = plan_.knots[k].R.transpose() * plan_.knots[k + 1].R;
+    plan_.Omega[k] = plan_.transcription == Transcription::exponential_dmoc
+                         ? Vector3(so3::log(Q) / plan_.h)
+                         : Vector3(so3::cay_inverse(Q) / plan_.h);
+  }
+  plan_start_ = start;
   plan_force_ = model_force();
   has_plan_ = true;
   origin_ = PlanOrigin::hover;

@@ -147,6 +147,7 @@ std::string RecedingHorizonTuning::validate() const {
   constexpr double inf = OptionCheck::infinity;
   return OptionCheck("RecedingHorizonOptions")
       .range("latency", latency, 0.0, 10.0)
+      .above("stop_deceleration", stop_deceleration, 0.0, 100.0)
       .above("replan_deadline", replan_deadline, 0.0, inf)
       .above("first_window_deadline", first_window_deadline, 0.0, inf)
       .above("full_deadline", full_deadline, 0.0, inf)

@@ -29,7 +29,6 @@ std::string ServiceOptions::validate() const {
       .range("yield_interval", yield_interval, 0.0, 60.0)
       .range("rate", rate, 0.1, 1000.0)
       .above("far_from_plan", far_from_plan, 0.0, inf)
-      .above("hold_deceleration", hold_deceleration, 0.0)
       .range("check_substeps", check_substeps, 1, 100)
       .range("full_lead_factor", full_lead_factor, 0.0, 100.0)
       .range("full_lead_min", full_lead_min, 0.0, 60.0)
@@ -141,12 +140,15 @@ Vector3 PlannerService::clear_of_terrain(const Vector3& p) const {
 }
 
 Vector3 PlannerService::stopping_point(const Vector3& p, const Vector3& v) const {
-  // Over v^2 / 2a of path ahead, sliding along the terrain where it comes closer than the
-  // vehicle is (or than d_s and a reach, clear in any attitude): a canyon's bend is
-  // followed, not cut short, so that the stop needs no more than that deceleration.
+  // A hold begun in flight (e.g. a planner restarted while the vehicle moves) is where the
+  // vehicle stops braking at the stop's deceleration (a hold where the vehicle is would ask
+  // for a violent reversal): over v^2 / 2a of path ahead, sliding along the terrain where it
+  // comes closer than the vehicle is (or than d_s and a reach, clear in any attitude): a
+  // canyon's bend is followed, not cut short, so that the stop needs no more than that.
   const double speed = v.norm();
-  if (!(speed > 0.5) || !(options_.hold_deceleration > 0.0) || !p.allFinite()) return p;
-  const double distance = speed * speed / (2.0 * options_.hold_deceleration);
+  const double a = options_.horizon.stop_deceleration;
+  if (!(speed > 0.5) || !(a > 0.0) || !p.allFinite()) return p;
+  const double distance = speed * speed / (2.0 * a);
   const SignedDistanceField* field = scenario_.problem.terrain.field;
   if (!field) return p + (distance / speed) * v;
   const double reach = body_reach(scenario_.problem.vehicle.body);

@@ -37,12 +37,7 @@ struct ServiceOptions {
   double rate = 20.0;          ///< replans per second
   double far_from_plan = 2.0;  ///< m: a state this far from the plan replans from scratch
   bool hold = true;            ///< before the first goal, hold the first measured position
-  /// A hold begun in flight (e.g. a planner restarted while the vehicle moves) is at the
-  /// point where the vehicle stops braking at this rate (m/s^2) along its path, which
-  /// slides along the terrain where it comes close (a bend is followed, not cut short):
-  /// a hold where the vehicle is would ask for a violent reversal.
-  double hold_deceleration = 4.0;
-  int check_substeps = 2;  ///< exact-check samples per plan segment
+  int check_substeps = 2;      ///< exact-check samples per plan segment
   // Full plans above the continuous-time defect tolerance (horizon.defect) are refined at
   // 2 N when horizon.refine_full_plans (the default); one still above it is flown (the
   // windows, cut from it at their own finer h, are what the vehicle tracks) but its status
