@@ -337,6 +337,14 @@ TEST(RecedingHorizon, AStopFromSpeedBrakesAlongTheVelocityThenHoversWhereItComes
   planner.stop(rest, 5.0, "test");
   for (int k = 0; k <= planner.plan().N; ++k)
     ASSERT_EQ(planner.plan().knots[k].p, kept) << k;
+  // From 0.5 m/s the stop takes 1 s, at 0.5 m/s^2 and its small tilt (no pulse of 4 m/s^2).
+  RecedingHorizonPlanner slow(P, options);
+  ContinuousState drifting;
+  drifting.v = Vector3(0.0, 0.0, 0.5);
+  slow.stop(drifting, 0.0, "test");
+  EXPECT_NEAR(std::acos(slow.plan().knots[1].R(2, 2)), 0.0, 1e-12);  // vertical: no tilt
+  EXPECT_NEAR(slow.plan().knots[1].u[0], P.vehicle.m * (P.vehicle.g - 0.5), 1e-9);
+  EXPECT_LT((slow.plan().knots[slow.plan().N].p - Vector3(0.0, 0.0, 0.25)).norm(), 1e-12);
 }
 
 // Scenario A's planner made small (full N 32, windows of 24 knots over 2 s, converged).

@@ -454,9 +454,15 @@ ReplanResult RecedingHorizonPlanner::stop(const ContinuousState& state, double t
 
 namespace {
 
-// The deceleration of a stop: stop_deceleration, kept to the tighter tilt bound (at 80 %
-// of it, room for the tracking controller).
-double braking_deceleration(const ProblemDefinition& problem, double wanted) {
+// A stop takes at least this long (s): a slow vehicle brakes gently, at a small tilt, not
+// with a short pulse at the full deceleration's (which the attitude cannot follow: in a
+// real-time fleet such pulses kicked hovering vehicles off their plans).
+constexpr double kShortestStop = 1.0;
+
+// The deceleration of a stop from speed: stop_deceleration, kept to the tighter tilt bound
+// (at 80 % of it, room for the tracking controller), and to speed / kShortestStop.
+double braking_deceleration(const ProblemDefinition& problem, double wanted, double speed) {
+  wanted = std::min(wanted, speed / kShortestStop);
   double tilt = 0.0;
   for (const double bound : {problem.tilt_max, problem.envelope.tilt_max})
     if (bound > 0.0) tilt = tilt > 0.0 ? std::min(tilt, bound) : bound;
@@ -490,8 +496,9 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
                     (state.p - plan_.knots[plan_.N].p).norm() < 1.0;
   const Matrix3 level = keep ? plan_.knots[plan_.N].R
                              : Matrix3(Eigen::AngleAxisd(so3::heading(state.R), Vector3::UnitZ()));
-  const double a = braking_deceleration(base_, options_.stop_deceleration);
   const Vector3 d = keep || !(speed > 1e-3) ? Vector3::Zero() : Vector3(v / speed);
+  const double a =
+      d.isZero() ? 0.0 : braking_deceleration(base_, options_.stop_deceleration, speed);
   const double t_rest = d.isZero() ? 0.0 : speed / a;
   const Vector3 p_rest =
       keep ? plan_.knots[plan_.N].p : Vector3(state.p + 0.5 * speed * t_rest * d);

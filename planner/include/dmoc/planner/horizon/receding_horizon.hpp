@@ -48,8 +48,9 @@ struct RecedingHorizonStructure {
 struct RecedingHorizonTuning {
   double latency = 0.01;  ///< state-to-actuation delay compensated (s)
   /// A stop (and every hover fallback of a moving vehicle) brakes along the velocity at
-  /// this deceleration (m/s^2; held below the tilt bound), then hovers where it comes to
-  /// rest: the plan is where the vehicle will be, for the exact checks and the neighbours.
+  /// this deceleration (m/s^2; held below the tilt bound, and over at least 1 s: a slow
+  /// vehicle brakes gently), then hovers where it comes to rest: the plan is where the
+  /// vehicle will be, for the exact checks and the neighbours.
   /// A service's hold begun in flight is at that point too.
   double stop_deceleration = 4.0;
   double replan_deadline = 0.04;  ///< per window replan (s)
