@@ -181,6 +181,64 @@ TEST(Fleet, AVehicleStopsWhenEvenItsFallbackMeetsANeighbourSoon) {
   EXPECT_LT(end_speed[0], end_speed[1] - 0.5);  // braking, not flying on
 }
 
+// A full plan made ahead (0.6 s before its start) is checked again each cycle while it
+// waits: vehicle 9 heard holding at the circle's centre, on that plan's path, right after
+// it was made, has the plan dropped before its start (MADER's check-recheck): no cycle
+// after that publishes it as made ahead, and the vehicle keeps d_v from the holder. Without
+// the check again it was published as made ahead until its start, 0.6 s later, and flown.
+TEST(Fleet, APlanMadeAheadIsDroppedWhenANeighbourStopsOnItsPathBeforeItStarts) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  const double bound = run.centre_bound();
+  fleet::LockstepFleetOptions options;
+  options.service.full_lead_min = options.service.full_lead_max = 0.6;
+  // Statuses of the plan made before the holder was heard, once it has been heard (until a
+  // new full plan, made around the holder, which may wait for its start in turn).
+  int pending = 0, pending_after = 0, dropped = 0;
+  bool heard = false, replanned = false;
+  const fleet::LockstepFleet* clock = nullptr;
+  options.status = [&](int, const planner_status_t& status) {
+    if (heard && status.kind == planner_status_t::KIND_FULL) replanned = true;
+    if (status.kind != planner_status_t::KIND_PENDING) return;
+    ++pending;
+    if (heard && !replanned) ++pending_after;
+  };
+  options.log = [&](int, int, const char* text) {
+    if (std::string(text).find("plan made ahead now comes within") != std::string::npos) ++dropped;
+  };
+  fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+  clock = &lockstep;
+  lockstep.add(run.fleet.vehicles[0]);
+  ASSERT_TRUE(lockstep.fly(1.1));  // the goal at 1 s: its plan made, waiting for its start
+  ASSERT_GE(pending, 1);
+  const Vector3 centre(0.0, 0.0, 5.0);
+  planner::Trajectory hover(2);
+  hover.N = 2;
+  hover.h = 1.5;
+  for (auto& knot : hover.knots) {
+    knot.p = centre;
+    knot.u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
+  }
+  traffic_t holding;
+  messages::reserve(holding);
+  std::int64_t sequence = 0;
+  double closest = 1e9;
+  while (lockstep.time() < 20.0 && !(lockstep.all_arrived() && lockstep.time() > 12.0)) {
+    const auto utime = static_cast<std::int64_t>(std::llround((1.0 + clock->time()) * 1e6));
+    ASSERT_TRUE(messages::to_traffic(run.vehicle, hover, 9, 1, ++sequence, utime, utime,
+                                     traffic_t::STATE_HOLDING, holding));
+    lockstep.deliver(0, messages::encode(holding));
+    ASSERT_TRUE(lockstep.fly(0.05));
+    heard = true;  // from the cycle after the first delivery on
+    const Vector3 d = lockstep.state(0).p - centre;
+    closest = std::min(closest, Vector3(d.x(), d.y(), 0.5 * d.z()).norm());
+  }
+  EXPECT_EQ(dropped, 1);
+  EXPECT_EQ(pending_after, 0);
+  EXPECT_GE(closest, bound);
+  EXPECT_GE(lockstep.record(0).arrived_time, 0.0);
+  std::printf("dropped %d, closest to the holder %.2f m (bound %.2f)\n", dropped, closest, bound);
+}
+
 // Vehicle 2's goal is where vehicle 1 (faked) stays: refused, vehicle 2 holds and tries
 // again every goal_retry_interval (5 s here). Half a second after a refusal vehicle 1's
 // plan goes elsewhere: with goal_retry_soonest, vehicle 2 tries at once (that long after

@@ -204,7 +204,7 @@ void PlannerService::cycle(std::int64_t t_us) {
   const bool far =
       mode_ == ServiceMode::flying && has_plan_ &&
       (state_.p - sample(planner_->plan(), t - plan_start_).p).norm() > options_.far_from_plan;
-  if (!decide(t_us, t)) {
+  if (!decide(t_us, t) && pending_plan_clear(t)) {
     publish_pending(status, t_us, t);
     return;
   }
@@ -426,6 +426,27 @@ bool PlannerService::full_plan_yields(double t) {
       "%lld again around it",
       result.closest_vehicle, result.first_violation_time, static_cast<long long>(goal_id_));
   return true;
+}
+
+bool PlannerService::pending_plan_clear(double t) {
+  // The plan was checked against the traffic heard when it was made; a neighbour may have
+  // changed its plan since (stopped across this one's path, say) while this one waits for
+  // its start. Checked again as a new full plan is (the priority rule), every cycle.
+  const planner::Neighbours& neighbours = planner_->neighbours();
+  if (options_.horizon.max_neighbours == 0 || neighbours.size() == 0) return true;
+  Separation separation = planner_->full_plan_separation();
+  separation.start_time = plan_start_;
+  separation.now = t;
+  const double d_v = options_.horizon.separation_distance;
+  const SeparationCheckResult check = check_separation(
+      planner_->plan(), scenario_.problem.vehicle.body, neighbours, separation, d_v);
+  if (check.ok) return true;
+  log(1,
+      "the plan made ahead now comes within %.2f m of vehicle %d at %.2f s (d_v %.2f m): "
+      "dropping it before its start",
+      check.min_separation, check.closest_vehicle, check.min_separation_time, d_v);
+  planner_->reject_new_plan(state_, t, "the plan made ahead failed the separation check again");
+  return false;
 }
 
 void PlannerService::separation_gate(double t, bool full, ReplanResult& result) {

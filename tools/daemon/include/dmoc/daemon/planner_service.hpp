@@ -178,6 +178,9 @@ class PlannerService {
   bool soon_below_d_v(double t, const planner::SeparationCheckResult& check,
                       const planner::ReplanResult& result) const;
   bool full_plan_yields(double t);
+  /// Check-recheck of a plan made ahead: still clear of the neighbours heard since it was
+  /// made, or dropped (the plan before it goes on) and false.
+  bool pending_plan_clear(double t);
   /// No goal: the target is a hold at p (goal id 0, no arrival time).
   void set_hold_target(const Vector3& p, double yaw);
   void begin_hold(const Vector3& p, double yaw);
