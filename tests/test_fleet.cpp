@@ -33,6 +33,18 @@ struct FleetRun : fleet::FleetSetup {
 // canyon 14 m wide. Each plans around the other's traffic: both arrive, and at every 1 ms
 // step their centres are far enough apart that the hulls keep d_v. Without the rows
 // (max_neighbours 0) they pass closer than that.
+// A neighbour's plan of hovering at p for 3 s (what a holder broadcasts).
+planner::Trajectory hovering_at(const Vector3& p, const HelicopterParameters& vehicle) {
+  planner::Trajectory hover(2);
+  hover.N = 2;
+  hover.h = 1.5;
+  for (auto& knot : hover.knots) {
+    knot.p = p;
+    knot.u = Vector2(vehicle.m * vehicle.g, 0.0);
+  }
+  return hover;
+}
+
 TEST(Fleet, TwoVehiclesSwapEndsOfTheCanyonKeepingTheirDistance) {
   FleetRun run("config/fleets/canyon.yaml", 2);
   const double bound = run.centre_bound();
@@ -106,13 +118,7 @@ TEST(Fleet, AVehicleThatHoldsIsPlannedAroundByEveryone) {
   fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, {});
   lockstep.add(run.fleet.vehicles[0]);
   const Vector3 centre(0.0, 0.0, 5.0);
-  planner::Trajectory hover(2);
-  hover.N = 2;
-  hover.h = 1.5;
-  for (auto& knot : hover.knots) {
-    knot.p = centre;
-    knot.u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
-  }
+  const planner::Trajectory hover = hovering_at(centre, run.vehicle);
   traffic_t holding;
   messages::reserve(holding);
   std::int64_t sequence = 0;
@@ -211,13 +217,7 @@ TEST(Fleet, APlanMadeAheadIsDroppedWhenANeighbourStopsOnItsPathBeforeItStarts) {
   ASSERT_TRUE(lockstep.fly(1.1));  // the goal at 1 s: its plan made, waiting for its start
   ASSERT_GE(pending, 1);
   const Vector3 centre(0.0, 0.0, 5.0);
-  planner::Trajectory hover(2);
-  hover.N = 2;
-  hover.h = 1.5;
-  for (auto& knot : hover.knots) {
-    knot.p = centre;
-    knot.u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
-  }
+  const planner::Trajectory hover = hovering_at(centre, run.vehicle);
   traffic_t holding;
   messages::reserve(holding);
   std::int64_t sequence = 0;

@@ -519,13 +519,11 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
     knot.alpha.setZero();
     if (plan_.knot_velocities()) plan_.v[k] = slowing ? Vector3(v - a * e * d) : Vector3::Zero();
   }
-  // The body rates: of each segment by (10), or at the knots (collocation: at rest in attitude
-  // but for the one step from braking to level).
-  for (int k = 0; k <= N; ++k) {
-    if (plan_.knot_velocities() || k == N) {
-      if (plan_.knot_velocities()) plan_.Omega[k].setZero();
-      continue;
-    }
+  // The body rates: at the knots (collocation: at rest in attitude but for the one step from
+  // braking to level), or of each segment by (10).
+  for (int k = 0; k <= N && plan_.knot_velocities(); ++k)
+    plan_.Omega[k].setZero();
+  for (int k = 0; k < N && !plan_.knot_velocities(); ++k) {
     const Matrix3 Q = plan_.knots[k].R.transpose() * plan_.knots[k + 1].R;
     plan_.Omega[k] = plan_.transcription == Transcription::exponential_dmoc
                          ? Vector3(so3::log(Q) / plan_.h)
