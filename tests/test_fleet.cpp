@@ -12,6 +12,7 @@
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/fleet/lockstep_fleet.hpp"
 #include "dmoc/messages/messages.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 
 namespace {
 
@@ -251,6 +252,7 @@ TEST(Fleet, AHeldGoalIsTriedAgainWhenTheNeighbourOnItMovesOn) {
     fleet::LockstepFleetOptions options;
     options.service.goal_retry_interval = 5.0;
     options.service.goal_retry_soonest = soonest;
+    options.service.horizon.stage_taken_goals = false;  // refused, not waited for short of it
     double refused = -1.0, planned = -1.0, moved_at = -1.0;
     const fleet::LockstepFleet* clock = nullptr;
     options.status = [&](int, const planner_status_t& status) {
@@ -291,6 +293,59 @@ TEST(Fleet, AHeldGoalIsTriedAgainWhenTheNeighbourOnItMovesOn) {
       EXPECT_LT(planned, moved_at + 0.25);  // the first cycle after its traffic
     } else {
       EXPECT_TRUE(planned < 0.0 || planned > moved_at + 2.0);
+    }
+  }
+}
+
+// A goal where a neighbour with the right of way holds (a swap's: each at the other's
+// goal) is flown to short of it: vehicle 2 crosses the circle while vehicle 1 holds on its
+// goal, waits outside its reach (d_v kept at every state), and arrives once vehicle 1 has
+// gone. Refused instead (stage_taken_goals false), it stays where it started.
+TEST(Fleet, AVehicleWaitsShortOfAGoalANeighbourHoldsOnAndArrivesWhenItGoes) {
+  FleetRun run("config/fleets/circle.yaml", 2, 0);
+  const Vector3 start = run.fleet.vehicles[1].start;
+  const Vector3 goal = run.fleet.vehicles[1].goals.back().p;  // vehicle 1's start
+  for (const bool stage : {true, false}) {
+    SCOPED_TRACE(stage);
+    fleet::LockstepFleetOptions options;
+    options.service.horizon.stage_taken_goals = stage;
+    fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+    lockstep.add(run.fleet.vehicles[1]);
+    const double d_v = options.service.horizon.separation_distance;
+    const BodyGeometry& body = run.vehicle.body;
+    traffic_t message;
+    messages::reserve(message);
+    std::int64_t sequence = 0;
+    const double leaves = 12.0;  // vehicle 1 holds on the goal until then, then 8 m aside
+    double closest = 1e9, at_leave = -1.0;
+    while (lockstep.time() < 25.0 && lockstep.record(0).arrived_time < 0.0) {
+      const bool gone = lockstep.time() >= leaves;
+      const planner::Trajectory neighbour =
+          hovering_at(gone ? Vector3(goal + Vector3(0.0, 8.0, 0.0)) : goal, run.vehicle);
+      const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
+      ASSERT_TRUE(
+          messages::to_traffic(run.vehicle, neighbour, 1, gone ? 2 : 1, ++sequence, utime, utime,
+                               gone ? traffic_t::STATE_FLYING : traffic_t::STATE_HOLDING, message));
+      lockstep.deliver(0, messages::encode(message));
+      ASSERT_TRUE(lockstep.fly(0.05));
+      const ContinuousState& state = lockstep.state(0);
+      if (!gone) {
+        closest = std::min(closest, planner::hull_separation(body, state.R, state.p, body,
+                                                             Matrix3::Identity(), goal, 2.0));
+        at_leave = (state.p - goal).norm();
+      }
+    }
+    const double crossed = (start - goal).norm();
+    std::printf(
+        "staged %d: %.1f m from the goal when vehicle 1 left (start %.1f m), closest "
+        "%.2f m, arrived %.2f s\n",
+        stage, at_leave, crossed, closest, lockstep.record(0).arrived_time);
+    if (stage) {
+      EXPECT_LT(at_leave, 6.0);  // waited just outside the holder's reach
+      EXPECT_GE(closest, d_v);
+      EXPECT_GT(lockstep.record(0).arrived_time, leaves);
+    } else {
+      EXPECT_GT(at_leave, crossed - 2.0);  // stayed near its start
     }
   }
 }

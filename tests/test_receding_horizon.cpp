@@ -12,6 +12,7 @@
 #include "dmoc/config/scenario_config.hpp"
 #include "dmoc/planner/horizon/receding_horizon.hpp"
 #include "dmoc/planner/verify/exact_check.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 #include "dmoc/sim/simulator.hpp"
 #include "planner_scenarios.hpp"
 
@@ -345,6 +346,21 @@ TEST(RecedingHorizon, AStopFromSpeedBrakesAlongTheVelocityThenHoversWhereItComes
   EXPECT_NEAR(std::acos(slow.plan().knots[1].R(2, 2)), 0.0, 1e-12);  // vertical: no tilt
   EXPECT_NEAR(slow.plan().knots[1].u[0], P.vehicle.m * (P.vehicle.g - 0.5), 1e-9);
   EXPECT_LT((slow.plan().knots[slow.plan().N].p - Vector3(0.0, 0.0, 0.25)).norm(), 1e-12);
+  // A sink is stopped apart and sooner, at a: from 3 m/s across and 2 m/s down, 1.5 m on
+  // and 0.5 m down (braked along the velocity over 1 s it sank 1 m), never lower on the way.
+  RecedingHorizonPlanner sinking(P, options);
+  ContinuousState falling;
+  falling.p = Vector3(0, 0, 5);
+  falling.v = Vector3(3.0, 0.0, -2.0);
+  sinking.stop(falling, 0.0, "test");
+  const Trajectory& braking = sinking.plan();
+  EXPECT_LT((braking.knots[braking.N].p - Vector3(1.5, 0.0, 4.5)).norm(), 1e-12);
+  for (int k = 0; k <= braking.N; ++k)
+    EXPECT_GE(braking.knots[k].p.z(), 4.5 - 1e-12) << k;
+  const Vector3 thrust(-3.0, 0.0, P.vehicle.g + a);  // per unit mass, both parts braking
+  ASSERT_LT(options.latency + braking.h, 0.5);
+  EXPECT_NEAR(braking.knots[1].u[0], P.vehicle.m * thrust.norm(), 1e-9);
+  EXPECT_NEAR(braking.knots[1].R.col(2).dot(thrust.normalized()), 1.0, 1e-12);
 }
 
 // Scenario A's planner made small (full N 32, windows of 24 knots over 2 s, converged).
@@ -604,6 +620,7 @@ TEST(RecedingHorizon, AVehicleThatDriftedAboveTheCeilingStillGetsPlans) {
 // may reach by then).
 TEST(RecedingHorizon, AGoalWhereANeighbourWithTheRightOfWayStaysIsRefusedAtOnce) {
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  options.stage_taken_goals = false;
   options.vehicle_id = 2;
   options.max_neighbours = 3;
   options.full_deadline_with_neighbours = std::numeric_limits<double>::infinity();  // no clock
@@ -645,4 +662,47 @@ TEST(RecedingHorizon, AGoalWhereANeighbourWithTheRightOfWayStaysIsRefusedAtOnce)
       EXPECT_EQ(result.source, PlanSource::new_plan) << result.reason;
     }
   }
+}
+
+// Staged (the default): the same goal where vehicle 1 stays is flown to short of it, on
+// the way in from the start, just outside what vehicle 1 may reach; the plan is checked
+// clear of it, and goal() is the waiting point.
+TEST(RecedingHorizon, AGoalWhereANeighbourStaysIsFlownToShortOfIt) {
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  options.vehicle_id = 2;
+  options.max_neighbours = 3;
+  options.full_deadline_with_neighbours = std::numeric_limits<double>::infinity();
+  const Vector3 goal(10, 5, 2);
+  NeighbourPlan holder;
+  holder.vehicle_id = 1;
+  holder.state = NeighbourState::holding;
+  holder.n = 2;
+  holder.dt = 1.0;
+  holder.p = {goal, goal};
+  holder.v = {Vector3::Zero(), Vector3::Zero()};
+  holder.R = {Matrix3::Identity(), Matrix3::Identity()};
+  holder.hull = {Vector3(0.3, 0.3, 0.1), Vector3(-0.3, -0.3, -0.1)};
+  holder.hull_count = 2;
+  RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), options);
+  ASSERT_TRUE(planner.update_neighbour(holder));
+  const ReplanResult result = planner.set_goal(goal, 0.0, ContinuousState{}, 0.0);
+  ASSERT_EQ(result.source, PlanSource::new_plan) << result.reason;
+  EXPECT_TRUE(planner.staged());
+  const Vector3 stage = planner.goal();
+  const Trajectory& plan = planner.full_plan();
+  EXPECT_LT((plan.knots[plan.N].p - stage).norm(), 1e-3);
+  // Outside the holder's reach (hulls, d_v, the full plans' margin), by at most 4 m more.
+  const Separation& rows = planner.full_plan_separation();
+  EXPECT_FALSE(planner.goal_taken(stage, rows));
+  const double apart = (stage - goal).head<2>().norm();
+  EXPECT_GT(apart, rows.required(0, rows.start_time));
+  EXPECT_LT(apart, rows.required(0, rows.start_time) + 4.5);
+  EXPECT_NEAR(stage.z(), goal.z(), 1e-12);
+  // On the way in: towards the start, from the goal.
+  EXPECT_GT((stage - goal).head<2>().normalized().dot(-goal.head<2>().normalized()), 0.9);
+  Separation later = rows;
+  later.now = 0.0;
+  EXPECT_TRUE(check_separation(plan, dmoc::testing::scenario_a(16).vehicle.body,
+                               planner.neighbours(), later, options.separation_distance)
+                  .ok);
 }

@@ -106,6 +106,7 @@ ReplanResult& RecedingHorizonPlanner::refuse_goal(const ContinuousState& state, 
                                                   const char* reason, ReplanResult& result) {
   result.reason = reason;
   has_goal_ = false;
+  staged_ = false;
   fall_back(state, t, result);
   return result;
 }
@@ -210,7 +211,12 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   const double duration = arrival > 0.0 ? arrival - (start - t - options_.latency) : 0.0;
   problem.duration = duration;
   const char* refusal = nullptr;
-  if (goal_taken(problem.boundary.p_final, problem.separation)) {  // at once, not by a solve
+  Vector3 stage;
+  const bool taken = goal_taken(problem.boundary.p_final, problem.separation);
+  const bool staged = taken && options_.stage_taken_goals &&
+                      stage_point(p, problem.boundary.p_initial, problem.separation, stage);
+  if (staged) problem.boundary.p_final = stage;
+  if (taken && !staged) {  // at once, not by a solve
     refusal = "the goal is where a neighbour with the right of way stays";
   } else if (arrival > 0.0 && !(duration / options_.full_N >= base_.h_min &&
                                 duration / options_.full_N <= base_.h_max)) {
@@ -222,8 +228,9 @@ ReplanResult RecedingHorizonPlanner::set_goal(const Vector3& p, double yaw,
   }
   if (refusal) return refuse_goal(state, t, refusal, result);
   has_goal_ = true;
+  staged_ = staged;
   full_separation_ = problem.separation;
-  goal_ = p;
+  goal_ = problem.boundary.p_final;
   goal_yaw_ = yaw;
   estimator_.reset_goal_correction();
   prepared_ = false;
@@ -470,16 +477,33 @@ double braking_deceleration(const ProblemDefinition& problem, double wanted, dou
                     : wanted;
 }
 
+// The deceleration that stops a vertical speed v_z: a climb as braking_deceleration's (over
+// at least kShortestStop), a sink within kShortestSink (what a slow stop sinks is what
+// meets the terrain below), both kept to what the collective allows.
+constexpr double kShortestSink = 0.25;
+
+double sink_deceleration(const ProblemDefinition& problem, double wanted, double v_z) {
+  if (!(std::abs(v_z) > 1e-3)) return 0.0;
+  const HelicopterParameters& vehicle = problem.vehicle;
+  const double m = vehicle.m, g = vehicle.g;
+  if (v_z > 0.0)
+    return std::min({wanted, v_z / kShortestStop, std::max(g - vehicle.bounds.u_c_min / m, 0.1)});
+  return std::min(
+      {wanted, -v_z / kShortestSink, std::max(0.8 * (vehicle.bounds.u_c_max / m - g), 0.1)});
+}
+
 }  // namespace
 
 void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
                                         ReplanResult& result) {
-  // A stop: braking along the velocity, body z tilted against it at the thrust that
-  // decelerates, then hovering level at the heading where the vehicle comes to rest (a
-  // level hover at the current point, flown from speed, was overshot by metres into what
-  // the stop was for; the state's own tilt, held, was flown into the ground). At rest,
-  // within 1 m of a previous hover's point, that point (a run of fallbacks must not
-  // ratchet the vehicle away); a stop still braking as planned goes on as it is.
+  // A stop: braking the horizontal velocity along itself and the vertical one apart, body z
+  // tilted against the deceleration at the thrust that gives it, then hovering level at
+  // the heading where the vehicle comes to rest (a level hover at the current point, flown
+  // from speed, was overshot by metres into what the stop was for; the state's own tilt,
+  // held, was flown into the ground). A sink is stopped sooner than the rest: braked
+  // along the velocity over a second, a stop sank a vehicle into the ridge below it. At rest,
+  // within 1 m of a previous hover's point, that point (a run of fallbacks must not ratchet the
+  // vehicle away); a stop still braking goes on as it is.
   const double start = t + options_.latency;
   const Vector3 v = state.v.allFinite() ? state.v : Vector3::Zero();
   const double speed = v.norm();
@@ -496,28 +520,41 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
                     (state.p - plan_.knots[plan_.N].p).norm() < 1.0;
   const Matrix3 level = keep ? plan_.knots[plan_.N].R
                              : Matrix3(Eigen::AngleAxisd(so3::heading(state.R), Vector3::UnitZ()));
-  const Vector3 d = keep || !(speed > 1e-3) ? Vector3::Zero() : Vector3(v / speed);
-  const double a =
-      d.isZero() ? 0.0 : braking_deceleration(base_, options_.stop_deceleration, speed);
-  const double t_rest = d.isZero() ? 0.0 : speed / a;
-  const Vector3 p_rest =
-      keep ? plan_.knots[plan_.N].p : Vector3(state.p + 0.5 * speed * t_rest * d);
+  const Vector3 v_h(v.x(), v.y(), 0.0);
+  const double speed_h = keep ? 0.0 : v_h.norm(), v_z = keep ? 0.0 : v.z();
+  const Vector3 d = speed_h > 1e-3 ? Vector3(v_h / speed_h) : Vector3::Zero();
   const double m = base_.vehicle.m, g = base_.vehicle.g;
-  const Vector3 thrust = g * Vector3::UnitZ() - a * d;  // per unit mass, while braking
-  const Matrix3 braking =
-      Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), thrust).toRotationMatrix() * level;
+  const double a_h =
+      d.isZero() ? 0.0 : braking_deceleration(base_, options_.stop_deceleration, speed_h);
+  const double a_z = sink_deceleration(base_, options_.stop_deceleration, v_z);
+  const double t_h = a_h > 0.0 ? speed_h / a_h : 0.0, t_z = a_z > 0.0 ? std::abs(v_z) / a_z : 0.0;
+  const double sign_z = v_z > 0.0 ? 1.0 : -1.0;
+  const Vector3 p_rest = keep ? plan_.knots[plan_.N].p
+                              : Vector3(state.p + 0.5 * speed_h * t_h * d +
+                                        0.5 * std::abs(v_z) * t_z * sign_z * Vector3::UnitZ());
   const int N = options_.horizon_N;
   plan_.N = N;
   plan_.h = options_.window / N;
   for (int k = 0; k <= N; ++k) {
     const double e = (start - t) + k * plan_.h;  // since the state's time
-    const bool slowing = e < t_rest;
+    const double e_h = std::min(e, t_h), e_z = std::min(e, t_z);
+    // Per unit mass: the deceleration while each part brakes, and the thrust that gives it.
+    const Vector3 a = (e < t_h ? a_h : 0.0) * d + (e < t_z ? a_z * sign_z : 0.0) * Vector3::UnitZ();
+    const Vector3 thrust = g * Vector3::UnitZ() - a;
     Knot& knot = plan_.knots[k];
-    knot.R = slowing ? braking : level;
-    knot.p = slowing ? Vector3(state.p + e * v - 0.5 * a * e * e * d) : p_rest;
-    knot.u = Vector2(m * (slowing ? thrust.norm() : g), 0.0);
+    knot.R = a.isZero()
+                 ? level
+                 : Matrix3(Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), thrust) * level);
+    knot.p =
+        keep ? p_rest
+             : Vector3(state.p + (e_h * speed_h - 0.5 * a_h * e_h * e_h) * d +
+                       (e_z * std::abs(v_z) - 0.5 * a_z * e_z * e_z) * sign_z * Vector3::UnitZ());
+    knot.u = Vector2(m * thrust.norm(), 0.0);
     knot.alpha.setZero();
-    if (plan_.knot_velocities()) plan_.v[k] = slowing ? Vector3(v - a * e * d) : Vector3::Zero();
+    if (plan_.knot_velocities())
+      plan_.v[k] = keep ? Vector3::Zero()
+                        : Vector3((speed_h - a_h * e_h) * d +
+                                  (std::abs(v_z) - a_z * e_z) * sign_z * Vector3::UnitZ());
   }
   // The body rates: at the knots (collocation: at rest in attitude but for the one step from
   // braking to level), or of each segment by (10).

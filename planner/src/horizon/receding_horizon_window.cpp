@@ -97,14 +97,38 @@ Separation RecedingHorizonPlanner::separation_head(double start, double t, doubl
           options_.neighbour_allowance};
 }
 
-bool RecedingHorizonPlanner::goal_taken(const Vector3& goal, const Separation& separation) const {
+int RecedingHorizonPlanner::goal_taker(const Vector3& goal, const Separation& separation) const {
   // No plan can end where a neighbour planned around stays (it holds, or its plan ends at
   // rest there) until that neighbour moves.
   const int held = std::min(neighbours_.size(), separation.capacity);
   for (int j = 0; j < held; ++j) {
     const NeighbourPlan& q = neighbours_[j];
     if (separation.ignored[j] || q.n == 0 || !q.stays_at_end(separation.allowance)) continue;
-    if (separation.within_reach(j, goal, std::max(q.end(), separation.start_time))) return true;
+    if (separation.within_reach(j, goal, std::max(q.end(), separation.start_time))) return j;
+  }
+  return -1;
+}
+
+bool RecedingHorizonPlanner::goal_taken(const Vector3& goal, const Separation& separation) const {
+  return goal_taker(goal, separation) >= 0;
+}
+
+bool RecedingHorizonPlanner::stage_point(const Vector3& goal, const Vector3& from,
+                                         const Separation& separation, Vector3& stage) const {
+  const int j = goal_taker(goal, separation);
+  if (j < 0) return false;
+  const double t_end = std::max(neighbours_[j].end(), separation.start_time);
+  // Where the neighbour is planned around (its end, passing offset included), and the level
+  // way from it back towards the vehicle.
+  const Vector3 centre =
+      goal - separation.apart(j, goal, t_end).cwiseQuotient(separation.downwash());
+  Vector3 back = from - centre;
+  back.z() = 0.0;
+  back = back.norm() > 1e-6 ? Vector3(back.normalized()) : Vector3::UnitX();
+  for (double extra = 1.0; extra <= 4.0; extra += 1.0) {
+    stage =
+        Vector3(centre.x(), centre.y(), goal.z()) + (separation.required(j, t_end) + extra) * back;
+    if (!goal_taken(stage, separation)) return true;
   }
   return false;
 }

@@ -287,6 +287,9 @@ bool PlannerService::decide(std::int64_t t_us, double t) {
     mode_ = next_mode(mode_, ServiceEvent::windows_failing);
   } else if (mode_ == ServiceMode::flying && full_plan_yields(t)) {
     mode_ = next_mode(mode_, ServiceEvent::windows_failing);
+  } else if (mode_ == ServiceMode::flying && planner_->staged() && t >= restage_at_) {
+    // Waiting short of a goal a neighbour stays on: the goal again, every retry interval.
+    mode_ = next_mode(mode_, ServiceEvent::windows_failing);
   }
   if (mode_ == ServiceMode::planning && goal_arrival_ > 0.0 &&
       !(std::abs(1e-6 * static_cast<double>(t_us - goal_utime_)) <= options_.max_goal_offset)) {
@@ -325,6 +328,12 @@ ReplanResult PlannerService::solve_full(std::int64_t t_us, double t,
     mode_ = next_mode(mode_, ServiceEvent::plan_accepted);
     goal_attempts_ = 0;
     goal_first_failure_ = goal_retry_at_ = -1.0;
+    if (planner_->staged()) {
+      restage_at_ = t + options_.goal_retry_interval;
+      const Vector3& stage = planner_->goal();
+      log(2, "goal %lld: a neighbour with the right of way stays on it; waiting %.1f m short of it",
+          static_cast<long long>(goal_id_), (stage - goal_).norm());
+    }
   } else if (++goal_attempts_ < options_.goal_attempts) {
     mode_ = next_mode(mode_, ServiceEvent::plan_refused);  // e.g. cut by its deadline
     log(1, "goal %lld: %s; trying again", static_cast<long long>(goal_id_), result.reason);

@@ -47,10 +47,11 @@ struct RecedingHorizonStructure {
 /// How the planner solves, estimates and recovers: deadlines, margins, gains, barriers.
 struct RecedingHorizonTuning {
   double latency = 0.01;  ///< state-to-actuation delay compensated (s)
-  /// A stop (and every hover fallback of a moving vehicle) brakes along the velocity at
-  /// this deceleration (m/s^2; held below the tilt bound, and over at least 1 s: a slow
-  /// vehicle brakes gently), then hovers where it comes to rest: the plan is where the
-  /// vehicle will be, for the exact checks and the neighbours.
+  /// A stop (and every hover fallback of a moving vehicle) brakes its horizontal velocity
+  /// along itself at this deceleration (m/s^2; held below the tilt bound, and over at least
+  /// 1 s: a slow vehicle brakes gently) and its vertical one apart (a sink within 0.25 s),
+  /// then hovers where it comes to rest: the plan is where the vehicle will be, for the
+  /// exact checks and the neighbours.
   /// A service's hold begun in flight is at that point too.
   double stop_deceleration = 4.0;
   double replan_deadline = 0.04;  ///< per window replan (s)
@@ -175,6 +176,13 @@ struct RecedingHorizonTuning {
   int vehicle_id = 0;
   /// Added to d_v in full plans' rows (m): what windows may stray from their full plan.
   double full_separation_margin = 0.5;
+  /// A goal where a neighbour with the right of way stays (it holds there, or its plan
+  /// ends at rest there) is flown to short of it: to the point on the way in, outside what
+  /// that neighbour may reach, where the vehicle waits (staged()) until its service tries
+  /// the goal again. In a swap each vehicle's goal is where the other is: refused, both
+  /// waited, and the one that went first was turned back by the other's hold. false: such
+  /// a goal is refused at once.
+  bool stage_taken_goals = true;
   /// Exact-penalty (L1 + L2) terrain rows in window solves (SolverOptions::elastic_*): a
   /// window near the terrain is never infeasible; the exact check decides what is flown.
   double elastic_penalty = 1e3;
@@ -312,6 +320,9 @@ class RecedingHorizonPlanner {
   /// A goal within reach of a neighbour that `separation` keeps from (not ignored), where
   /// that neighbour stays (NeighbourPlan::stays_at_end): no plan can end there yet.
   bool goal_taken(const Vector3& goal, const Separation& separation) const;
+  /// The last accepted plan ends short of its goal, where a neighbour stays
+  /// (RecedingHorizonOptions::stage_taken_goals); goal() is where it waits.
+  bool staged() const { return staged_; }
   /// Whether this vehicle holds (its traffic says so) for the full plans solved next: set
   /// by its service before set_goal.
   void set_holding(bool holding) { holding_ = holding; }
@@ -347,6 +358,12 @@ class RecedingHorizonPlanner {
   Separation separation_head(double start, double t, double margin) const;
   void window_separation(double start, double t, ProblemDefinition& problem) const;
   void deconflict_reference(double start, ProblemDefinition& problem);
+  // The first neighbour that keeps `goal` taken (goal_taken), or -1.
+  int goal_taker(const Vector3& goal, const Separation& separation) const;
+  // Where to wait for neighbour j staying at `goal`: on the way in from `from`, just
+  // outside its reach and every other staying neighbour's; false when there is none.
+  bool stage_point(const Vector3& goal, const Vector3& from, const Separation& separation,
+                   Vector3& stage) const;
   void full_separation(double start, double t, ProblemDefinition& problem) const;
 
   void window_terminal(double start, ProblemDefinition& problem) const;
@@ -393,6 +410,7 @@ class RecedingHorizonPlanner {
   PlanOrigin origin_ = PlanOrigin::hover;
   double full_start_ = 0.0, plan_start_ = 0.0;
   bool has_goal_ = false, has_plan_ = false;
+  bool staged_ = false;
   bool holding_ = false;
   Vector3 goal_ = Vector3::Zero();
   double goal_yaw_ = 0.0;

@@ -243,6 +243,7 @@ class PlannerService {
   std::int64_t traffic_sequence_ = 0;
   bool right_of_way_heard_ = false;  // new traffic from a neighbour with the right of way
   bool neighbour_moved_on_ = false;  // a neighbour that stayed at its plan's end goes elsewhere
+  double restage_at_ = 0.0;          // when a goal waited short of is tried again
   double last_yield_ = -1e9;         // when the goal was last planned again around one
   int yields_ = 0;
   double min_separation_ = -1.0;  // of the plan published last, to any neighbour
