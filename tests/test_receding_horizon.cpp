@@ -664,10 +664,10 @@ TEST(RecedingHorizon, AGoalWhereANeighbourWithTheRightOfWayStaysIsRefusedAtOnce)
   }
 }
 
-// Staged (the default): the same goal where vehicle 1 stays is flown to short of it, on
-// the way in from the start, just outside what vehicle 1 may reach; the plan is checked
-// clear of it, and goal() is the waiting point.
-TEST(RecedingHorizon, AGoalWhereANeighbourStaysIsFlownToShortOfIt) {
+// Staged (the default): a goal where vehicle 1 holds is flown to short of it, on the way
+// in from the start, just outside what vehicle 1 may reach; the plan is checked clear of
+// it, and goal() is the waiting point. Where vehicle 1 is only at rest, it is refused.
+TEST(RecedingHorizon, AGoalWhereANeighbourHoldsIsFlownToShortOfIt) {
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
   options.vehicle_id = 2;
   options.max_neighbours = 3;
@@ -705,4 +705,12 @@ TEST(RecedingHorizon, AGoalWhereANeighbourStaysIsFlownToShortOfIt) {
   EXPECT_TRUE(check_separation(plan, dmoc::testing::scenario_a(16).vehicle.body,
                                planner.neighbours(), later, options.separation_distance)
                   .ok);
+  // Merely at rest there, at its plan's end (not holding): refused at once, as before.
+  holder.state = NeighbourState::flying;
+  RecedingHorizonPlanner at_rest(dmoc::testing::scenario_a(16), options);
+  ASSERT_TRUE(at_rest.update_neighbour(holder));
+  const ReplanResult refused = at_rest.set_goal(goal, 0.0, ContinuousState{}, 0.0);
+  EXPECT_NE(refused.source, PlanSource::new_plan);
+  EXPECT_FALSE(at_rest.staged());
+  EXPECT_EQ(refused.summary.iterations, 0);
 }

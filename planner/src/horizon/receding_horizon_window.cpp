@@ -115,8 +115,11 @@ bool RecedingHorizonPlanner::goal_taken(const Vector3& goal, const Separation& s
 
 bool RecedingHorizonPlanner::stage_point(const Vector3& goal, const Vector3& from,
                                          const Separation& separation, Vector3& stage) const {
+  // Only a holder is waited for: a vehicle at rest at its plan's end (about to leave, as
+  // at a circle swap's start) is tried again instead; waited for, all eight of a real-time
+  // circle flew for the far side at once, and one run came within 0.11 m.
   const int j = goal_taker(goal, separation);
-  if (j < 0) return false;
+  if (j < 0 || neighbours_[j].state != NeighbourState::holding) return false;
   const double t_end = std::max(neighbours_[j].end(), separation.start_time);
   // Where the neighbour is planned around (its end, passing offset included), and the level
   // way from it back towards the vehicle.

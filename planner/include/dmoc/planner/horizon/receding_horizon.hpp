@@ -176,12 +176,12 @@ struct RecedingHorizonTuning {
   int vehicle_id = 0;
   /// Added to d_v in full plans' rows (m): what windows may stray from their full plan.
   double full_separation_margin = 0.5;
-  /// A goal where a neighbour with the right of way stays (it holds there, or its plan
-  /// ends at rest there) is flown to short of it: to the point on the way in, outside what
-  /// that neighbour may reach, where the vehicle waits (staged()) until its service tries
-  /// the goal again. In a swap each vehicle's goal is where the other is: refused, both
-  /// waited, and the one that went first was turned back by the other's hold. false: such
-  /// a goal is refused at once.
+  /// A goal where a neighbour with the right of way holds is flown to short of it: to the
+  /// point on the way in, outside what that neighbour may reach, where the vehicle waits
+  /// (staged()) until its service tries the goal again. In a swap each vehicle's goal is
+  /// where the other is: refused, both waited, and the one that went first was turned back
+  /// by the other's hold. false, or a neighbour merely at rest at its plan's end there
+  /// (about to leave, say): such a goal is refused at once.
   bool stage_taken_goals = true;
   /// Exact-penalty (L1 + L2) terrain rows in window solves (SolverOptions::elastic_*): a
   /// window near the terrain is never infeasible; the exact check decides what is flown.
