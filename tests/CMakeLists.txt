@@ -39,6 +39,7 @@ dmoc_test(test_daemon SOURCES test_messages.cpp test_traffic.cpp test_fuzz.cpp
                       LIBRARIES dmoc_daemon dmoc_sim dmoc_process dmoc_fuzz dmoc_config yaml-cpp)
 # Receding-horizon flights and the joint reference of a fleet.
 dmoc_test(test_flights SOURCES test_receding_horizon.cpp test_fleet_reference.cpp
+                                test_impairment.cpp
                        LIBRARIES dmoc_sim dmoc_config dmoc_flight dmoc_fleet)
 # Lockstep flights of the daemon's core with the simulated vehicle, ~70 s simulated at 1 kHz
 # (Release only, as the soak: the sanitized build solves ~20x slower). The arrival flights:

@@ -349,3 +349,47 @@ TEST(Fleet, AVehicleWaitsShortOfAGoalANeighbourHoldsOnAndArrivesWhenItGoes) {
     }
   }
 }
+
+// Over an impaired network (fleet/impairment.hpp, in simulated time): two vehicles swap
+// across the circle with every datagram 300 ms late and 30 % lost in runs of 3, and again
+// with vehicle 2 cut off for a second mid-swap. Both arrive, and at every 1 ms step their
+// centres keep d_v plus both hulls. The network did what it was asked: the delay and the
+// loss are the measured ones.
+TEST(Fleet, TwoVehiclesSwapKeepingTheirDistanceOverADelayedLossyOrCutNetwork) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  const double bound = run.centre_bound();
+  for (const bool outage : {false, true}) {
+    SCOPED_TRACE(outage);
+    fleet::LockstepFleetOptions options;
+    if (outage) {
+      options.network.outages = {{2, options.settle_before + 3.0, options.settle_before + 4.0}};
+    } else {
+      options.network.delay = 0.3;
+      options.network.loss = 0.3;
+      options.network.burst = 3.0;
+    }
+    fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+    for (const auto& v : run.fleet.vehicles)
+      lockstep.add(v);
+    ASSERT_TRUE(lockstep.run(run.fleet));
+    const fleet::ImpairmentReport network = lockstep.network_report();
+    std::printf(
+        "%s: closest %.2f m (bound %.2f), arrived %.2f / %.2f s; %ld sent, %.1f %% lost, "
+        "delay p50 %.0f ms\n",
+        outage ? "cut 1 s" : "300 ms, 30 %", lockstep.closest_centres(), bound,
+        lockstep.record(0).arrived_time, lockstep.record(1).arrived_time, network.sent,
+        100.0 * network.lost_fraction(), 1e3 * network.delay_p50);
+    EXPECT_GE(lockstep.closest_centres(), bound);
+    for (int i = 0; i < lockstep.size(); ++i)
+      EXPECT_GE(lockstep.record(i).arrived_time, 0.0) << "vehicle " << lockstep.record(i).id;
+    ASSERT_GT(network.sent, 200);
+    if (outage) {
+      EXPECT_EQ(network.lost, 0);
+      EXPECT_NEAR(static_cast<double>(network.cut), 2 * 20, 4);  // 1 s both ways at 20 Hz
+    } else {
+      EXPECT_NEAR(network.lost_fraction(), 0.3, 0.1);
+      EXPECT_DOUBLE_EQ(network.delay_p50, 0.3);
+      EXPECT_GE(network.longest_burst, 3);
+    }
+  }
+}

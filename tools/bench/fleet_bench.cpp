@@ -5,7 +5,9 @@
 // travel time against each vehicle's solo flight, yields, holds, fallbacks, window replan
 // times; with --cost (K <= 4), the fleet's flown cost (18) against its joint reference
 // (one NLP, dmoc-solve --fleet), and each solo flight's against its own plan alone; the
-// traffic's bus load per simulated second and its largest message.
+// traffic's bus load per simulated second and its largest message. With --delay, --loss
+// and the rest, the traffic crosses a seeded impaired network (fleet/impairment.hpp), in
+// simulated time, and the delay and loss it had are reported.
 // Medians over the runs; the JSON has every run.
 #include <nlohmann/json.hpp>
 
@@ -36,6 +38,7 @@ struct Run {
   std::vector<double> cost;   ///< flown cost (18) from the last goal to arrival (-1: none)
   double traffic_rate = 0.0;  ///< bytes of traffic per simulated second, all planners
   int largest_traffic = 0;    ///< bytes
+  fleet::ImpairmentReport network;
 };
 
 // Every full plan's outcome, to stderr: when, which vehicle, its SQP iterations and time;
@@ -53,8 +56,9 @@ void trace_full_plans(fleet::LockstepFleetOptions& options, const fleet::Lockste
   };
 }
 
-Run fly(Setup& s, int only = -1, bool trace = false) {
+Run fly(Setup& s, const fleet::ImpairmentOptions& network, int only = -1, bool trace = false) {
   fleet::LockstepFleetOptions options;
+  options.network = network;
   // Rows for every other vehicle of the fleet (up to 15): the exact check covers them all,
   // and a plan blind to one it is checked against fails the check.
   const int others = static_cast<int>(s.fleet.vehicles.size()) - 1;
@@ -70,6 +74,7 @@ Run fly(Setup& s, int only = -1, bool trace = false) {
   run.closest = lockstep.closest_centres();
   run.traffic_rate = static_cast<double>(lockstep.traffic().bytes) / lockstep.time();
   run.largest_traffic = lockstep.traffic().largest;
+  run.network = lockstep.network_report();
   for (int i = 0; i < lockstep.size(); ++i) {
     const fleet::VehicleRecord& r = lockstep.record(i);
     run.arrived += r.arrived_time >= 0.0;
@@ -100,6 +105,7 @@ bool load(const std::string& path, int vehicles, int seed, Setup& s) {
 struct Cell {
   int violations = 0, arrived = 0, vehicles = 0, held = 0, fallbacks = 0, plans = 0, yields = 0;
   std::vector<double> ratios, closest, replan_ms, cost_ratios, solo_cost_ratios, traffic_rates;
+  std::vector<double> delay_p50, delay_p99, lost;  ///< per run: ms, ms, %
   int largest_traffic = 0;
 };
 
@@ -131,17 +137,18 @@ void compare_costs(const Setup& s, const Run& run, const std::vector<Run>& solo,
 }
 
 Cell measure(const std::string& path, int K, int first_seed, int seeds, bool trace, bool cost,
-             nlohmann::json& runs) {
+             fleet::ImpairmentOptions network, nlohmann::json& runs) {
   Cell cell;
   for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
     Setup s;
     if (!load(path, K, seed, s)) std::exit(1);
     const double bound = s.centre_bound();
-    const Run run = fly(s, -1, trace);
+    network.seed = static_cast<std::uint64_t>(seed);
+    const Run run = fly(s, network, -1, trace);
     std::vector<double> solo;
     std::vector<Run> solo_runs;
     for (int i = 0; i < K; ++i) {
-      solo_runs.push_back(fly(s, i));
+      solo_runs.push_back(fly(s, {}, i));
       solo.push_back(solo_runs.back().travel[0]);
       if (run.travel[i] > 0.0 && solo.back() > 0.0)
         cell.ratios.push_back(run.travel[i] / solo.back());
@@ -156,6 +163,9 @@ Cell measure(const std::string& path, int K, int first_seed, int seeds, bool tra
     cell.closest.push_back(run.closest);
     cell.traffic_rates.push_back(run.traffic_rate);
     cell.largest_traffic = std::max(cell.largest_traffic, run.largest_traffic);
+    cell.delay_p50.push_back(1e3 * run.network.delay_p50);
+    cell.delay_p99.push_back(1e3 * run.network.delay_p99);
+    cell.lost.push_back(100.0 * run.network.lost_fraction());
     cell.replan_ms.insert(cell.replan_ms.end(), run.replan_ms.begin(), run.replan_ms.end());
     nlohmann::json json = {{"vehicles", K},
                            {"seed", seed},
@@ -169,7 +179,15 @@ Cell measure(const std::string& path, int K, int first_seed, int seeds, bool tra
                            {"fallbacks", run.fallbacks},
                            {"plans", run.plans},
                            {"traffic_bytes_per_s", run.traffic_rate},
-                           {"largest_traffic_bytes", run.largest_traffic}};
+                           {"largest_traffic_bytes", run.largest_traffic},
+                           {"network",
+                            {{"sent", run.network.sent},
+                             {"lost", run.network.lost},
+                             {"cut", run.network.cut},
+                             {"duplicated", run.network.duplicated},
+                             {"longest_burst", run.network.longest_burst},
+                             {"delay_p50_s", run.network.delay_p50},
+                             {"delay_p99_s", run.network.delay_p99}}}};
     if (cost && K <= fleet::kMaxReferenceVehicles) compare_costs(s, run, solo_runs, cell, json);
     runs.push_back(json);
     std::fprintf(stderr, "K %d seed %d: closest %.2f m, arrived %d of %d\n", K, seed, run.closest,
@@ -200,29 +218,61 @@ int main(int argc, char** argv) {
   command_line.option("--first-seed", first_seed, "the first seed", 1, 1000000);
   command_line.option("--json", json_path, "every run, as JSON");
   command_line.flag("--trace", trace, "every fleet full plan's outcome, to stderr");
+  fleet::ImpairmentOptions network;
+  double delay_ms = 0.0, jitter_ms = 0.0, loss_percent = 0.0, duplicate_percent = 0.0;
+  std::string outages;
+  command_line.option("--delay", delay_ms, "ms added to every traffic datagram", 0.0, 60000.0);
+  command_line.option("--jitter", jitter_ms, "ms more, uniform (reorders past the send interval)",
+                      0.0, 60000.0);
+  command_line.option("--loss", loss_percent, "% of datagrams lost (per receiver)", 0.0, 99.0);
+  command_line.option("--burst", network.burst, "mean run of losses (datagrams; 1: independent)",
+                      1.0, 1e6);
+  command_line.option("--duplicate", duplicate_percent, "% of datagrams delivered twice", 0.0,
+                      100.0);
+  command_line.option("--outage", outages,
+                      "links cut, comma-separated ID:FROM-TO (s of simulated time), e.g. 2:10-11");
   command_line.flag("--cost", cost,
                     "K <= 4: the flown cost against the joint reference's, and solo flights' "
                     "against their plans");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
+  network.delay = 1e-3 * delay_ms;
+  network.jitter = 1e-3 * jitter_ms;
+  network.loss = 1e-2 * loss_percent;
+  network.duplicate = 1e-2 * duplicate_percent;
+  for (const std::string& text : process::split_list(outages)) {
+    fleet::Outage outage;
+    if (!fleet::parse_outage(text, outage)) {
+      std::fprintf(stderr, "dmoc-bench-fleet: --outage %s: want ID:FROM-TO, e.g. 2:10-11\n",
+                   text.c_str());
+      return 2;
+    }
+    network.outages.push_back(outage);
+  }
+  if (const std::string error = network.validate(); !error.empty()) {
+    std::fprintf(stderr, "dmoc-bench-fleet: the network: %s\n", error.c_str());
+    return 2;
+  }
   nlohmann::json runs = nlohmann::json::array();
   std::printf(
       "| K | runs | violations | arrived | travel / solo (median, worst) | closest (m) | "
       "yields / vehicle | held | fallbacks | replan p50 / p99 (ms) | cost flown / joint "
-      "(median, worst) | solo flown / plan | traffic (kB/s; largest, B) |\n"
-      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "(median, worst) | solo flown / plan | traffic (kB/s; largest, B) | network delay p50 / "
+      "p99 (ms), lost |\n"
+      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& size : process::split_list(sizes)) {
     const int K = std::stoi(size);
-    const Cell c = measure(path, K, first_seed, seeds, trace, cost, runs);
+    const Cell c = measure(path, K, first_seed, seeds, trace, cost, network, runs);
     std::printf(
         "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %d | %.1f %% | "
-        "%.2f / %.2f | %.3f, %.3f | %.3f | %.1f; %d |\n",
+        "%.2f / %.2f | %.3f, %.3f | %.3f | %.1f; %d | %.0f / %.0f, %.1f %% |\n",
         K, seeds, c.violations, c.arrived, c.vehicles, median_or_zero(c.ratios), worst(c.ratios),
         process::median(c.closest), *std::min_element(c.closest.begin(), c.closest.end()),
         static_cast<double>(c.yields) / c.vehicles, c.held,
         c.plans ? 100.0 * c.fallbacks / c.plans : 0.0, process::percentile(c.replan_ms, 0.5),
         process::percentile(c.replan_ms, 0.99), median_or_zero(c.cost_ratios), worst(c.cost_ratios),
         median_or_zero(c.solo_cost_ratios), 1e-3 * median_or_zero(c.traffic_rates),
-        c.largest_traffic);
+        c.largest_traffic, median_or_zero(c.delay_p50), median_or_zero(c.delay_p99),
+        median_or_zero(c.lost));
     std::fflush(stdout);
   }
   if (!json_path.empty()) std::ofstream(json_path) << runs.dump(1) << "\n";

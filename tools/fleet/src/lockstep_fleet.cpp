@@ -20,15 +20,45 @@ struct LockstepFleet::Vehicle {
   Vector3 last_p = Vector3::Zero();
 };
 
+namespace {
+constexpr int kLinkedIds = 64;  // vehicle ids the impaired network keeps links for (1..64)
+}  // namespace
+
 LockstepFleet::LockstepFleet(config::Scenario& scenario, const HelicopterParameters& sim_vehicle,
                              const sim::SimulatorOptions& sim_options,
                              const LockstepFleetOptions& options)
     : scenario_(scenario), sim_vehicle_(sim_vehicle), sim_options_(sim_options), options_(options) {
   sim_options_.dt = options.dt;
+  if (options.network.any()) network_ = std::make_unique<Impairment>(options.network, kLinkedIds);
   delivery_ = [this](int from, const std::vector<std::uint8_t>& bytes) {
-    for (int j = 0; j < size(); ++j)
-      if (j != from) deliver(j, bytes);
+    for (int j = 0; j < size(); ++j) {
+      if (j == from) continue;
+      if (!network_) {
+        deliver(j, bytes);
+        continue;
+      }
+      double arrivals[2];
+      const int n =
+          network_->schedule(vehicles_[static_cast<std::size_t>(from)]->record.id,
+                             vehicles_[static_cast<std::size_t>(j)]->record.id, time(), arrivals);
+      for (int c = 0; c < n; ++c)
+        on_the_way_.emplace(arrivals[c], std::make_pair(j, bytes));
+    }
   };
+}
+
+void LockstepFleet::deliver_arrived() {
+  // In arrival order (ties in the order sent): what the jitter reorders comes reordered.
+  const double t = time() + 1e-9;
+  while (!on_the_way_.empty() && on_the_way_.begin()->first <= t) {
+    const auto& [index, bytes] = on_the_way_.begin()->second;
+    deliver(index, bytes);
+    on_the_way_.erase(on_the_way_.begin());
+  }
+}
+
+ImpairmentReport LockstepFleet::network_report() const {
+  return network_ ? network_->report() : ImpairmentReport{};
 }
 
 LockstepFleet::~LockstepFleet() = default;
@@ -140,6 +170,7 @@ bool LockstepFleet::fly(double seconds) {
   bool ok = true;
   for (long i = 0; i < steps && ok; ++i) {
     step_all(ok);
+    deliver_arrived();
     if (steps_ % options_.state_every != 0) continue;
     const double t = time();
     for (int index = 0; index < size(); ++index) {

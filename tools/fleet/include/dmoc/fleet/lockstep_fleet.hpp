@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -15,6 +16,7 @@
 
 #include "dmoc/daemon/planner_service.hpp"
 #include "dmoc/fleet/fleet_setup.hpp"
+#include "dmoc/fleet/impairment.hpp"
 
 namespace dmoc::sim {
 class Simulator;
@@ -61,6 +63,9 @@ struct LockstepFleetOptions {
   /// network where they plan at once (false: at once, so later planners in a cycle see
   /// the earlier ones' new plans, a priority order the network does not give).
   bool deliver_after_cycle = true;
+  /// The network between the planners (impairment.hpp), in simulated time; none by
+  /// default: traffic arrives at once. A delivery hook (set_delivery) replaces it.
+  ImpairmentOptions network;
   /// Every planner's log lines, with its vehicle's id (none by default).
   std::function<void(int id, int level, const char* text)> log;
   std::function<void(int id, const planner_status_t& status)> status;  ///< every status
@@ -107,6 +112,8 @@ class LockstepFleet {
     int largest = 0;
   };
   const TrafficCount& traffic() const { return traffic_; }
+  /// What the network did to the traffic (counts and delays; all zero without one).
+  ImpairmentReport network_report() const;
 
  private:
   struct Vehicle;
@@ -118,6 +125,10 @@ class LockstepFleet {
   std::vector<std::unique_ptr<Vehicle>> vehicles_;
   Delivery delivery_;
   std::vector<std::pair<int, std::vector<std::uint8_t>>> in_flight_;
+  std::unique_ptr<Impairment> network_;
+  // Traffic on the impaired network: arrival time -> (receiver index, bytes).
+  std::multimap<double, std::pair<int, std::vector<std::uint8_t>>> on_the_way_;
+  void deliver_arrived();
   long steps_ = 0;
   TrafficCount traffic_;
   double closest_ = 1e9, closest_time_ = -1.0, tolerance_ = 0.5;
