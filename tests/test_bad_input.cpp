@@ -218,6 +218,49 @@ TEST_F(BadInput, AStateFromTheFutureIsForgottenNotLatched) {
   EXPECT_EQ(service_->state_utime(), 35000);
 }
 
+// Traffic timed an hour ahead (a wrong clock, or hostile) is refused: held, it would stand
+// for vehicle 1 for that hour, its real traffic refused as older. Within the skew tolerated
+// (max_traffic_ahead) it is taken, and the real traffic after it too.
+TEST_F(BadInput, TrafficFromTheFutureIsRefusedNotLatched) {
+  daemon::ServiceOptions options = daemon::lockstep_options(daemon::ServiceOptions{});
+  options.vehicle_id = 2;
+  options.horizon.max_neighbours = 7;
+  daemon::ServiceOutput output;
+  output.log = [this](int level, const char* text) {
+    if (level <= 1) warnings_.push_back(text);
+  };
+  service_ = std::make_unique<daemon::PlannerService>(options, *shared_, output);
+  planner::Trajectory hover(2);
+  hover.N = 2;
+  hover.h = 1.5;
+  for (auto& knot : hover.knots) {
+    knot.p = state_.p + Vector3(20.0, 0.0, 0.0);
+    knot.u = Vector2(vehicle_.m * vehicle_.g, 0.0);
+  }
+  traffic_t message;
+  messages::reserve(message);
+  std::int64_t sequence = 0;
+  auto send_traffic = [&](std::int64_t utime) {
+    ASSERT_TRUE(messages::to_traffic(vehicle_, hover, 1, 1, ++sequence, utime, utime,
+                                     traffic_t::STATE_FLYING, message));
+    const auto bytes = encode(message);
+    service_->on_traffic(bytes.data(), static_cast<int>(bytes.size()));
+  };
+  send_traffic(1000000);  // before any state: nothing to time it by
+  EXPECT_TRUE(warned("no vehicle state yet"));
+  EXPECT_EQ(service_->planner().neighbours().find(1), nullptr);
+  fly_to(1000000);
+  send_traffic(1000000 + 3600000000LL);
+  EXPECT_TRUE(warned("sent ahead of this vehicle's clock"));
+  EXPECT_EQ(service_->planner().neighbours().find(1), nullptr);
+  send_traffic(1000000);
+  ASSERT_NE(service_->planner().neighbours().find(1), nullptr);
+  EXPECT_DOUBLE_EQ(service_->planner().neighbours().find(1)->sent, 1.0);
+  send_traffic(1800000);  // 0.8 s ahead: within the tolerance
+  EXPECT_FALSE(warned("refused"));
+  EXPECT_DOUBLE_EQ(service_->planner().neighbours().find(1)->sent, 1.8);
+}
+
 TEST_F(BadInput, GoalsInsideTheTerrainOutsideTheMapOrNotFiniteAreRejected) {
   fly_to(1000000);
   const std::int64_t held = service_->goal_id();

@@ -174,7 +174,14 @@ void PlannerService::on_traffic(const void* data, int size) {
     return;
   }
   if (traffic_in_.vehicle_id == options_.vehicle_id) return;  // this vehicle's own
-  messages::to_neighbour(traffic_in_, 0, neighbour_);         // the service's clock: utime / 1e6
+  const double ahead = 1e-6 * static_cast<double>(traffic_in_.utime - state_utime_);
+  if (state_utime_ <= 0 || ahead > options_.max_traffic_ahead) {
+    log(1, "traffic from vehicle %d refused: %s", traffic_in_.vehicle_id,
+        state_utime_ <= 0 ? "no vehicle state yet to time it by"
+                          : "sent ahead of this vehicle's clock by more than max_traffic_ahead");
+    return;
+  }
+  messages::to_neighbour(traffic_in_, 0, neighbour_);  // the service's clock: utime / 1e6
   const planner::NeighbourAllowance& allowance = options_.horizon.neighbour_allowance;
   const planner::NeighbourPlan* held = planner_->neighbours().find(neighbour_.vehicle_id);
   // Where it stayed (its plan's end), if it did: a vehicle whose goal that was tries again

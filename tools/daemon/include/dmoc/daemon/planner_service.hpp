@@ -86,6 +86,11 @@ struct ServiceOptions {
   /// A goal with an arrival time whose utime is further than this (s) from the cycle's
   /// clock is refused (its arrival time would count from a meaningless instant).
   double max_goal_offset = 60.0;
+  /// The clock skew between vehicles tolerated (s): traffic sent further ahead of this
+  /// vehicle's clock (its latest state's utime) is refused. A neighbour's plans are kept
+  /// newest sent first, so one message from the future would stand for that vehicle, and
+  /// refuse its real traffic as older, until then.
+  double max_traffic_ahead = 1.0;
   /// The physical envelope of a vehicle state: outside it a state is rejected (and
   /// forgotten). Position: within the terrain's distance field box plus the margin (m),
   /// or within +-position_limit where there is no terrain.
