@@ -220,7 +220,8 @@ TEST_F(BadInput, AStateFromTheFutureIsForgottenNotLatched) {
 
 // Traffic timed an hour ahead (a wrong clock, or hostile) is refused: held, it would stand
 // for vehicle 1 for that hour, its real traffic refused as older. Within the skew tolerated
-// (max_traffic_ahead) it is taken, and the real traffic after it too.
+// (max_traffic_ahead) it is taken, and the real traffic after it too. Traffic under this
+// vehicle's own id is ignored.
 TEST_F(BadInput, TrafficFromTheFutureIsRefusedNotLatched) {
   daemon::ServiceOptions options = daemon::lockstep_options(daemon::ServiceOptions{});
   options.vehicle_id = 2;
@@ -240,8 +241,8 @@ TEST_F(BadInput, TrafficFromTheFutureIsRefusedNotLatched) {
   traffic_t message;
   messages::reserve(message);
   std::int64_t sequence = 0;
-  auto send_traffic = [&](std::int64_t utime) {
-    ASSERT_TRUE(messages::to_traffic(vehicle_, hover, 1, 1, ++sequence, utime, utime,
+  auto send_traffic = [&](std::int64_t utime, int id = 1) {
+    ASSERT_TRUE(messages::to_traffic(vehicle_, hover, id, 1, ++sequence, utime, utime,
                                      traffic_t::STATE_FLYING, message));
     const auto bytes = encode(message);
     service_->on_traffic(bytes.data(), static_cast<int>(bytes.size()));
@@ -259,6 +260,10 @@ TEST_F(BadInput, TrafficFromTheFutureIsRefusedNotLatched) {
   send_traffic(1800000);  // 0.8 s ahead: within the tolerance
   EXPECT_FALSE(warned("refused"));
   EXPECT_DOUBLE_EQ(service_->planner().neighbours().find(1)->sent, 1.8);
+  // Traffic claiming this vehicle's own id is not a neighbour (its own echo, or hostile).
+  send_traffic(1000000, 2);
+  EXPECT_EQ(service_->planner().neighbours().find(2), nullptr);
+  EXPECT_EQ(service_->planner().neighbours().size(), 1);
 }
 
 TEST_F(BadInput, GoalsInsideTheTerrainOutsideTheMapOrNotFiniteAreRejected) {

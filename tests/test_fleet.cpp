@@ -393,3 +393,48 @@ TEST(Fleet, TwoVehiclesSwapKeepingTheirDistanceOverADelayedLossyOrCutNetwork) {
     }
   }
 }
+
+// A flood of ids: with all its neighbour places (planner::kMaxNeighbours) taken by
+// vehicles far away, a vehicle that hears one more cannot keep clear of it, so it stops
+// while it hears it (braking all through; its traffic says it holds); when that one falls
+// silent it flies on and arrives. Without the stop it flew on blind to the vehicle it
+// could not hold.
+TEST(Fleet, AVehicleHearingMoreVehiclesThanItCanHoldStopsUntilTheyAreGone) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  fleet::LockstepFleetOptions options;
+  options.service.horizon.max_neighbours = 7;
+  fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+  lockstep.add(run.fleet.vehicles[0]);
+  traffic_t message;
+  messages::reserve(message);
+  std::int64_t sequence = 0;
+  auto hear = [&](int id, const Vector3& p) {
+    const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
+    ASSERT_TRUE(messages::to_traffic(run.vehicle, hovering_at(p, run.vehicle), id, 1, ++sequence,
+                                     utime, utime, traffic_t::STATE_FLYING, message));
+    lockstep.deliver(0, messages::encode(message));
+  };
+  const double flood_from = 2.5, flood_to = 4.0;  // the goal is sent at 1 s
+  double speed_at_flood_start = -1.0, speed_at_flood_end = -1.0;
+  int stops_before = -1;
+  while (lockstep.time() < 20.0 && lockstep.record(0).arrived_time < 0.0) {
+    for (int k = 0; k < planner::kMaxNeighbours; ++k)
+      hear(10 + k, Vector3(300.0, 20.0 * k, 5.0));  // far off: no row binds
+    const double t = lockstep.time();
+    if (t >= flood_from && t < flood_to) hear(99, Vector3(-300.0, 0.0, 5.0));
+    if (stops_before < 0 && t >= flood_from) {
+      stops_before = lockstep.record(0).stops;
+      speed_at_flood_start = lockstep.state(0).v.norm();
+    }
+    ASSERT_TRUE(lockstep.fly(0.05));
+    if (speed_at_flood_end < 0.0 && lockstep.time() >= flood_to)
+      speed_at_flood_end = lockstep.state(0).v.norm();
+  }
+  const fleet::VehicleRecord& r = lockstep.record(0);
+  std::printf("stops %d (before the flood %d), speed %.2f -> %.2f m/s over it, arrived %.2f s\n",
+              r.stops, stops_before, speed_at_flood_start, speed_at_flood_end, r.arrived_time);
+  EXPECT_GT(r.stops, stops_before);  // it stopped for the one it could not hold
+  // Braking all through it (4 m/s^2 over 1.5 s, less its start): not flying on.
+  EXPECT_LT(speed_at_flood_end, speed_at_flood_start - 3.0);
+  EXPECT_GT(r.arrived_time, flood_to);  // then flew on and arrived
+}

@@ -481,18 +481,24 @@ void PlannerService::separation_gate(double t, bool full, ReplanResult& result) 
     separation.start_time = result.start_time;
     check = check_separation(planner_->plan(), body, neighbours, separation, d_v);
   }
-  if (result.source != PlanSource::hover && soon_below_d_v(t, check, result)) {
-    // What would be flown instead (the previous plan, shifted) crosses a neighbour soon:
-    // stop rather than fly on into it; the neighbours plan around a vehicle at rest.
-    log(1, "the plan flown instead comes within %.2f m of vehicle %d at %.2f s: stopping",
-        check.min_separation, check.closest_vehicle, check.min_separation_time);
+  auto stop = [&](const char* reason) {
     const SolveSummary summary = result.summary;
-    result = planner_->stop(state_, t, "the plan flown instead failed the separation check");
+    result = planner_->stop(state_, t, reason);
     result.summary = summary;
     separation = planner_->plan_separation();
     separation.start_time = result.start_time;
     separation.now = t;
     check = check_separation(planner_->plan(), body, neighbours, separation, d_v);
+  };
+  overflowing_ = t - unheld_heard_ < options_.horizon.neighbour_allowance.stale_after;
+  if (overflowing_ && result.source != PlanSource::hover) {
+    stop("a vehicle beyond the neighbours held is heard");
+  } else if (result.source != PlanSource::hover && soon_below_d_v(t, check, result)) {
+    // What would be flown instead (the previous plan, shifted) crosses a neighbour soon:
+    // stop rather than fly on into it; the neighbours plan around a vehicle at rest.
+    log(1, "the plan flown instead comes within %.2f m of vehicle %d at %.2f s: stopping",
+        check.min_separation, check.closest_vehicle, check.min_separation_time);
+    stop("the plan flown instead failed the separation check");
   }
   min_separation_ = check.min_separation;
 }

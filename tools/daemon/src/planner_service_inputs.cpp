@@ -196,8 +196,12 @@ void PlannerService::on_traffic(const void* data, int size) {
     // A plan with the right of way over this vehicle's: is the full plan still clear of it?
     if (planner_->has_right_of_way(neighbour_, holding())) right_of_way_heard_ = true;
   } else if (!planner_->neighbours().find(neighbour_.vehicle_id)) {
-    log(1, "traffic from vehicle %d ignored: %d neighbours already held", neighbour_.vehicle_id,
-        planner_->neighbours().size());
+    // Not one it can keep clear of: a flood of ids (hostile, or a fleet larger than the
+    // planner holds) must not leave a real vehicle unseen; the service stops meanwhile.
+    if (!overflowing_)
+      log(1, "traffic from vehicle %d: %d neighbours already held; stopping while it is heard",
+          neighbour_.vehicle_id, planner_->neighbours().size());
+    unheld_heard_ = 1e-6 * static_cast<double>(state_utime_);
   }
 }
 

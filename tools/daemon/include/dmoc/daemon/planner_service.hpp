@@ -230,7 +230,7 @@ class PlannerService {
   double goal_retry_at_ = -1.0;           // holding until then, then planning it again
   bool refused_with_neighbours_ = false;  // the last goal found no safe plan among them
   // A goal without a safe plan: waiting to try again, or refused among neighbours.
-  bool holding() const { return goal_retry_at_ > 0.0 || refused_with_neighbours_; }
+  bool holding() const { return goal_retry_at_ > 0.0 || refused_with_neighbours_ || overflowing_; }
   bool has_state_ = false, has_plan_ = false;
   bool recovering_ = false;      ///< the last plan started inside d_s (logged on change)
   bool inside_terrain_ = false;  ///< the vehicle's hull is in the terrain (logged on change)
@@ -249,7 +249,11 @@ class PlannerService {
   bool right_of_way_heard_ = false;  // new traffic from a neighbour with the right of way
   bool neighbour_moved_on_ = false;  // a neighbour that stayed at its plan's end goes elsewhere
   double restage_at_ = 0.0;          // when a goal waited short of is tried again
-  double last_yield_ = -1e9;         // when the goal was last planned again around one
+  // A vehicle beyond the neighbours held (planner::kMaxNeighbours, all taken) was heard
+  // then (s): it cannot be kept clear of, so the vehicle stops while it is heard.
+  double unheld_heard_ = -1e9;
+  bool overflowing_ = false;
+  double last_yield_ = -1e9;  // when the goal was last planned again around one
   int yields_ = 0;
   double min_separation_ = -1.0;  // of the plan published last, to any neighbour
 };
