@@ -46,6 +46,25 @@ planner::Trajectory hovering_at(const Vector3& p, const HelicopterParameters& ve
   return hover;
 }
 
+// What a neighbour sends, heard by the fleet's first vehicle: a plan as its traffic, sent
+// now (utime the fleet's time plus 1 s), each message with the next sequence number.
+struct TrafficSource {
+  explicit TrafficSource(const HelicopterParameters& sender) : vehicle(sender) {
+    messages::reserve(message);
+  }
+  ::testing::AssertionResult send(fleet::LockstepFleet& fleet, const planner::Trajectory& plan,
+                                  int id, std::int64_t plan_id, std::int8_t state) {
+    const auto utime = static_cast<std::int64_t>(std::llround((1.0 + fleet.time()) * 1e6));
+    if (!messages::to_traffic(vehicle, plan, id, plan_id, ++sequence, utime, utime, state, message))
+      return ::testing::AssertionFailure() << "vehicle " << id << "'s plan is not traffic";
+    fleet.deliver(0, messages::encode(message));
+    return ::testing::AssertionSuccess();
+  }
+  const HelicopterParameters& vehicle;
+  traffic_t message;
+  std::int64_t sequence = 0;
+};
+
 TEST(Fleet, TwoVehiclesSwapEndsOfTheCanyonKeepingTheirDistance) {
   FleetRun run("config/fleets/canyon.yaml", 2);
   const double bound = run.centre_bound();
@@ -120,15 +139,12 @@ TEST(Fleet, AVehicleThatHoldsIsPlannedAroundByEveryone) {
   lockstep.add(run.fleet.vehicles[0]);
   const Vector3 centre(0.0, 0.0, 5.0);
   const planner::Trajectory hover = hovering_at(centre, run.vehicle);
-  traffic_t holding;
-  messages::reserve(holding);
-  std::int64_t sequence = 0;
+  TrafficSource holder(run.vehicle);
   double closest = 1e9;
   while (lockstep.time() < 20.0 && !(lockstep.all_arrived() && lockstep.time() > 12.0)) {
-    const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
-    ASSERT_TRUE(messages::to_traffic(run.vehicle, hover, 9, 1, ++sequence, utime, utime,
-                                     traffic_t::STATE_HOLDING, holding));
-    if (lockstep.time() > 1.5) lockstep.deliver(0, messages::encode(holding));  // goal at 1 s
+    if (lockstep.time() > 1.5) {  // the goal at 1 s
+      ASSERT_TRUE(holder.send(lockstep, hover, 9, 1, traffic_t::STATE_HOLDING));
+    }
     ASSERT_TRUE(lockstep.fly(0.05));
     const Vector3 d = lockstep.state(0).p - centre;
     closest = std::min(closest, Vector3(d.x(), d.y(), 0.5 * d.z()).norm());
@@ -162,18 +178,14 @@ TEST(Fleet, AVehicleStopsWhenEvenItsFallbackMeetsANeighbourSoon) {
     planner::Trajectory intruder(2);
     intruder.N = 2;
     intruder.h = 1.0;
-    traffic_t message;
-    messages::reserve(message);
+    TrafficSource source(run.vehicle);
     for (int i = 0; i < 10; ++i) {
       const double t = lockstep.time();
       for (int k = 0; k <= 2; ++k) {
         intruder.knots[k].p = ahead - 8.0 * v.normalized() * (t - 4.0 + k);
         intruder.knots[k].u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
       }
-      const auto utime = static_cast<std::int64_t>(std::llround((1.0 + t) * 1e6));
-      ASSERT_TRUE(messages::to_traffic(run.vehicle, intruder, 9, 1, i + 1, utime, utime,
-                                       traffic_t::STATE_FLYING, message));
-      lockstep.deliver(0, messages::encode(message));
+      ASSERT_TRUE(source.send(lockstep, intruder, 9, 1, traffic_t::STATE_FLYING));
       ASSERT_TRUE(lockstep.fly(0.05));
     }
     const int stops = lockstep.record(0).stops;  // hover plans published with a goal
@@ -202,7 +214,6 @@ TEST(Fleet, APlanMadeAheadIsDroppedWhenANeighbourStopsOnItsPathBeforeItStarts) {
   // new full plan, made around the holder, which may wait for its start in turn).
   int pending = 0, pending_after = 0, dropped = 0;
   bool heard = false, replanned = false;
-  const fleet::LockstepFleet* clock = nullptr;
   options.status = [&](int, const planner_status_t& status) {
     if (heard && status.kind == planner_status_t::KIND_FULL) replanned = true;
     if (status.kind != planner_status_t::KIND_PENDING) return;
@@ -213,21 +224,15 @@ TEST(Fleet, APlanMadeAheadIsDroppedWhenANeighbourStopsOnItsPathBeforeItStarts) {
     if (std::string(text).find("plan made ahead now comes within") != std::string::npos) ++dropped;
   };
   fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
-  clock = &lockstep;
   lockstep.add(run.fleet.vehicles[0]);
   ASSERT_TRUE(lockstep.fly(1.1));  // the goal at 1 s: its plan made, waiting for its start
   ASSERT_GE(pending, 1);
   const Vector3 centre(0.0, 0.0, 5.0);
   const planner::Trajectory hover = hovering_at(centre, run.vehicle);
-  traffic_t holding;
-  messages::reserve(holding);
-  std::int64_t sequence = 0;
+  TrafficSource holder(run.vehicle);
   double closest = 1e9;
   while (lockstep.time() < 20.0 && !(lockstep.all_arrived() && lockstep.time() > 12.0)) {
-    const auto utime = static_cast<std::int64_t>(std::llround((1.0 + clock->time()) * 1e6));
-    ASSERT_TRUE(messages::to_traffic(run.vehicle, hover, 9, 1, ++sequence, utime, utime,
-                                     traffic_t::STATE_HOLDING, holding));
-    lockstep.deliver(0, messages::encode(holding));
+    ASSERT_TRUE(holder.send(lockstep, hover, 9, 1, traffic_t::STATE_HOLDING));
     ASSERT_TRUE(lockstep.fly(0.05));
     heard = true;  // from the cycle after the first delivery on
     const Vector3 d = lockstep.state(0).p - centre;
@@ -266,9 +271,7 @@ TEST(Fleet, AHeldGoalIsTriedAgainWhenTheNeighbourOnItMovesOn) {
     planner::Trajectory neighbour(2);
     neighbour.N = 2;
     neighbour.h = 1.0;
-    traffic_t message;
-    messages::reserve(message);
-    std::int64_t sequence = 0;
+    TrafficSource source(run.vehicle);
     while (lockstep.time() < 12.0 && planned < 0.0) {
       // Staying at the goal; once moved, a plan to a point 8 m away, at rest there.
       const bool moved = moved_at >= 0.0;
@@ -276,10 +279,7 @@ TEST(Fleet, AHeldGoalIsTriedAgainWhenTheNeighbourOnItMovesOn) {
         neighbour.knots[k].p = goal + (moved && k > 0 ? Vector3(0.0, 8.0, 0.0) : Vector3::Zero());
         neighbour.knots[k].u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
       }
-      const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
-      ASSERT_TRUE(messages::to_traffic(run.vehicle, neighbour, 1, moved ? 2 : 1, ++sequence, utime,
-                                       utime, traffic_t::STATE_FLYING, message));
-      lockstep.deliver(0, messages::encode(message));
+      ASSERT_TRUE(source.send(lockstep, neighbour, 1, moved ? 2 : 1, traffic_t::STATE_FLYING));
       ASSERT_TRUE(lockstep.fly(0.05));
       if (!moved && refused > 0.0 && lockstep.time() >= refused + 0.5) moved_at = lockstep.time();
     }
@@ -313,20 +313,15 @@ TEST(Fleet, AVehicleWaitsShortOfAGoalANeighbourHoldsOnAndArrivesWhenItGoes) {
     lockstep.add(run.fleet.vehicles[1]);
     const double d_v = options.service.horizon.separation_distance;
     const BodyGeometry& body = run.vehicle.body;
-    traffic_t message;
-    messages::reserve(message);
-    std::int64_t sequence = 0;
+    TrafficSource source(run.vehicle);
     const double leaves = 12.0;  // vehicle 1 holds on the goal until then, then 8 m aside
     double closest = 1e9, at_leave = -1.0;
     while (lockstep.time() < 25.0 && lockstep.record(0).arrived_time < 0.0) {
       const bool gone = lockstep.time() >= leaves;
       const planner::Trajectory neighbour =
           hovering_at(gone ? Vector3(goal + Vector3(0.0, 8.0, 0.0)) : goal, run.vehicle);
-      const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
-      ASSERT_TRUE(
-          messages::to_traffic(run.vehicle, neighbour, 1, gone ? 2 : 1, ++sequence, utime, utime,
-                               gone ? traffic_t::STATE_FLYING : traffic_t::STATE_HOLDING, message));
-      lockstep.deliver(0, messages::encode(message));
+      ASSERT_TRUE(source.send(lockstep, neighbour, 1, gone ? 2 : 1,
+                              gone ? traffic_t::STATE_FLYING : traffic_t::STATE_HOLDING));
       ASSERT_TRUE(lockstep.fly(0.05));
       const ContinuousState& state = lockstep.state(0);
       if (!gone) {
@@ -405,14 +400,9 @@ TEST(Fleet, AVehicleHearingMoreVehiclesThanItCanHoldStopsUntilTheyAreGone) {
   options.service.horizon.max_neighbours = 7;
   fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
   lockstep.add(run.fleet.vehicles[0]);
-  traffic_t message;
-  messages::reserve(message);
-  std::int64_t sequence = 0;
+  TrafficSource source(run.vehicle);
   auto hear = [&](int id, const Vector3& p) {
-    const auto utime = static_cast<std::int64_t>(std::llround((1.0 + lockstep.time()) * 1e6));
-    ASSERT_TRUE(messages::to_traffic(run.vehicle, hovering_at(p, run.vehicle), id, 1, ++sequence,
-                                     utime, utime, traffic_t::STATE_FLYING, message));
-    lockstep.deliver(0, messages::encode(message));
+    ASSERT_TRUE(source.send(lockstep, hovering_at(p, run.vehicle), id, 1, traffic_t::STATE_FLYING));
   };
   const double flood_from = 2.5, flood_to = 4.0;  // the goal is sent at 1 s
   double speed_at_flood_start = -1.0, speed_at_flood_end = -1.0;

@@ -527,34 +527,33 @@ void RecedingHorizonPlanner::hover_plan(const ContinuousState& state, double t,
   const double a_h =
       d.isZero() ? 0.0 : braking_deceleration(base_, options_.stop_deceleration, speed_h);
   const double a_z = sink_deceleration(base_, options_.stop_deceleration, v_z);
-  const double t_h = a_h > 0.0 ? speed_h / a_h : 0.0, t_z = a_z > 0.0 ? std::abs(v_z) / a_z : 0.0;
-  const double sign_z = v_z > 0.0 ? 1.0 : -1.0;
-  const Vector3 p_rest = keep ? plan_.knots[plan_.N].p
-                              : Vector3(state.p + 0.5 * speed_h * t_h * d +
-                                        0.5 * std::abs(v_z) * t_z * sign_z * Vector3::UnitZ());
+  const double b_z = v_z > 0.0 ? a_z : -a_z;  // the vertical deceleration, against v_z
+  const double t_h = a_h > 0.0 ? speed_h / a_h : 0.0, t_z = a_z > 0.0 ? v_z / b_z : 0.0;
+  // After e s of braking, each part until it is at rest: where the vehicle is, how fast.
+  auto braked = [&](double e, Vector3& velocity) {
+    const double e_h = std::min(e, t_h), e_z = std::min(e, t_z);
+    velocity = (speed_h - a_h * e_h) * d + (v_z - b_z * e_z) * Vector3::UnitZ();
+    return Vector3(state.p + (speed_h - 0.5 * a_h * e_h) * e_h * d +
+                   (v_z - 0.5 * b_z * e_z) * e_z * Vector3::UnitZ());
+  };
+  Vector3 velocity;
+  const Vector3 p_rest = keep ? plan_.knots[plan_.N].p : braked(std::max(t_h, t_z), velocity);
   const int N = options_.horizon_N;
   plan_.N = N;
   plan_.h = options_.window / N;
   for (int k = 0; k <= N; ++k) {
     const double e = (start - t) + k * plan_.h;  // since the state's time
-    const double e_h = std::min(e, t_h), e_z = std::min(e, t_z);
     // Per unit mass: the deceleration while each part brakes, and the thrust that gives it.
-    const Vector3 a = (e < t_h ? a_h : 0.0) * d + (e < t_z ? a_z * sign_z : 0.0) * Vector3::UnitZ();
+    const Vector3 a = (e < t_h ? a_h : 0.0) * d + (e < t_z ? b_z : 0.0) * Vector3::UnitZ();
     const Vector3 thrust = g * Vector3::UnitZ() - a;
     Knot& knot = plan_.knots[k];
     knot.R = a.isZero()
                  ? level
                  : Matrix3(Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), thrust) * level);
-    knot.p =
-        keep ? p_rest
-             : Vector3(state.p + (e_h * speed_h - 0.5 * a_h * e_h * e_h) * d +
-                       (e_z * std::abs(v_z) - 0.5 * a_z * e_z * e_z) * sign_z * Vector3::UnitZ());
+    knot.p = keep ? p_rest : braked(e, velocity);
     knot.u = Vector2(m * thrust.norm(), 0.0);
     knot.alpha.setZero();
-    if (plan_.knot_velocities())
-      plan_.v[k] = keep ? Vector3::Zero()
-                        : Vector3((speed_h - a_h * e_h) * d +
-                                  (std::abs(v_z) - a_z * e_z) * sign_z * Vector3::UnitZ());
+    if (plan_.knot_velocities()) plan_.v[k] = keep ? Vector3::Zero() : velocity;
   }
   // The body rates: at the knots (collocation: at rest in attitude but for the one step from
   // braking to level), or of each segment by (10).
