@@ -82,6 +82,11 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
            COMMAND ${PROJECT_SOURCE_DIR}/tests/fleet_test.sh $<TARGET_FILE_DIR:dmoc-planner>)
   set_tests_properties(fleet_swap_over_udpm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
                                                        TIMEOUT 120)
+  # The same in real time over an impaired LAN (dmoc-fleet-relay).
+  add_test(NAME fleet_swap_over_an_impaired_lan
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/fleet_relay_test.sh $<TARGET_FILE_DIR:dmoc-planner>)
+  set_tests_properties(fleet_swap_over_an_impaired_lan PROPERTIES SKIP_RETURN_CODE 77
+                                                                  RUN_SERIAL TRUE TIMEOUT 120)
 endif()
 # Release only, as dmoc-study (both run it): the sanitized build skips them (plots are
 # Python's; the study's orders are the maths the core and planner suites run sanitized).

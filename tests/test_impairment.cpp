@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <random>
 #include <vector>
 
 #include "dmoc/fleet/impairment.hpp"
@@ -46,6 +48,31 @@ TEST(Impairment, DelaysEveryDatagramByTheDelayPlusAJitterWithinItsBound) {
   EXPECT_EQ(report.lost + report.cut, 0);
   EXPECT_NEAR(report.delay_p50, 0.14, 0.005);  // uniform on [0.10, 0.18]
   EXPECT_NEAR(report.delay_p99, 0.1792, 0.003);
+}
+
+TEST(DelayHistogram, QuantilesAreTheSortedDelaysToItsResolution) {
+  dmoc::fleet::DelayHistogram histogram;
+  EXPECT_EQ(histogram.quantile(0.5), 0.0);
+  std::vector<double> delays;
+  std::mt19937_64 random(3);
+  std::exponential_distribution<double> spread(1.0 / 0.3);  // a tail past 1 s
+  for (int i = 0; i < 20000; ++i) {
+    delays.push_back(0.02 + spread(random));
+    histogram.add(delays.back());
+  }
+  std::sort(delays.begin(), delays.end());
+  for (const double q : {0.0, 0.1, 0.5, 0.9, 0.99, 1.0}) {
+    SCOPED_TRACE(q);
+    const double exact = delays[static_cast<std::size_t>(std::lround(q * (delays.size() - 1)))];
+    EXPECT_NEAR(histogram.quantile(q), exact, exact < 1.0 ? 0.5e-4 + 1e-12 : 0.5e-2 + 1e-12);
+  }
+  EXPECT_EQ(histogram.quantile(0.0), delays.front());
+  EXPECT_EQ(histogram.max(), delays.back());
+  EXPECT_EQ(histogram.count(), 20000);
+  dmoc::fleet::DelayHistogram fixed;
+  for (int i = 0; i < 10; ++i)
+    fixed.add(0.3);
+  EXPECT_EQ(fixed.quantile(0.99), 0.3);  // one delay: exact
 }
 
 TEST(Impairment, LosesItsFractionIndependentlyOrInBurstsOfTheirMeanLength) {

@@ -48,10 +48,12 @@ dmoc_tool(dmoc-mission mission.cpp dmoc_messages)
 dmoc_tool(dmoc-fleet-report fleet_report.cpp dmoc_fleet nlohmann_json::nlohmann_json)
 dmoc_tool(dmoc-fleet-plan fleet_plan.cpp dmoc_config)
 dmoc_tool(dmoc-fleet-clock fleet_clock.cpp dmoc_messages)
+dmoc_tool(dmoc-fleet-relay fleet_relay.cpp dmoc_fleet nlohmann_json::nlohmann_json)
 # The daemon's library is built to count allocations; tools that link it but do not count
 # get the non-counting implementation.
 target_link_libraries(dmoc-solve PRIVATE dmoc_allocation_counter_off)
 target_link_libraries(dmoc-fleet-report PRIVATE dmoc_allocation_counter_off)
+target_link_libraries(dmoc-fleet-relay PRIVATE dmoc_allocation_counter_off)
 dmoc_tool(dmoc-log-check log_check.cpp dmoc_messages dmoc_config)
 if(DMOC_ONLY_TESTED_TOOLS)
   set_target_properties(dmoc-simulate dmoc-terrain dmoc-study dmoc-dem-scenario

@@ -138,8 +138,16 @@ void write_table(const std::string& path, const nlohmann::json& summary) {
   out << "Closest: vehicles " << s["vehicles"][0] << " and " << s["vehicles"][1] << ", "
       << number(s["min_separation_m"], "%.2f") << " m hull to hull (downwash metric; d_v "
       << number(s["d_v_m"], "%.2f") << " m) at " << number(s["time_s"], "%.2f") << " s; "
-      << s["violations"] << " instants below d_v.\n\n"
-      << "| vehicle | arrived | time (s) | path (m) | closest (m) | clearance (m) | replan p50 / "
+      << s["violations"] << " instants below d_v.\n\n";
+  if (summary.contains("network")) {
+    const nlohmann::json& n = summary["network"];
+    out << "Network (dmoc-fleet-relay): " << n["offered"] << " datagrams between vehicles, "
+        << number(n["lost_percent"], "%.1f") << " % lost or cut (longest burst "
+        << n["longest_burst"] << "), " << n["duplicated"] << " duplicated; delay measured p50 "
+        << number(n["measured_delay_ms"]["p50"], "%.1f") << " ms, p99 "
+        << number(n["measured_delay_ms"]["p99"], "%.1f") << " ms.\n\n";
+  }
+  out << "| vehicle | arrived | time (s) | path (m) | closest (m) | clearance (m) | replan p50 / "
          "p99 (ms) | fallbacks | stops |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const nlohmann::json& v : summary["vehicles"]) {
     const nlohmann::json& r = v["report"];
@@ -217,6 +225,9 @@ int main(int argc, char** argv) {
   }
   summary["vehicles"] = rows;
   summary["cost"] = cost_json(setup, d_v, rows);
+  // An impaired network's report (dmoc-fleet-relay), when the run had one.
+  if (const nlohmann::json network = read_json(output + "/network.json"); network.is_object())
+    summary["network"] = network;
   if (!process::write_json_file(output + "/summary.json", summary))
     return std::fprintf(stderr, "dmoc-fleet-report: cannot write %s\n", output.c_str()), 1;
   write_table(output + "/table.md", summary);

@@ -32,6 +32,46 @@ bool parse_outage(const std::string& text, Outage& outage) {
   return true;
 }
 
+namespace {
+constexpr double kFine = 1e-4, kCoarse = 1e-2, kFineEnd = 1.0, kEnd = 60.0;
+constexpr int kFineBins = 10000;
+constexpr int kBins = kFineBins + 5900 + 1;  // the last: beyond 60 s
+}  // namespace
+
+DelayHistogram::DelayHistogram() : bins_(kBins, 0) {}
+
+void DelayHistogram::add(double delay) {
+  if (!std::isfinite(delay)) return;
+  delay = std::max(delay, 0.0);
+  int bin = kBins - 1;
+  if (delay < kFineEnd)
+    bin = std::min(static_cast<int>(delay / kFine), kFineBins - 1);
+  else if (delay < kEnd)
+    bin = std::min(kFineBins + static_cast<int>((delay - kFineEnd) / kCoarse), kBins - 2);
+  ++bins_[static_cast<std::size_t>(bin)];
+  min_ = count_ == 0 ? delay : std::min(min_, delay);
+  max_ = count_ == 0 ? delay : std::max(max_, delay);
+  ++count_;
+}
+
+double DelayHistogram::quantile(double q) const {
+  if (count_ == 0) return 0.0;
+  // The same rank as sorting the delays and taking element round(q (n - 1)).
+  const long rank = std::lround(std::clamp(q, 0.0, 1.0) * static_cast<double>(count_ - 1));
+  if (rank == 0) return min_;
+  if (rank == count_ - 1) return max_;
+  long seen = 0;
+  int bin = 0;
+  for (; bin < kBins; ++bin) {
+    seen += bins_[static_cast<std::size_t>(bin)];
+    if (seen > rank) break;
+  }
+  const double centre = bin < kFineBins ? (bin + 0.5) * kFine
+                        : bin < kBins - 1 ? kFineEnd + (bin - kFineBins + 0.5) * kCoarse
+                                          : max_;
+  return std::clamp(centre, min_, max_);
+}
+
 Impairment::Impairment(const ImpairmentOptions& options, int vehicles)
     : options_(options),
       vehicles_(std::max(vehicles, 0)),
@@ -82,7 +122,7 @@ int Impairment::schedule(int from, int to, double t, double arrivals[2]) {
   const int copies = unit(random_) < options_.duplicate ? 2 : 1;
   for (int c = 0; c < copies; ++c) {
     const double delay = options_.delay + options_.jitter * unit(random_);
-    delays_.push_back(delay);
+    delays_.add(delay);
     arrivals[n++] = t + delay;
   }
   if (copies == 2) ++counts_.duplicated;
@@ -91,16 +131,9 @@ int Impairment::schedule(int from, int to, double t, double arrivals[2]) {
 
 ImpairmentReport Impairment::report() const {
   ImpairmentReport r = counts_;
-  if (delays_.empty()) return r;
-  std::vector<double> sorted = delays_;
-  std::sort(sorted.begin(), sorted.end());
-  auto at = [&](double q) {
-    return sorted[static_cast<std::size_t>(
-        std::lround(q * static_cast<double>(sorted.size() - 1)))];
-  };
-  r.delay_p50 = at(0.5);
-  r.delay_p99 = at(0.99);
-  r.delay_max = sorted.back();
+  r.delay_p50 = delays_.quantile(0.5);
+  r.delay_p99 = delays_.quantile(0.99);
+  r.delay_max = delays_.max();
   return r;
 }
 

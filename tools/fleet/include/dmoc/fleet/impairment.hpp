@@ -49,6 +49,23 @@ struct ImpairmentReport {
   double lost_fraction() const { return sent > 0 ? static_cast<double>(lost + cut) / sent : 0.0; }
 };
 
+/// Percentiles of delays in fixed memory (a run of an hour stays flat): 0.1 ms bins below
+/// 1 s, 10 ms bins to 60 s; a percentile is its bin's centre (the extremes exact).
+class DelayHistogram {
+ public:
+  DelayHistogram();
+  void add(double delay);
+  long count() const { return count_; }
+  /// The q-quantile (q in [0, 1]) in s; 0 when empty.
+  double quantile(double q) const;
+  double max() const { return count_ > 0 ? max_ : 0.0; }
+
+ private:
+  std::vector<long> bins_;
+  long count_ = 0;
+  double min_ = 0.0, max_ = 0.0;
+};
+
 class Impairment {
  public:
   /// Links between vehicles with ids 1..vehicles (an id outside has no link state and is
@@ -71,7 +88,7 @@ class Impairment {
   double enter_bad_ = 0.0;  // P(good -> lossy) per datagram
   double leave_bad_ = 1.0;  // P(lossy -> good)
   ImpairmentReport counts_;
-  std::vector<double> delays_;
+  DelayHistogram delays_;
 };
 
 }  // namespace dmoc::fleet
