@@ -53,14 +53,16 @@ struct TrafficSource {
     messages::reserve(message);
   }
   ::testing::AssertionResult send(fleet::LockstepFleet& fleet, const planner::Trajectory& plan,
-                                  int id, std::int64_t plan_id, std::int8_t state) {
+                                  int id, std::int64_t plan_id, std::int8_t state, int to = 0) {
     const auto utime = static_cast<std::int64_t>(std::llround((1.0 + fleet.time()) * 1e6));
     if (!messages::to_traffic(vehicle, plan, id, plan_id, ++sequence, utime, utime, state, message))
       return ::testing::AssertionFailure() << "vehicle " << id << "'s plan is not traffic";
-    fleet.deliver(0, messages::encode(message));
+    if (const std::string why = messages::check(message); !why.empty())
+      return ::testing::AssertionFailure() << "vehicle " << id << "'s traffic is refused: " << why;
+    fleet.deliver(to, messages::encode(message));
     return ::testing::AssertionSuccess();
   }
-  const HelicopterParameters& vehicle;
+  HelicopterParameters vehicle;
   traffic_t message;
   std::int64_t sequence = 0;
 };
@@ -427,4 +429,111 @@ TEST(Fleet, AVehicleHearingMoreVehiclesThanItCanHoldStopsUntilTheyAreGone) {
   // Braking all through it (4 m/s^2 over 1.5 s, less its start): not flying on.
   EXPECT_LT(speed_at_flood_end, speed_at_flood_start - 3.0);
   EXPECT_GT(r.arrived_time, flood_to);  // then flew on and arrived
+}
+
+// A neighbour that falls silent: heard every cycle (hovering far off, where no row binds)
+// until 2.5 s. Silent for 1.5 s, then heard again: the vehicle, hearing none of the
+// neighbours it knows, stops (its traffic says it holds) and flies on when it hears it
+// again. Silent for good: it holds until the neighbour is lost (4.5 s after its last
+// message: at rest where its hull has grown to, by the same rule), then flies on around
+// it. Both arrive.
+TEST(Fleet, AVehicleThatHearsNoneOfItsNeighboursHoldsUntilOneIsHeardOrAllAreLost) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  for (const bool back : {true, false}) {
+    SCOPED_TRACE(back);
+    fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, {});
+    lockstep.add(run.fleet.vehicles[0]);
+    TrafficSource source(run.vehicle);
+    const double silent_from = 2.5, heard_again = back ? 4.0 : 1e9;  // the goal is sent at 1 s
+    const double lost_at = silent_from + planner::NeighbourAllowance{}.lost_after;
+    double speed_at_silence = -1.0, fastest = 0.0, speed_before_back = -1.0;
+    int stops_before = -1;
+    while (lockstep.time() < 25.0 && lockstep.record(0).arrived_time < 0.0) {
+      const double t = lockstep.time();
+      if (t < silent_from || t >= heard_again) {
+        ASSERT_TRUE(source.send(lockstep, hovering_at(Vector3(300.0, 0.0, 5.0), run.vehicle), 7, 1,
+                                traffic_t::STATE_FLYING));
+      }
+      if (stops_before < 0 && t >= silent_from) {
+        stops_before = lockstep.record(0).stops;
+        speed_at_silence = lockstep.state(0).v.norm();
+      }
+      ASSERT_TRUE(lockstep.fly(0.05));
+      const double speed = lockstep.state(0).v.norm();
+      // Still speeding up until the stop (stale_after in): its fastest then.
+      if (t < silent_from + 0.6) fastest = std::max(fastest, speed);
+      if (t < std::min(heard_again, lost_at)) speed_before_back = speed;
+    }
+    const fleet::VehicleRecord& r = lockstep.record(0);
+    std::printf(
+        "%s: stops %d (before %d), speed %.2f at the silence, %.2f at the stop, %.2f "
+        "when heard or lost, arrived %.2f s\n",
+        back ? "heard again at 4 s" : "silent for good", r.stops, stops_before, speed_at_silence,
+        fastest, speed_before_back, r.arrived_time);
+    EXPECT_GT(speed_at_silence, 5.0);  // in flight when it fell silent
+    EXPECT_GT(r.stops, stops_before);
+    // Braking from stale_after (0.5 s) on: in the second until it hears it, by > 2 m/s.
+    EXPECT_LT(speed_before_back, fastest - 2.0);
+    if (!back) {
+      EXPECT_LT(speed_before_back, 0.5);  // at rest by the time it is lost
+    }
+    EXPECT_GT(r.arrived_time, back ? heard_again : lost_at);  // then flew on and arrived
+  }
+}
+
+// A hostile sender claims to be everywhere: a hull of 20 m (the largest traffic may
+// carry) swept across the whole circle at 160 m/s, back and forth, while two vehicles
+// swap across it. It is traffic like any other (it passes every check). Its receivers
+// cannot plan through it, so they stop and hold, never meeting each other; when it stops
+// claiming (it sends a plan of hovering far off) they fly on and arrive.
+TEST(Fleet, AVehicleClaimingToBeEverywhereMakesItsReceiversHoldUntilItStops) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, {});
+  for (const auto& v : run.fleet.vehicles)
+    lockstep.add(v);
+  TrafficSource hostile(run.vehicle);
+  double largest = 0.0;
+  for (int i = 0; i < hostile.vehicle.body.hull_vertex_count; ++i)
+    largest = std::max(largest, hostile.vehicle.body.hull_vertices[i].norm());
+  for (int i = 0; i < hostile.vehicle.body.hull_vertex_count; ++i)
+    hostile.vehicle.body.hull_vertices[i] *= 19.9 / largest;
+  planner::Trajectory everywhere(40);
+  everywhere.N = 40;
+  everywhere.h = 0.5;
+  for (int k = 0; k <= everywhere.N; ++k) {
+    constexpr double rows[4] = {-20.0, 0.0, 20.0, 0.0};  // a 20 m hull on each covers all
+    everywhere.knots[k].p = Vector3(k % 2 == 0 ? -40.0 : 40.0, rows[k % 4], 5.0);
+    everywhere.knots[k].u = Vector2(run.vehicle.m * run.vehicle.g, 0.0);
+  }
+  const double claim_from = 2.5, claim_to = 6.5;  // the goals are sent at 1 s
+  std::vector<double> fastest(2, 0.0), slowest(2, 1e9);
+  while (lockstep.time() < 30.0 &&
+         (lockstep.record(0).arrived_time < 0.0 || lockstep.record(1).arrived_time < 0.0)) {
+    const double t = lockstep.time();
+    for (int i = 0; i < 2; ++i) {
+      const bool claiming = t >= claim_from && t < claim_to;
+      ASSERT_TRUE(hostile.send(
+          lockstep, claiming ? everywhere : hovering_at(Vector3(500.0, 500.0, 5.0), run.vehicle),
+          66, claiming ? 2 : 1, traffic_t::STATE_FLYING, i));
+    }
+    ASSERT_TRUE(lockstep.fly(0.05));
+    for (int i = 0; i < 2; ++i) {
+      const double speed = lockstep.state(i).v.norm();
+      if (t < claim_from + 0.1) fastest[i] = std::max(fastest[i], speed);
+      if (t >= claim_from + 1.5 && t < claim_to) slowest[i] = std::min(slowest[i], speed);
+    }
+  }
+  const double bound = run.centre_bound();
+  std::printf(
+      "closest %.2f m (bound %.2f); speeds %.2f -> %.2f and %.2f -> %.2f m/s under the "
+      "claim; arrived %.2f and %.2f s\n",
+      lockstep.closest_centres(), bound, fastest[0], slowest[0], fastest[1], slowest[1],
+      lockstep.record(0).arrived_time, lockstep.record(1).arrived_time);
+  EXPECT_GE(lockstep.closest_centres(), bound);
+  for (int i = 0; i < 2; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_GT(fastest[i], 5.0);                            // in flight when the claim began
+    EXPECT_LT(slowest[i], 0.5);                            // at rest under it
+    EXPECT_GT(lockstep.record(i).arrived_time, claim_to);  // and flew on when it stopped
+  }
 }

@@ -93,6 +93,13 @@ TEST(Neighbours, TheInterpolantIsExactOnAParabolaAndItsDerivativesMatchDifferenc
   EXPECT_NEAR(rate, 7.0, 1e-12);
   EXPECT_NEAR(curvature, 7.0, 1e-12);
   EXPECT_NEAR(q.allowance(1.0, 2.5, policy), 15.0 * 2.0, 1e-12);
+  // Lost (silent past lost_after, 4.5 s): at rest where it has grown to, no farther.
+  EXPECT_FALSE(q.silent(0.5, policy));
+  EXPECT_TRUE(q.silent(0.51, policy));
+  EXPECT_FALSE(q.lost(4.5, policy));
+  EXPECT_TRUE(q.lost(4.51, policy));
+  EXPECT_NEAR(q.allowance(1.0, 4.5, policy), 15.0 * 4.0, 1e-12);
+  EXPECT_NEAR(q.allowance(1.0, 100.0, policy), 15.0 * 4.0, 1e-12);
   // One that holds stays past its plan's end: only its silence grows it.
   NeighbourPlan holding = q;
   holding.state = NeighbourState::holding;

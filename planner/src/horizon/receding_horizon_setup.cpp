@@ -168,6 +168,8 @@ std::string RecedingHorizonTuning::validate() const {
              100.0)
       .range("neighbour_allowance.stale_after", neighbour_allowance.stale_after, 0.0, 60.0)
       .range("neighbour_allowance.stale_speed", neighbour_allowance.stale_speed, 0.0, 200.0)
+      .range("neighbour_allowance.lost_after", neighbour_allowance.lost_after,
+             neighbour_allowance.stale_after, 3600.0)
       .range("neighbour_allowance.rest_speed", neighbour_allowance.rest_speed, 0.0, 10.0)
       .range("plan_start_position_tolerance", plan_start_position_tolerance, 0.0)
       .range("plan_start_velocity_tolerance", plan_start_velocity_tolerance, 0.0)

@@ -72,7 +72,8 @@ double NeighbourPlan::allowance(double t, double now, const NeighbourAllowance& 
   const double a = stays_at_end(policy) ? 0.0 : policy.end_acceleration;
   if (rate) *rate = a * past_end;
   if (curvature) *curvature = past_end > 0.0 ? a : 0.0;
-  const double silent = std::max(now - sent - policy.stale_after, 0.0);
+  const double silent = std::clamp(now - sent - policy.stale_after, 0.0,
+                                   std::max(policy.lost_after - policy.stale_after, 0.0));
   return 0.5 * a * past_end * past_end + policy.stale_speed * silent;
 }
 

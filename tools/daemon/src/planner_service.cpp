@@ -490,9 +490,26 @@ void PlannerService::separation_gate(double t, bool full, ReplanResult& result) 
     separation.now = t;
     check = check_separation(planner_->plan(), body, neighbours, separation, d_v);
   };
-  overflowing_ = t - unheld_heard_ < options_.horizon.neighbour_allowance.stale_after;
+  const planner::NeighbourAllowance& allowance = options_.horizon.neighbour_allowance;
+  overflowing_ = t - unheld_heard_ < allowance.stale_after;
+  // Hearing none of the neighbours it knows (its receiver, or the network, may be down)
+  // while one may still be flying: it holds until one is heard again, or all are lost.
+  bool silent = true, lost = true;
+  for (int i = 0; i < neighbours.size(); ++i) {
+    silent = silent && neighbours[i].silent(t, allowance);
+    lost = lost && neighbours[i].lost(t, allowance);
+  }
+  if (silent && !lost && !unheard_)
+    log(1, "none of the %d neighbours heard for %.1f s: stopping until one is", neighbours.size(),
+        allowance.stale_after);
+  if (unheard_ && !(silent && !lost))
+    log(2, silent ? "every neighbour is lost: flying on around where they came to rest"
+                  : "a neighbour is heard again");
+  unheard_ = silent && !lost;
   if (overflowing_ && result.source != PlanSource::hover) {
     stop("a vehicle beyond the neighbours held is heard");
+  } else if (unheard_ && result.source != PlanSource::hover) {
+    stop("no neighbour heard");
   } else if (result.source != PlanSource::hover && soon_below_d_v(t, check, result)) {
     // What would be flown instead (the previous plan, shifted) crosses a neighbour soon:
     // stop rather than fly on into it; the neighbours plan around a vehicle at rest.

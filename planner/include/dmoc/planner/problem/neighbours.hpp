@@ -19,11 +19,17 @@ enum class NeighbourState { flying, holding, lost };
 /// past its plan's end (it flies on at its end velocity), what turning or braking at
 /// `end_acceleration` adds, 1/2 a (t - end)^2 (none for a neighbour that holds: it stays
 /// until it sends a plan); and once its last message is older than `stale_after`, what it
-/// could have flown at `stale_speed` since, the same at every t.
+/// could have flown at `stale_speed` since, the same at every t, until it is `lost`.
+/// A lost neighbour grows no more: a dmoc vehicle that hears nobody holds (the service),
+/// so one whose link is down both ways brakes to rest within stale_after plus its stop's
+/// time from stale_speed (at the stop's 4 m/s^2, 3.75 s, and 0.25 s of its onset), and
+/// stays there. One that hears but cannot send flies on unseen: nothing on the bus tells
+/// it from one at rest.
 struct NeighbourAllowance {
   double end_acceleration = 7.0;  ///< m/s^2: the envelope's tilt limit, ~g tan(35 deg)
   double stale_after = 0.5;       ///< s: ten missed messages at 20 Hz
   double stale_speed = 15.0;      ///< m/s
+  double lost_after = 4.5;        ///< s: stale_after + the stop's time from stale_speed
   /// A plan whose last sample is this slow (m/s) ends at rest: its vehicle holds there
   /// (every dmoc plan to a goal or a hold does) until it sends another plan, so it does
   /// not grow past its end. A plan cut at the traffic horizon in flight does.
@@ -60,6 +66,14 @@ struct NeighbourPlan {
   /// derivatives in t when asked for.
   double allowance(double t, double now, const NeighbourAllowance& policy, double* rate = nullptr,
                    double* curvature = nullptr) const;
+  /// Its last message is older than stale_after (it may be flying another plan).
+  bool silent(double now, const NeighbourAllowance& policy) const {
+    return now - sent > policy.stale_after;
+  }
+  /// Older than lost_after: at rest where its hull has grown to.
+  bool lost(double now, const NeighbourAllowance& policy) const {
+    return now - sent > policy.lost_after;
+  }
   /// It stays at its plan's end: it holds, or its plan ends at rest.
   bool stays_at_end(const NeighbourAllowance& policy) const;
   /// Attitude at t: the geodesic between samples; held beyond the ends.

@@ -230,7 +230,9 @@ class PlannerService {
   double goal_retry_at_ = -1.0;           // holding until then, then planning it again
   bool refused_with_neighbours_ = false;  // the last goal found no safe plan among them
   // A goal without a safe plan: waiting to try again, or refused among neighbours.
-  bool holding() const { return goal_retry_at_ > 0.0 || refused_with_neighbours_ || overflowing_; }
+  bool holding() const {
+    return goal_retry_at_ > 0.0 || refused_with_neighbours_ || overflowing_ || unheard_;
+  }
   bool has_state_ = false, has_plan_ = false;
   bool recovering_ = false;      ///< the last plan started inside d_s (logged on change)
   bool inside_terrain_ = false;  ///< the vehicle's hull is in the terrain (logged on change)
@@ -253,6 +255,7 @@ class PlannerService {
   // then (s): it cannot be kept clear of, so the vehicle stops while it is heard.
   double unheld_heard_ = -1e9;
   bool overflowing_ = false;
+  bool unheard_ = false;      // none of its neighbours heard for stale_after, not all lost
   double last_yield_ = -1e9;  // when the goal was last planned again around one
   int yields_ = 0;
   double min_separation_ = -1.0;  // of the plan published last, to any neighbour
