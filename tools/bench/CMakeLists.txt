@@ -17,3 +17,5 @@ dmoc_bench(dmoc-fuzz fuzz.cpp dmoc_fuzz dmoc_allocation_counter_off)
 dmoc_bench(dmoc-bench-arrival arrival_bench.cpp dmoc_sim dmoc_config dmoc_flight)
 dmoc_bench(dmoc-bench-fleet fleet_bench.cpp dmoc_fleet dmoc_allocation_counter
            nlohmann_json::nlohmann_json)
+dmoc_bench(dmoc-fleet-soak fleet_soak.cpp dmoc_fleet dmoc_allocation_counter_off
+           nlohmann_json::nlohmann_json)

@@ -33,7 +33,7 @@ using Setup = fleet::FleetSetup;
 
 struct Run {
   double closest = 0.0;
-  int arrived = 0, yields = 0, holds = 0, fallbacks = 0, plans = 0;
+  int arrived = 0, yields = 0, holds = 0, fallbacks = 0, plans = 0, stops = 0;
   std::vector<double> travel, replan_ms;
   std::vector<double> cost;   ///< flown cost (18) from the last goal to arrival (-1: none)
   double traffic_rate = 0.0;  ///< bytes of traffic per simulated second, all planners
@@ -88,6 +88,7 @@ Run fly(Setup& s, const fleet::ImpairmentOptions& network, int only = -1, bool t
     run.yields += r.yields;
     run.holds += r.waiting_cycles > 0;
     run.fallbacks += r.fallbacks;
+    run.stops += r.stops;
     run.plans += r.plans;
   }
   return run;
@@ -103,7 +104,8 @@ bool load(const std::string& path, int vehicles, int seed, Setup& s) {
 
 // One fleet size over the seeds: its table row, every run into `runs`.
 struct Cell {
-  int violations = 0, arrived = 0, vehicles = 0, held = 0, fallbacks = 0, plans = 0, yields = 0;
+  int violations = 0, arrived = 0, vehicles = 0, held = 0, fallbacks = 0, plans = 0, yields = 0,
+      stops = 0;
   std::vector<double> ratios, closest, replan_ms, cost_ratios, solo_cost_ratios, traffic_rates;
   std::vector<double> delay_p50, delay_p99, lost;  ///< per run: ms, ms, %
   int largest_traffic = 0;
@@ -159,6 +161,7 @@ Cell measure(const std::string& path, int K, int first_seed, int seeds, bool tra
     cell.held += run.holds;
     cell.yields += run.yields;
     cell.fallbacks += run.fallbacks;
+    cell.stops += run.stops;
     cell.plans += run.plans;
     cell.closest.push_back(run.closest);
     cell.traffic_rates.push_back(run.traffic_rate);
@@ -177,6 +180,7 @@ Cell measure(const std::string& path, int K, int first_seed, int seeds, bool tra
                            {"yields", run.yields},
                            {"held", run.holds},
                            {"fallbacks", run.fallbacks},
+                           {"stops", run.stops},
                            {"plans", run.plans},
                            {"traffic_bytes_per_s", run.traffic_rate},
                            {"largest_traffic_bytes", run.largest_traffic},
@@ -255,24 +259,25 @@ int main(int argc, char** argv) {
   nlohmann::json runs = nlohmann::json::array();
   std::printf(
       "| K | runs | violations | arrived | travel / solo (median, worst) | closest (m) | "
-      "yields / vehicle | held | fallbacks | replan p50 / p99 (ms) | cost flown / joint "
+      "yields / vehicle | stops / vehicle | held | fallbacks | replan p50 / p99 (ms) | cost flown "
+      "/ joint "
       "(median, worst) | solo flown / plan | traffic (kB/s; largest, B) | network delay p50 / "
       "p99 (ms), lost |\n"
-      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& size : process::split_list(sizes)) {
     const int K = std::stoi(size);
     const Cell c = measure(path, K, first_seed, seeds, trace, cost, network, runs);
     std::printf(
-        "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %d | %.1f %% | "
+        "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %.2f | %d | %.1f %% | "
         "%.2f / %.2f | %.3f, %.3f | %.3f | %.1f; %d | %.0f / %.0f, %.1f %% |\n",
         K, seeds, c.violations, c.arrived, c.vehicles, median_or_zero(c.ratios), worst(c.ratios),
         process::median(c.closest), *std::min_element(c.closest.begin(), c.closest.end()),
-        static_cast<double>(c.yields) / c.vehicles, c.held,
-        c.plans ? 100.0 * c.fallbacks / c.plans : 0.0, process::percentile(c.replan_ms, 0.5),
-        process::percentile(c.replan_ms, 0.99), median_or_zero(c.cost_ratios), worst(c.cost_ratios),
-        median_or_zero(c.solo_cost_ratios), 1e-3 * median_or_zero(c.traffic_rates),
-        c.largest_traffic, median_or_zero(c.delay_p50), median_or_zero(c.delay_p99),
-        median_or_zero(c.lost));
+        static_cast<double>(c.yields) / c.vehicles, static_cast<double>(c.stops) / c.vehicles,
+        c.held, c.plans ? 100.0 * c.fallbacks / c.plans : 0.0,
+        process::percentile(c.replan_ms, 0.5), process::percentile(c.replan_ms, 0.99),
+        median_or_zero(c.cost_ratios), worst(c.cost_ratios), median_or_zero(c.solo_cost_ratios),
+        1e-3 * median_or_zero(c.traffic_rates), c.largest_traffic, median_or_zero(c.delay_p50),
+        median_or_zero(c.delay_p99), median_or_zero(c.lost));
     std::fflush(stdout);
   }
   if (!json_path.empty()) std::ofstream(json_path) << runs.dump(1) << "\n";

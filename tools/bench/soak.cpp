@@ -7,13 +7,10 @@
 //   dmoc-soak [SCENARIO.yaml] [--minutes m (simulated, default 60)] [--json FILE]
 // Each goal's outcome is printed to stderr. Exit status 0 only with no invalid plan and
 // every goal reached.
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,13 +25,6 @@ namespace {
 
 using namespace dmoc;
 using messages::encode;
-
-double resident_mb() {
-  std::ifstream statm("/proc/self/statm");
-  long pages = 0, resident = 0;
-  statm >> pages >> resident;
-  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1048576.0;
-}
 
 struct Report {
   long replans = 0, plans = 0, fallbacks = 0, invalid = 0;
@@ -100,7 +90,7 @@ class Soak {
       if (planner_->cycle_on_state_time()) ++report.replans;
       next_goal(i);
       if (i % 60000 == 0) {  // every simulated minute
-        const double rss = resident_mb();
+        const double rss = process::resident_megabytes();
         report.rss_max = std::max(report.rss_max, rss);
         if (i == 5 * 60000) report.rss_warm = rss;
       }
@@ -253,10 +243,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   Report report;
-  report.rss_start = resident_mb();
+  report.rss_start = process::resident_megabytes();
   Soak soak(scenario, options.service);
   soak.run(options.minutes, report);
-  report.rss_end = resident_mb();
+  report.rss_end = process::resident_megabytes();
   report.rss_max = std::max(report.rss_max, report.rss_end);
   if (report.rss_warm == 0.0) report.rss_warm = report.rss_end;
   print_report(report, soak.reasons());

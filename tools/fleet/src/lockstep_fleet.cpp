@@ -15,6 +15,7 @@ struct LockstepFleet::Vehicle {
   std::unique_ptr<sim::Simulator> simulator;
   std::unique_ptr<daemon::PlannerService> planner;
   plan_t made{};
+  planner::Trajectory decoded{plan_t::MAX_KNOTS};  // a plan's knots, for its residual
   VehicleRecord record;
   std::size_t next_goal = 0;
   Vector3 last_p = Vector3::Zero();
@@ -88,7 +89,7 @@ void LockstepFleet::add(const config::FleetVehicle& vehicle) {
     if (options_.status) options_.status(self->record.id, status);
     VehicleRecord& r = self->record;
     if (status.kind == planner_status_t::KIND_WINDOW) {
-      r.replan_ms.push_back(1e-3 * static_cast<double>(status.solve_us));
+      if (options_.keep_flown) r.replan_ms.push_back(1e-3 * static_cast<double>(status.solve_us));
       if (status.allocations >= 0) ++r.counted_replans;
       if (status.allocations > 0) ++r.allocating_replans;
     }
@@ -97,6 +98,13 @@ void LockstepFleet::add(const config::FleetVehicle& vehicle) {
     ++r.plans;
     if (self->made.status != plan_t::STATUS_OK) ++r.fallbacks;
     if (self->made.status == plan_t::STATUS_HOVER && status.goal_id != 0) ++r.stops;
+    if (options_.check_plans) {
+      const double residual = self->made.status == plan_t::STATUS_OK
+                                  ? messages::plan_dynamics_residual(scenario_.problem.vehicle,
+                                                                     self->made, self->decoded)
+                                  : 0.0;
+      if (!messages::check(self->made).empty() || !(residual <= 1e-6)) ++r.invalid_plans;
+    }
     self->simulator->set_plan(self->made);
   };
   output.traffic = [this, index](const traffic_t& traffic) {
@@ -151,17 +159,23 @@ void LockstepFleet::step_all(bool& ok) {
   ++steps_;
   const double t = time();
   const Vector3 downwash(1.0, 1.0, 1.0 / options_.service.horizon.separation_vertical_scale);
+  double nearest = 1e9;
   for (std::size_t a = 0; a < vehicles_.size(); ++a)
     for (std::size_t b = a + 1; b < vehicles_.size(); ++b) {
       const double d =
           downwash
               .cwiseProduct(vehicles_[a]->simulator->state().p - vehicles_[b]->simulator->state().p)
               .norm();
+      nearest = std::min(nearest, d);
       if (d < closest_) {
         closest_ = d;
         closest_time_ = t;
       }
     }
+  const bool below = nearest < options_.centre_bound;
+  steps_below_ += below;
+  episodes_below_ += below && !below_;
+  below_ = below;
 }
 
 bool LockstepFleet::fly(double seconds) {

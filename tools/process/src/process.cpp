@@ -1,5 +1,7 @@
 #include "dmoc/process/process.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 
 #include "dmoc/process/json.hpp"
@@ -205,6 +207,13 @@ std::int64_t wall_utime() {
 
 double monotonic_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double resident_megabytes() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / 1048576.0;
 }
 
 void install_stop_handler() {

@@ -45,6 +45,9 @@ struct VehicleRecord {
   std::vector<double> replan_ms;  ///< window replans (solve time, wall clock)
   int counted_replans = 0, allocating_replans = 0;
   int yields = 0;  ///< full plans made again around a neighbour with the right of way
+  /// Plans published that fail the message checks or the discrete dynamics to 1e-6 (with
+  /// LockstepFleetOptions::check_plans).
+  int invalid_plans = 0;
 };
 
 struct LockstepFleetOptions {
@@ -58,7 +61,14 @@ struct LockstepFleetOptions {
   double dt = 1e-3;            ///< simulator step (s)
   int state_every = 10;        ///< steps between states sent (10: 100 Hz)
   double settle_before = 1.0;  ///< s of hovering before the first goals
-  bool keep_flown = true;      ///< record the flown states (the report's and monitor's input)
+  /// Record the flown states and the replan times (the report's and monitor's input;
+  /// false for a long soak, whose memory must stay flat).
+  bool keep_flown = true;
+  /// Check every published plan (messages::check, the discrete dynamics to 1e-6).
+  bool check_plans = false;
+  /// Simulator steps with two centres closer than this in the downwash metric are
+  /// counted (steps_below); 0: not counted.
+  double centre_bound = 0.0;
   /// Traffic made in a cycle reaches the others once every planner has cycled, as over a
   /// network where they plan at once (false: at once, so later planners in a cycle see
   /// the earlier ones' new plans, a priority order the network does not give).
@@ -104,6 +114,9 @@ class LockstepFleet {
   /// (vertical lengths divided by the separation rows' vertical scale), and when.
   double closest_centres() const { return closest_; }
   double closest_time() const { return closest_time_; }
+  /// Steps with a pair below options.centre_bound, and the runs of them (episodes).
+  long steps_below() const { return steps_below_; }
+  long episodes_below() const { return episodes_below_; }
   bool all_arrived() const;
   /// Traffic sent by all the planners: messages, bytes (each one LCM message's payload;
   /// one UDP datagram each, with LCM's header of the channel name and 8 bytes more).
@@ -132,6 +145,8 @@ class LockstepFleet {
   long steps_ = 0;
   TrafficCount traffic_;
   double closest_ = 1e9, closest_time_ = -1.0, tolerance_ = 0.5;
+  long steps_below_ = 0, episodes_below_ = 0;
+  bool below_ = false;
 };
 
 }  // namespace dmoc::fleet

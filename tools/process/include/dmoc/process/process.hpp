@@ -134,6 +134,9 @@ std::int64_t wall_utime();
 /// Seconds on the monotonic clock (durations, rates).
 double monotonic_seconds();
 
+/// The process's resident memory (MB, from /proc/self/statm).
+double resident_megabytes();
+
 /// SIGINT and SIGTERM request a stop, which the process's loop polls.
 void install_stop_handler();
 bool stop_requested();
