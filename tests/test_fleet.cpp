@@ -537,3 +537,28 @@ TEST(Fleet, AVehicleClaimingToBeEverywhereMakesItsReceiversHoldUntilItStops) {
     EXPECT_GT(lockstep.record(i).arrived_time, claim_to);  // and flew on when it stopped
   }
 }
+
+// Full plans made ahead (0.6 s, as on a loaded machine): while one waits for its start the
+// vehicle publishes it again every cycle, and its traffic with it. Its neighbours hear it
+// every cycle, never silent for the plan's lead (they would stop for it), and both arrive.
+TEST(Fleet, AVehicleWaitingForAPlanMadeAheadKeepsSendingItsTraffic) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  fleet::LockstepFleetOptions options;
+  options.service.full_lead_min = options.service.full_lead_max = 0.6;
+  int pending = 0;
+  options.status = [&](int, const planner_status_t& status) {
+    pending += status.kind == planner_status_t::KIND_PENDING;
+  };
+  fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+  for (const auto& v : run.fleet.vehicles)
+    lockstep.add(v);
+  ASSERT_TRUE(lockstep.run(run.fleet));
+  const int plans = lockstep.record(0).plans + lockstep.record(1).plans;
+  std::printf("%d plans published (%d of them waiting), %ld traffic messages, stops %d / %d\n",
+              plans, pending, lockstep.traffic().messages, lockstep.record(0).stops,
+              lockstep.record(1).stops);
+  EXPECT_GE(pending, 2 * 11);  // each vehicle's full plan waiting 11 cycles, at least
+  EXPECT_EQ(lockstep.traffic().messages, plans);  // every plan published came with traffic
+  for (int i = 0; i < 2; ++i)
+    EXPECT_GE(lockstep.record(i).arrived_time, 0.0) << "vehicle " << lockstep.record(i).id;
+}

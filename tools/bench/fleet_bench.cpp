@@ -33,7 +33,7 @@ using Setup = fleet::FleetSetup;
 
 struct Run {
   double closest = 0.0;
-  int arrived = 0, yields = 0, holds = 0, fallbacks = 0, plans = 0, stops = 0;
+  int arrived = 0, yields = 0, holds = 0, fallbacks = 0, plans = 0, stops = 0, dropped_ahead = 0;
   std::vector<double> travel, replan_ms;
   std::vector<double> cost;   ///< flown cost (18) from the last goal to arrival (-1: none)
   double traffic_rate = 0.0;  ///< bytes of traffic per simulated second, all planners
@@ -42,13 +42,18 @@ struct Run {
 };
 
 // Every full plan's outcome, to stderr: when, which vehicle, its SQP iterations and time;
-// and the planners' warnings (why a plan fell back).
+// every window that fell back, with why; and the planners' warnings.
 void trace_full_plans(fleet::LockstepFleetOptions& options, const fleet::LockstepFleet*& clock) {
   options.log = [&clock](int id, int level, const char* text) {
     if (level <= 1)
       std::fprintf(stderr, "t %6.2f vehicle %d: %s\n", clock ? clock->time() : 0.0, id, text);
   };
   options.status = [&clock](int id, const planner_status_t& status) {
+    if (status.kind == planner_status_t::KIND_WINDOW && status.status != plan_t::STATUS_OK) {
+      std::fprintf(stderr, "t %6.2f vehicle %d: window fell back: %s\n",
+                   clock ? clock->time() : 0.0, id, reinterpret_cast<const char*>(status.text));
+      return;
+    }
     if (status.kind != planner_status_t::KIND_FULL) return;
     std::fprintf(stderr, "t %6.2f vehicle %d: full plan, %d iterations, %.0f ms, status %d: %s\n",
                  clock ? clock->time() : 0.0, id, status.iterations, 1e-3 * status.solve_us,
@@ -56,9 +61,9 @@ void trace_full_plans(fleet::LockstepFleetOptions& options, const fleet::Lockste
   };
 }
 
-Run fly(Setup& s, const fleet::ImpairmentOptions& network, int only = -1, bool trace = false) {
-  fleet::LockstepFleetOptions options;
-  options.network = network;
+// `base`: the network and the planners' options every vehicle of the fleet flies with.
+Run fly(Setup& s, const fleet::LockstepFleetOptions& base, int only = -1, bool trace = false) {
+  fleet::LockstepFleetOptions options = base;
   // Rows for every other vehicle of the fleet (up to 15): the exact check covers them all,
   // and a plan blind to one it is checked against fails the check.
   const int others = static_cast<int>(s.fleet.vehicles.size()) - 1;
@@ -89,6 +94,7 @@ Run fly(Setup& s, const fleet::ImpairmentOptions& network, int only = -1, bool t
     run.holds += r.waiting_cycles > 0;
     run.fallbacks += r.fallbacks;
     run.stops += r.stops;
+    run.dropped_ahead += r.dropped_ahead;
     run.plans += r.plans;
   }
   return run;
@@ -139,14 +145,14 @@ void compare_costs(const Setup& s, const Run& run, const std::vector<Run>& solo,
 }
 
 Cell measure(const std::string& path, int K, int first_seed, int seeds, bool trace, bool cost,
-             fleet::ImpairmentOptions network, nlohmann::json& runs) {
+             fleet::LockstepFleetOptions base, nlohmann::json& runs) {
   Cell cell;
   for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
     Setup s;
     if (!load(path, K, seed, s)) std::exit(1);
     const double bound = s.centre_bound();
-    network.seed = static_cast<std::uint64_t>(seed);
-    const Run run = fly(s, network, -1, trace);
+    base.network.seed = static_cast<std::uint64_t>(seed);
+    const Run run = fly(s, base, -1, trace);
     std::vector<double> solo;
     std::vector<Run> solo_runs;
     for (int i = 0; i < K; ++i) {
@@ -181,6 +187,7 @@ Cell measure(const std::string& path, int K, int first_seed, int seeds, bool tra
                            {"held", run.holds},
                            {"fallbacks", run.fallbacks},
                            {"stops", run.stops},
+                           {"dropped_ahead", run.dropped_ahead},
                            {"plans", run.plans},
                            {"traffic_bytes_per_s", run.traffic_rate},
                            {"largest_traffic_bytes", run.largest_traffic},
@@ -256,6 +263,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-bench-fleet: the network: %s\n", error.c_str());
     return 2;
   }
+  fleet::LockstepFleetOptions base;
+  base.network = network;
   nlohmann::json runs = nlohmann::json::array();
   std::printf(
       "| K | runs | violations | arrived | travel / solo (median, worst) | closest (m) | "
@@ -266,7 +275,7 @@ int main(int argc, char** argv) {
       "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& size : process::split_list(sizes)) {
     const int K = std::stoi(size);
-    const Cell c = measure(path, K, first_seed, seeds, trace, cost, network, runs);
+    const Cell c = measure(path, K, first_seed, seeds, trace, cost, base, runs);
     std::printf(
         "| %d | %d | %d | %d / %d | %.2f, %.2f | %.2f (min %.2f) | %.2f | %.2f | %d | %.1f %% | "
         "%.2f / %.2f | %.3f, %.3f | %.3f | %.1f; %d | %.0f / %.0f, %.1f %% |\n",

@@ -454,6 +454,7 @@ bool PlannerService::pending_plan_clear(double t) {
       "the plan made ahead now comes within %.2f m of vehicle %d at %.2f s (d_v %.2f m): "
       "dropping it before its start",
       check.min_separation, check.closest_vehicle, check.min_separation_time, d_v);
+  ++dropped_ahead_;
   planner_->reject_new_plan(state_, t, "the plan made ahead failed the separation check again");
   return false;
 }
@@ -647,6 +648,13 @@ void PlannerService::publish_pending(planner_status_t& status, std::int64_t t_us
   plan_.utime = t_us;
   plan_.plan_id = plan_id_;
   if (output_.plan) output_.plan(plan_);
+  // Its traffic again, sent now: a neighbour that heard nothing for a plan's lead would
+  // take this vehicle for silent.
+  if (options_.vehicle_id != 0 && output_.traffic && traffic_out_.n > 0) {
+    traffic_out_.utime = t_us;
+    traffic_out_.sequence = ++traffic_sequence_;
+    output_.traffic(traffic_out_);
+  }
   status.kind = planner_status_t::KIND_PENDING;
   status.plan_id = plan_id_;
   status.goal_id = goal_id_;

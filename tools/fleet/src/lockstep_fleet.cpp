@@ -218,6 +218,7 @@ bool LockstepFleet::fly(double seconds) {
     for (auto& v : vehicles_) {
       v->planner->cycle_on_state_time();
       v->record.yields = v->planner->yields();
+      v->record.dropped_ahead = v->planner->dropped_ahead();
     }
     for (const auto& [from, bytes] : in_flight_)
       delivery_(from, bytes);

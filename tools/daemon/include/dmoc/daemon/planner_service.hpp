@@ -162,6 +162,9 @@ class PlannerService {
   const planner::RecedingHorizonPlanner& planner() const { return *planner_; }
   /// Full plans made again around a neighbour with the right of way (the priority rule).
   int yields() const { return yields_; }
+  /// Full plans made ahead dropped before their start by the check again against the
+  /// traffic heard since.
+  int dropped_ahead() const { return dropped_ahead_; }
 
  private:
   Vector3 clear_of_terrain(const Vector3& p) const;
@@ -257,7 +260,7 @@ class PlannerService {
   bool overflowing_ = false;
   bool unheard_ = false;      // none of its neighbours heard for stale_after, not all lost
   double last_yield_ = -1e9;  // when the goal was last planned again around one
-  int yields_ = 0;
+  int yields_ = 0, dropped_ahead_ = 0;
   double min_separation_ = -1.0;  // of the plan published last, to any neighbour
 };
 
