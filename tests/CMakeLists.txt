@@ -120,6 +120,11 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug" AND DMOC_BUILD_BENCHMARKS)
   add_test(NAME soak_two_minutes COMMAND dmoc-soak config/scenarios/canyon.yaml --minutes 2
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(soak_two_minutes PROPERTIES TIMEOUT 300)
+  # Four vehicles, random goals over 100 ms of delay and 10 % loss for a simulated minute.
+  add_test(NAME fleet_soak_one_minute
+           COMMAND dmoc-fleet-soak --vehicles 4 --minutes 1 --delay 100 --loss 10
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fleet_soak_one_minute PROPERTIES TIMEOUT 300)
 endif()
 
 # find_package(dmoc) from an install, in an out-of-tree project (Release: the sanitized

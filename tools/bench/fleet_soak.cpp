@@ -7,7 +7,8 @@
 // fallbacks, what the network did, and the process's resident memory at start, after
 // warm-up (5 simulated minutes), at its maximum and at the end. A progress line a minute.
 //   dmoc-fleet-soak [--vehicles K] [--minutes m] [--delay ms] [--loss %] [--seed S] [--json F]
-// Exit status 0 only with no step below the bound and no invalid plan.
+// Exit status 0 only with no step below the bound, no invalid plan, goals reached and
+// none timed out.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -177,5 +178,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-fleet-soak: cannot write %s\n", json_path.c_str());
     return 1;
   }
-  return lockstep.steps_below() == 0 && invalid == 0 ? 0 : 1;
+  return lockstep.steps_below() == 0 && invalid == 0 && goals.reached > 0 && goals.timed_out == 0
+             ? 0
+             : 1;
 }
