@@ -262,6 +262,25 @@ bool open_sender(Link& link, std::string& why) {
   return true;
 }
 
+// --link INTERFACE:VEHICLE, each an interface of this namespace; false (told) otherwise.
+bool parse_links(const std::vector<std::string>& texts, std::vector<Link>& links) {
+  for (const std::string& text : texts) {
+    const std::size_t colon = text.rfind(':');
+    Link l;
+    l.interface = text.substr(0, colon == std::string::npos ? 0 : colon);
+    l.vehicle = colon == std::string::npos ? 0 : std::atoi(text.c_str() + colon + 1);
+    l.index = static_cast<int>(if_nametoindex(l.interface.c_str()));
+    if (l.vehicle < 1 || l.index == 0) {
+      std::fprintf(stderr,
+                   "dmoc-fleet-relay: --link '%s' is not INTERFACE:VEHICLE of an interface here\n",
+                   text.c_str());
+      return false;
+    }
+    links.push_back(l);
+  }
+  return true;
+}
+
 double seconds() {
   return process::monotonic_seconds();
 }
@@ -313,20 +332,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<Link> links;
-  for (const std::string& text : link_texts) {
-    const std::size_t colon = text.rfind(':');
-    Link l;
-    l.interface = text.substr(0, colon == std::string::npos ? 0 : colon);
-    l.vehicle = colon == std::string::npos ? 0 : std::atoi(text.c_str() + colon + 1);
-    l.index = static_cast<int>(if_nametoindex(l.interface.c_str()));
-    if (l.vehicle < 1 || l.index == 0) {
-      std::fprintf(stderr,
-                   "dmoc-fleet-relay: --link '%s' is not INTERFACE:VEHICLE of an interface here\n",
-                   text.c_str());
-      return 2;
-    }
-    links.push_back(l);
-  }
+  if (!parse_links(link_texts, links)) return 2;
   std::string why;
   for (Link& l : links)
     if (!open_sender(l, why)) {
