@@ -157,6 +157,7 @@ int main(int argc, char** argv) {
       {"loss_percent", loss_percent},
       {"seed", seed},
       {"closest_centres_m", lockstep.closest_centres()},
+      {"closest_time_s", lockstep.closest_time()},
       {"centre_bound_m", options.centre_bound},
       {"steps_below", lockstep.steps_below()},
       {"episodes_below", lockstep.episodes_below()},

@@ -66,7 +66,7 @@ double DelayHistogram::quantile(double q) const {
     seen += bins_[static_cast<std::size_t>(bin)];
     if (seen > rank) break;
   }
-  const double centre = bin < kFineBins ? (bin + 0.5) * kFine
+  const double centre = bin < kFineBins   ? (bin + 0.5) * kFine
                         : bin < kBins - 1 ? kFineEnd + (bin - kFineBins + 0.5) * kCoarse
                                           : max_;
   return std::clamp(centre, min_, max_);
