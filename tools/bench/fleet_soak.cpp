@@ -7,6 +7,7 @@
 // fallbacks, what the network did, and the process's resident memory at start, after
 // warm-up (5 simulated minutes), at its maximum and at the end. A progress line a minute.
 //   dmoc-fleet-soak [--vehicles K] [--minutes m] [--delay ms] [--loss %] [--seed S] [--json F]
+//                   [--trace-from s]
 // Exit status 0 only with no step below the bound, no invalid plan, goals reached and
 // none timed out.
 #include <algorithm>
@@ -50,6 +51,23 @@ Vector3 random_goal(std::mt19937_64& random, const fleet::LockstepFleet& lockste
   return p;
 }
 
+// Every pair whose centres are below the bound now (downwash metric), with where they are.
+void trace_pairs(const fleet::LockstepFleet& lockstep, const fleet::LockstepFleetOptions& options,
+                 double t) {
+  const Vector3 downwash(1.0, 1.0, 1.0 / options.service.horizon.separation_vertical_scale);
+  for (int a = 0; a < lockstep.size(); ++a)
+    for (int b = a + 1; b < lockstep.size(); ++b) {
+      const ContinuousState &x = lockstep.state(a), &y = lockstep.state(b);
+      const double d = downwash.cwiseProduct(x.p - y.p).norm();
+      if (d < options.centre_bound)
+        std::fprintf(stderr,
+                     "t %8.2f vehicles %d and %d: centres %.2f m, at (%.1f %.1f %.1f) %.1f m/s "
+                     "and (%.1f %.1f %.1f) %.1f m/s\n",
+                     t, lockstep.record(a).id, lockstep.record(b).id, d, x.p.x(), x.p.y(), x.p.z(),
+                     x.v.norm(), y.p.x(), y.p.y(), y.p.z(), y.v.norm());
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,6 +75,7 @@ int main(int argc, char** argv) {
   double minutes = 60.0, delay_ms = 100.0, loss_percent = 10.0;
   std::uint64_t seed = 1;
   std::string json_path;
+  double trace_from = -1.0;
   process::CommandLine command_line(
       "dmoc-fleet-soak",
       "A lockstep fleet soak: random goals over an impaired network for simulated minutes; "
@@ -67,6 +86,9 @@ int main(int argc, char** argv) {
   command_line.option("--loss", loss_percent, "% of datagrams lost (independently)", 0.0, 99.0);
   command_line.option("--seed", seed, "the goals', the wind's and the network's seed");
   command_line.option("--json", json_path, "write the report here");
+  command_line.option("--trace-from", trace_from,
+                      "from this simulated second on, the planners' warnings and every pair "
+                      "below the bound, to stderr (-1: none)");
   if (const int code = command_line.parse(argc, argv); code >= 0) return code;
 
   fleet::FleetSetup setup;
@@ -86,7 +108,14 @@ int main(int argc, char** argv) {
   options.network.delay = 1e-3 * delay_ms;
   options.network.loss = 1e-2 * loss_percent;
   options.network.seed = seed;
+  const fleet::LockstepFleet* clock = nullptr;
+  if (trace_from >= 0.0)
+    options.log = [&clock, trace_from](int id, int level, const char* text) {
+      if (clock && clock->time() >= trace_from && level <= 1)
+        std::fprintf(stderr, "t %8.2f vehicle %d: %s\n", clock->time(), id, text);
+    };
   fleet::LockstepFleet lockstep(setup.scenario, setup.vehicle, setup.sim_options, options);
+  clock = &lockstep;
   Goals goals;
   for (const config::FleetVehicle& v : setup.fleet.vehicles) {
     config::FleetVehicle hovering = v;
@@ -108,6 +137,7 @@ int main(int argc, char** argv) {
       break;
     }
     const double t = lockstep.time();
+    if (trace_from >= 0.0 && t >= trace_from) trace_pairs(lockstep, options, t);
     for (int i = 0; i < lockstep.size(); ++i) {
       const auto k = static_cast<std::size_t>(i);
       const ContinuousState& s = lockstep.state(i);
