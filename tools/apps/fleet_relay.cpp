@@ -79,13 +79,15 @@ class Relay {
   }
 
   // Sends what is due; receives what came. Returns false on a socket error.
-  bool run(int receiver, double (*now)()) {
+  bool run(int receiver) {
     std::vector<std::uint8_t> datagram(65536);
     alignas(cmsghdr) char control[256];
+    const auto now = process::monotonic_seconds;
     double start = 0.0;
+    // s of the flight, from SIGUSR1; -1 before it.
+    auto flight_time = [&] { return start > 0.0 ? now() - start : -1.0; };
     while (!process::stop_requested()) {
       if (flight_started == 1 && start == 0.0) start = now();
-      const double t = start > 0.0 ? now() - start : -1.0;
       while (!queue_.empty() && queue_.top().due <= now())
         send(queue_.top(), now()), queue_.pop();
       int wait_ms = 50;
@@ -103,7 +105,7 @@ class Relay {
         const ssize_t size = recvmsg(receiver, &message, MSG_DONTWAIT);
         if (size < 0) break;
         relay(datagram.data(), static_cast<std::size_t>(size), arrival_index(message),
-              start > 0.0 ? now() - start : t, now());
+              flight_time(), now());
       }
     }
     return true;
@@ -281,10 +283,6 @@ bool parse_links(const std::vector<std::string>& texts, std::vector<Link>& links
   return true;
 }
 
-double seconds() {
-  return process::monotonic_seconds();
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -348,7 +346,7 @@ int main(int argc, char** argv) {
   std::signal(SIGUSR1, start_flight);
   Relay relay(options, links, group, port);
   std::fprintf(stderr, "dmoc-fleet-relay: relaying %zu links\n", links.size());
-  const bool ok = relay.run(receiver, seconds);
+  const bool ok = relay.run(receiver);
   if (!report_path.empty() && !process::write_json_file(report_path, relay.report())) {
     std::fprintf(stderr, "dmoc-fleet-relay: cannot write %s\n", report_path.c_str());
     return 1;

@@ -2,14 +2,15 @@
 // impaired network: each vehicle, once it has held its goal for 1 s (or 60 s after it was
 // sent), is sent a new random goal inside the circle fleet's disc, away from every other
 // vehicle and goal. Reports the separation (the closest centres in the downwash metric,
-// and the steps and episodes below d_v plus both hulls' radii), goals sent and reached,
+// the steps and episodes below d_v plus both hulls' radii, and within those, the steps and
+// episodes with hulls below d_v: the violations), goals sent and reached,
 // plans published and invalid ones (message checks, discrete dynamics to 1e-6), stops,
 // fallbacks, what the network did, and the process's resident memory at start, after
 // warm-up (5 simulated minutes), at its maximum and at the end. A progress line a minute.
 //   dmoc-fleet-soak [--vehicles K] [--minutes m] [--delay ms] [--loss %] [--seed S] [--json F]
 //                   [--trace-from s]
-// Exit status 0 only with no step below the bound, no invalid plan, goals reached and
-// none timed out.
+// Exit status 0 only with no step below d_v (hull to hull), no invalid plan, goals reached
+// and none timed out.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,7 @@
 
 #include "dmoc/fleet/fleet_setup.hpp"
 #include "dmoc/fleet/lockstep_fleet.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 #include "dmoc/process/json.hpp"
 #include "dmoc/process/process.hpp"
 
@@ -53,18 +55,20 @@ Vector3 random_goal(std::mt19937_64& random, const fleet::LockstepFleet& lockste
 
 // Every pair whose centres are below the bound now (downwash metric), with where they are.
 void trace_pairs(const fleet::LockstepFleet& lockstep, const fleet::LockstepFleetOptions& options,
-                 double t) {
+                 const BodyGeometry& body, double t) {
   const Vector3 downwash(1.0, 1.0, 1.0 / options.service.horizon.separation_vertical_scale);
   for (int a = 0; a < lockstep.size(); ++a)
     for (int b = a + 1; b < lockstep.size(); ++b) {
       const ContinuousState &x = lockstep.state(a), &y = lockstep.state(b);
       const double d = downwash.cwiseProduct(x.p - y.p).norm();
-      if (d < options.centre_bound)
-        std::fprintf(stderr,
-                     "t %8.2f vehicles %d and %d: centres %.2f m, at (%.1f %.1f %.1f) %.1f m/s "
-                     "and (%.1f %.1f %.1f) %.1f m/s\n",
-                     t, lockstep.record(a).id, lockstep.record(b).id, d, x.p.x(), x.p.y(), x.p.z(),
-                     x.v.norm(), y.p.x(), y.p.y(), y.p.z(), y.v.norm());
+      if (d >= options.centre_bound) continue;
+      const double hulls = planner::hull_separation(
+          body, x.R, x.p, body, y.R, y.p, options.service.horizon.separation_vertical_scale);
+      std::fprintf(stderr,
+                   "t %8.2f vehicles %d and %d: centres %.2f m, hulls %.2f m, at (%.1f %.1f "
+                   "%.1f) %.1f m/s and (%.1f %.1f %.1f) %.1f m/s\n",
+                   t, lockstep.record(a).id, lockstep.record(b).id, d, hulls, x.p.x(), x.p.y(),
+                   x.p.z(), x.v.norm(), y.p.x(), y.p.y(), y.p.z(), y.v.norm());
     }
 }
 
@@ -137,7 +141,8 @@ int main(int argc, char** argv) {
       break;
     }
     const double t = lockstep.time();
-    if (trace_from >= 0.0 && t >= trace_from) trace_pairs(lockstep, options, t);
+    if (trace_from >= 0.0 && t >= trace_from)
+      trace_pairs(lockstep, options, setup.scenario.problem.vehicle.body, t);
     for (int i = 0; i < lockstep.size(); ++i) {
       const auto k = static_cast<std::size_t>(i);
       const ContinuousState& s = lockstep.state(i);
@@ -161,9 +166,9 @@ int main(int argc, char** argv) {
       if (next_minute == 300.0) rss_warm = rss;
       std::fprintf(stderr,
                    "%5.0f s: goals %ld sent, %ld reached, %ld timed out; closest %.2f m; "
-                   "%ld steps below; RSS %.1f MB\n",
+                   "%ld steps below the bound, %ld below d_v; RSS %.1f MB\n",
                    t, goals.sent_count, goals.reached, goals.timed_out, lockstep.closest_centres(),
-                   lockstep.steps_below(), rss);
+                   lockstep.steps_below(), lockstep.steps_below_d_v(), rss);
       next_minute += 60.0;
     }
   }
@@ -191,6 +196,9 @@ int main(int argc, char** argv) {
       {"centre_bound_m", options.centre_bound},
       {"steps_below", lockstep.steps_below()},
       {"episodes_below", lockstep.episodes_below()},
+      {"closest_hulls_m", lockstep.closest_hulls()},
+      {"steps_below_d_v", lockstep.steps_below_d_v()},
+      {"episodes_below_d_v", lockstep.episodes_below_d_v()},
       {"goals_sent", goals.sent_count},
       {"goals_reached", goals.reached},
       {"goals_timed_out", goals.timed_out},
@@ -209,7 +217,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dmoc-fleet-soak: cannot write %s\n", json_path.c_str());
     return 1;
   }
-  return lockstep.steps_below() == 0 && invalid == 0 && goals.reached > 0 && goals.timed_out == 0
+  return lockstep.steps_below_d_v() == 0 && invalid == 0 && goals.reached > 0 &&
+                 goals.timed_out == 0
              ? 0
              : 1;
 }

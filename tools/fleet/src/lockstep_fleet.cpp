@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dmoc/messages/messages.hpp"
+#include "dmoc/planner/verify/separation_check.hpp"
 #include "dmoc/sim/simulator.hpp"
 
 namespace dmoc::fleet {
@@ -159,23 +160,34 @@ void LockstepFleet::step_all(bool& ok) {
   ++steps_;
   const double t = time();
   const Vector3 downwash(1.0, 1.0, 1.0 / options_.service.horizon.separation_vertical_scale);
-  double nearest = 1e9;
+  const double d_v = options_.service.horizon.separation_distance;
+  const BodyGeometry& body = scenario_.problem.vehicle.body;
+  double nearest = 1e9, nearest_hulls = 1e9;
   for (std::size_t a = 0; a < vehicles_.size(); ++a)
     for (std::size_t b = a + 1; b < vehicles_.size(); ++b) {
-      const double d =
-          downwash
-              .cwiseProduct(vehicles_[a]->simulator->state().p - vehicles_[b]->simulator->state().p)
-              .norm();
+      const ContinuousState &x = vehicles_[a]->simulator->state(),
+                            &y = vehicles_[b]->simulator->state();
+      const double d = downwash.cwiseProduct(x.p - y.p).norm();
       nearest = std::min(nearest, d);
       if (d < closest_) {
         closest_ = d;
         closest_time_ = t;
       }
+      // Hull to hull (libccd) only inside the sphere bound: outside it they keep d_v.
+      if (d >= options_.centre_bound) continue;
+      const double hulls = planner::hull_separation(
+          body, x.R, x.p, body, y.R, y.p, options_.service.horizon.separation_vertical_scale);
+      nearest_hulls = std::min(nearest_hulls, hulls);
+      closest_hulls_ = std::min(closest_hulls_, hulls);
     }
   const bool below = nearest < options_.centre_bound;
   steps_below_ += below;
   episodes_below_ += below && !below_;
   below_ = below;
+  const bool violating = nearest_hulls < d_v;
+  steps_below_d_v_ += violating;
+  episodes_below_d_v_ += violating && !violating_;
+  violating_ = violating;
 }
 
 bool LockstepFleet::fly(double seconds) {

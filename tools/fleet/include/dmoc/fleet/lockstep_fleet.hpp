@@ -118,6 +118,12 @@ class LockstepFleet {
   /// Steps with a pair below options.centre_bound, and the runs of them (episodes).
   long steps_below() const { return steps_below_; }
   long episodes_below() const { return episodes_below_; }
+  /// Steps (and episodes) with two hulls closer than d_v, hull to hull in the downwash
+  /// metric (libccd, for pairs inside centre_bound only); the closest two hulls came
+  /// (10 m when no pair came inside centre_bound, or it is 0).
+  long steps_below_d_v() const { return steps_below_d_v_; }
+  long episodes_below_d_v() const { return episodes_below_d_v_; }
+  double closest_hulls() const { return closest_hulls_; }
   bool all_arrived() const;
   /// Traffic sent by all the planners: messages, bytes (each one LCM message's payload;
   /// one UDP datagram each, with LCM's header of the channel name and 8 bytes more).
@@ -146,8 +152,9 @@ class LockstepFleet {
   long steps_ = 0;
   TrafficCount traffic_;
   double closest_ = 1e9, closest_time_ = -1.0, tolerance_ = 0.5;
-  long steps_below_ = 0, episodes_below_ = 0;
-  bool below_ = false;
+  long steps_below_ = 0, episodes_below_ = 0, steps_below_d_v_ = 0, episodes_below_d_v_ = 0;
+  bool below_ = false, violating_ = false;
+  double closest_hulls_ = 10.0;
 };
 
 }  // namespace dmoc::fleet
