@@ -257,9 +257,15 @@ TEST_F(BadInput, TrafficFromTheFutureIsRefusedNotLatched) {
   send_traffic(1000000);
   ASSERT_NE(service_->planner().neighbours().find(1), nullptr);
   EXPECT_DOUBLE_EQ(service_->planner().neighbours().find(1)->sent, 1.0);
-  send_traffic(1800000);  // 0.8 s ahead: within the tolerance
-  EXPECT_FALSE(warned("refused"));
+  send_traffic(1025000);  // 25 ms ahead: within the skew and the states' resolution
+  EXPECT_EQ(service_->clock_ahead(), 0);
+  EXPECT_FALSE(warned("the clocks differ"));
+  send_traffic(1800000);  // 0.8 s ahead: taken, a clock skew beyond the tolerated measured
   EXPECT_DOUBLE_EQ(service_->planner().neighbours().find(1)->sent, 1.8);
+  EXPECT_EQ(service_->clock_ahead(), 1);
+  EXPECT_TRUE(
+      warned("timed 800 ms ahead of this vehicle's clock: the clocks differ by more "
+             "than the 10 ms"));
   // Traffic claiming this vehicle's own id is not a neighbour (its own echo, or hostile).
   send_traffic(1000000, 2);
   EXPECT_EQ(service_->planner().neighbours().find(2), nullptr);

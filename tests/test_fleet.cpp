@@ -247,6 +247,68 @@ TEST(Fleet, APlanMadeAheadIsDroppedWhenANeighbourStopsOnItsPathBeforeItStarts) {
   std::printf("dropped %d, closest to the holder %.2f m (bound %.2f)\n", dropped, closest, bound);
 }
 
+// The commit protocol's delay check: with a neighbour heard (vehicle 9, hovering 30 m off
+// the way), each window is made 0.3 s ahead and published as made ahead for the five cycles
+// before it starts (at 20 Hz, 0.31 s after its state), then flown. While a window waits,
+// vehicle 9 claims to hold on the vehicle's path 2 s ahead (~30 m at 15 m/s): the window,
+// made around where it was, is dropped at the next cycle, before its start, and the vehicle keeps
+// d_v from it and arrives. Without the check (commit_delay 0) windows are flown as made.
+TEST(Fleet, AWindowIsFlownAfterItsDelayCheckAndDroppedWhenANeighbourCrossesItMeanwhile) {
+  FleetRun run("config/fleets/circle.yaml", 2, 1);
+  const double bound = run.centre_bound();
+  for (const double delay : {0.3, 0.0}) {
+    SCOPED_TRACE(delay);
+    fleet::LockstepFleetOptions options;
+    options.service.commit_delay = delay;
+    int windows = 0, pending = 0, dropped = 0;
+    options.status = [&](int, const planner_status_t& status) {
+      windows += status.kind == planner_status_t::KIND_WINDOW;
+      pending += status.kind == planner_status_t::KIND_PENDING;
+    };
+    options.log = [&](int, int, const char* text) {
+      dropped += std::string(text).find("plan made ahead now comes within") != std::string::npos;
+    };
+    fleet::LockstepFleet lockstep(run.scenario, run.vehicle, run.sim_options, options);
+    lockstep.add(run.fleet.vehicles[0]);
+    TrafficSource neighbour(run.vehicle);
+    const Vector3 aside = run.fleet.vehicles[0].start + Vector3(0.0, 0.0, 30.0);
+    Vector3 holder = aside;
+    int windows_before = 0, pending_before = 0;
+    double closest = 1e9;
+    while (lockstep.time() < 25.0 && !(lockstep.all_arrived() && lockstep.time() > 12.0)) {
+      const bool holding = holder != aside;
+      ASSERT_TRUE(neighbour.send(lockstep, hovering_at(holder, run.vehicle), 9, holding ? 2 : 1,
+                                 holding ? traffic_t::STATE_HOLDING : traffic_t::STATE_FLYING));
+      const int pending_then = pending;
+      ASSERT_TRUE(lockstep.fly(0.05));
+      const ContinuousState& s = lockstep.state(0);
+      if (!holding && pending > pending_then && s.v.norm() > 3.0 && lockstep.time() > 4.0) {
+        holder = s.p + 2.0 * s.v;  // on its path, 2 s ahead
+        windows_before = windows;
+        pending_before = pending;
+      }
+      const Vector3 d = s.p - holder;
+      closest = std::min(closest, Vector3(d.x(), d.y(), 0.5 * d.z()).norm());
+    }
+    EXPECT_GE(lockstep.record(0).arrived_time, 0.0);
+    EXPECT_GE(closest, bound);
+    if (delay == 0.0) {
+      EXPECT_EQ(pending, 0);
+      EXPECT_EQ(dropped, 0);
+      continue;
+    }
+    ASSERT_GT(windows_before, 10);
+    // Until the holder: five cycles made ahead for most windows (those from the full plan,
+    // or off the plan by more than plan_start_*_tolerance, are made at once).
+    EXPECT_GE(pending_before, 4 * windows_before);
+    EXPECT_LE(pending_before, 5 * windows_before);
+    EXPECT_EQ(lockstep.record(0).dropped_windows, 1);
+    EXPECT_EQ(dropped, 1);
+    std::printf("windows %d, cycles made ahead %d before the holder; closest %.2f m (bound %.2f)\n",
+                windows_before, pending_before, closest, bound);
+  }
+}
+
 // Vehicle 2's goal is where vehicle 1 (faked) stays: refused, vehicle 2 holds and tries
 // again every goal_retry_interval (5 s here). Half a second after a refusal vehicle 1's
 // plan goes elsewhere: with goal_retry_soonest, vehicle 2 tries at once (that long after

@@ -84,36 +84,38 @@ TEST(Neighbours, TheInterpolantIsExactOnAParabolaAndItsDerivativesMatchDifferenc
   EXPECT_LT((q.position(5.0) - (q.p[8] + 3.0 * q.v[8])).norm(), 1e-12);
   EXPECT_EQ(q.velocity(5.0), q.v[8]);
   EXPECT_EQ(q.acceleration(5.0), Vector3::Zero());
-  // The allowance: none within the plan while fresh; past the end 1/2 a tau^2; silent
-  // neighbours grow at stale_speed from stale_after on.
+  // The allowance: within the plan, what a change of plan since it was sent may hide,
+  // 1/2 a age^2 (to stale_after); past the end 1/2 a tau^2 more; silent neighbours grow
+  // at stale_speed from stale_after on. (Not kept by Neighbours: no speed_bound, no skew.)
   const NeighbourAllowance policy;
-  EXPECT_EQ(q.allowance(1.0, 0.2, policy), 0.0);
+  auto hidden = [](double age) { return 0.5 * 7.0 * std::min(age, 0.5) * std::min(age, 0.5); };
+  EXPECT_NEAR(q.allowance(1.0, 0.2, policy), hidden(0.2), 1e-12);
   double rate = 0.0, curvature = 0.0;
-  EXPECT_NEAR(q.allowance(3.0, 0.2, policy, &rate, &curvature), 0.5 * 7.0, 1e-12);
+  EXPECT_NEAR(q.allowance(3.0, 0.2, policy, &rate, &curvature), 0.5 * 7.0 + hidden(0.2), 1e-12);
   EXPECT_NEAR(rate, 7.0, 1e-12);
   EXPECT_NEAR(curvature, 7.0, 1e-12);
-  EXPECT_NEAR(q.allowance(1.0, 2.5, policy), 15.0 * 2.0, 1e-12);
+  EXPECT_NEAR(q.allowance(1.0, 2.5, policy), 15.0 * 2.0 + hidden(2.5), 1e-12);
   // Lost (silent past lost_after, 4.5 s): at rest where it has grown to, no farther.
   EXPECT_FALSE(q.silent(0.5, policy));
   EXPECT_TRUE(q.silent(0.51, policy));
   EXPECT_FALSE(q.lost(4.5, policy));
   EXPECT_TRUE(q.lost(4.51, policy));
-  EXPECT_NEAR(q.allowance(1.0, 4.5, policy), 15.0 * 4.0, 1e-12);
-  EXPECT_NEAR(q.allowance(1.0, 100.0, policy), 15.0 * 4.0, 1e-12);
+  EXPECT_NEAR(q.allowance(1.0, 4.5, policy), 15.0 * 4.0 + hidden(4.5), 1e-12);
+  EXPECT_NEAR(q.allowance(1.0, 100.0, policy), 15.0 * 4.0 + hidden(100.0), 1e-12);
   // One that holds stays past its plan's end: only its silence grows it.
   NeighbourPlan holding = q;
   holding.state = NeighbourState::holding;
-  EXPECT_EQ(holding.allowance(3.0, 0.2, policy, &rate, &curvature), 0.0);
+  EXPECT_NEAR(holding.allowance(3.0, 0.2, policy, &rate, &curvature), hidden(0.2), 1e-12);
   EXPECT_EQ(rate, 0.0);
-  EXPECT_NEAR(holding.allowance(3.0, 2.5, policy), 15.0 * 2.0, 1e-12);
+  EXPECT_NEAR(holding.allowance(3.0, 2.5, policy), 15.0 * 2.0 + hidden(2.5), 1e-12);
   // So does one whose plan ends at rest (a plan to a goal, or a hold); one just faster
   // than rest_speed at its end flies on, growing.
   NeighbourPlan at_rest = q;
   at_rest.v[8] = Vector3(0.0, 0.0, 0.99 * policy.rest_speed);
-  EXPECT_EQ(at_rest.allowance(3.0, 0.2, policy, &rate, &curvature), 0.0);
+  EXPECT_NEAR(at_rest.allowance(3.0, 0.2, policy, &rate, &curvature), hidden(0.2), 1e-12);
   EXPECT_EQ(curvature, 0.0);
   at_rest.v[8] = Vector3(0.0, 0.0, 1.01 * policy.rest_speed);
-  EXPECT_NEAR(at_rest.allowance(3.0, 0.2, policy), 0.5 * 7.0, 1e-12);
+  EXPECT_NEAR(at_rest.allowance(3.0, 0.2, policy), 0.5 * 7.0 + hidden(0.2), 1e-12);
 }
 
 TEST(Separation, RowsJacobianAndHessianMatchFiniteDifferences) {
@@ -254,6 +256,7 @@ TEST(Separation, TheSegmentSweepLetsANeighbourFlyAlongsideAndHoldsBetweenKnots) 
     ProblemDefinition P = alone;
     P.separation = {1, &neighbours, 0.0, 1.0, 2.0};
     P.separation.segment_sweep = segment_sweep;
+    P.separation.allowance.clock_skew = 0.0;  // the sweep alone
     if (!segment_sweep) {  // half a segment at both speeds (the mean speed, each)
       const double speed = route.norm() / x_alone.duration();
       P.separation.sweep[0] = 0.5 * x_alone.h * 2.0 * speed;
@@ -299,18 +302,31 @@ TEST(Separation, TheSegmentSweepLetsANeighbourFlyAlongsideAndHoldsBetweenKnots) 
   EXPECT_GT(separation_margin(x, P.separation), 0.0);
 }
 
-// Two still vehicles: the exact distances between their boxes, across and above (where
-// the downwash metric halves vertical lengths), and a silent neighbour's growth.
-TEST(SeparationCheck, HullsAtRestAreAsFarApartAsTheirBoxesAndASilentOneGrows) {
+// A hull that is the box [low, high] (body frame).
+BodyGeometry box_body(const Vector3& low, const Vector3& high) {
   BodyGeometry body;
   body.hull_vertex_count = 8;
   for (int i = 0; i < 8; ++i)
-    body.hull_vertices[i] = Vector3(i & 1 ? 0.4 : -0.6, i & 2 ? 0.2 : -0.2, i & 4 ? 0.15 : -0.15);
+    body.hull_vertices[i] =
+        Vector3(i & 1 ? high.x() : low.x(), i & 2 ? high.y() : low.y(), i & 4 ? high.z() : low.z());
+  return body;
+}
+
+// Four segments of 0.25 s at rest at the origin.
+Trajectory still_at_origin() {
   Trajectory x(4);
   x.N = 4;
   x.h = 0.25;
   for (int k = 0; k <= 4; ++k)
     x.knots[k].p = Vector3::Zero();
+  return x;
+}
+
+// Two still vehicles: the exact distances between their boxes, across and above (where
+// the downwash metric halves vertical lengths), and a silent neighbour's growth.
+TEST(SeparationCheck, HullsAtRestAreAsFarApartAsTheirBoxesAndASilentOneGrows) {
+  const BodyGeometry body = box_body(Vector3(-0.6, -0.2, -0.15), Vector3(0.4, 0.2, 0.15));
+  const Trajectory x = still_at_origin();
   Separation separation;
   separation.now = 0.0;
   for (const bool above : {false, true}) {
@@ -343,6 +359,33 @@ TEST(SeparationCheck, HullsAtRestAreAsFarApartAsTheirBoxesAndASilentOneGrows) {
     EXPECT_EQ(hull_separation(body, I, Vector3::Zero(), body, I, 10.0 * other, 2.0, 4.0), 4.0);
     EXPECT_EQ(hull_separation(body, I, Vector3::Zero(), body, I, 0.1 * other, 2.0), 0.0);
   }
+}
+
+// A clock skew of clock_skew reads a neighbour's plan that much early or late: it grows by
+// its top speed times the skew (a vehicle at rest not at all), and by nothing with none.
+// A message tau old may hide a change of plan: 1/2 a tau^2 more, to stale_after, then the
+// silent growth.
+TEST(SeparationCheck, ANeighbourGrowsByWhatTheClockSkewAndItsMessagesAgeMayHide) {
+  const BodyGeometry body = box_body(Vector3::Constant(-0.25), Vector3::Constant(0.25));
+  const Trajectory x = still_at_origin();
+  Separation separation;
+  // Passing 3 m away along y at 10 m/s, 4 m/s at its start (v = 4 + 12 t, t <= 0.5).
+  Neighbours neighbours;
+  ASSERT_TRUE(neighbours.update(
+      parabola(2, Vector3(3, -2.5, 0), Vector3(0, 4, 0), Vector3(0, 6, 0), 3, 0.25)));
+  EXPECT_NEAR(neighbours[0].speed_bound, 10.0, 1e-12);
+  auto closest = [&](double skew) {
+    separation.allowance.clock_skew = skew;
+    return check_separation(x, body, neighbours, separation, 1.0).min_separation;
+  };
+  const double none = closest(0.0);
+  EXPECT_NEAR(closest(0.01) - none, -0.1, 2e-3);
+  EXPECT_NEAR(closest(0.05) - none, -0.5, 2e-3);
+  EXPECT_NEAR(neighbours[0].allowance(0.25, 0.0, NeighbourAllowance{}), 0.1, 1e-12);
+  EXPECT_NEAR(neighbours[0].allowance(0.25, 0.2, NeighbourAllowance{}), 0.1 + 0.5 * 7.0 * 0.04,
+              1e-12);
+  EXPECT_NEAR(neighbours[0].allowance(0.25, 0.6, NeighbourAllowance{}),
+              0.1 + 0.5 * 7.0 * 0.25 + 15.0 * 0.1, 1e-12);
 }
 
 // The priority rule: lower ids have the right of way, and so do vehicles that hold over

@@ -132,6 +132,10 @@ int parse_options(int argc, char** argv, Options& options) {
                       planner::kMaxNeighbours);
   command_line.option("--separation", horizon.separation_distance,
                       "d_v: least distance hull to hull from any neighbour (m)", 0.0, 100.0);
+  command_line.option("--commit-delay", options.service.commit_delay,
+                      "s: windows are flown after this delay check among neighbours (-1: the "
+                      "traffic's measured lateness p99 + 0.05 s, 0: none)",
+                      -1.0, 10.0);
   command_line.channels(options.channels, process::uses_state | process::uses_goal |
                                               process::uses_plan | process::uses_status |
                                               process::uses_map | process::uses_traffic);

@@ -242,6 +242,9 @@ int main(int argc, char** argv) {
                       100.0);
   command_line.option("--outage", outages,
                       "links cut, comma-separated ID:FROM-TO (s of simulated time), e.g. 2:10-11");
+  double commit_delay = daemon::ServiceOptions{}.commit_delay;
+  command_line.option("--commit-delay", commit_delay,
+                      "s: the windows' delay check (-1: measured, 0: none)", -1.0, 10.0);
   command_line.flag("--cost", cost,
                     "K <= 4: the flown cost against the joint reference's, and solo flights' "
                     "against their plans");
@@ -265,6 +268,7 @@ int main(int argc, char** argv) {
   }
   fleet::LockstepFleetOptions base;
   base.network = network;
+  base.service.commit_delay = commit_delay;
   nlohmann::json runs = nlohmann::json::array();
   std::printf(
       "| K | runs | violations | arrived | travel / solo (median, worst) | closest (m) | "

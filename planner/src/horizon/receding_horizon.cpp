@@ -259,14 +259,18 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   const bool scratch = recovery == Recovery::from_full_plan || origin_ == PlanOrigin::hover;
   // A tracking vehicle close to its plan is replanned from the plan (the observation
   // above is of the measured state); its windows follow the full plan.
+  // Made ahead by window_lead from the plan (the delay check); off it, at once.
   ContinuousState planned;
-  following_ = !scratch && plan_state(state, t, 0.0, planned);
+  following_ = !scratch && plan_state(state, t, options_.window_lead, planned);
+  state_lead_ = following_ ? options_.window_lead : 0.0;
   const ContinuousState start = following_ ? planned : state;
   // Real-time steps continue a window solution. The first window after a full plan (another
   // resolution) and recovery from scratch are solved to convergence (bounded by the
   // deadline): one step from there is not a plan worth flying.
+  // Made ahead (a delay check of several cycles), a window is solved to convergence: one
+  // step over the cycles between such windows left plans that missed the windows' ends.
   if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == PlanOrigin::window &&
-      recovery == Recovery::none) {
+      recovery == Recovery::none && state_lead_ == 0.0) {
     return replan_real_time(start, t);
   }
   prepared_ = false;
@@ -279,8 +283,11 @@ bool RecedingHorizonPlanner::plan_state(const ContinuousState& state, double t, 
                                         ContinuousState& planned) const {
   if (!applied_tracking_ || !has_plan_ || origin_ == PlanOrigin::hover) return false;
   if (!(options_.plan_start_position_tolerance > 0.0)) return false;
-  const double along = t - plan_start_;
-  if (!(along >= 0.0 && along + ahead <= plan_.duration())) return false;
+  // A plan made ahead that starts when this replan's would (t + latency) counts as begun:
+  // its state at t is its first knot's.
+  const double along = std::max(t - plan_start_, 0.0);
+  if (!(t - plan_start_ >= -options_.latency - 1e-6 && along + ahead <= plan_.duration()))
+    return false;
   HelicopterParameters vehicle = base_.vehicle;
   vehicle.external_force = plan_force_;
   const ContinuousState now = state_at(vehicle, plan_, along);
@@ -293,13 +300,14 @@ bool RecedingHorizonPlanner::plan_state(const ContinuousState& state, double t, 
 }
 
 bool RecedingHorizonPlanner::plan_pending(double t) const {
-  return has_plan_ && plan_start_ > t + options_.latency + 1e-9;
+  // Within a microsecond of t + latency it begins with the plan this replan would make.
+  return has_plan_ && plan_start_ > t + options_.latency + 1e-6;
 }
 
 ReplanResult RecedingHorizonPlanner::replan_converged(const ContinuousState& state, double t,
                                                       bool scratch, bool recovering) {
   ReplanResult result;
-  const double start = t + options_.latency;
+  const double start = t + options_.latency + state_lead_;
   Status status = Status::ok;
   const double mu = build_window(start, scratch, &state, t, status, following_ && !recovering);
   if (status != Status::ok) {
@@ -332,7 +340,7 @@ SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
       origin_ != PlanOrigin::window) {
     return SolveSummary{};
   }
-  const double start = t_next + options_.latency;
+  const double start = t_next + options_.latency + (following_ ? options_.window_lead : 0.0);
   Status status = Status::ok;
   build_window(start, false, nullptr, t_next, status, following_);
   prepared_following_ = following_;
@@ -349,7 +357,7 @@ SolveSummary RecedingHorizonPlanner::prepare(double t_next) {
 
 ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& state, double t) {
   ReplanResult result;
-  const double wanted = t + options_.latency;
+  const double wanted = t + options_.latency + state_lead_;
   result.prepared = prepared_ && prepared_start_ >= t &&
                     std::abs(prepared_start_ - wanted) <= options_.prepared_time_tolerance &&
                     prepared_following_ == following_;
@@ -362,7 +370,7 @@ ReplanResult RecedingHorizonPlanner::replan_real_time(const ContinuousState& sta
   const double start = prepared_start_;
   prepared_ = false;
   BoundaryConditions measured;
-  boundary_from_state(state, start - t, measured);
+  boundary_from_state(state, start - t - state_lead_, measured);
   // The window starts at the measured state: the plan flown is the step's controls
   // re-integrated from it, and the reference leads in from it (the NLP reads reference_ in
   // place).

@@ -171,9 +171,11 @@ std::string RecedingHorizonTuning::validate() const {
       .range("neighbour_allowance.lost_after", neighbour_allowance.lost_after,
              neighbour_allowance.stale_after, 3600.0)
       .range("neighbour_allowance.rest_speed", neighbour_allowance.rest_speed, 0.0, 10.0)
+      .range("neighbour_allowance.clock_skew", neighbour_allowance.clock_skew, 0.0, 1.0)
       .range("plan_start_position_tolerance", plan_start_position_tolerance, 0.0)
       .range("plan_start_velocity_tolerance", plan_start_velocity_tolerance, 0.0)
       .range("full_lead", full_lead, 0.0, 60.0)
+      .range("window_lead", window_lead, 0.0, 10.0)
       .range("goal_integral_gain", goal_integral_gain, 0.0)
       .range("goal_integral_radius", goal_integral_radius, 0.0)
       .range("goal_integral_speed", goal_integral_speed, 0.0)

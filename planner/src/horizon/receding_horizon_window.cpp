@@ -289,7 +289,7 @@ double RecedingHorizonPlanner::build_window(double start, bool scratch,
   problem.boundary.u_initial = applied.u;
   problem.boundary.alpha_initial = applied.alpha;
   if (state) {
-    boundary_from_state(*state, start - t, problem.boundary);
+    boundary_from_state(*state, start - t - state_lead_, problem.boundary);  // the latency
   } else {
     // Predicted by the plan being flown (the feedback replaces it with the measurement).
     HelicopterParameters vehicle = problem.vehicle;

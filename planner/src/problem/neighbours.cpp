@@ -74,7 +74,10 @@ double NeighbourPlan::allowance(double t, double now, const NeighbourAllowance& 
   if (curvature) *curvature = past_end > 0.0 ? a : 0.0;
   const double silent = std::clamp(now - sent - policy.stale_after, 0.0,
                                    std::max(policy.lost_after - policy.stale_after, 0.0));
-  return 0.5 * a * past_end * past_end + policy.stale_speed * silent;
+  // What it may have changed since it sent this (not heard yet): 1/2 a age^2, to stale_after.
+  const double age = std::clamp(now - sent, 0.0, policy.stale_after);
+  return 0.5 * a * past_end * past_end + policy.stale_speed * silent +
+         0.5 * policy.end_acceleration * age * age + policy.clock_skew * speed_bound;
 }
 
 bool NeighbourPlan::stays_at_end(const NeighbourAllowance& policy) const {
@@ -95,16 +98,23 @@ double NeighbourPlan::radius() const {
 }
 
 bool Neighbours::update(const NeighbourPlan& plan) {
-  for (int i = 0; i < count_; ++i) {
-    if (plans_[i].vehicle_id != plan.vehicle_id) continue;
-    const NeighbourPlan& held = plans_[i];
+  int slot = 0;
+  while (slot < count_ && plans_[slot].vehicle_id != plan.vehicle_id)
+    ++slot;
+  if (slot < count_) {
+    const NeighbourPlan& held = plans_[slot];
     if (plan.sent < held.sent || (plan.sent == held.sent && plan.sequence <= held.sequence))
       return false;
-    plans_[i] = plan;
-    return true;
+  } else if (count_ == kMaxNeighbours) {
+    return false;
+  } else {
+    ++count_;
   }
-  if (count_ == kMaxNeighbours) return false;
-  plans_[count_++] = plan;
+  NeighbourPlan& kept = plans_[slot];
+  kept = plan;
+  kept.speed_bound = 0.0;
+  for (int k = 0; k < kept.n; ++k)
+    kept.speed_bound = std::max(kept.speed_bound, kept.v[k].norm());
   return true;
 }
 

@@ -44,6 +44,11 @@ std::string ServiceOptions::validate() const {
       .range("clock_reset_states", clock_reset_states, 1, 1000)
       .above("max_state_age", max_state_age, 0.0, inf)
       .above("max_goal_offset", max_goal_offset, 0.0, inf)
+      .range("max_traffic_ahead", max_traffic_ahead, 0.0, 3600.0)
+      .range("commit_delay", commit_delay, -1.0, 10.0)
+      .range("commit_margin", commit_margin, 0.0, 10.0)
+      .range("commit_delay_max", commit_delay_max, 0.0, 10.0)
+      .range("clock_resolution", clock_resolution, 0.0, 10.0)
       .range("envelope.position_margin", envelope.position_margin, 0.0)
       .above("envelope.position_limit", envelope.position_limit, 0.0)
       .above("envelope.max_speed", envelope.max_speed, 0.0)
@@ -373,6 +378,7 @@ ReplanResult PlannerService::solve_window(double t, bool far, planner_status_t& 
   }
   const long before = diagnostics::allocation_count();
   planner_->set_applied_controls(applied_u_, applied_alpha_, tracking_plan_);
+  planner_->set_window_lead(planner_->neighbours().size() > 0 ? commit_delay() : 0.0);
   const ReplanResult result = planner_->replan(state_, t, recovery);
   status.kind = planner_status_t::KIND_WINDOW;
   if (diagnostics::counting())
@@ -443,13 +449,16 @@ bool PlannerService::pending_plan_clear(double t) {
   // its start. Checked again as a new full plan is (the priority rule), every cycle.
   const planner::Neighbours& neighbours = planner_->neighbours();
   if (options_.horizon.max_neighbours == 0 || neighbours.size() == 0) return true;
-  Separation separation = planner_->full_plan_separation();
+  // A window against every neighbour, a full plan by the priority rule (their rows').
+  const bool window = planner_->plan_is_window();
+  Separation separation = window ? planner_->plan_separation() : planner_->full_plan_separation();
   separation.start_time = plan_start_;
   separation.now = t;
   const double d_v = options_.horizon.separation_distance;
   const SeparationCheckResult check = check_separation(
       planner_->plan(), scenario_.problem.vehicle.body, neighbours, separation, d_v);
   if (check.ok) return true;
+  dropped_windows_ += window;
   log(1,
       "the plan made ahead now comes within %.2f m of vehicle %d at %.2f s (d_v %.2f m): "
       "dropping it before its start",
@@ -528,6 +537,16 @@ bool PlannerService::soon_below_d_v(double t, const SeparationCheckResult& check
   // eight vehicles, stopping only for violations ahead let two of six runs collide).
   return options_.stop_within > 0.0 && !check.ok &&
          check.first_violation_time - (t - result.start_time) < options_.stop_within;
+}
+
+double PlannerService::commit_delay() const {
+  if (options_.commit_delay >= 0.0 || latenesses_ == 0) return std::max(options_.commit_delay, 0.0);
+  // The p99 of the lateness measured: delay (and skew) the neighbours' traffic shows.
+  auto& sorted = lateness_sorted_;
+  std::copy_n(lateness_.begin(), latenesses_, sorted.begin());
+  const auto p99 = sorted.begin() + static_cast<int>(0.99 * (latenesses_ - 1));
+  std::nth_element(sorted.begin(), p99, sorted.begin() + latenesses_);
+  return std::clamp(*p99 + options_.commit_margin, 0.0, options_.commit_delay_max);
 }
 
 void PlannerService::publish_traffic(std::int64_t t_us, const ReplanResult& result) {
@@ -666,10 +685,14 @@ void PlannerService::publish_pending(planner_status_t& status, std::int64_t t_us
 }
 
 void PlannerService::prepare_next(double t) {
-  // Real time: the next cycle's step is linearized and factorized now, before its state.
+  // Real time: the step of the next cycle that replans (after a window made ahead has
+  // begun) is linearized and factorized now, before its state.
   const long before = diagnostics::allocation_count();
   const auto start = std::chrono::steady_clock::now();
-  planner_->prepare(t + 1.0 / options_.rate);
+  double t_next = t + 1.0 / options_.rate;
+  for (int i = 0; i < 1000 && planner_->plan_pending(t_next); ++i)
+    t_next += 1.0 / options_.rate;
+  planner_->prepare(t_next);
   prepare_us_ = static_cast<std::int64_t>(
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
   prepare_allocations_ = diagnostics::allocation_count() - before;

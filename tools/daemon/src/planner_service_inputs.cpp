@@ -183,6 +183,21 @@ void PlannerService::on_traffic(const void* data, int size) {
   }
   messages::to_neighbour(traffic_in_, 0, neighbour_);  // the service's clock: utime / 1e6
   const planner::NeighbourAllowance& allowance = options_.horizon.neighbour_allowance;
+  lateness_[static_cast<std::size_t>(next_lateness_)] = -ahead;
+  next_lateness_ = (next_lateness_ + 1) % kLatenesses;
+  latenesses_ = std::min(latenesses_ + 1, kLatenesses);
+  if (ahead > allowance.clock_skew + options_.clock_resolution) {
+    // Its clock is ahead of this one's by at least that (one behind looks like delay).
+    ++clock_ahead_;
+    const double now = 1e-6 * static_cast<double>(state_utime_);
+    if (now - clock_ahead_logged_ >= 10.0) {
+      clock_ahead_logged_ = now;
+      log(1,
+          "traffic from vehicle %d is timed %.0f ms ahead of this vehicle's clock: the clocks "
+          "differ by more than the %.0f ms the separation allows for (%ld such messages)",
+          traffic_in_.vehicle_id, 1e3 * ahead, 1e3 * allowance.clock_skew, clock_ahead_);
+    }
+  }
   const planner::NeighbourPlan* held = planner_->neighbours().find(neighbour_.vehicle_id);
   // Where it stayed (its plan's end), if it did: a vehicle whose goal that was tries again
   // when the neighbour no longer stays there.

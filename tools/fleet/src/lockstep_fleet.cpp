@@ -231,6 +231,7 @@ bool LockstepFleet::fly(double seconds) {
       v->planner->cycle_on_state_time();
       v->record.yields = v->planner->yields();
       v->record.dropped_ahead = v->planner->dropped_ahead();
+      v->record.dropped_windows = v->planner->dropped_windows();
     }
     for (const auto& [from, bytes] : in_flight_)
       delivery_(from, bytes);

@@ -90,6 +90,12 @@ struct RecedingHorizonTuning {
   /// before it starts takes over without a jump of the reference; one that took longer
   /// lands late by the difference only, as every plan did from the measured state).
   double full_lead = 0.0;
+  /// Windows for such a vehicle are made ahead too, by this (s) beyond the latency, from
+  /// the flown plan's state then (a vehicle off its plan is replanned at once, from its
+  /// measured state): the delay check of a fleet's commit protocol, during which the
+  /// caller checks the window again against the traffic that arrives (its service's
+  /// pending_plan_clear) before it is flown. 0: none (a vehicle alone).
+  double window_lead = 0.0;
   /// Integral action on the goal: once the full plan has ended and the vehicle is within
   /// goal_integral_radius (m) of the goal and slower than goal_integral_speed (m/s), the
   /// windows' terminal position is moved by goal_integral_gain (1/s) times the integrated
@@ -285,6 +291,10 @@ class RecedingHorizonPlanner {
 
   /// RecedingHorizonOptions::full_lead for the next full plans (s).
   void set_full_lead(double seconds) { options_.full_lead = seconds; }
+  /// RecedingHorizonOptions::window_lead for the next windows (s).
+  void set_window_lead(double seconds) { options_.window_lead = seconds; }
+  /// The plan is a window (not a full plan or a hover).
+  bool plan_is_window() const { return origin_ == PlanOrigin::window; }
   /// The plan was made ahead and starts after a replan at t would (t + latency): the
   /// vehicle still flies the one before, and replanning now would undo it.
   bool plan_pending(double t) const;
@@ -402,6 +412,7 @@ class RecedingHorizonPlanner {
   std::vector<Vector3> reference_;          // the window's reference: those, led in from its start
   std::vector<double> reference_yaw_;
   bool following_ = false;           // the vehicle tracks its plan: windows follow the full plan
+  double state_lead_ = 0.0;          // the window's start state is this far after the replan's t
   bool prepared_following_ = false;  // the prepared window's
   bool prepared_ = false;
   /// Why the last preparation failed (static text).

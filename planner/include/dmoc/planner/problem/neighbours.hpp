@@ -18,8 +18,11 @@ enum class NeighbourState { flying, holding, lost };
 /// How much farther than its plan says a neighbour may be, as a radius added to its hull:
 /// past its plan's end (it flies on at its end velocity), what turning or braking at
 /// `end_acceleration` adds, 1/2 a (t - end)^2 (none for a neighbour that holds: it stays
-/// until it sends a plan); and once its last message is older than `stale_after`, what it
-/// could have flown at `stale_speed` since, the same at every t, until it is `lost`.
+/// until it sends a plan); what a plan change since its message was sent (age tau, not
+/// heard yet: the delay) moves it by, 1/2 a tau^2 at end_acceleration, up to stale_after;
+/// its top speed times `clock_skew` (timing); and once its last message is older than
+/// `stale_after`, what it could have flown at `stale_speed` since, the same at every t,
+/// until it is `lost`.
 /// A lost neighbour grows no more: a dmoc vehicle that hears nobody holds (the service),
 /// so one whose link is down both ways brakes to rest within stale_after plus its stop's
 /// time from stale_speed (at the stop's 4 m/s^2, 3.75 s, and 0.25 s of its onset), and
@@ -34,6 +37,10 @@ struct NeighbourAllowance {
   /// (every dmoc plan to a goal or a hold does) until it sends another plan, so it does
   /// not grow past its end. A plan cut at the traffic horizon in flight does.
   double rest_speed = 0.1;
+  /// s: the clocks of any two vehicles agree to this. A neighbour's plan is read at this
+  /// vehicle's time, so a skew of it puts the neighbour up to its top speed times it away
+  /// from where its plan says: every neighbour grows by that (speed_bound * clock_skew).
+  double clock_skew = 0.01;
 };
 const char* to_string(NeighbourState state);
 
@@ -52,6 +59,8 @@ struct NeighbourPlan {
   std::array<Matrix3, kMaxNeighbourSamples> R{};
   std::array<Vector3, kMaxHullVertices> hull{};  ///< body frame
   int hull_count = 0;
+  /// The fastest of its samples (m/s): set by Neighbours::update.
+  double speed_bound = 0.0;
 
   double end() const { return start + (n - 1) * dt; }
   /// Position at time t: cubic Hermite between samples (their positions and velocities);

@@ -3,6 +3,8 @@
 // it in LCM; playback tests drive it from recorded logs and compare what it publishes.
 #pragma once
 
+#include <array>
+
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -51,6 +53,20 @@ struct ServiceOptions {
   double full_lead_factor = 1.5;
   double full_lead_min = 0.05;
   double full_lead_max = 1.0;
+  /// The commit protocol's delay check (s). With neighbours, a window is made this far
+  /// ahead (RecedingHorizonOptions::window_lead) and sent at once as this vehicle's
+  /// traffic; every cycle until it starts it is checked again against the traffic heard
+  /// (pending_plan_clear) and dropped if it now comes within d_v of a neighbour, the plan
+  /// flown going on. So a window is flown only once the neighbours have had it for the
+  /// check, and any plan of theirs made meanwhile without it has reached this vehicle.
+  /// < 0: measured, the p99 of the neighbours' traffic lateness (this vehicle's clock at
+  /// arrival less the sent time, the last 256 messages) plus commit_margin, at most
+  /// commit_delay_max. 0 (the default): none, windows are flown as made: in lockstep with
+  /// 8 vehicles over 100 ms the measured check cost travel and came closer (windows only
+  /// every few cycles), for no separation gained (planner/README.md).
+  double commit_delay = 0.0;
+  double commit_margin = 0.05;
+  double commit_delay_max = 0.5;
   /// Window replans that may fail in a row (flying the previous plan) before the window
   /// is solved to convergence warm from the plan flown (real-time steps whose
   /// re-integration drifted), and then before it is solved from the full plan instead (as
@@ -86,11 +102,17 @@ struct ServiceOptions {
   /// A goal with an arrival time whose utime is further than this (s) from the cycle's
   /// clock is refused (its arrival time would count from a meaningless instant).
   double max_goal_offset = 60.0;
-  /// The clock skew between vehicles tolerated (s): traffic sent further ahead of this
-  /// vehicle's clock (its latest state's utime) is refused. A neighbour's plans are kept
-  /// newest sent first, so one message from the future would stand for that vehicle, and
-  /// refuse its real traffic as older, until then.
+  /// Traffic sent further ahead of this vehicle's clock (its latest state's utime) than
+  /// this (s) is refused: a neighbour's plans are kept newest sent first, so one message
+  /// from the future would stand for that vehicle, and refuse its real traffic as older,
+  /// until then. The skew the separation tolerates is smaller:
+  /// horizon.neighbour_allowance.clock_skew.
   double max_traffic_ahead = 1.0;
+  /// What comparing a message's sent time with the latest state's cannot resolve (s): the
+  /// states' period (100 Hz) and their transport. Traffic timed ahead of this vehicle's
+  /// clock by more than clock_skew plus this is counted (clock_ahead()) and logged: the
+  /// two clocks differ by more than the separation allows for.
+  double clock_resolution = 0.02;
   /// The physical envelope of a vehicle state: outside it a state is rejected (and
   /// forgotten). Position: within the terrain's distance field box plus the margin (m),
   /// or within +-position_limit where there is no terrain.
@@ -165,6 +187,14 @@ class PlannerService {
   /// Full plans made ahead dropped before their start by the check again against the
   /// traffic heard since.
   int dropped_ahead() const { return dropped_ahead_; }
+  /// Traffic messages timed further ahead of this vehicle's clock than the tolerated skew
+  /// (clock_skew + clock_resolution): a clock skew beyond it, measured.
+  long clock_ahead() const { return clock_ahead_; }
+  /// The delay check the windows are made ahead by now (s; commit_delay, measured or
+  /// set), with or without neighbours.
+  double commit_delay() const;
+  /// Windows made ahead dropped before their start (a subset of dropped_ahead()).
+  int dropped_windows() const { return dropped_windows_; }
 
  private:
   Vector3 clear_of_terrain(const Vector3& p) const;
@@ -261,7 +291,15 @@ class PlannerService {
   bool unheard_ = false;      // none of its neighbours heard for stale_after, not all lost
   double last_yield_ = -1e9;  // when the goal was last planned again around one
   int yields_ = 0, dropped_ahead_ = 0;
-  double min_separation_ = -1.0;  // of the plan published last, to any neighbour
+  long clock_ahead_ = 0;
+  int dropped_windows_ = 0;
+  // The neighbours' traffic lateness (s): the last kLatenesses messages, a ring.
+  static constexpr int kLatenesses = 256;
+  std::array<double, kLatenesses> lateness_{};
+  mutable std::array<double, kLatenesses> lateness_sorted_{};  // commit_delay()'s scratch
+  int latenesses_ = 0, next_lateness_ = 0;
+  double clock_ahead_logged_ = -1e9;  // when the last skew beyond the tolerated was logged
+  double min_separation_ = -1.0;      // of the plan published last, to any neighbour
 };
 
 }  // namespace dmoc::daemon

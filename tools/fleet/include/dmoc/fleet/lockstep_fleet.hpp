@@ -44,8 +44,9 @@ struct VehicleRecord {
   int stops = 0;           ///< hover plans published with a goal (the vehicle stopped)
   std::vector<double> replan_ms;  ///< window replans (solve time, wall clock)
   int counted_replans = 0, allocating_replans = 0;
-  int yields = 0;         ///< full plans made again around a neighbour with the right of way
-  int dropped_ahead = 0;  ///< plans made ahead dropped by the check before their start
+  int yields = 0;           ///< full plans made again around a neighbour with the right of way
+  int dropped_ahead = 0;    ///< plans made ahead dropped by the check before their start
+  int dropped_windows = 0;  ///< of which windows (the commit protocol's delay check)
   /// Plans published that fail the message checks or the discrete dynamics to 1e-6 (with
   /// LockstepFleetOptions::check_plans).
   int invalid_plans = 0;
