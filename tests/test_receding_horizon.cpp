@@ -218,6 +218,9 @@ TEST(RecedingHorizon, WindowsMayOutrunTheSpeedBoundAndAFasterVehicleStillGetsPla
   // Nominal plans keep speed_max; windows get speed_margin more (to catch up with a plan at
   // its bound), and a vehicle measured faster than that gets a plan that slows it down.
   RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::converged).options;
+  // Iteration caps only: a loaded machine (sanitizers, a soak beside it) cut the recovery
+  // window at its 40 ms deadline, and the test is about the bounds, not the time.
+  options.replan_deadline = options.first_window_deadline = std::numeric_limits<double>::infinity();
   ProblemDefinition base = dmoc::testing::scenario_a(16);
   base.speed_max = 4.0;
   RecedingHorizonPlanner planner(base, options);
