@@ -265,10 +265,9 @@ ReplanResult RecedingHorizonPlanner::replan(const ContinuousState& state, double
   state_lead_ = following_ ? options_.window_lead : 0.0;
   const ContinuousState start = following_ ? planned : state;
   // Real-time steps continue a window solution. The first window after a full plan (another
-  // resolution) and recovery from scratch are solved to convergence (bounded by the
-  // deadline): one step from there is not a plan worth flying.
-  // Made ahead (a delay check of several cycles), a window is solved to convergence: one
-  // step over the cycles between such windows left plans that missed the windows' ends.
+  // resolution), recovery from scratch and a window made ahead (the cycles between such
+  // windows are more than one step covers: plans missed the windows' ends) are solved to
+  // convergence (bounded by the deadline).
   if (options_.window_mode == WindowMode::real_time && !scratch && origin_ == PlanOrigin::window &&
       recovery == Recovery::none && state_lead_ == 0.0) {
     return replan_real_time(start, t);

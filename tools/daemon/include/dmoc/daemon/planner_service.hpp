@@ -4,7 +4,6 @@
 #pragma once
 
 #include <array>
-
 #include <chrono>
 #include <cstdint>
 #include <functional>
