@@ -289,6 +289,44 @@ TEST(RecedingHorizon, AVehicleTiltedPastTheTiltBoundStillGetsPlans) {
   EXPECT_GT(plan.knots[plan.N].R(2, 2), std::cos(0.3 + options.tilt_margin) - 1e-9);
 }
 
+// The floor's rows hold at knot 0 too: a vehicle below the floor (it dived around a
+// neighbour and its tracking overshot) made every plan infeasible, and it hovered there
+// for good. The floor is lowered at knot 0 to where the vehicle is, less a slack for its
+// sink rate, and regained by a quarter of the plan, or later in a window too short to
+// stop and climb in a quarter of it.
+TEST(RecedingHorizon, AVehicleBelowTheFloorPlansItsWayBackAboveIt) {
+  ProblemDefinition base = dmoc::testing::scenario_a(16);
+  base.floor = {true, 0.0, 0.0, 0.0, 0.5};  // z >= 0.5
+  RecedingHorizonOptions options = scenario_a_setup(1.0, WindowMode::real_time).options;
+  RecedingHorizonPlanner planner(base, options);
+  ContinuousState state;
+  state.p = Vector3(0.0, 0.0, 0.3);
+  state.v = Vector3(1.0, 0.0, -1.0);  // sinking at 1 m/s
+  // No lower than the slack below the start: 1 m/s stopped at 2 m/s^2 takes 0.3 m, capped
+  // at 0.4 of the height above the ground (0.12 m).
+  const double lowest = 0.3 - 0.12;
+  const ReplanResult full = planner.set_goal(Vector3(10, 5, 2), 0.0, state, 0.0);
+  ASSERT_EQ(full.source, PlanSource::new_plan) << full.reason;
+  const Trajectory& plan = planner.plan();
+  for (int k = 0; k <= plan.N; ++k) {
+    EXPECT_GT(plan.knots[k].p.z(), lowest - 1e-6) << "knot " << k;
+    if (k >= plan.N / 4) {
+      EXPECT_GT(plan.knots[k].p.z(), 0.5 - 1e-6) << "knot " << k;
+    }
+  }
+  // Windows from the same state (one that does not track): real-time steps, each holding
+  // the rows linearized (to a centimetre), every one above the floor by its end.
+  for (int cycle = 1; cycle <= 6; ++cycle) {
+    SCOPED_TRACE("cycle " + std::to_string(cycle));
+    const ReplanResult window = planner.replan(state, 0.05 * cycle);
+    ASSERT_EQ(window.source, PlanSource::new_plan) << window.reason;
+    EXPECT_NEAR(plan.knots[0].p.z(), 0.3, 0.02);  // extrapolated over the latency
+    for (int k = 0; k <= plan.N; ++k)
+      EXPECT_GT(plan.knots[k].p.z(), lowest - 0.01) << "knot " << k;
+    EXPECT_GT(plan.knots[plan.N].p.z(), 0.5 - 1e-3);
+  }
+}
+
 TEST(RecedingHorizon, HoversWithoutAGoal) {
   RecedingHorizonPlanner planner(dmoc::testing::scenario_a(16), RecedingHorizonOptions{});
   ContinuousState state;

@@ -99,12 +99,48 @@ void admit_initial_position(ProblemDefinition& problem) {
   }
 }
 
+namespace {
+
+constexpr double kRecoveryBraking = 2.0;  // m/s^2 a plan may take to stop an approach
+
+// The slack below the clearance a vehicle has for the measurement to come and for stopping
+// an approach at `approach` m/s: at most 0.4 of the clearance.
+double recovery_slack(double clearance, double approach) {
+  return std::min(0.05 + approach * approach / (2.0 * kRecoveryBraking),
+                  0.4 * std::max(clearance, 0.0));
+}
+
+// The floor's rows at knot 0 are infeasible too below it (a vehicle that dived around a
+// neighbour and overshot): the floor is lowered there to the vehicle's height less the
+// slack (its clearance the height above the floor's surface, offset excluded), regained
+// over a quarter of the plan or the time it takes at kRecoveryBraking to stop the sink and
+// climb the shortfall from rest, whichever is longer (a short window could not in a
+// quarter of it).
+void admit_initial_floor(ProblemDefinition& problem) {
+  AnalyticFloor& floor = problem.floor;
+  floor.shortfall = 0.0;
+  floor.recovery_fraction = 0.25;
+  const BoundaryConditions& b = problem.boundary;
+  if (!floor.enabled || !b.p_initial.allFinite() || !b.velocity_initial.allFinite()) return;
+  const double above = b.p_initial.z() - floor.height(b.p_initial.x(), b.p_initial.y());
+  if (!std::isfinite(above) || above >= 0.0) return;
+  const double sink = std::max(0.0, -b.velocity_initial.z());
+  floor.shortfall = recovery_slack(above + floor.offset, sink) - above;
+  const double recovery =
+      sink / kRecoveryBraking + std::sqrt(2.0 * floor.shortfall / kRecoveryBraking);
+  if (problem.duration > 0.0)
+    floor.recovery_fraction = std::clamp(recovery / problem.duration, 0.25, 1.0);
+}
+
+}  // namespace
+
 // The same for the terrain: a gust or a tracking error can put the vehicle inside d_s,
 // and the terrain rows at the fixed initial knot are then infeasible. d_s is lowered at
 // knot 0 to the clearance the vehicle has, less a slack for the measurement to come and
 // for stopping a motion towards the terrain (at most 0.4 of that clearance), and ramps
-// back over the first quarter of the knots: each plan regains d_s.
+// back over the first quarter of the knots: each plan regains d_s. The floor likewise.
 void admit_initial_clearance(ProblemDefinition& problem) {
+  admit_initial_floor(problem);
   TerrainClearance& terrain = problem.terrain;
   terrain.shortfall = 0.0;
   const BoundaryConditions& b = problem.boundary;
@@ -124,10 +160,7 @@ void admit_initial_clearance(ProblemDefinition& problem) {
     }
   }
   if (!std::isfinite(clearance) || clearance >= terrain.safety_distance) return;
-  constexpr double braking = 2.0;  // m/s^2 the plan may take to stop the approach
-  const double slack =
-      std::min(0.05 + approach * approach / (2.0 * braking), 0.4 * std::max(clearance, 0.0));
-  terrain.shortfall = terrain.safety_distance - (clearance - slack);
+  terrain.shortfall = terrain.safety_distance - (clearance - recovery_slack(clearance, approach));
 }
 
 }  // namespace detail

@@ -55,7 +55,8 @@ bool is_valid(const ProblemDefinition& P) {
            !std::isnan(P.ceiling) && !(P.terrain.enabled() && P.terrain.field == nullptr);
   const AnalyticFloor& f = P.floor;
   finite = finite && std::isfinite(f.amplitude) && std::isfinite(f.frequency_x) &&
-           std::isfinite(f.frequency_y) && std::isfinite(f.offset);
+           std::isfinite(f.frequency_y) && std::isfinite(f.offset) && f.shortfall >= 0.0 &&
+           std::isfinite(f.shortfall) && f.recovery_fraction >= 0.0 && f.recovery_fraction <= 1.0;
   finite = finite && std::isfinite(P.duration) && P.duration >= 0.0;
   const bool segments = P.transcription != Transcription::hermite_simpson || P.N % 2 == 0;
   return finite && segments && P.N >= 2 && P.h_min > 0.0 && P.h_min <= P.h_max &&

@@ -57,7 +57,9 @@ void sphere_rows(const RowBlock& b, InequalityPass& e) {
 void floor_row(const RowBlock& b, InequalityPass& e) {
   const Vector3& p = e.x.knots[b.index].p;
   if (e.pass == Pass::values) {
-    e.g[b.row] = p.z() - e.P.floor.height(p.x(), p.y());
+    const AnalyticFloor& f = e.P.floor;
+    e.g[b.row] = p.z() - f.height(p.x(), p.y()) +
+                 recovery_allowance(f.shortfall, f.recovery_fraction, b.index, e.x.N);
     return;
   }
   const FloorDerivatives f = floor_derivatives(e.P.floor, p.x(), p.y());

@@ -197,13 +197,25 @@ struct SphereObstacle {
   double radius = 0.0;
 };
 
-/// An analytic floor z >= amplitude sin(frequency_x x) cos(frequency_y y) + offset.
+/// Recovery of a bound the fixed initial knot violates: `shortfall` at knot 0, falling as
+/// 1 - s^2 (s = k / K, a climb-out at constant acceleration from rest) to zero at knot
+/// K = recovery_fraction N.
+inline double recovery_allowance(double shortfall, double recovery_fraction, double k, int N) {
+  if (!(shortfall > 0.0)) return 0.0;
+  const double s = std::min(1.0, k / std::max(1.0, recovery_fraction * N));
+  return shortfall * (1.0 - s * s);
+}
+
+/// An analytic floor z >= amplitude sin(frequency_x x) cos(frequency_y y) + offset, less
+/// recovery_allowance(shortfall, recovery_fraction, k, N) at knot k (0: none).
 struct AnalyticFloor {
   bool enabled = false;
   double amplitude = 0.0;
   double frequency_x = 0.0;
   double frequency_y = 0.0;
   double offset = 0.0;
+  double shortfall = 0.0;
+  double recovery_fraction = 0.25;
   double height(double x, double y) const;
 };
 
@@ -232,17 +244,13 @@ struct TerrainClearance {
   double safety_distance = 0.5;                ///< d_s (m)
   bool at_midpoints = true;
   /// Recovery from inside d_s (the initial knot is fixed by the measurement): d_s is
-  /// lowered by `shortfall` at knot 0, and the allowance falls as 1 - s^2 (s = k / K, a
-  /// climb-out at constant acceleration from rest) to zero at knot K = recovery_fraction N.
-  /// 0: none.
+  /// lowered by recovery_allowance(shortfall, recovery_fraction, k, N). 0: none.
   double shortfall = 0.0;
   double recovery_fraction = 0.25;
   bool enabled() const { return field != nullptr; }
   /// d_s at (fractional) knot k of N.
   double safety_at(double k, int N) const {
-    if (!(shortfall > 0.0)) return safety_distance;
-    const double s = std::min(1.0, k / std::max(1.0, recovery_fraction * N));
-    return safety_distance - shortfall * (1.0 - s * s);
+    return safety_distance - recovery_allowance(shortfall, recovery_fraction, k, N);
   }
 };
 
