@@ -27,6 +27,7 @@ add_library(dmoc_planner
   src/transcription/nlp_reference.cpp
   src/transcription/nlp_hermite_simpson.cpp
   src/transcription/nlp_inequalities.cpp
+  src/transcription/solve_profile.cpp
   src/solver/kkt.cpp
   src/solver/solver.cpp
   src/solver/solver_line_search.cpp

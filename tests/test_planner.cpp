@@ -482,6 +482,44 @@ TEST(PlannerSolution, TerrainHillIsFlownAroundWithTheClearanceActive) {
   EXPECT_LT(closest_to_hill, 2.5 + 0.3 + 0.6);
 }
 
+// SolverOptions::profile times the solve by category without changing it: the same
+// iterates, no allocation, every category of the rows there, none negative, and together
+// no more than the solve's time.
+TEST(PlannerSolution, AProfiledSolveTakesTheSameIteratesAndItsCategoriesFitItsTime) {
+  ProblemDefinition P = with_terrain(scenario_a(32));
+  InteriorPointSolver plain(P);
+  SolverOptions options;
+  options.profile = true;
+  InteriorPointSolver profiled(P, options);
+  const Solved a = solve(plain), b = solve(profiled);
+  ASSERT_EQ(a.summary.status, SolveStatus::converged);
+  EXPECT_EQ(a.summary.iterations, b.summary.iterations);
+  EXPECT_EQ(a.summary.cost, b.summary.cost);
+  for (int k = 0; k <= P.N; ++k)
+    EXPECT_EQ(a.x.knots[k].p, b.x.knots[k].p) << k;
+  EXPECT_EQ(a.summary.profile.sum(), 0.0);
+  const SolveProfile& profile = b.summary.profile;
+  for (int c = 0; c < kProfileCategories; ++c)
+    EXPECT_GE(profile.seconds[c], -1e-12) << to_string(static_cast<ProfileCategory>(c));
+  for (ProfileCategory c :
+       {ProfileCategory::dynamics_values, ProfileCategory::dynamics_jacobian,
+        ProfileCategory::dynamics_hessian, ProfileCategory::terrain_rows, ProfileCategory::cost,
+        ProfileCategory::assembly, ProfileCategory::factorization, ProfileCategory::solves,
+        ProfileCategory::line_search}) {
+    EXPECT_GT(profile[c], 0.0) << to_string(c);
+  }
+  EXPECT_LE(profile.sum(), 1e-3 * b.summary.solve_ms + 1e-9);
+  // Warm, after moving the goal: profiled and allocation-free.
+  P.boundary.p_final.y() += 0.5;
+  ASSERT_EQ(profiled.update_problem(P), Status::ok);
+  Trajectory x = b.x;
+  const long before = dmoc::diagnostics::allocation_count();
+  const SolveSummary warm = profiled.solve(x, true);
+  EXPECT_EQ(dmoc::diagnostics::allocation_count() - before, 0);
+  EXPECT_EQ(warm.status, SolveStatus::converged);
+  EXPECT_GT(warm.profile[ProfileCategory::factorization], 0.0);
+}
+
 TEST(PlannerSolution, NonFiniteInitialStateIsRejected) {
   const ProblemDefinition P = scenario_a(16);
   InteriorPointSolver solver(P);

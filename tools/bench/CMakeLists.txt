@@ -8,6 +8,7 @@ function(dmoc_bench name source)
 endfunction()
 
 dmoc_bench(dmoc-bench planner_bench.cpp dmoc_planner dmoc_config)
+dmoc_bench(dmoc-bench-profile profile_bench.cpp dmoc_planner dmoc_config)
 dmoc_bench(dmoc-bench-terrain terrain_bench.cpp dmoc_planner dmoc_config dmoc_terrain)
 dmoc_bench(dmoc-bench-map map_bench.cpp dmoc_planner dmoc_terrain)
 dmoc_bench(dmoc-bench-guide guide_bench.cpp dmoc_planner dmoc_config)

@@ -29,6 +29,7 @@
 #include "dmoc/process/process.hpp"
 #include "dmoc/process/statistics.hpp"
 #include "dmoc/sim/simulator.hpp"
+#include "profile_table.hpp"
 
 namespace {
 
@@ -57,7 +58,18 @@ struct Flight {
   double cpu_seconds = 0.0;
   double final_error = 0.0, tracking_error_max = 0.0, min_clearance = 1e9, control_cost = 0.0;
   double published_min_clearance = 1e9;  // exact, of every plan flown
+  // --profile: the solver's time by category, summed over the windows solved (real time:
+  // the prepared steps' feedback, per QP iteration) and the preparations.
+  planner::SolveProfile window_profile, prepare_profile;
+  double window_seconds = 0.0, prepare_seconds = 0.0;
+  int window_iterations = 0, preparations = 0;
+  double last_prepare_ms = 0.0;  // the solve time of the step the next replan feeds back
 };
+
+void add(planner::SolveProfile& to, const planner::SolveProfile& from) {
+  for (int c = 0; c < planner::kProfileCategories; ++c)
+    to.seconds[c] += from.seconds[c];
+}
 
 // The daemon's defaults (window N 40 over 3 s) and, as dmoc-planner, the full plan at the
 // scenario's N, at most 128 (refined to 256); no deadlines, so that times are measured.
@@ -75,13 +87,21 @@ RecedingHorizonOptions bench_options(const config::Scenario& scenario, WindowMod
 
 // One replan's counts and times (ms): the feedback solve, the preparation, the check.
 void record(const ReplanResult& r, double feedback, double preparation, double check_ms,
-            Flight& f) {
+            double fed_back_ms, Flight& f) {
   f.factorizations.push_back(r.summary.factorizations);
   ++f.replans;
   if (r.source == PlanSource::new_plan) ++f.new_plans;
   if (r.source != PlanSource::new_plan) ++f.fallbacks;
   f.check_ms.push_back(check_ms);
   f.iterations.push_back(r.summary.iterations);
+  const bool step = r.summary.status == SolveStatus::real_time_step;
+  if (r.source == PlanSource::new_plan &&
+      (f.mode == WindowMode::converged || (r.prepared && step))) {
+    // A feedback's solve_ms includes its preparation's.
+    add(f.window_profile, r.summary.profile);
+    f.window_seconds += 1e-3 * (r.summary.solve_ms - (step ? fed_back_ms : 0.0));
+    f.window_iterations += r.summary.iterations;
+  }
   if (f.mode == WindowMode::real_time) {
     if (!r.prepared) ++f.unprepared;
     f.feedback_ms.push_back(feedback);
@@ -122,10 +142,12 @@ void update_neighbours(RecedingHorizonPlanner& planner, const HelicopterParamete
   }
 }
 
-Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds, int neighbours) {
+Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds, int neighbours,
+           bool profile) {
   Flight f;
   f.mode = mode;
-  const RecedingHorizonOptions options = bench_options(scenario, mode, neighbours);
+  RecedingHorizonOptions options = bench_options(scenario, mode, neighbours);
+  options.profile = profile;
   RecedingHorizonPlanner planner(scenario.problem, options);
   const sim::SimulatorOptions wind = sim::default_weather();
   ContinuousState initial;
@@ -188,13 +210,20 @@ Flight fly(const config::Scenario& scenario, WindowMode mode, double seconds, in
     f.published_min_clearance = std::min(f.published_min_clearance, exact.min_clearance);
     const auto prepare_start = Clock::now();
     const long before_prepare = diagnostics::allocation_count();
-    planner.prepare(t + period);  // real time: the next step, before its state
+    const double fed_back_ms = f.last_prepare_ms;
+    const SolveSummary preparation = planner.prepare(t + period);  // the next step, early
     const auto prepared = Clock::now();
+    f.last_prepare_ms = preparation.solve_ms;
+    if (preparation.status == SolveStatus::real_time_step) {
+      add(f.prepare_profile, preparation.profile);
+      f.prepare_seconds += 1e-3 * preparation.solve_ms;
+      ++f.preparations;
+    }
     allocations += diagnostics::allocation_count() - before_prepare;
     f.cpu_seconds += cpu_seconds() - cpu_before;
     if (f.replans >= 3) f.allocations_max = std::max(f.allocations_max, allocations);
     record(r, milliseconds(start, solved), milliseconds(prepare_start, prepared),
-           milliseconds(solved, checked), f);
+           milliseconds(solved, checked), fed_back_ms, f);
   }
   f.final_error = (simulator.state().p - goal).norm();
   return f;
@@ -204,6 +233,20 @@ void print_row(const char* name, const std::vector<double>& v, const char* forma
   char line[160];
   std::snprintf(line, sizeof line, "| %%s | %s | %s | %s |\n", format, format, format);
   std::printf(line, name, percentile(v, 0.5), percentile(v, 0.99), percentile(v, 1.0));
+}
+
+void print_profile(const Flight& f) {
+  std::printf("\nms per unit (share), summed over the flight's windows\n\n");
+  bench::print_profile_header("windows | unit", "---|---|");
+  if (f.mode == WindowMode::real_time) {
+    bench::print_profile_row("real time | preparation", f.prepare_profile, f.prepare_seconds,
+                             f.preparations);
+    bench::print_profile_row("real time | QP iteration of a prepared step's feedback",
+                             f.window_profile, f.window_seconds, f.window_iterations);
+  } else {
+    bench::print_profile_row("converged | SQP iteration", f.window_profile, f.window_seconds,
+                             f.window_iterations);
+  }
 }
 
 void print(const Flight& f, double seconds) {
@@ -274,6 +317,9 @@ int main(int argc, char** argv) {
                       "window replans");
   command_line.option("--seconds", seconds, "simulated flight", 1e-3);
   command_line.option("--json", json, "write the results here");
+  bool profile = false;
+  command_line.flag("--profile", profile,
+                    "the solver's time by category (SolverOptions::profile), per iteration");
   command_line.option("--neighbours", neighbours,
                       "neighbours the windows plan around (each 6 + 3 j m above the vehicle)", 0,
                       kMaxNeighbours);
@@ -299,8 +345,9 @@ int main(int argc, char** argv) {
               scenario.name.c_str(), neighbours);
   std::vector<Flight> flights;
   for (WindowMode mode : run) {
-    flights.push_back(fly(scenario, mode, seconds, neighbours));
+    flights.push_back(fly(scenario, mode, seconds, neighbours, profile));
     print(flights.back(), seconds);
+    if (profile) print_profile(flights.back());
   }
   if (flights.size() == 2) {
     const Flight &rti = flights[0], &converged = flights[1];

@@ -31,6 +31,7 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
       next_iterate_(options_.horizon_N) {
   SolverOptions full_options;
   full_options.deadline_seconds = options_.full_deadline;
+  full_options.profile = options_.profile;
   ProblemDefinition full = with_structure(
       base, options_.full_N, options_.clearance_margin + options_.reference_clearance_margin);
   full_separation(0.0, 0.0, full);
@@ -38,6 +39,7 @@ RecedingHorizonPlanner::RecedingHorizonPlanner(const ProblemDefinition& base,
                                                       options_.refine_full_plans);
   SolverOptions window_options;
   window_options.deadline_seconds = options_.replan_deadline;
+  window_options.profile = options_.profile;
   window_options.max_iterations = 50;
   window_options.mu_warm = options_.window_mu;
   window_options.dual_tolerance = options_.window_dual_tolerance;

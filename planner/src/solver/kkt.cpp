@@ -111,6 +111,7 @@ void KktSystem::assemble(std::span<const double> hessian_values,
                          std::span<const double> jacobian_values,
                          std::span<const double> primal_diagonal,
                          std::span<const double> dual_diagonal) {
+  const ProfileScope timed(profile_, ProfileCategory::assembly);
   std::fill(Ax_assembled_.begin(), Ax_assembled_.end(), 0.0);
   for (std::size_t i = 0; i < hessian_position_.size(); ++i) {
     Ax_assembled_[hessian_position_[i]] += hessian_values[i];
@@ -125,6 +126,7 @@ void KktSystem::assemble(std::span<const double> hessian_values,
 }
 
 FactorizationResult KktSystem::factorize(double delta_w, double epsilon_w, double delta_c) {
+  const ProfileScope timed(profile_, ProfileCategory::factorization);
   delta_w_ = delta_w;
   epsilon_w_ = epsilon_w;
   delta_c_ = delta_c;
@@ -175,6 +177,7 @@ void KktSystem::multiply(std::span<const double> x, std::span<double> y, double 
 }
 
 double KktSystem::solve(std::span<const double> b, std::span<double> x, int refinement_steps) {
+  const ProfileScope timed(profile_, ProfileCategory::solves);
   const int size = n_ + m_;
   auto factor_solve = [&](std::span<const double> rhs, std::span<double> out) {
     for (int i = 0; i < size; ++i)

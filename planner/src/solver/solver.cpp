@@ -38,6 +38,13 @@ const char* to_string(SolveStatus status) {
   return "unknown";
 }
 
+void InteriorPointSolver::start_profile() {
+  profile_.clear();
+  SolveProfile* profile = options_.profile ? &profile_ : nullptr;
+  nlp_.set_profile(profile);
+  kkt_.set_profile(profile);
+}
+
 bool usable(const SolveSummary& summary, AcceptancePolicy policy) {
   const SolveStatus s = summary.status;
   if (s == SolveStatus::converged || s == SolveStatus::acceptable) return true;
@@ -283,6 +290,7 @@ SolveSummary InteriorPointSolver::solve_from(Trajectory& x, bool warm_start, dou
   SolveSummary summary;
   prepared_ = false;
   if (!valid_input(x)) return summary;  // invalid_input
+  start_profile();
   initialize(x, warm_start, mu);
   const double mu_min = options_.complementarity_tolerance / 10.0;
   LineSearch search;
@@ -355,6 +363,7 @@ SolveSummary InteriorPointSolver::solve_from(Trajectory& x, bool warm_start, dou
   }
   finish(x, summary, has_feasible);
   summary.solve_ms = milliseconds_since(start);
+  summary.profile = profile_;
   return summary;
 }
 

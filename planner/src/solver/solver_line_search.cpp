@@ -14,6 +14,7 @@ InteriorPointSolver::StepOutcome InteriorPointSolver::line_search(Trajectory& x,
                                                                   const StepLengths& lengths,
                                                                   LineSearch& search,
                                                                   IterationInfo& info) {
+  const ProfileScope timed(nlp_.profile(), ProfileCategory::line_search);
   Multipliers& w = multipliers_;
   const double theta = infeasibility(c_, g_, w.slack, w.elastic);
   if (filter_.empty()) {  // a new barrier subproblem

@@ -21,6 +21,7 @@ SolveSummary InteriorPointSolver::prepare(const Trajectory& x, double mu_max) {
   summary = SolveSummary{};
   prepared_ = false;
   if (!valid_input(x)) return summary;  // invalid_input
+  start_profile();
   linearization_.assign(x);
   const bool constraints_evaluated = initialize(linearization_, true, mu_max);
   const Status evaluated = linearize(linearization_, constraints_evaluated);
@@ -45,6 +46,7 @@ SolveSummary InteriorPointSolver::prepare(const Trajectory& x, double mu_max) {
   }
   summary.status = SolveStatus::real_time_step;  // ready for the feedback phase
   summary.solve_ms = milliseconds_since(start);
+  summary.profile = profile_;
   prepared_ = true;
   return summary;
 }
@@ -96,6 +98,7 @@ SolveSummary InteriorPointSolver::feedback(const BoundaryConditions& measured, T
     return summary;
   }
   prepared_ = false;  // one SQP step per preparation
+  start_profile();
   nlp_.set_initial_state(measured);
   // The cost's gradient at the linearization point again: a path reference that starts at
   // the measured state (PathReference) moves with it. The prepared Hessian is kept.
@@ -140,6 +143,7 @@ SolveSummary InteriorPointSolver::feedback(const BoundaryConditions& measured, T
   for (int i : elastic_rows_)
     summary.elastic_max = std::max(summary.elastic_max, multipliers_.elastic[i]);
   summary.solve_ms += milliseconds_since(start);
+  summary.profile = profile_;
   if (callback_) {
     IterationInfo info;
     info.iteration = qp_iterations;

@@ -187,6 +187,7 @@ Status TrajectoryNlp::write_dmoc_values(const Trajectory& x, std::span<double> c
 
 Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double> c,
                                            std::span<double> g) const {
+  const ProfileScope timed(profile_, ProfileCategory::dynamics_values);
   const ProblemDefinition& P = problem_;
   const BoundaryConditions& bc = P.boundary;
   const int N = P.N;
@@ -241,6 +242,7 @@ Status TrajectoryNlp::evaluate_constraints(const Trajectory& x, std::span<double
 }
 
 Status TrajectoryNlp::evaluate_jacobian(const Trajectory& x, std::span<double> values) const {
+  const ProfileScope timed(profile_, ProfileCategory::dynamics_jacobian);
   BlockWriter writer(values);
   Status status = Status::ok;
   write_jacobian(x, writer, status);
@@ -362,6 +364,7 @@ void TrajectoryNlp::write_jacobian(const Trajectory& x, BlockWriter& w, Status& 
 
 Status TrajectoryNlp::evaluate_hessian(const Trajectory& x, double sigma, std::span<const double> y,
                                        std::span<double> values) const {
+  const ProfileScope timed(profile_, ProfileCategory::dynamics_hessian);
   BlockWriter writer(values);
   write_hessian(x, sigma, y, writer);
   for (double value : values) {

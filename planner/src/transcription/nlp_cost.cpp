@@ -36,6 +36,7 @@ Sideslip sideslip(const Knot& a, const Knot& b) {
 }  // namespace
 
 double TrajectoryNlp::cost(const Trajectory& x) const {
+  const ProfileScope timed(profile_, ProfileCategory::cost);
   const CostWeights& w = problem_.weights;
   const int N = problem_.N;
   double effort = 0.0, smoothness = 0.0, control_rate = 0.0, rates = 0.0, slip = 0.0;
@@ -57,6 +58,7 @@ double TrajectoryNlp::cost(const Trajectory& x) const {
 }
 
 void TrajectoryNlp::cost_gradient(const Trajectory& x, std::span<double> gradient) const {
+  const ProfileScope timed(profile_, ProfileCategory::cost);
   const CostWeights& w = problem_.weights;
   const VariableLayout& v = variables_;
   const int N = problem_.N;

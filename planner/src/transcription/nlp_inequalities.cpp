@@ -334,8 +334,17 @@ void separation_rows(const RowBlock& b, InequalityPass& e) {
   }
 }
 
-void walk(const ConstraintRows& rows, InequalityPass& e) {
+void walk(const ConstraintRows& rows, InequalityPass& e, SolveProfile* profile) {
+  const ProfileScope timed(profile, ProfileCategory::other_rows);
   for (const RowBlock& b : rows.inequalities()) {
+    if (profile && (b.family == RowFamily::terrain || b.family == RowFamily::midpoint_terrain)) {
+      const ProfileScope terrain(profile, ProfileCategory::terrain_rows);
+      if (b.family == RowFamily::terrain)
+        terrain_rows(b, e);
+      else
+        midpoint_terrain_rows(b, e);
+      continue;
+    }
     switch (b.family) {
       case RowFamily::spheres:
         sphere_rows(b, e);
@@ -380,18 +389,18 @@ void walk(const ConstraintRows& rows, InequalityPass& e) {
 
 void TrajectoryNlp::write_inequality_values(const Trajectory& x, std::span<double> g) const {
   InequalityPass e{Pass::values, problem_, variables_, x, g, nullptr, {}, 0};
-  walk(rows_, e);
+  walk(rows_, e, profile_);
 }
 
 void TrajectoryNlp::write_inequality_jacobian(const Trajectory& x, BlockWriter& w) const {
   InequalityPass e{Pass::jacobian, problem_, variables_, x, {}, &w, {}, equality_count()};
-  walk(rows_, e);
+  walk(rows_, e, profile_);
 }
 
 void TrajectoryNlp::write_inequality_hessian(const Trajectory& x, std::span<const double> y,
                                              BlockWriter& w) const {
   InequalityPass e{Pass::hessian, problem_, variables_, x, {}, &w, y, equality_count()};
-  walk(rows_, e);
+  walk(rows_, e, profile_);
 }
 
 }  // namespace dmoc::planner

@@ -39,6 +39,9 @@ struct RecedingHorizonStructure {
   /// Neighbours the windows keep apart from (separation rows per knot for the first this
   /// many held, up to kMaxNeighbours); 0: a vehicle alone, no rows.
   int max_neighbours = 0;
+  /// Every solve's, preparation's and feedback's time by category in its summary
+  /// (SolverOptions::profile).
+  bool profile = false;
 
   /// Empty when every field is in range; else the first that is not, with its range.
   std::string validate() const;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dmoc/planner/transcription/nlp.hpp"
+#include "dmoc/planner/transcription/solve_profile.hpp"
 
 namespace dmoc::planner {
 
@@ -43,6 +44,9 @@ class KktSystem {
   /// up to refinement_steps refinements. Returns the final relative residual.
   double solve(std::span<const double> b, std::span<double> x, int refinement_steps);
 
+  /// Assembly, factorizations and solves add their time to `profile` (null: none).
+  void set_profile(SolveProfile* profile) { profile_ = profile; }
+
   /// y = (K + diag(delta_w, -delta_c_applied)) x with delta_c_applied chosen by caller.
   void multiply(std::span<const double> x, std::span<double> y, double delta_w,
                 double delta_c) const;
@@ -63,6 +67,7 @@ class KktSystem {
   std::vector<double> Lx_, D_, Y_;
   std::vector<double> work_, residual_, correction_;
   double delta_w_ = 0.0, epsilon_w_ = 0.0, delta_c_ = 0.0;
+  SolveProfile* profile_ = nullptr;  // not owned
 };
 
 }  // namespace dmoc::planner

@@ -69,6 +69,9 @@ struct SolverOptions {
   /// Interior-point iterations on the QP of a real-time step (the first uses the prepared
   /// factor; each further one refactorizes and is taken only while a bound cuts the step).
   int rti_qp_iterations = 10;
+  /// Time every solve, preparation and feedback by category (SolveSummary::profile): a few
+  /// clock reads per row pass and per factorization.
+  bool profile = false;
 
   /// Empty when every field is in its range; else the first that is not, with its range.
   /// InteriorPointSolver refuses to solve (invalid_input) with options that fail it.
@@ -104,6 +107,9 @@ struct SolveSummary {
   int factorizations = 0;    ///< LDL^T factorizations (inertia corrections included)
   double elastic_max = 0.0;  ///< largest elastic variable t (terrain rows' violation paid)
   Status evaluation_status = Status::ok;  ///< the last core error, if any
+  /// Where this call's time went (zero unless SolverOptions::profile); solve_ms less its
+  /// sum is the solver's own bookkeeping.
+  SolveProfile profile;
 };
 
 /// Which stopping rule lets a caller fly a solve's iterate.
@@ -237,6 +243,9 @@ class InteriorPointSolver {
   double rti_mu_ = 0.0;  // barrier of the prepared step
   SolveSummary prepared_summary_;
   bool prepared_ = false;
+  SolveProfile profile_;
+  /// Clears profile_ and points the NLP and the KKT system at it (SolverOptions::profile).
+  void start_profile();
 };
 
 }  // namespace dmoc::planner

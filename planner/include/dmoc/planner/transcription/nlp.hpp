@@ -9,6 +9,7 @@
 #include "dmoc/core/status.hpp"
 #include "dmoc/planner/problem/constraint_rows.hpp"
 #include "dmoc/planner/problem/problem.hpp"
+#include "dmoc/planner/transcription/solve_profile.hpp"
 
 namespace dmoc::planner {
 
@@ -124,6 +125,10 @@ class TrajectoryNlp {
   /// The straight-line initial guess of the scenarios.
   void initial_guess(Trajectory& x) const;
 
+  /// Evaluations add their time to `profile` by category (null: none, no clock read).
+  void set_profile(SolveProfile* profile) { profile_ = profile; }
+  SolveProfile* profile() const { return profile_; }
+
  private:
   void write_jacobian(const Trajectory& x, BlockWriter& writer, Status& status) const;
   // The dynamics rows of each transcription: DMOC with tau = Map (nlp.cpp), trapezoidal
@@ -174,6 +179,7 @@ class TrajectoryNlp {
   std::vector<double> lower_, upper_;
   std::vector<int> lower_bounded_, upper_bounded_;
   std::vector<int> elastic_rows_;
+  SolveProfile* profile_ = nullptr;  // not owned
 };
 
 }  // namespace dmoc::planner
