@@ -139,6 +139,23 @@ TEST(Resolution, CoarseToFineFindsTheColdOptimum) {
   }
 }
 
+// Profiled, a coarse-to-fine solve reports its levels' time by category, summed as their
+// iterations are: none counted twice (within the whole solve's time).
+TEST(Resolution, AProfiledCoarseToFineSolveReportsItsLevelsTime) {
+  const ProblemDefinition P = dmoc::testing::scenario_b(32);
+  SolverOptions options;
+  options.profile = true;
+  CoarseToFineSolver solver(P, options, 8);
+  Trajectory x(P.N);
+  const CoarseToFineSummary& summary = solver.solve(x);
+  ASSERT_EQ(summary.final.status, SolveStatus::converged);
+  ASSERT_GE(summary.levels, 3);
+  const SolveProfile& profile = summary.final.profile;
+  EXPECT_GT(profile[ProfileCategory::factorization], 0.0);
+  EXPECT_GT(profile[ProfileCategory::other_rows], 0.0);  // the spheres and the floor
+  EXPECT_LE(profile.sum(), 1e-3 * summary.final.solve_ms + 1e-9);
+}
+
 TEST(Resolution, ACoarseToFineDeadlineIsTheBudgetOfAllLevels) {
   // Scenario A over three levels: with no budget the first level stops at its deadline and
   // no finer level runs (the coarsest level's iterate is returned); with an ample one it

@@ -93,6 +93,7 @@ const CoarseToFineSummary& CoarseToFineSolver::solve(Trajectory& x, double deadl
   const auto start = std::chrono::steady_clock::now();
   int total_iterations = 0;
   SolveSummary summary;
+  SolveProfile profile;    // summed over the levels, as the iterations and the time
   std::size_t solved = 0;  // levels solved (the deadline may stop before the target)
   for (std::size_t l = 0; l < levels_.size(); ++l) {
     InteriorPointSolver& solver = *levels_[l];
@@ -122,12 +123,15 @@ const CoarseToFineSummary& CoarseToFineSolver::solve(Trajectory& x, double deadl
     }
     summary_.level_iterations[l] = summary.iterations;
     total_iterations += summary.iterations;
+    for (int c = 0; c < kProfileCategories; ++c)
+      profile.seconds[c] += summary.profile.seconds[c];
     solved = l + 1;
   }
   x.assign(solutions_[solved - 1]);
   solved_ = true;
   refined_ = false;
   summary.iterations = total_iterations;
+  summary.profile = profile;
   summary.solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   summary_.final = summary;
